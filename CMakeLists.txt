@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because Debian's ITK 5.2 CMake config needs it.
+project(skelnav VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(SKELNAV_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SKELNAV_BUILD_BENCH "Build the micro-benchmarks" ON)
+option(SKELNAV_BUILD_VIEWER "Build the SDL2 + OpenGL navigator" ON)
+
+find_package(OpenMP REQUIRED)
+find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM ITKIONIFTI ITKIONRRD ITKIOMeta
+             ITKImageIntensity)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
+
+# Warnings for our own code only (third-party headers are included as SYSTEM).
+set(SKELNAV_WARNINGS -Wall -Wextra)
+
+# Shared data (real scans) used by tests and benchmarks when present.
+set(SKELNAV_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the shared real scans")
+
+include(cmake/skelnav_module.cmake)
+
+add_subdirectory(src)
+add_subdirectory(apps)
+if(SKELNAV_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(SKELNAV_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

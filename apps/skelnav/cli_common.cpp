@@ -1,0 +1,53 @@
+#include "cli_common.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "skelnav/core/error.hpp"
+
+namespace skelnav::cli {
+
+void add_common_options(CLI::App& sub, CommonOptions& options) {
+  sub.add_option("--threads", options.threads, "Worker threads (0: all cores); results do not depend on it")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_flag("-q,--quiet", options.quiet, "No progress and no summary");
+  sub.add_flag("-f,--force", options.force, "Overwrite existing output files");
+}
+
+RunContext make_run_context(const CommonOptions& options) {
+  RunContext ctx;
+  ctx.threads = options.threads;
+  if (!options.quiet && isatty(STDERR_FILENO)) {
+    ctx.progress = [](std::string_view stage, double fraction) {
+      std::fprintf(stderr, "\r%-24.*s %3d%%", static_cast<int>(stage.size()), stage.data(),
+                   static_cast<int>(fraction * 100 + 0.5));
+      if (fraction >= 1.0) std::fprintf(stderr, "\n");
+      std::fflush(stderr);
+      return true;
+    };
+  }
+  return ctx;
+}
+
+void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options) {
+  namespace fs = std::filesystem;
+  for (const std::string& p : paths) {
+    if (p.empty()) continue;
+    const fs::path path(p);
+    const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+    if (!fs::is_directory(folder)) {
+      throw InputError("cannot write " + p + ": folder " + folder.string() + " does not exist; create it first");
+    }
+    if (fs::exists(path) && !options.force) {
+      throw InputError("output " + p + " already exists; choose another name or pass --force to overwrite it");
+    }
+  }
+}
+
+void say(const CommonOptions& options, const std::string& line) {
+  if (!options.quiet) std::printf("%s\n", line.c_str());
+}
+
+}  // namespace skelnav::cli

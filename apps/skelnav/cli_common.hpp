@@ -1,0 +1,31 @@
+#pragma once
+// What every subcommand shares: --threads, --quiet, --force; progress on stderr;
+// the check that outputs may be written before any work starts.
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "skelnav/core/run_context.hpp"
+
+namespace skelnav::cli {
+
+struct CommonOptions {
+  int threads = 0;     // 0: all cores
+  bool quiet = false;  // no progress, no summary
+  bool force = false;  // allow overwriting existing outputs
+};
+
+void add_common_options(CLI::App& sub, CommonOptions& options);
+
+/// Threads from the options; progress drawn on stderr when it is a terminal and not --quiet.
+RunContext make_run_context(const CommonOptions& options);
+
+/// Throws InputError when an output exists (without --force) or its folder does not.
+/// Empty paths are skipped. Call before any work, so bad outputs fail fast.
+void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options);
+
+/// Prints a line to stdout unless --quiet.
+void say(const CommonOptions& options, const std::string& line);
+
+}  // namespace skelnav::cli

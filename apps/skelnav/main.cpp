@@ -1,0 +1,53 @@
+// skelnav: distance-field skeletons and virtual navigation in volumetric data.
+// Dispatches to one subcommand per file (see subcommands.hpp); maps errors to the
+// named exit statuses: 0 ok, 1 internal failure, 2 bad input, 130 cancelled.
+
+#include <cstdio>
+#include <exception>
+
+#include "cli_common.hpp"
+#include "skelnav/core/error.hpp"
+#include "subcommands.hpp"
+
+namespace {
+
+using AddCommand = void (*)(CLI::App&);
+// Order here is the order of `skelnav --help`.
+constexpr AddCommand kCommands[] = {
+    nullptr,
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"skelnav: distance-field skeletons and virtual navigation in CT/MR volumes", "skelnav"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "skelnav 0.1.0");
+  for (AddCommand add : kCommands)
+    if (add) add(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return skelnav::kExitBadInput;
+  } catch (const skelnav::InputError& e) {
+    std::fprintf(stderr, "skelnav: error: %s\n", e.what());
+    return skelnav::kExitBadInput;
+  } catch (const skelnav::Cancelled&) {
+    std::fprintf(stderr, "skelnav: cancelled\n");
+    return skelnav::kExitCancelled;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "skelnav: error: out of memory; try a smaller region or crop the scan\n");
+    return skelnav::kExitInternal;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "skelnav: internal error: %s\n", e.what());
+    return skelnav::kExitInternal;
+  }
+  return skelnav::kExitOk;
+}

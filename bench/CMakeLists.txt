@@ -1,0 +1,10 @@
+# Google Benchmark micro-benchmarks of the hot loops (bench/micro/*.cpp -> skelnav-micro-bench).
+# The side-by-side comparisons with peers are scripts run by `make bench` (bench/run.sh).
+find_package(benchmark QUIET)
+file(GLOB micro_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/micro/*.cpp)
+if(benchmark_FOUND AND micro_sources)
+  add_executable(skelnav-micro-bench ${micro_sources})
+  target_compile_options(skelnav-micro-bench PRIVATE ${SKELNAV_WARNINGS})
+  target_link_libraries(skelnav-micro-bench PRIVATE skelnav_skeleton skelnav_phantom skelnav_segment skelnav_render
+                        benchmark::benchmark benchmark::benchmark_main)
+endif()

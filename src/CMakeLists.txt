@@ -1,0 +1,14 @@
+# Modules in dependency order: core <- io, segment, distance, phantom <- skeleton
+# <- camera <- render <- apps.
+skelnav_module(core DEPS OpenMP::OpenMP_CXX)
+
+skelnav_module(io DEPS skelnav_core nlohmann_json::nlohmann_json PNG::PNG)
+target_link_libraries(skelnav_io PRIVATE ${ITK_LIBRARIES})
+target_include_directories(skelnav_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+
+skelnav_module(segment DEPS skelnav_core)
+skelnav_module(distance DEPS skelnav_core)
+skelnav_module(phantom DEPS skelnav_core)
+skelnav_module(skeleton DEPS skelnav_distance)
+skelnav_module(camera DEPS skelnav_skeleton)
+skelnav_module(render DEPS skelnav_camera)

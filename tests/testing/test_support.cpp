@@ -1,0 +1,45 @@
+#include "testing/test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+namespace skelnav::testing {
+
+std::filesystem::path shared_data_dir() {
+  if (const char* env = std::getenv("SKELNAV_DATA_DIR")) return env;
+  return SKELNAV_SHARED_DATA_DIR;
+}
+
+bool has_shared_data(const std::string& relative) { return std::filesystem::exists(shared_data_dir() / relative); }
+
+std::filesystem::path shared_data(const std::string& relative) { return shared_data_dir() / relative; }
+
+std::filesystem::path scratch_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "no_test";
+  for (char& c : name)
+    if (c == '/') c = '_';
+  const auto dir = std::filesystem::temp_directory_path() / "skelnav-tests" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+CommandResult run_cli(const std::string& args) {
+  const std::string command = std::string("'") + SKELNAV_CLI + "' " + args + " 2>&1";
+  CommandResult result;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
+  if (!pipe) return result;
+  std::array<char, 4096> buffer{};
+  size_t n = 0;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe.get())) > 0) result.output.append(buffer.data(), n);
+  const int status = pclose(pipe.release());
+  result.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+}  // namespace skelnav::testing

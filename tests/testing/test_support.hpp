@@ -1,0 +1,37 @@
+#pragma once
+// Helpers every test suite shares: where the real scans are, a scratch folder per
+// test, and running the skelnav command line.
+
+#include <filesystem>
+#include <string>
+
+namespace skelnav::testing {
+
+/// ../shared/data (or $SKELNAV_DATA_DIR); empty path when absent.
+std::filesystem::path shared_data_dir();
+
+/// The chest CT DICOM folder or the TotalSegmentator folder; calls GTEST_SKIP-worthy
+/// check through has_shared_data().
+bool has_shared_data(const std::string& relative);
+std::filesystem::path shared_data(const std::string& relative);
+
+/// A fresh empty folder for the running test, removed at the next call of the same test.
+std::filesystem::path scratch_dir();
+
+struct CommandResult {
+  int exit_status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+/// Runs `skelnav ARGS` (ARGS already shell-quoted by the caller) and captures its output.
+CommandResult run_cli(const std::string& args);
+
+}  // namespace skelnav::testing
+
+/// Skips the current test with a clear message when a shared data set is absent.
+#define SKELNAV_REQUIRE_SHARED_DATA(relative)                                                   \
+  do {                                                                                          \
+    if (!::skelnav::testing::has_shared_data(relative))                                         \
+      GTEST_SKIP() << "shared data '" << (relative) << "' not found under "                     \
+                   << ::skelnav::testing::shared_data_dir() << " (set SKELNAV_DATA_DIR to use it)"; \
+  } while (0)
