@@ -1,0 +1,117 @@
+#pragma once
+// Synthetic CT-like volumes with analytic ground truth (issue 4, "Phantoms").
+//
+// Sections: truth data (PhantomCurve, PhantomTruth) · the phantom (Phantom) ·
+// options and generators (colon, tree, ribcage) · truth JSON.
+//
+// Each generator returns a CT volume in HU (float), the analytic navigable region as a
+// 0/1 mask on the same grid, and the truth: the centerline curves in mm (LPS, the
+// volume's geometry maps them to continuous ijk) with the tube radius along them,
+// and the tips of every branch.
+//
+//   colon   : a tortuous closed tube from a "rectum" (low slices, small k) to a "cecum";
+//             air lumen near -1000 HU, a wall ~40 HU a few mm thick, fat ~-100 HU around,
+//             a soft-tissue body outline (so the air outside the body is separate), noise.
+//             Default (scale 1): 512x512x361 at 0.7x0.7x1.0 mm, about 1.5-2 m long, radius
+//             about 8-25 mm with haustral folds, about 3M lumen voxels. The axis keeps a
+//             clearance from itself (non-adjacent parts) larger than twice (radius + wall).
+//             lumen = the air inside the tube.
+//   tree    : a branching tube tree (airway-like): a trunk from the top slice downward,
+//             `levels` levels of bifurcations, radius shrinking per level; air lumen in
+//             soft tissue inside a body outline. lumen = the air inside the tree.
+//   ribcage : a spine (vertical cylinder of bone) with `ribs` curved ribs attached in
+//             left/right pairs; bone 400-1000 HU in soft tissue. lumen = the bone.
+//
+// Truth: curves[0] is the main centerline from the source end (rectum for the colon,
+// trachea top for the tree, spine bottom for the ribcage) to the far end; curves[i>0]
+// are branches (level >= 1, parent = index of the curve they leave), each ordered from
+// its attachment point to its tip. tips_mm holds the free end of every curve except the
+// source end of curves[0] (so for the colon: just the cecum end). Points are dense
+// (spacing <= half the smallest voxel spacing). radius_mm[i] is the analytic radius of
+// the navigable tube at points_mm[i] (the wall/bone surface is at that distance from the
+// curve, measured perpendicular to it).
+//
+// Determinism: the result depends only on the options (the seed drives a fixed
+// std::mt19937 stream; noise is a hash of the voxel index and the seed), never on
+// ctx.threads. Cost: O(voxels) for the background fill plus O(tube volume) for the
+// rasterisation (each tube segment is drawn only inside its bounding box); scale 1 colon:
+// 94M voxels, about 470 MB (float CT + byte mask), a few seconds on 2 cores.
+// Bad options (scale <= 0 or too small to hold the shape, levels/ribs out of range)
+// throw InputError.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "skelnav/core/run_context.hpp"
+#include "skelnav/core/vec3.hpp"
+#include "skelnav/core/volume.hpp"
+
+namespace skelnav {
+
+/// One analytic centerline: a dense polyline (mm, LPS) with the tube radius at each point.
+struct PhantomCurve {
+  std::vector<Vec3> points_mm;
+  std::vector<double> radius_mm;  // same length as points_mm
+  int level = 0;                  // 0: main centerline; >= 1: branch level
+  int parent = -1;                // index in PhantomTruth::curves of the curve it leaves; -1 for curve 0
+  /// Length along the polyline (mm).
+  double length_mm() const;
+};
+
+struct PhantomTruth {
+  std::vector<PhantomCurve> curves;  // curves[0]: main centerline, source end -> far end
+  std::vector<Vec3> tips_mm;         // free ends of every branch and the far end of curves[0]
+  Vec3 source_mm;                    // first point of curves[0]
+  Vec3 end_mm;                       // last point of curves[0]
+};
+
+struct Phantom {
+  std::string kind;   // "colon", "tree", "ribcage"
+  ScalarVolume ct;    // HU
+  MaskVolume lumen;   // 1 = navigable (analytic air lumen / bone), 0 elsewhere; same grid as ct
+  PhantomTruth truth;
+};
+
+struct ColonPhantomOptions {
+  uint32_t seed = 0;
+  double scale = 1.0;         // 1: paper scale (512x512x361 at 0.7x0.7x1.0 mm); lengths and dims scale with it
+  double noise_hu = 20.0;     // standard deviation of the Gaussian noise (0: none)
+  double min_radius_mm = 8.0;   // at scale 1; multiplied by scale
+  double max_radius_mm = 25.0;  // at scale 1; multiplied by scale
+  double wall_mm = 3.0;         // at scale 1; multiplied by scale
+  double fold_depth = 0.35;     // haustral folds: relative constriction of the radius (0: none)
+  double fold_period_mm = 30.0; // at scale 1; multiplied by scale
+};
+
+struct TreePhantomOptions {
+  uint32_t seed = 0;
+  double scale = 1.0;      // 1: 256x256x256 at 1 mm
+  int levels = 3;          // bifurcation levels (1..4); branches of level 1..levels
+  double noise_hu = 20.0;
+  double trunk_radius_mm = 9.0;  // at scale 1; each level multiplies it by about 0.7
+};
+
+struct RibcagePhantomOptions {
+  uint32_t seed = 0;
+  double scale = 1.0;      // 1: 512x512x247 at 0.7x0.7x1.25 mm (the paper's second experiment)
+  int ribs = 24;           // even, 2..26: ribs/2 pairs along the spine
+  double noise_hu = 20.0;
+};
+
+Phantom make_colon_phantom(const ColonPhantomOptions& options = {}, const RunContext& ctx = {});
+Phantom make_tree_phantom(const TreePhantomOptions& options = {}, const RunContext& ctx = {});
+Phantom make_ribcage_phantom(const RibcagePhantomOptions& options = {}, const RunContext& ctx = {});
+
+/// Builds the phantom named `kind` ("colon", "tree", "ribcage") with its default options
+/// but the given seed and scale; unknown kind -> InputError naming the known ones.
+Phantom make_phantom(const std::string& kind, uint32_t seed, double scale, const RunContext& ctx = {});
+
+/// The truth as JSON text (format "skelnav-phantom-truth", version 1; see docs/phantoms.md):
+/// volume geometry, source/end, tips, and every curve in mm and in continuous ijk with radius.
+std::string phantom_truth_json(const Phantom& phantom);
+/// Writes phantom_truth_json atomically (no partial file on failure).
+void write_phantom_truth_json(const Phantom& phantom, const std::filesystem::path& path);
+
+}  // namespace skelnav
