@@ -23,7 +23,7 @@ find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 
 # Warnings for our own code only (third-party headers are included as SYSTEM).
-set(SKELNAV_WARNINGS -Wall -Wextra)
+set(SKELNAV_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
 
 # Shared data (real scans) used by tests and benchmarks when present.
 set(SKELNAV_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the shared real scans")

@@ -1,10 +1,17 @@
 #pragma once
-// The paper's §2: minimum-cost spanning tree over the region's 26-neighbour graph
-// (Dijkstra, DFB cost), then the main centerline and its branches (Steps 1-3).
+// The paper's §2: a minimum-cost spanning (MCS) tree over the region's 26-neighbour
+// graph (Dijkstra from a source S, each edge direction weighted by the DFB cost
+// 1/dfb of the voxel it points to), the distance from source (DFS) accumulated as
+// dfs(B) = dfs(C) + |B - C| in mm, then the main centerline (trace back from the end E
+// to S) and its branches (Steps 1-3, O(N)), recursively to a chosen level.
+//
+// Index space: region indices (core/region.hpp). Ties are broken by region index,
+// so the result is deterministic.
 
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "skelnav/core/region.hpp"
@@ -13,12 +20,79 @@
 
 namespace skelnav {
 
+/// How an edge C -> B is weighted.
+enum class EdgeCost {
+  kInverseDfb,        // paper: 1 / dfb(B), whatever the edge's length (default)
+  kLengthOverDfb,     // alternative: |B - C| / dfb(B), a true path integral of 1/dfb
+};
+
 /// The minimum-cost spanning tree from a source voxel. Indices are region indices.
+/// Memory: 12 bytes per region voxel.
 struct McsTree {
   int64_t source = -1;
   std::vector<int32_t> parent;      // -1 for the source and for voxels not reached
   std::vector<float> dfs_mm;        // distance from source along the tree (mm); -1 if not reached
-  std::vector<int32_t> order;       // region indices in the order they left the heap
+  std::vector<int32_t> order;       // reached region indices in the order they left the heap
 };
+
+/// Dijkstra from `source` over the 26-neighbour graph of the region. With the
+/// paper's cost every voxel's cost is final when first discovered (all edges into a
+/// voxel weigh the same), so each voxel enters the heap once: O(N log N) time.
+/// Voxels not connected to the source stay unreached (parent -1, dfs -1).
+/// `dfb_mm` holds one positive value per region voxel. Serial (Dijkstra is).
+McsTree build_mcs_tree(const Region& region, std::span<const float> dfb_mm, int64_t source,
+                       EdgeCost cost = EdgeCost::kInverseDfb, const RunContext& ctx = {});
+
+/// Which end of the region an automatic source prefers.
+enum class SourceSide {
+  kFarthest,      // no preference: an end of a two-sweep farthest-point search (default)
+  kLowestSlice,   // the end with the smaller k (e.g. the rectum in a supine abdominal CT)
+  kHighestSlice,  // the end with the larger k (e.g. the top of the trachea)
+};
+
+struct SkeletonOptions {
+  std::optional<int64_t> source;         // region index of S; automatic when absent
+  std::optional<int64_t> end;            // region index of E; the voxel of maximum DFS when absent
+  SourceSide source_side = SourceSide::kFarthest;
+  /// A branch is kept when dfs(T) - dfs(B) exceeds this (mm). <= 0: automatic, twice
+  /// the largest DFB on the main centerline (the side sub-trees that merely reach
+  /// the wall of a tube are up to about one radius long).
+  double min_branch_length_mm = 0;
+  /// Our addition to the paper's length test: a tip T must also lie outside the tube
+  /// of the paths found so far, |T - Q| > ratio * dfb(Q) for every path point Q. The
+  /// MCS tree has side sub-trees that run alongside a path near its ends and in
+  /// bulges; their length can pass any small threshold, but their tips stay inside
+  /// the tube. 0 gives the paper's pure length test.
+  double tip_clearance_ratio = 2.0;
+  int levels = 1;                        // 0: centerline only; 1: the paper's first-level skeleton
+  EdgeCost edge_cost = EdgeCost::kInverseDfb;
+};
+
+/// The automatic source: two sweeps of farthest points. Sweep 1 runs a breadth-first
+/// search (26-neighbour steps) from the voxel of largest DFB; its last voxel A is an
+/// end of the region. Sweep 2 builds the MCS tree from A; its voxel of largest DFS,
+/// B, is the other end. S = A, or whichever of A and B the side preference picks.
+/// `tree_from_source`, when given, receives the MCS tree from the chosen S if it was
+/// built on the way (saves a Dijkstra). Cost: O(N) + one or two MCS trees.
+int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, SourceSide side, EdgeCost cost,
+                         const RunContext& ctx = {}, McsTree* tree_from_source = nullptr);
+
+/// Main centerline from `end` to the tree's source: region indices, 26-connected,
+/// no voxel twice. Empty when `end` was not reached.
+std::vector<int64_t> trace_to_source(const McsTree& tree, int64_t end);
+
+/// The whole §2 pipeline: MCS tree, centerline, branches to options.levels.
+/// Timings of each stage go to skeleton.timings_s ("mcs", "centerline", "branches").
+/// The region must be non-empty; voxels not connected to S are ignored (a region is
+/// expected to be one connected component, as the paper assumes).
+Skeleton skeletonize(const Region& region, std::span<const float> dfb_mm, const SkeletonOptions& options = {},
+                     const RunContext& ctx = {});
+
+/// Same, reusing an MCS tree already built from options.source.
+Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
+                               const SkeletonOptions& options = {}, const RunContext& ctx = {});
+
+std::string to_string(EdgeCost cost);
+std::string to_string(SourceSide side);
 
 }  // namespace skelnav

@@ -1,0 +1,134 @@
+// Minimum-cost spanning tree (paper §2.2): Dijkstra over the region's 26-neighbour
+// graph with the DFB cost, accumulating the distance from source.
+
+#include <cassert>
+#include <limits>
+#include <queue>
+
+#include "skelnav/core/neighbourhood.hpp"
+#include "skelnav/skeleton/skeletonize.hpp"
+
+namespace skelnav {
+namespace {
+
+struct HeapEntry {
+  double cost;
+  int32_t voxel;
+  // std::priority_queue pops the largest: invert so the smallest (cost, index) comes first.
+  bool operator<(const HeapEntry& o) const { return cost != o.cost ? cost > o.cost : voxel > o.voxel; }
+};
+
+McsTree empty_tree(int64_t n, int64_t source) {
+  McsTree tree;
+  tree.source = source;
+  tree.parent.assign(static_cast<size_t>(n), -1);
+  tree.dfs_mm.assign(static_cast<size_t>(n), -1.0f);
+  tree.order.reserve(static_cast<size_t>(n));
+  return tree;
+}
+
+// The paper's cost: every edge into B weighs 1/dfb(B), so the first discovery of B
+// (from the first of its neighbours to leave the heap) already has its final cost.
+// Each voxel is pushed exactly once; no decrease-key, no stale entries.
+void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, McsTree& tree,
+                          const RunContext& ctx) {
+  const auto nbrs = neighbours26(region.box_geometry());
+  const int64_t n = region.size();
+  std::vector<HeapEntry> storage;
+  storage.reserve(1024);
+  std::priority_queue<HeapEntry> heap(std::less<HeapEntry>{}, std::move(storage));
+  tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
+  heap.push({1.0 / dfb_mm[static_cast<size_t>(tree.source)], static_cast<int32_t>(tree.source)});
+  const int64_t report_every = std::max<int64_t>(1, n / 100);
+  while (!heap.empty()) {
+    const HeapEntry top = heap.top();
+    heap.pop();
+    const int32_t c = top.voxel;
+    tree.order.push_back(c);
+    if (static_cast<int64_t>(tree.order.size()) % report_every == 0)
+      ctx.report("minimum-cost tree", static_cast<double>(tree.order.size()) / static_cast<double>(n));
+    const int64_t box_c = region.box_index_of(c);
+    const float dfs_c = tree.dfs_mm[static_cast<size_t>(c)];
+    for (const Neighbour& nb : nbrs) {
+      const int64_t b = region.region_index(box_c + nb.offset);
+      if (b < 0 || b == tree.source || tree.parent[static_cast<size_t>(b)] >= 0) continue;
+      tree.parent[static_cast<size_t>(b)] = c;
+      tree.dfs_mm[static_cast<size_t>(b)] = dfs_c + static_cast<float>(nb.length_mm);
+      heap.push({top.cost + 1.0 / dfb_mm[static_cast<size_t>(b)], static_cast<int32_t>(b)});
+    }
+  }
+}
+
+// Edge weights that depend on the edge: the textbook Dijkstra with lazy deletion.
+void dijkstra_length_over_dfb(const Region& region, std::span<const float> dfb_mm, McsTree& tree,
+                              const RunContext& ctx) {
+  const auto nbrs = neighbours26(region.box_geometry());
+  const int64_t n = region.size();
+  std::vector<double> cost(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  std::vector<uint8_t> settled(static_cast<size_t>(n), 0);
+  std::priority_queue<HeapEntry> heap;
+  cost[static_cast<size_t>(tree.source)] = 0;
+  tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
+  heap.push({0.0, static_cast<int32_t>(tree.source)});
+  const int64_t report_every = std::max<int64_t>(1, n / 100);
+  while (!heap.empty()) {
+    const HeapEntry top = heap.top();
+    heap.pop();
+    const int32_t c = top.voxel;
+    if (settled[static_cast<size_t>(c)]) continue;
+    settled[static_cast<size_t>(c)] = 1;
+    tree.order.push_back(c);
+    if (static_cast<int64_t>(tree.order.size()) % report_every == 0)
+      ctx.report("minimum-cost tree", static_cast<double>(tree.order.size()) / static_cast<double>(n));
+    const int64_t box_c = region.box_index_of(c);
+    for (const Neighbour& nb : nbrs) {
+      const int64_t b = region.region_index(box_c + nb.offset);
+      if (b < 0 || settled[static_cast<size_t>(b)]) continue;
+      const double candidate = top.cost + nb.length_mm / dfb_mm[static_cast<size_t>(b)];
+      // Equal costs keep the earlier parent: the one that left the heap first.
+      if (candidate < cost[static_cast<size_t>(b)]) {
+        cost[static_cast<size_t>(b)] = candidate;
+        tree.parent[static_cast<size_t>(b)] = c;
+        tree.dfs_mm[static_cast<size_t>(b)] = tree.dfs_mm[static_cast<size_t>(c)] + static_cast<float>(nb.length_mm);
+        heap.push({candidate, static_cast<int32_t>(b)});
+      }
+    }
+  }
+}
+
+}  // namespace
+
+McsTree build_mcs_tree(const Region& region, std::span<const float> dfb_mm, int64_t source, EdgeCost cost,
+                       const RunContext& ctx) {
+  assert(source >= 0 && source < region.size());
+  assert(static_cast<int64_t>(dfb_mm.size()) == region.size());
+  assert(region.size() < std::numeric_limits<int32_t>::max());
+  McsTree tree = empty_tree(region.size(), source);
+  if (cost == EdgeCost::kInverseDfb)
+    dijkstra_inverse_dfb(region, dfb_mm, tree, ctx);
+  else
+    dijkstra_length_over_dfb(region, dfb_mm, tree, ctx);
+  ctx.report("minimum-cost tree", 1.0);
+  return tree;
+}
+
+std::vector<int64_t> trace_to_source(const McsTree& tree, int64_t end) {
+  std::vector<int64_t> path;
+  if (end != tree.source && tree.parent[static_cast<size_t>(end)] < 0) return path;
+  for (int64_t v = end; v >= 0; v = tree.parent[static_cast<size_t>(v)]) path.push_back(v);
+  return path;
+}
+
+std::string to_string(EdgeCost cost) {
+  return cost == EdgeCost::kInverseDfb ? "inverse-dfb" : "length-over-dfb";
+}
+
+std::string to_string(SourceSide side) {
+  switch (side) {
+    case SourceSide::kLowestSlice: return "lowest-slice";
+    case SourceSide::kHighestSlice: return "highest-slice";
+    default: return "farthest";
+  }
+}
+
+}  // namespace skelnav

@@ -1,0 +1,238 @@
+// Centerline and branch extraction from the MCS tree (paper §2.3), and the
+// automatic choice of the source.
+//
+//   automatic_source       two-sweep farthest points
+//   extract_branches       Steps 1-3, recursively by level
+//   skeletonize            the whole pipeline with stage timings
+
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+
+#include "skelnav/core/neighbourhood.hpp"
+#include "skelnav/skeleton/skeletonize.hpp"
+
+namespace skelnav {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+int64_t deepest_voxel(std::span<const float> dfb_mm) {
+  // First maximum in region order: deterministic.
+  return std::max_element(dfb_mm.begin(), dfb_mm.end()) - dfb_mm.begin();
+}
+
+// Last voxel dequeued by a breadth-first search in 26-neighbour steps: one of the
+// farthest in steps, deterministic since neighbours are visited in a fixed order.
+int64_t farthest_by_steps(const Region& region, int64_t start) {
+  const auto nbrs = neighbours26(region.box_geometry());
+  std::vector<uint8_t> seen(static_cast<size_t>(region.size()), 0);
+  std::vector<int32_t> queue;
+  queue.reserve(static_cast<size_t>(region.size()));
+  queue.push_back(static_cast<int32_t>(start));
+  seen[static_cast<size_t>(start)] = 1;
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int64_t box_c = region.box_index_of(queue[head]);
+    for (const Neighbour& nb : nbrs) {
+      const int64_t b = region.region_index(box_c + nb.offset);
+      if (b < 0 || seen[static_cast<size_t>(b)]) continue;
+      seen[static_cast<size_t>(b)] = 1;
+      queue.push_back(static_cast<int32_t>(b));
+    }
+  }
+  return queue.back();
+}
+
+int64_t max_dfs_voxel(const McsTree& tree) {
+  int64_t best = tree.source;
+  for (int32_t v : tree.order)
+    if (tree.dfs_mm[static_cast<size_t>(v)] > tree.dfs_mm[static_cast<size_t>(best)] ||
+        (tree.dfs_mm[static_cast<size_t>(v)] == tree.dfs_mm[static_cast<size_t>(best)] && v < best))
+      best = v;
+  return best;
+}
+
+// For every reached voxel, the voxel of largest DFS in its sub-tree (ties: smaller
+// index). One pass over the heap order backwards: children leave the heap after
+// their parents. O(N).
+std::vector<int32_t> subtree_tips(const McsTree& tree) {
+  std::vector<int32_t> tip(tree.parent.size());
+  for (size_t v = 0; v < tip.size(); ++v) tip[v] = static_cast<int32_t>(v);
+  for (auto it = tree.order.rbegin(); it != tree.order.rend(); ++it) {
+    const int32_t v = *it;
+    const int32_t p = tree.parent[static_cast<size_t>(v)];
+    if (p < 0) continue;
+    const int32_t tv = tip[static_cast<size_t>(v)], tp = tip[static_cast<size_t>(p)];
+    const float dv = tree.dfs_mm[static_cast<size_t>(tv)], dp = tree.dfs_mm[static_cast<size_t>(tp)];
+    if (dv > dp || (dv == dp && tv < tp)) tip[static_cast<size_t>(p)] = tv;
+  }
+  return tip;
+}
+
+SkeletonPath make_path(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
+                       const std::vector<int64_t>& voxels) {
+  SkeletonPath path;
+  path.ijk.reserve(voxels.size());
+  for (int64_t v : voxels) {
+    path.ijk.push_back(region.scan_ijk_of(v));
+    path.xyz_mm.push_back(region.mm_of(v));
+    path.radius_mm.push_back(dfb_mm[static_cast<size_t>(v)]);
+    path.dfs_mm.push_back(tree.dfs_mm[static_cast<size_t>(v)]);
+  }
+  return path;
+}
+
+struct PathVoxels {
+  std::vector<int64_t> voxels;  // region indices, as ordered in the SkeletonPath
+  int id;
+  int level;
+};
+
+// True when the tip lies outside every ball (centre Q, radius ratio * dfb(Q)) of the
+// paths found so far. O(total path points).
+bool tip_is_clear(const Region& region, std::span<const float> dfb_mm, const std::vector<PathVoxels>& paths,
+                  int64_t tip, double ratio) {
+  if (ratio <= 0) return true;
+  const Vec3 t = region.mm_of(tip);
+  for (const PathVoxels& path : paths)
+    for (int64_t q : path.voxels) {
+      const double reach = ratio * dfb_mm[static_cast<size_t>(q)];
+      const Vec3 d = t - region.mm_of(q);
+      if (dot(d, d) <= reach * reach) return false;
+    }
+  return true;
+}
+
+// Steps 1-3 for one path: every tree child B of a path voxel C that is not on a
+// path roots a side sub-tree whose tip T has the largest DFS; it is a branch when
+// dfs(T) - dfs(B) > min_length_mm. The branch runs from T back to C.
+void find_branches_of(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
+                      const std::vector<int32_t>& tip, const std::vector<PathVoxels>& known, size_t parent,
+                      const SkeletonOptions& options, double min_length_mm, std::vector<uint8_t>& on_path,
+                      std::vector<PathVoxels>& found, int& next_id) {
+  const PathVoxels& parent_path = known[parent];
+  const auto nbrs = neighbours26(region.box_geometry());
+  // The attachment voxel of a branch (last entry) belongs to its parent path: skip it.
+  const size_t scan_end = parent_path.level == 0 ? parent_path.voxels.size() : parent_path.voxels.size() - 1;
+  for (size_t index = 0; index < scan_end; ++index) {
+    const int64_t c = parent_path.voxels[index];
+    const int64_t box_c = region.box_index_of(c);
+    for (const Neighbour& nb : nbrs) {
+      const int64_t b = region.region_index(box_c + nb.offset);
+      if (b < 0 || tree.parent[static_cast<size_t>(b)] != c || on_path[static_cast<size_t>(b)]) continue;
+      const int32_t t = tip[static_cast<size_t>(b)];
+      const double len = tree.dfs_mm[static_cast<size_t>(t)] - tree.dfs_mm[static_cast<size_t>(b)];
+      if (!(len > min_length_mm)) continue;
+      if (!tip_is_clear(region, dfb_mm, known, t, options.tip_clearance_ratio) ||
+          !tip_is_clear(region, dfb_mm, found, t, options.tip_clearance_ratio))
+        continue;
+      PathVoxels branch{{}, next_id++, parent_path.level + 1};
+      for (int64_t v = t; v != c; v = tree.parent[static_cast<size_t>(v)]) {
+        branch.voxels.push_back(v);
+        on_path[static_cast<size_t>(v)] = 1;
+      }
+      branch.voxels.push_back(c);
+      found.push_back(std::move(branch));
+    }
+  }
+}
+
+}  // namespace
+
+int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, SourceSide side, EdgeCost cost,
+                         const RunContext& ctx, McsTree* tree_from_source) {
+  assert(!region.empty());
+  const int64_t a = farthest_by_steps(region, deepest_voxel(dfb_mm));
+  if (side == SourceSide::kFarthest && !tree_from_source) return a;
+  McsTree tree_a = build_mcs_tree(region, dfb_mm, a, cost, ctx);
+  const int64_t b = max_dfs_voxel(tree_a);
+  int64_t chosen = a;
+  if (side == SourceSide::kLowestSlice && region.scan_ijk_of(b)[2] < region.scan_ijk_of(a)[2]) chosen = b;
+  if (side == SourceSide::kHighestSlice && region.scan_ijk_of(b)[2] > region.scan_ijk_of(a)[2]) chosen = b;
+  if (tree_from_source) {
+    *tree_from_source = chosen == a ? std::move(tree_a) : build_mcs_tree(region, dfb_mm, chosen, cost, ctx);
+  }
+  return chosen;
+}
+
+Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
+                               const SkeletonOptions& options, const RunContext& ctx) {
+  Skeleton skeleton;
+  skeleton.volume = region.scan_geometry();
+  skeleton.region_voxels = region.size();
+  const int64_t end = options.end ? *options.end : max_dfs_voxel(tree);
+  skeleton.source_ijk = region.scan_ijk_of(tree.source);
+  skeleton.end_ijk = region.scan_ijk_of(end);
+
+  auto t0 = Clock::now();
+  PathVoxels main{trace_to_source(tree, end), 0, 0};
+  skeleton.paths.push_back(make_path(region, dfb_mm, tree, main.voxels));
+  skeleton.timings_s["centerline"] = seconds_since(t0);
+
+  t0 = Clock::now();
+  double min_length_mm = options.min_branch_length_mm;
+  if (min_length_mm <= 0) {
+    double widest = 0;
+    for (int64_t v : main.voxels) widest = std::max<double>(widest, dfb_mm[static_cast<size_t>(v)]);
+    min_length_mm = 2 * widest;
+  }
+  skeleton.options["min_branch_length_mm_used"] = std::to_string(min_length_mm);
+  if (options.levels > 0 && !main.voxels.empty()) {
+    std::vector<uint8_t> on_path(static_cast<size_t>(region.size()), 0);
+    for (int64_t v : main.voxels) on_path[static_cast<size_t>(v)] = 1;
+    const std::vector<int32_t> tip = subtree_tips(tree);
+    std::vector<PathVoxels> all{main};
+    int next_id = 1;
+    // Breadth first over levels: the paths of level L are scanned for level L + 1.
+    size_t level_begin = 0;
+    for (int level = 1; level <= options.levels; ++level) {
+      const size_t level_end = all.size();
+      for (size_t p = level_begin; p < level_end; ++p) {
+        std::vector<PathVoxels> found;
+        find_branches_of(region, dfb_mm, tree, tip, all, p, options, min_length_mm, on_path, found, next_id);
+        for (PathVoxels& branch : found) {
+          SkeletonPath path = make_path(region, dfb_mm, tree, branch.voxels);
+          path.id = branch.id;
+          path.level = branch.level;
+          path.parent = all[p].id;
+          const int64_t attach = branch.voxels.back();
+          path.parent_index =
+              std::find(all[p].voxels.begin(), all[p].voxels.end(), attach) - all[p].voxels.begin();
+          skeleton.paths.push_back(std::move(path));
+          all.push_back(std::move(branch));
+        }
+      }
+      level_begin = level_end;
+      ctx.report("branches", static_cast<double>(level) / options.levels);
+    }
+  }
+  skeleton.timings_s["branches"] = seconds_since(t0);
+  skeleton.options["levels"] = std::to_string(options.levels);
+  skeleton.options["tip_clearance_ratio"] = std::to_string(options.tip_clearance_ratio);
+  skeleton.options["edge_cost"] = "\"" + to_string(options.edge_cost) + "\"";
+  return skeleton;
+}
+
+Skeleton skeletonize(const Region& region, std::span<const float> dfb_mm, const SkeletonOptions& options,
+                     const RunContext& ctx) {
+  assert(!region.empty());
+  auto t0 = Clock::now();
+  McsTree tree;
+  int64_t source = -1;
+  if (options.source) {
+    source = *options.source;
+  } else {
+    source = automatic_source(region, dfb_mm, options.source_side, options.edge_cost, ctx, &tree);
+  }
+  if (tree.source != source) tree = build_mcs_tree(region, dfb_mm, source, options.edge_cost, ctx);
+  const double mcs_s = seconds_since(t0);
+  Skeleton skeleton = skeletonize_with_tree(region, dfb_mm, tree, options, ctx);
+  skeleton.timings_s["mcs"] = mcs_s;
+  skeleton.options["source_side"] = "\"" + to_string(options.source_side) + "\"";
+  skeleton.options["source_given"] = options.source ? "true" : "false";
+  skeleton.options["end_given"] = options.end ? "true" : "false";
+  return skeleton;
+}
+
+}  // namespace skelnav
