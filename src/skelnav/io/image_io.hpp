@@ -3,6 +3,13 @@
 // see only Volume and Geometry, in mm and LPS).
 // Formats: a DICOM series from a directory (GDCM series sorting), NIfTI (.nii,
 // .nii.gz), NRRD (.nrrd, .nhdr), MetaImage (.mha, .mhd).
+//
+// Geometry is the file's own: dims, spacing (mm), origin (mm, LPS: ITK converts
+// NIfTI's RAS), direction cosines (row-major, column c = index axis c). For a DICOM
+// series, slices are sorted by position along the slice normal (GDCM); the spacing
+// along k comes from the slice positions.
+// Cost: the whole image is read once and converted to float (4 bytes per voxel).
+// Thread safety: independent calls on different files may run concurrently.
 
 #include <filesystem>
 #include <string>
@@ -13,18 +20,37 @@
 namespace skelnav {
 
 struct ReadOptions {
-  /// DICOM only: the SeriesInstanceUID to read; empty: the series with the most slices.
+  /// DICOM only: the series to read, given as its SeriesInstanceUID (or GDCM's series
+  /// identifier as `skelnav info` lists it); empty: the series with the most slices
+  /// (ties: the first in GDCM's order). A single DICOM file reads the series holding it.
   std::string series_uid;
 };
 
 /// Reads a 3-D scalar scan; intensities as stored after the rescale (HU for CT).
 /// Throws InputError (what is wrong, what to do) for a missing path, an unreadable
-/// or unsupported format, a 2-D or vector image, or a DICOM folder without a series.
+/// or unsupported format, a 2-D image (or one with a single slice along an axis),
+/// a vector/multi-component image, or a DICOM folder without a series.
 ScalarVolume read_scan(const std::filesystem::path& path, const ReadOptions& options = {});
 
+struct WriteOptions {
+  /// Compress the voxel data (gzip for NRRD/MetaImage; .nii.gz is always compressed,
+  /// .nii never). Deterministic either way.
+  bool compress = true;
+};
+
 /// Writes a field with its geometry; the format follows the extension
-/// (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd). Atomic: no partial file on failure.
-void write_volume(const ScalarVolume& volume, const std::filesystem::path& path);
-void write_volume(const MaskVolume& volume, const std::filesystem::path& path);
+/// (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd). Float volumes are stored as float32,
+/// masks as uint8. Atomic: no partial file on failure (for the detached-header formats
+/// .nhdr/.mhd, the data file is moved into place before the header appears).
+/// Throws InputError for an unknown extension or when the file cannot be written.
+void write_volume(const ScalarVolume& volume, const std::filesystem::path& path, const WriteOptions& options = {});
+void write_volume(const MaskVolume& volume, const std::filesystem::path& path, const WriteOptions& options = {});
+
+/// The extensions write_volume accepts, for messages: ".nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd".
+std::string writable_volume_extensions();
+
+/// Throws InputError unless write_volume can write this file name (by extension), so a
+/// command can reject a bad output name before any work.
+void check_writable_volume_path(const std::filesystem::path& path);
 
 }  // namespace skelnav

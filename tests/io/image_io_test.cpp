@@ -1,0 +1,315 @@
+// Image I/O: round trips in every format (geometry incl. oblique direction and
+// anisotropic spacing, values), header-only info, every read/write error, and the
+// real chest CT DICOM series.
+
+#include "skelnav/io/image_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/io/image_info.hpp"
+#include "testing/test_support.hpp"
+
+namespace skelnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+// An oblique, anisotropic grid: rotation of 30 deg about z then 20 deg about x.
+Geometry oblique_geometry() {
+  Geometry g;
+  g.dims = {7, 5, 4};
+  g.spacing_mm = {0.7, 1.3, 2.5};
+  g.origin_mm = {-12.5, 30.25, 101.0};
+  const double a = 30.0 * M_PI / 180.0, b = 20.0 * M_PI / 180.0;
+  const double rz[9] = {std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1};
+  const double rx[9] = {1, 0, 0, 0, std::cos(b), -std::sin(b), 0, std::sin(b), std::cos(b)};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      double s = 0;
+      for (int k = 0; k < 3; ++k) s += rx[3 * r + k] * rz[3 * k + c];
+      g.direction[static_cast<size_t>(3 * r + c)] = s;
+    }
+  return g;
+}
+
+ScalarVolume ramp(const Geometry& g) {
+  ScalarVolume v(g);
+  for (size_t i = 0; i < v.voxels.size(); ++i) v.voxels[i] = -1000.0f + 3.25f * static_cast<float>(i);
+  return v;
+}
+
+void expect_same_geometry(const Geometry& a, const Geometry& b, double tol) {
+  EXPECT_EQ(a.dims, b.dims);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(a.spacing_mm[i], b.spacing_mm[i], tol) << "spacing " << i;
+    EXPECT_NEAR(a.origin_mm[i], b.origin_mm[i], tol * 10) << "origin " << i;
+  }
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(a.direction[i], b.direction[i], tol) << "direction " << i;
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+}
+
+// A MetaImage with an inline float payload: a hand-made file of any shape.
+void write_meta(const fs::path& p, const std::string& header_lines, size_t floats) {
+  std::string text = "ObjectType = Image\n" + header_lines + "ElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
+  text.append(floats * sizeof(float), '\0');
+  write_text(p, text);
+}
+
+bool only_file_in(const fs::path& dir, const std::string& name) {
+  int n = 0;
+  bool found = false;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++n;
+    found |= e.path().filename() == name;
+  }
+  return n == 1 && found;
+}
+
+class RoundTrip : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RoundTrip, FloatVolumeKeepsGeometryAndValues) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path path = dir / ("field" + GetParam());
+  const ScalarVolume original = ramp(oblique_geometry());
+  write_volume(original, path);
+  ASSERT_TRUE(fs::exists(path));
+  const ScalarVolume back = read_scan(path);
+  // NIfTI stores geometry in float32: a looser tolerance.
+  const double tol = GetParam().find(".nii") != std::string::npos ? 2e-5 : 1e-9;
+  expect_same_geometry(back.geometry, original.geometry, tol);
+  ASSERT_EQ(back.voxels.size(), original.voxels.size());
+  for (size_t i = 0; i < back.voxels.size(); ++i) ASSERT_EQ(back.voxels[i], original.voxels[i]) << i;
+
+  const ImageInfo info = read_image_info(path);
+  EXPECT_EQ(info.component_type, "float32");
+  EXPECT_EQ(info.components, 1);
+  EXPECT_EQ(info.dimension, 3);
+  expect_same_geometry(info.geometry, original.geometry, tol);
+}
+
+TEST_P(RoundTrip, MaskKeepsGeometryAndValuesAsUint8) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path path = dir / ("mask" + GetParam());
+  Geometry g = oblique_geometry();
+  g.dims = {6, 9, 3};
+  MaskVolume mask(g, 0);
+  for (size_t i = 0; i < mask.voxels.size(); ++i) mask.voxels[i] = static_cast<uint8_t>((i * 7) % 5 == 0 ? i % 256 : 0);
+  write_volume(mask, path);
+  const ImageInfo info = read_image_info(path);
+  EXPECT_EQ(info.component_type, "uint8");
+  const ScalarVolume back = read_scan(path);
+  const double tol = GetParam().find(".nii") != std::string::npos ? 2e-5 : 1e-9;
+  expect_same_geometry(back.geometry, g, tol);
+  for (size_t i = 0; i < mask.voxels.size(); ++i) ASSERT_EQ(back.voxels[i], static_cast<float>(mask.voxels[i]));
+}
+
+TEST_P(RoundTrip, WritingIsDeterministicAndLeavesNoTemporaryFiles) {
+  const fs::path dir = testing::scratch_dir();
+  const ScalarVolume v = ramp(oblique_geometry());
+  const fs::path a = dir / "a" / ("f" + GetParam());
+  const fs::path b = dir / "b" / ("f" + GetParam());
+  fs::create_directories(a.parent_path());
+  fs::create_directories(b.parent_path());
+  write_volume(v, a);
+  write_volume(v, b);
+  auto bytes = [](const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  EXPECT_EQ(bytes(a), bytes(b));
+  // Only the target (and for detached headers its data file) remains.
+  for (const auto& e : fs::directory_iterator(a.parent_path())) {
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().filename().string().find("staging"), std::string::npos) << e.path();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, RoundTrip, ::testing::Values(".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd"),
+                         [](const auto& info) {
+                           std::string s = info.param.substr(1);
+                           for (char& c : s)
+                             if (c == '.') c = '_';
+                           return s;
+                         });
+
+TEST(ImageIo, DetachedHeaderNamesItsFinalDataFile) {
+  const fs::path dir = testing::scratch_dir();
+  write_volume(ramp(oblique_geometry()), dir / "f.mhd", {.compress = false});
+  EXPECT_TRUE(fs::exists(dir / "f.raw"));
+  // The folder can be moved: the header refers to its data file by its final name.
+  fs::rename(dir, dir.string() + "-moved");
+  const ScalarVolume back = read_scan(dir.string() + "-moved/f.mhd");
+  EXPECT_EQ(back.voxels, ramp(oblique_geometry()).voxels);
+  fs::remove_all(dir.string() + "-moved");
+}
+
+TEST(ImageIo, MissingFileIsAnInputError) {
+  const fs::path dir = testing::scratch_dir();
+  try {
+    read_scan(dir / "nope.nii.gz");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_image_info(dir / "nope.nrrd"), InputError);
+}
+
+TEST(ImageIo, UnsupportedFormatIsAnInputError) {
+  const fs::path dir = testing::scratch_dir();
+  write_text(dir / "notes.txt", "hello, not an image\n");
+  try {
+    read_scan(dir / "notes.txt");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unsupported"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ImageIo, CorruptFileIsAnInputError) {
+  const fs::path dir = testing::scratch_dir();
+  write_text(dir / "broken.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 10 10\n");
+  EXPECT_THROW(read_scan(dir / "broken.nrrd"), InputError);
+  write_text(dir / "broken.nii.gz", "garbage garbage garbage");
+  EXPECT_THROW(read_scan(dir / "broken.nii.gz"), InputError);
+  // A truncated payload: header promises 1000 floats, file holds 10.
+  write_meta(dir / "short.mha", "NDims = 3\nDimSize = 10 10 10\n", 10);
+  EXPECT_THROW(read_scan(dir / "short.mha"), InputError);
+  std::string nrrd = "NRRD0004\ntype: float\ndimension: 3\nsizes: 10 10 10\nencoding: raw\nendian: little\n\n";
+  nrrd.append(40, '\0');
+  write_text(dir / "short.nrrd", nrrd);
+  EXPECT_THROW(read_scan(dir / "short.nrrd"), InputError);
+}
+
+TEST(ImageIo, TwoDimensionalImageIsRejected) {
+  const fs::path dir = testing::scratch_dir();
+  write_meta(dir / "slice.mha", "NDims = 2\nDimSize = 8 6\n", 48);
+  const ImageInfo info = read_image_info(dir / "slice.mha");  // info describes it
+  EXPECT_EQ(info.dimension, 2);
+  try {
+    read_scan(dir / "slice.mha");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("2-D"), std::string::npos) << e.what();
+  }
+  // A 3-D file with a single slice is a 2-D image too.
+  write_meta(dir / "one.mha", "NDims = 3\nDimSize = 8 6 1\n", 48);
+  EXPECT_THROW(read_scan(dir / "one.mha"), InputError);
+}
+
+TEST(ImageIo, VectorImageIsRejected) {
+  const fs::path dir = testing::scratch_dir();
+  write_meta(dir / "rgb.mha", "NDims = 3\nDimSize = 4 4 4\nElementNumberOfChannels = 3\n", 3 * 64);
+  const ImageInfo info = read_image_info(dir / "rgb.mha");
+  EXPECT_EQ(info.components, 3);
+  try {
+    read_scan(dir / "rgb.mha");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("vector"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ImageIo, FolderWithoutDicomSeriesIsAnInputError) {
+  const fs::path dir = testing::scratch_dir();
+  fs::create_directories(dir / "empty");
+  fs::create_directories(dir / "text");
+  write_text(dir / "text" / "readme.txt", "no dicom here");
+  for (const char* sub : {"empty", "text"}) {
+    try {
+      read_scan(dir / sub);
+      FAIL() << "no error for " << sub;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("no DICOM series"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(ImageIo, WriteErrorsLeaveNothingBehind) {
+  const fs::path dir = testing::scratch_dir();
+  const ScalarVolume v = ramp(oblique_geometry());
+  EXPECT_THROW(write_volume(v, dir / "field.png"), InputError);
+  EXPECT_THROW(write_volume(v, dir / "field"), InputError);
+  EXPECT_THROW(check_writable_volume_path(dir / "field.vtk"), InputError);
+  EXPECT_NO_THROW(check_writable_volume_path(dir / "field.nii.gz"));
+  EXPECT_THROW(write_volume(v, dir / "missing-folder" / "field.nrrd"), std::exception);
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(ImageIo, ReadingDoesNotTouchTheFile) {
+  const fs::path dir = testing::scratch_dir();
+  write_volume(ramp(oblique_geometry()), dir / "f.nrrd");
+  const auto before = fs::last_write_time(dir / "f.nrrd");
+  read_scan(dir / "f.nrrd");
+  EXPECT_EQ(fs::last_write_time(dir / "f.nrrd"), before);
+  EXPECT_TRUE(only_file_in(dir, "f.nrrd"));
+}
+
+// ------------------------------------------------------------ real data
+
+constexpr const char* kChest = "lidc-idri-0314-chest-ct/dicom";
+
+TEST(ChestCtDicom, HeaderListsOneSeriesWithTheTrueGeometry) {
+  SKELNAV_REQUIRE_SHARED_DATA(kChest);
+  const ImageInfo info = read_image_info(testing::shared_data(kChest));
+  EXPECT_EQ(info.format, "DICOM series");
+  ASSERT_EQ(info.series.size(), 1u);
+  EXPECT_EQ(info.series[0].slices, 275);
+  EXPECT_EQ(info.series[0].uid, "1.3.6.1.4.1.14519.5.2.1.6279.6001.154677396354641150280013275227");
+  EXPECT_EQ(info.series[0].modality, "CT");
+  EXPECT_EQ(info.selected_uid, info.series[0].gdcm_id);
+  EXPECT_EQ(info.component_type, "int16");
+  EXPECT_EQ(info.geometry.dims, (Index3{512, 512, 275}));
+  EXPECT_NEAR(info.geometry.spacing_mm.x, 0.78125, 1e-6);
+  EXPECT_NEAR(info.geometry.spacing_mm.y, 0.78125, 1e-6);
+  EXPECT_NEAR(info.geometry.spacing_mm.z, 1.0, 1e-4);
+  // Axial slices, sorted toward the head (+z in LPS).
+  EXPECT_NEAR(info.geometry.direction[8], 1.0, 1e-6);
+
+  // --series by SeriesInstanceUID selects it; an unknown UID is an InputError naming the known one.
+  EXPECT_NO_THROW(read_image_info(testing::shared_data(kChest), {.series_uid = info.series[0].uid}));
+  try {
+    read_image_info(testing::shared_data(kChest), {.series_uid = "1.2.3"});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(info.series[0].uid), std::string::npos) << e.what();
+  }
+}
+
+TEST(ChestCtDicom, VoxelsAreHounsfieldUnitsWithAirNearMinus1000) {
+  SKELNAV_REQUIRE_SHARED_DATA(kChest);
+  const ScalarVolume ct = read_scan(testing::shared_data(kChest));
+  EXPECT_EQ(ct.geometry.dims, (Index3{512, 512, 275}));
+  EXPECT_NEAR(ct.geometry.spacing_mm.z, 1.0, 1e-4);
+  float lo = 1e9f, hi = -1e9f;
+  int64_t air = 0, bone = 0;
+  for (float v : ct.voxels) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+    air += (v >= -1050 && v <= -950);
+    bone += v > 400;
+  }
+  EXPECT_NEAR(lo, -1000, 50);  // air outside the body, clipped at -1000 by the scanner
+  EXPECT_GT(hi, 1000);          // cortical bone
+  EXPECT_GT(static_cast<double>(air) / static_cast<double>(ct.voxels.size()), 0.2);
+  EXPECT_GT(bone, 100000);
+  // A corner voxel is air outside the body.
+  EXPECT_NEAR(ct.voxels.front(), -1000, 50);
+}
+
+TEST(ChestCtDicom, OneFileReadsItsSeriesHeader) {
+  SKELNAV_REQUIRE_SHARED_DATA(kChest);
+  const ImageInfo info = read_image_info(testing::shared_data(kChest) / "000001.dcm");
+  EXPECT_EQ(info.geometry.dims, (Index3{512, 512, 275}));
+}
+
+}  // namespace
+}  // namespace skelnav
