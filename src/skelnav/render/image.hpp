@@ -39,7 +39,8 @@ struct Image {
 void draw_disk(Image& image, double cx, double cy, double radius_px, Rgba8 colour);
 /// Line of the given width between two points (pixel coordinates); clipped.
 void draw_line(Image& image, double x0, double y0, double x1, double y1, double width_px, Rgba8 colour);
-/// Text in a 5x7 bitmap font (ASCII 32..126; others as '?'), each glyph 6*scale px wide and
+/// Text in a 5x7 bitmap font (digits, capitals — lowercase drawn as capitals — and . , : - + / = % ( ) _ #;
+/// others as '?'), each glyph 6*scale px wide and
 /// 8*scale tall, top-left at (x, y), on a darkened backing box so it reads on any frame.
 void draw_text(Image& image, int x, int y, std::string_view text, Rgba8 colour, int scale = 1);
 /// Width in pixels of draw_text's output.

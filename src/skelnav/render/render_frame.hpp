@@ -10,9 +10,11 @@
 // (early ray termination) or the ray leaves the scan.
 //
 // Space leaping (paper §1's distance field put to work): where the ray is inside the
-// navigable region, the DFB sampled there (trilinear, core/region_field.hpp) minus
-// leap_margin_mm is a distance the ray can jump without passing any non-region voxel, so it
-// jumps; within the margin of the wall it samples finely. This is exact as long as the
+// navigable region, the DFB of the nearest region voxel minus leap_margin_mm is a distance the
+// ray can jump without coming within a voxel cell of any non-region voxel, so it jumps (to
+// the last sample position of the fixed step grid before that distance, so the samples taken
+// are exactly those the ray would take without leaping); within the margin of the wall it
+// samples every step. The default margin (1.5 voxel diagonals) makes this exact as long as the
 // region's voxels are transparent under the transfer function (air lumen with the
 // endoluminal/biopsy presets); a region holding opaque values (e.g. tagged fluid inside a
 // mask) would be seen through — pass an empty dfb_mm to disable leaping.
@@ -75,7 +77,9 @@ struct RenderOptions {
   bool shading = true;
   /// Space leaping inside the region (needs scene.dfb_mm).
   bool space_leaping = true;
-  /// Safety distance to the wall kept by a leap (mm); 0: one voxel diagonal (sqrt(3) * largest spacing).
+  /// Safety distance to the wall kept by a leap (mm); 0: 1.5 voxel diagonals (|spacing| * 1.5), the
+  /// bound that makes leaping exact: a sample whose trilinear cell touches a non-region voxel
+  /// is never skipped.
   double leap_margin_mm = 0;
   double early_termination_alpha = 0.98;
   /// Opacity at which a ray counts as hitting the wall (depth buffer, overlays, pick).

@@ -1,0 +1,463 @@
+// The endoluminal ray caster (see render_frame.hpp for the contract).
+//   1. Validation
+//   2. Frame set-up: camera basis, physical <-> index transforms, opacity-corrected table
+//   3. The ray: leap, sample, classify, shade, composite
+//   4. Frames, interactive quality, pick
+//   5. Skeleton overlay
+
+#include "skelnav/render/render_frame.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/core/parallel.hpp"
+#include "skelnav/render/render_internal.hpp"
+
+namespace skelnav {
+namespace {
+
+std::string vec_text(const Vec3& v) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", v.x, v.y, v.z);
+  return buf;
+}
+
+}  // namespace
+
+// ---- 1. Validation ------------------------------------------------------------------------
+
+void validate_pose(const ScalarVolume& scan, const CameraPose& pose) {
+  if (!is_finite(pose.position_mm)) {
+    throw InputError("camera position " + vec_text(pose.position_mm) + " is not a finite point; give x, y, z in mm");
+  }
+  if (!is_finite(pose.view) || norm(pose.view) < 1e-9) {
+    throw InputError("camera view vector " + vec_text(pose.view) +
+                     " is zero or not finite; give the direction the camera looks along");
+  }
+  if (!is_finite(pose.up) || norm(pose.up) < 1e-9) {
+    throw InputError("camera up vector " + vec_text(pose.up) + " is zero or not finite; give a direction not parallel to view");
+  }
+  if (norm(cross(normalized(pose.view), normalized(pose.up))) < 1e-6) {
+    throw InputError("camera up vector " + vec_text(pose.up) + " is parallel to the view vector " +
+                     vec_text(pose.view) + "; give an up direction across the view");
+  }
+  if (!std::isfinite(pose.fov_deg) || pose.fov_deg <= 0 || pose.fov_deg > 120) {
+    throw InputError("field of view " + std::to_string(pose.fov_deg) + " degrees is outside (0, 120]");
+  }
+  const Geometry& g = scan.geometry;
+  if (g.voxel_count() <= 0) throw InputError("the scan is empty; nothing to render");
+  const Vec3 ijk = g.mm_to_index(pose.position_mm);
+  for (int a = 0; a < 3; ++a) {
+    if (!(ijk[a] >= -0.5 && ijk[a] <= static_cast<double>(g.dims[a]) - 0.5)) {
+      const Vec3 lo = g.index_to_mm({-0.5, -0.5, -0.5});
+      const Vec3 hi = g.index_to_mm({g.dims[0] - 0.5, g.dims[1] - 0.5, g.dims[2] - 0.5});
+      throw InputError("camera position " + vec_text(pose.position_mm) + " mm (voxel " + vec_text(ijk) +
+                       ") lies outside the scan, whose corners are " + vec_text(lo) + " and " + vec_text(hi) +
+                       " mm; place the camera inside the volume");
+    }
+  }
+}
+
+void validate_render_options(const RenderOptions& o) {
+  if (o.width < 1 || o.height < 1 || o.width > 8192 || o.height > 8192) {
+    throw InputError("frame size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                     " is outside 1..8192 pixels per side");
+  }
+  if (!std::isfinite(o.sample_step_mm) || o.sample_step_mm < 0) {
+    throw InputError("sample step " + std::to_string(o.sample_step_mm) + " mm must be positive (or 0 for automatic)");
+  }
+  if (!std::isfinite(o.leap_margin_mm) || o.leap_margin_mm < 0) throw InputError("leap margin must be >= 0 mm");
+  if (!std::isfinite(o.max_distance_mm) || o.max_distance_mm < 0) throw InputError("max distance must be >= 0 mm");
+  if (o.interactive_downscale < 1 || o.interactive_downscale > 16) throw InputError("interactive downscale must be 1..16");
+  if (o.transfer.table.size() != TransferFunction::kTableSize) {
+    throw InputError("the transfer function has no lookup table; build it with make_transfer_function");
+  }
+  if (!(o.hit_alpha > 0 && o.hit_alpha <= 1) || !(o.early_termination_alpha > 0 && o.early_termination_alpha <= 1)) {
+    throw InputError("hit and early-termination opacities must lie in (0, 1]");
+  }
+}
+
+// ---- 2. Frame set-up ------------------------------------------------------------------------
+
+namespace detail {
+
+CameraBasis make_camera_basis(const CameraPose& pose, int width, int height) {
+  CameraBasis b;
+  b.eye_mm = pose.position_mm;
+  b.view = normalized(pose.view);
+  b.right = normalized(cross(b.view, pose.up));  // screen x to the right, y down
+  b.down = cross(b.view, b.right);               // = -up (orthonormalised)
+  b.tan_half_v = std::tan(pose.fov_deg * M_PI / 360.0);
+  b.tan_half_h = b.tan_half_v * width / height;
+  b.width = width;
+  b.height = height;
+  return b;
+}
+
+Vec3 CameraBasis::ray(double x_px, double y_px) const {
+  const double sx = (2.0 * x_px / width - 1.0) * tan_half_h;
+  const double sy = (2.0 * y_px / height - 1.0) * tan_half_v;
+  return normalized(view + right * sx + down * sy);
+}
+
+IndexTransform make_index_transform(const Geometry& g) {
+  IndexTransform t;
+  // ijk = S^-1 R^T (x - o); gradient_mm = R S^-1 gradient_ijk.
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      t.mm_to_ijk[3 * r + c] = g.direction[3 * c + r] / g.spacing_mm[r];
+      t.grad_ijk_to_mm[3 * r + c] = g.direction[3 * r + c] / g.spacing_mm[c];
+    }
+  t.origin_mm = g.origin_mm;
+  return t;
+}
+
+Vec3 IndexTransform::point(const Vec3& x_mm) const { return vector(x_mm - origin_mm); }
+Vec3 IndexTransform::vector(const Vec3& d) const {
+  return {mm_to_ijk[0] * d.x + mm_to_ijk[1] * d.y + mm_to_ijk[2] * d.z,
+          mm_to_ijk[3] * d.x + mm_to_ijk[4] * d.y + mm_to_ijk[5] * d.z,
+          mm_to_ijk[6] * d.x + mm_to_ijk[7] * d.y + mm_to_ijk[8] * d.z};
+}
+Vec3 IndexTransform::gradient_to_mm(const Vec3& g) const {
+  return {grad_ijk_to_mm[0] * g.x + grad_ijk_to_mm[1] * g.y + grad_ijk_to_mm[2] * g.z,
+          grad_ijk_to_mm[3] * g.x + grad_ijk_to_mm[4] * g.y + grad_ijk_to_mm[5] * g.z,
+          grad_ijk_to_mm[6] * g.x + grad_ijk_to_mm[7] * g.y + grad_ijk_to_mm[8] * g.z};
+}
+
+bool clip_ray_to_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t0, double& t1) {
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-300) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return false;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
+
+float ScanSampler::sample(double x, double y, double z) const {
+  x = std::clamp(x, 0.0, max_x);
+  y = std::clamp(y, 0.0, max_y);
+  z = std::clamp(z, 0.0, max_z);
+  int64_t i = static_cast<int64_t>(x), j = static_cast<int64_t>(y), k = static_cast<int64_t>(z);
+  const double fx = x - i, fy = y - j, fz = z - k;
+  const int64_t di = i + 1 < nx ? 1 : 0, dj = j + 1 < ny ? nx : 0, dk = k + 1 < nz ? nxy : 0;
+  const float* p = voxels + i + nx * j + nxy * k;
+  const double c00 = p[0] + fx * (p[di] - p[0]);
+  const double c10 = p[dj] + fx * (p[dj + di] - p[dj]);
+  const double c01 = p[dk] + fx * (p[dk + di] - p[dk]);
+  const double c11 = p[dk + dj] + fx * (p[dk + dj + di] - p[dk + dj]);
+  const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+  return static_cast<float>(c0 + fz * (c1 - c0));
+}
+
+ScanSampler make_sampler(const ScalarVolume& scan) {
+  ScanSampler s;
+  s.voxels = scan.voxels.data();
+  s.nx = scan.geometry.dims[0];
+  s.ny = scan.geometry.dims[1];
+  s.nz = scan.geometry.dims[2];
+  s.nxy = s.nx * s.ny;
+  s.max_x = static_cast<double>(s.nx - 1);
+  s.max_y = static_cast<double>(s.ny - 1);
+  s.max_z = static_cast<double>(s.nz - 1);
+  return s;
+}
+
+RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options, int width,
+                     int height, double step_factor)
+    : scene_(scene), options_(options), basis_(make_camera_basis(pose, width, height)),
+      xf_(make_index_transform(scene.scan.geometry)), sampler_(make_sampler(scene.scan)) {
+  const Geometry& g = scene.scan.geometry;
+  const double min_spacing = std::min({g.spacing_mm.x, g.spacing_mm.y, g.spacing_mm.z});
+  step_mm_ = (options.sample_step_mm > 0 ? options.sample_step_mm : 0.5 * min_spacing) * step_factor;
+  const double diagonal = norm(g.spacing_mm);
+  margin_mm_ = options.leap_margin_mm > 0 ? options.leap_margin_mm : 1.5 * diagonal;
+  leaping_ = options.space_leaping && !scene.dfb_mm.empty() && !scene.region.empty() &&
+             static_cast<int64_t>(scene.dfb_mm.size()) == scene.region.size();
+  box_min_ = to_vec3(scene.region.box_min_ijk());
+  eye_ijk_ = xf_.point(basis_.eye_mm);
+  // Opacity corrected for the step: alpha = 1 - (1 - opacity)^(step / unit distance).
+  const TransferFunction& tf = options.transfer;
+  table_.resize(tf.table.size());
+  const double exponent = step_mm_ / tf.unit_distance_mm;
+  for (size_t i = 0; i < tf.table.size(); ++i) {
+    const auto& e = tf.table[i];
+    const double a = e[3] >= 1 ? 1.0 : 1.0 - std::pow(1.0 - e[3], exponent);
+    table_[i] = {e[0], e[1], e[2], static_cast<float>(a)};
+  }
+  first_opaque_hu_ = tf.first_opaque_hu;
+  max_t_ = options.max_distance_mm > 0 ? options.max_distance_mm : std::numeric_limits<double>::infinity();
+  lo_ = {-0.5, -0.5, -0.5};
+  hi_ = {g.dims[0] - 0.5, g.dims[1] - 0.5, g.dims[2] - 0.5};
+  // Light and material.
+  material_ = tf.material;
+}
+
+// ---- 3. The ray -------------------------------------------------------------------------------
+
+RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats) const {
+  RayResult out;
+  out.depth_mm = std::numeric_limits<float>::infinity();
+  const Vec3 d = xf_.vector(dir_mm);  // index units per mm along the ray
+  double t0 = 0, t1 = max_t_;
+  ++stats.rays;
+  if (!clip_ray_to_box(eye_ijk_, d, lo_, hi_, t0, t1)) return out;
+  const TransferFunction& tf = options_.transfer;
+  const double step = step_mm_;
+  const double hit_alpha = options_.hit_alpha, stop_alpha = options_.early_termination_alpha;
+  const Region& region = scene_.region;
+  const float* dfb = scene_.dfb_mm.data();
+  double r = 0, g = 0, b = 0, a = 0;
+  // Samples at t = k * step (k integer >= ceil(t0 / step)): the same positions with or without leaping.
+  int64_t k = static_cast<int64_t>(std::ceil(t0 / step));
+  const int64_t k_end = static_cast<int64_t>(std::floor(t1 / step));
+  while (k <= k_end) {
+    const double t = k * step;
+    const Vec3 p = eye_ijk_ + d * t;
+    if (leaping_) {
+      const Vec3 q = p - box_min_;
+      const int64_t ri = region.region_index_box_ijk(static_cast<int64_t>(std::floor(q.x + 0.5)),
+                                                     static_cast<int64_t>(std::floor(q.y + 0.5)),
+                                                     static_cast<int64_t>(std::floor(q.z + 0.5)));
+      if (ri >= 0) {
+        const double leap = dfb[ri] - margin_mm_;
+        if (leap >= step) {
+          k += static_cast<int64_t>(leap / step);
+          ++stats.leaps;
+          continue;
+        }
+      }
+    }
+    const float hu = sampler_.sample(p.x, p.y, p.z);
+    ++stats.samples;
+    if (hu >= first_opaque_hu_) {
+      float tt = (hu - tf.hu_min) * tf.table_scale;
+      tt = tt < 0 ? 0 : (tt > TransferFunction::kTableSize - 1 ? TransferFunction::kTableSize - 1 : tt);
+      const auto& e = table_[static_cast<size_t>(tt + 0.5f)];
+      const double alpha = e[3];
+      if (alpha > 0) {
+        double cr = e[0], cg = e[1], cb = e[2];
+        if (options_.shading) {
+          const Vec3 grad_ijk{sampler_.sample(p.x + 1, p.y, p.z) - sampler_.sample(p.x - 1, p.y, p.z),
+                              sampler_.sample(p.x, p.y + 1, p.z) - sampler_.sample(p.x, p.y - 1, p.z),
+                              sampler_.sample(p.x, p.y, p.z + 1) - sampler_.sample(p.x, p.y, p.z - 1)};
+          const Vec3 grad = xf_.gradient_to_mm(grad_ijk);
+          const double gn = norm(grad);
+          double lit = material_.ambient + material_.diffuse, spec = 0;
+          if (gn > 1e-6) {
+            const double ndotl = std::abs(dot(grad, dir_mm)) / gn;  // headlight: light along the view ray
+            lit = material_.ambient + material_.diffuse * ndotl;
+            spec = material_.specular * std::pow(ndotl, static_cast<double>(material_.shininess));
+          }
+          cr = cr * lit + spec;
+          cg = cg * lit + spec;
+          cb = cb * lit + spec;
+        }
+        const double w = (1 - a) * alpha;
+        r += w * cr;
+        g += w * cg;
+        b += w * cb;
+        a += w;
+        if (a >= hit_alpha && !std::isfinite(out.depth_mm)) out.depth_mm = static_cast<float>(t);
+        if (a >= stop_alpha) {
+          ++stats.terminated;
+          break;
+        }
+      }
+    }
+    ++k;
+  }
+  out.r = r;
+  out.g = g;
+  out.b = b;
+  out.a = a;
+  return out;
+}
+
+}  // namespace detail
+
+// ---- 4. Frames, interactive quality, pick ---------------------------------------------------------
+
+namespace {
+
+uint8_t to_byte(double v) { return static_cast<uint8_t>(std::clamp(v * 255.0 + 0.5, 0.0, 255.0)); }
+
+FrameBuffers cast_frame(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options, int width,
+                        int height, double step_factor, const RunContext& ctx) {
+  const detail::RayCaster caster(scene, pose, options, width, height, step_factor);
+  FrameBuffers fb;
+  fb.image = Image(width, height, options.background);
+  fb.depth_mm.assign(static_cast<size_t>(width) * height, std::numeric_limits<float>::infinity());
+  std::vector<RenderStats> row_stats(static_cast<size_t>(height));
+  const double bg_r = options.background.r / 255.0, bg_g = options.background.g / 255.0,
+               bg_b = options.background.b / 255.0;
+  parallel_for(ctx, 0, height, [&](int64_t y) {
+    RenderStats& st = row_stats[static_cast<size_t>(y)];
+    for (int x = 0; x < width; ++x) {
+      const Vec3 dir = caster.basis().ray(x + 0.5, y + 0.5);
+      const detail::RayResult res = caster.cast(dir, st);
+      const double rest = 1 - res.a;
+      const size_t pix = static_cast<size_t>(x) + static_cast<size_t>(width) * static_cast<size_t>(y);
+      uint8_t* q = &fb.image.rgba[4 * pix];
+      q[0] = to_byte(res.r + rest * bg_r);
+      q[1] = to_byte(res.g + rest * bg_g);
+      q[2] = to_byte(res.b + rest * bg_b);
+      q[3] = 255;
+      fb.depth_mm[pix] = res.depth_mm;
+    }
+  });
+  for (const RenderStats& st : row_stats) {
+    fb.stats.rays += st.rays;
+    fb.stats.samples += st.samples;
+    fb.stats.leaps += st.leaps;
+    fb.stats.terminated += st.terminated;
+  }
+  return fb;
+}
+
+}  // namespace
+
+FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options,
+                                  const RunContext& ctx) {
+  validate_render_options(options);
+  validate_pose(scene.scan, pose);
+  FrameBuffers fb;
+  if (options.quality == RenderQuality::interactive && options.interactive_downscale > 1) {
+    const int ds = options.interactive_downscale;
+    const int w = std::max(1, (options.width + ds - 1) / ds), h = std::max(1, (options.height + ds - 1) / ds);
+    FrameBuffers low = cast_frame(scene, pose, options, w, h, 2.0, ctx);
+    fb.image = resize_bilinear(low.image, options.width, options.height);
+    fb.depth_mm.resize(static_cast<size_t>(options.width) * options.height);
+    for (int y = 0; y < options.height; ++y)
+      for (int x = 0; x < options.width; ++x) {
+        const int lx = std::min(w - 1, x * w / options.width), ly = std::min(h - 1, y * h / options.height);
+        fb.depth_mm[static_cast<size_t>(x) + static_cast<size_t>(options.width) * y] =
+            low.depth_mm[static_cast<size_t>(lx) + static_cast<size_t>(w) * ly];
+      }
+    fb.stats = low.stats;
+  } else {
+    fb = cast_frame(scene, pose, options, options.width, options.height, 1.0, ctx);
+  }
+  if (options.draw_overlays) {
+    if (scene.skeleton) draw_skeleton_overlay(fb, *scene.skeleton, pose, options.overlays);
+    if (!options.overlays.caption.empty()) {
+      const int scale = std::max(1, options.height / 256);
+      draw_text(fb.image, 4 * scale, 4 * scale, options.overlays.caption, {255, 255, 255, 255}, scale);
+    }
+  }
+  return fb;
+}
+
+Image render_frame(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options,
+                   const RunContext& ctx) {
+  return render_frame_buffers(scene, pose, options, ctx).image;
+}
+
+Vec3 pixel_ray_direction(const CameraPose& pose, int width, int height, double x_px, double y_px) {
+  return detail::make_camera_basis(pose, width, height).ray(x_px, y_px);
+}
+
+std::optional<ProjectedPoint> project_point(const CameraPose& pose, int width, int height, const Vec3& xyz_mm) {
+  const detail::CameraBasis b = detail::make_camera_basis(pose, width, height);
+  return b.project(xyz_mm);
+}
+
+std::optional<ProjectedPoint> detail::CameraBasis::project(const Vec3& xyz_mm) const {
+  const Vec3 v = xyz_mm - eye_mm;
+  const double z = dot(v, view);
+  if (!(z > 1e-9)) return std::nullopt;
+  ProjectedPoint p;
+  p.x_px = (dot(v, right) / z / tan_half_h + 1.0) * 0.5 * width;
+  p.y_px = (dot(v, down) / z / tan_half_v + 1.0) * 0.5 * height;
+  p.distance_mm = norm(v);
+  return p;
+}
+
+std::optional<Vec3> pick_point_mm(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options,
+                                  double x_px, double y_px) {
+  validate_render_options(options);
+  validate_pose(scene.scan, pose);
+  const detail::RayCaster caster(scene, pose, options, options.width, options.height, 1.0);
+  RenderStats st;
+  const Vec3 dir = caster.basis().ray(x_px, y_px);
+  const detail::RayResult res = caster.cast(dir, st);
+  if (!std::isfinite(res.depth_mm)) return std::nullopt;
+  return pose.position_mm + dir * static_cast<double>(res.depth_mm);
+}
+
+// ---- 5. Skeleton overlay ----------------------------------------------------------------------------
+
+namespace detail {
+
+void draw_polyline_depth_tested(FrameBuffers& fb, const CameraBasis& basis, const std::vector<Vec3>& points,
+                                double width_px, Rgba8 colour, double hidden_blend) {
+  const double near_mm = 0.5;
+  const double radius = std::max(0.5, width_px / 2);
+  const int W = fb.image.width, H = fb.image.height;
+  auto splat = [&](const ProjectedPoint& pp) {
+    const int x0 = std::max(0, static_cast<int>(std::floor(pp.x_px - radius)));
+    const int x1 = std::min(W - 1, static_cast<int>(std::ceil(pp.x_px + radius)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(pp.y_px - radius)));
+    const int y1 = std::min(H - 1, static_cast<int>(std::ceil(pp.y_px + radius)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const double dx = x + 0.5 - pp.x_px, dy = y + 0.5 - pp.y_px;
+        if (dx * dx + dy * dy > radius * radius) continue;
+        const size_t pix = static_cast<size_t>(x) + static_cast<size_t>(W) * y;
+        if (pp.distance_mm <= fb.depth_mm[pix]) {
+          fb.image.set(x, y, colour);
+        } else if (hidden_blend > 0) {
+          Rgba8 c = fb.image.at(x, y);
+          c.r = static_cast<uint8_t>(c.r + hidden_blend * (colour.r - c.r));
+          c.g = static_cast<uint8_t>(c.g + hidden_blend * (colour.g - c.g));
+          c.b = static_cast<uint8_t>(c.b + hidden_blend * (colour.b - c.b));
+          fb.image.set(x, y, c);
+        }
+      }
+  };
+  for (size_t i = 0; i + 1 < points.size() || (points.size() == 1 && i == 0); ++i) {
+    Vec3 a = points[i], b = points.size() == 1 ? points[i] : points[i + 1];
+    // Clip the segment to the half space in front of the camera's near plane.
+    const double za = dot(a - basis.eye_mm, basis.view), zb = dot(b - basis.eye_mm, basis.view);
+    if (za < near_mm && zb < near_mm) continue;
+    if (za < near_mm) a = a + (b - a) * ((near_mm - za) / (zb - za));
+    if (zb < near_mm) b = b + (a - b) * ((near_mm - zb) / (za - zb));
+    const auto pa = basis.project(a), pb = basis.project(b);
+    if (!pa || !pb) continue;
+    const double length_px = std::hypot(pb->x_px - pa->x_px, pb->y_px - pa->y_px);
+    if (!std::isfinite(length_px)) continue;
+    const int n = std::clamp(static_cast<int>(std::ceil(length_px / std::max(0.5, radius * 0.5))), 1, 4096);
+    for (int s = 0; s <= n; ++s) {
+      const auto pp = basis.project(a + (b - a) * (static_cast<double>(s) / n));
+      if (pp) splat(*pp);
+    }
+  }
+}
+
+}  // namespace detail
+
+void draw_skeleton_overlay(FrameBuffers& buffers, const Skeleton& skeleton, const CameraPose& pose,
+                           const OverlayOptions& overlays) {
+  if (buffers.depth_mm.size() != static_cast<size_t>(buffers.image.width) * buffers.image.height) return;
+  const detail::CameraBasis basis = detail::make_camera_basis(pose, buffers.image.width, buffers.image.height);
+  // Branches first, so the centerline stays on top where they meet.
+  for (int pass = 0; pass < 2; ++pass)
+    for (const SkeletonPath& path : skeleton.paths) {
+      const bool main = path.level == 0;
+      if (pass == 0 && (main || !overlays.branches)) continue;
+      if (pass == 1 && (!main || !overlays.centerline)) continue;
+      detail::draw_polyline_depth_tested(buffers, basis, path.xyz_mm, overlays.line_width_px,
+                                         main ? overlays.centerline_colour : overlays.branch_colour, 0.0);
+    }
+}
+
+}  // namespace skelnav

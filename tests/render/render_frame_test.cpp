@@ -1,0 +1,218 @@
+// The ray caster against analytic truth on a straight tube: wall depth, leaping exactness,
+// thread independence, overlay occlusion, pick, pose validation, interactive quality.
+
+#include "skelnav/render/render_frame.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "render_fixtures.hpp"
+#include "skelnav/core/error.hpp"
+#include "skelnav/render/overview.hpp"
+
+namespace skelnav {
+namespace {
+
+CameraPose axis_pose(const test::TubeScene& s, double x_mm, double fov_deg = 90) {
+  CameraPose p;
+  p.position_mm = s.axis_point_mm + Vec3{x_mm, 0, 0};
+  p.view = {1, 0, 0};
+  p.up = {0, 0, 1};
+  p.fov_deg = fov_deg;
+  return p;
+}
+
+RenderOptions small_options(int w = 64, int h = 64) {
+  RenderOptions o;
+  o.width = w;
+  o.height = h;
+  return o;
+}
+
+TEST(RenderFrame, WallDepthMatchesTheAnalyticTube) {
+  const auto s = test::make_tube_scene(96, 40, {1, 1, 1}, 12.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm};
+  const CameraPose pose = axis_pose(s, 10.0);
+  RenderOptions o = small_options();
+  const FrameBuffers fb = render_frame_buffers(scene, pose, o);
+  // Off-axis pixels see the wall at distance R / sin(angle to the axis) (while that is before the cap).
+  int checked = 0;
+  for (int y = 0; y < o.height; y += 3)
+    for (int x = 0; x < o.width; x += 3) {
+      const Vec3 dir = pixel_ray_direction(pose, o.width, o.height, x + 0.5, y + 0.5);
+      const double sin_angle = std::sqrt(dir.y * dir.y + dir.z * dir.z);
+      const double expected = s.radius_mm / sin_angle;
+      if (expected * dir.x > 60) continue;  // would reach the far cap
+      const float depth = fb.depth_mm[static_cast<size_t>(x + o.width * y)];
+      ASSERT_TRUE(std::isfinite(depth)) << x << "," << y;
+      // The opacity threshold sits about half a voxel inside the air/tissue edge; allow a voxel
+      // measured across the wall (the distance along the ray stretches by 1 / sin).
+      EXPECT_NEAR(depth, expected, 1.5 / sin_angle) << x << "," << y;
+      ++checked;
+    }
+  EXPECT_GT(checked, 200);
+  EXPECT_GT(fb.stats.leaps, 0);
+}
+
+TEST(RenderFrame, SpaceLeapingDoesNotChangeThePixels) {
+  for (Vec3 spacing : {Vec3{1, 1, 1}, Vec3{0.7, 0.8, 1.3}}) {
+    const auto s = test::make_tube_scene(100, 44, spacing, 13.0);
+    const RenderScene with{s.scan, s.region, s.dfb_mm};
+    const RenderScene without{s.scan, s.region, {}};
+    for (double fov : {60.0, 120.0}) {
+      const CameraPose pose = axis_pose(s, 8.0, fov);
+      RenderOptions o = small_options(80, 60);
+      const FrameBuffers a = render_frame_buffers(with, pose, o);
+      const FrameBuffers b = render_frame_buffers(without, pose, o);
+      EXPECT_EQ(a.image.rgba, b.image.rgba) << "fov " << fov;
+      EXPECT_EQ(a.depth_mm, b.depth_mm);
+      EXPECT_GT(a.stats.leaps, 0);
+      EXPECT_LT(a.stats.samples * 2, b.stats.samples) << "leaping should save most samples in the lumen";
+    }
+  }
+}
+
+TEST(RenderFrame, IdenticalForOneAndTwoThreads) {
+  const auto s = test::make_tube_scene(80, 40, {0.9, 0.9, 1.1}, 11.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm, &s.skeleton};
+  for (RenderQuality q : {RenderQuality::full, RenderQuality::interactive}) {
+    RenderOptions o = small_options(70, 50);
+    o.quality = q;
+    o.overlays.caption = "DFS 12.5 mm";
+    RunContext one, two;
+    one.threads = 1;
+    two.threads = 2;
+    const Image a = render_frame(scene, axis_pose(s, 5.0), o, one);
+    const Image b = render_frame(scene, axis_pose(s, 5.0), o, two);
+    EXPECT_EQ(a.rgba, b.rgba);
+  }
+}
+
+TEST(RenderFrame, EveryPresetRendersSomethingAndBiopsyIsTranslucent) {
+  const auto s = test::make_tube_scene(80, 40, {1, 1, 1}, 11.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm};
+  for (TransferPreset p : {TransferPreset::endoluminal, TransferPreset::biopsy, TransferPreset::soft}) {
+    RenderOptions o = small_options(32, 32);
+    o.transfer = preset_transfer_function(p);
+    const FrameBuffers fb = render_frame_buffers(scene, axis_pose(s, 5.0), o);
+    int64_t lit = 0;
+    for (size_t i = 0; i < fb.image.rgba.size(); i += 4) lit += fb.image.rgba[i] > 20;
+    EXPECT_GT(lit, 32 * 32 / 2) << transfer_preset_name(p);
+  }
+  // The endoluminal wall stops rays within a few mm; the biopsy wall lets them go on.
+  RenderOptions opaque = small_options(16, 16), biopsy = small_options(16, 16);
+  biopsy.transfer = preset_transfer_function(TransferPreset::biopsy);
+  const auto a = render_frame_buffers(scene, axis_pose(s, 5.0), opaque);
+  const auto b = render_frame_buffers(scene, axis_pose(s, 5.0), biopsy);
+  EXPECT_GT(b.stats.samples, 3 * a.stats.samples);
+  EXPECT_EQ(parse_transfer_preset("bone"), TransferPreset::bone);
+  EXPECT_THROW(parse_transfer_preset("glass"), InputError);
+}
+
+TEST(RenderFrame, CenterlineOverlayIsDrawnAndHiddenBehindTheWall) {
+  auto s = test::make_tube_scene(96, 40, {1, 1, 1}, 12.0);
+  // A second path outside the tube (behind the wall), parallel to the axis.
+  SkeletonPath hidden = s.skeleton.paths[0];
+  hidden.id = 1;
+  hidden.level = 1;
+  hidden.parent = 0;
+  hidden.parent_index = 0;
+  for (Vec3& p : hidden.xyz_mm) p.z += 16.0;
+  s.skeleton.paths.push_back(hidden);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm, &s.skeleton};
+  RenderOptions o = small_options(64, 64);
+  const CameraPose pose = axis_pose(s, 10.0);
+  const FrameBuffers plain = render_frame_buffers(RenderScene{s.scan, s.region, s.dfb_mm}, pose, o);
+  const FrameBuffers drawn = render_frame_buffers(scene, pose, o);
+  // The axis ahead projects onto the image centre: green there.
+  const Rgba8 c = drawn.image.at(32, 32);
+  EXPECT_EQ(c, o.overlays.centerline_colour);
+  int64_t branch_pixels = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) branch_pixels += drawn.image.at(x, y) == o.overlays.branch_colour;
+  EXPECT_EQ(branch_pixels, 0) << "a line behind the wall must be hidden";
+  EXPECT_NE(plain.image.rgba, drawn.image.rgba);
+}
+
+TEST(RenderFrame, PickReturnsAPointOnTheWall) {
+  const auto s = test::make_tube_scene(96, 40, {1, 1, 1}, 12.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm};
+  const CameraPose pose = axis_pose(s, 10.0);
+  RenderOptions o = small_options(64, 64);
+  for (auto [x, y] : {std::pair{5.0, 32.0}, std::pair{60.0, 10.0}, std::pair{32.0, 2.0}}) {
+    const auto hit = pick_point_mm(scene, pose, o, x, y);
+    ASSERT_TRUE(hit.has_value());
+    const Vec3 d = *hit - s.axis_point_mm;
+    EXPECT_NEAR(std::hypot(d.y, d.z), s.radius_mm, 1.2);
+  }
+}
+
+TEST(RenderFrame, BadPosesAreInputErrors) {
+  const auto s = test::make_tube_scene(40, 30, {1, 1, 1}, 8.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm};
+  const RenderOptions o = small_options(8, 8);
+  CameraPose p = axis_pose(s, 5.0);
+  p.position_mm.x = std::nan("");
+  EXPECT_THROW(render_frame(scene, p, o), InputError);
+  p = axis_pose(s, 5.0);
+  p.position_mm.y += 1000;
+  try {
+    render_frame(scene, p, o);
+    ADD_FAILURE() << "outside pose accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("outside the scan"), std::string::npos) << e.what();
+  }
+  p = axis_pose(s, 5.0);
+  p.view = {0, 0, 0};
+  EXPECT_THROW(render_frame(scene, p, o), InputError);
+  p = axis_pose(s, 5.0);
+  p.up = p.view;
+  EXPECT_THROW(render_frame(scene, p, o), InputError);
+  p = axis_pose(s, 5.0);
+  p.fov_deg = 150;
+  EXPECT_THROW(render_frame(scene, p, o), InputError);
+  RenderOptions bad = o;
+  bad.width = 0;
+  EXPECT_THROW(render_frame(scene, axis_pose(s, 5.0), bad), InputError);
+}
+
+TEST(RenderFrame, InteractiveQualityIsCheaperAndClose) {
+  const auto s = test::make_tube_scene(96, 40, {1, 1, 1}, 12.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm};
+  RenderOptions full = small_options(64, 64), fast = full;
+  fast.quality = RenderQuality::interactive;
+  const auto a = render_frame_buffers(scene, axis_pose(s, 10.0), full);
+  const auto b = render_frame_buffers(scene, axis_pose(s, 10.0), fast);
+  EXPECT_EQ(b.image.width, 64);
+  EXPECT_LT(b.stats.rays * 3, a.stats.rays);
+  double diff = 0;
+  for (size_t i = 0; i < a.image.rgba.size(); ++i) diff += std::abs(a.image.rgba[i] - b.image.rgba[i]);
+  EXPECT_LT(diff / a.image.rgba.size(), 12.0);
+}
+
+TEST(Overview, ShowsTheRegionTheSkeletonAndTheCamera) {
+  const auto s = test::make_tube_scene(60, 30, {1, 1, 1}, 9.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm, &s.skeleton};
+  OverviewOptions o;
+  o.width = 96;
+  o.height = 64;
+  o.camera = axis_pose(s, 20.0);
+  RunContext one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const Image a = render_overview(scene, o, one);
+  const Image b = render_overview(scene, o, two);
+  EXPECT_EQ(a.rgba, b.rgba);
+  int64_t surface = 0, camera = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      surface += a.at(x, y) != o.background;
+      camera += a.at(x, y) == o.camera_colour;
+    }
+  EXPECT_GT(surface, a.width * a.height / 10);
+  EXPECT_GT(camera, 10);
+}
+
+}  // namespace
+}  // namespace skelnav
