@@ -106,9 +106,16 @@ FlightPath make_flight_path(const SkeletonPath& path, const Region& region, std:
   out.step_mm = options.step_mm > 0 ? options.step_mm : 0.5 * spacing;
   const double sigma_mm = options.smoothing_mm > 0 ? options.smoothing_mm : 2 * spacing;
   if (path.xyz_mm.empty()) return out;
+  const Polyline voxel_path(path.xyz_mm);
+  if (voxel_path.length() <= 0) {
+    out.points_mm = {path.xyz_mm.front()};
+    out.arc_mm = {0.0};
+    out.radius_mm = {sample_region_field_mm(region, dfb_mm, path.xyz_mm.front())};
+    out.dfs_mm = {path.dfs_mm.front()};
+    return out;
+  }
 
   // 1. The voxel path, resampled at equal arc length: the anchors q_m.
-  const Polyline voxel_path(path.xyz_mm);
   const int64_t count = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(voxel_path.length() / out.step_mm)) + 1);
   std::vector<Vec3> anchors(static_cast<size_t>(count));
   std::vector<double> anchor_parameter(static_cast<size_t>(count));
