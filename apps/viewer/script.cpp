@@ -1,0 +1,125 @@
+#include "script.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "skelnav/core/error.hpp"
+
+namespace skelnav::viewer {
+
+namespace {
+
+const std::set<std::string>& known_keys() {
+  static const std::set<std::string> keys{"w", "a", "s", "d", "q", "e", "x", "up", "down", "left", "right",
+                                          "pageup", "pagedown", "space", "r"};
+  return keys;
+}
+
+EventType parse_type(const std::string& t, const std::string& where) {
+  if (t == "mouse_move") return EventType::kMouseMove;
+  if (t == "mouse_down") return EventType::kMouseDown;
+  if (t == "mouse_up") return EventType::kMouseUp;
+  if (t == "double_click") return EventType::kDoubleClick;
+  if (t == "key_down") return EventType::kKeyDown;
+  if (t == "key_up") return EventType::kKeyUp;
+  if (t == "mark") return EventType::kMark;
+  if (t == "preset") return EventType::kPreset;
+  if (t == "jump") return EventType::kJumpToFinding;
+  if (t == "overview_pick") return EventType::kOverviewPick;
+  if (t == "window_level") return EventType::kWindowLevel;
+  throw InputError(where + ": unknown event type \"" + t +
+                   "\" (known: mouse_move, mouse_down, mouse_up, double_click, key_down, key_up, mark, preset, "
+                   "jump, overview_pick, window_level)");
+}
+
+MouseButton parse_button(const std::string& b, const std::string& where) {
+  if (b == "left") return MouseButton::kLeft;
+  if (b == "middle") return MouseButton::kMiddle;
+  if (b == "right") return MouseButton::kRight;
+  throw InputError(where + ": unknown button \"" + b + "\" (use left, middle or right)");
+}
+
+}  // namespace
+
+InputScript parse_input_script(const std::string& text, const std::string& where) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where + " is not valid JSON: " + e.what());
+  }
+  InputScript script;
+  const nlohmann::json* events = &j;
+  if (j.is_object()) {
+    if (j.contains("format") && j["format"] != "skelnav-viewer-script")
+      throw InputError(where + ": \"format\" must be \"skelnav-viewer-script\"");
+    if (j.contains("fps")) {
+      if (!j["fps"].is_number() || j["fps"].get<double>() <= 0) throw InputError(where + ": \"fps\" must be > 0");
+      script.fps = j["fps"].get<double>();
+    }
+    if (!j.contains("events")) throw InputError(where + " has no \"events\" array");
+    events = &j["events"];
+  }
+  if (!events->is_array()) throw InputError(where + ": the events must be a JSON array");
+  int n = 0;
+  for (const auto& e : *events) {
+    const std::string at = where + ", event " + std::to_string(n++);
+    if (!e.is_object() || !e.contains("type") || !e["type"].is_string())
+      throw InputError(at + " needs a \"type\" string");
+    try {
+      ScriptEvent se;
+      se.frame = e.value("frame", 0);
+      if (se.frame < 0) throw InputError(at + ": \"frame\" must be >= 0");
+      ViewerEvent& ev = se.event;
+      ev.type = parse_type(e["type"].get<std::string>(), at);
+      ev.x = e.value("x", 0.0);
+      ev.y = e.value("y", 0.0);
+      ev.inside = e.value("inside", true);
+      if (e.contains("button")) ev.button = parse_button(e["button"].get<std::string>(), at);
+      if (ev.type == EventType::kKeyDown || ev.type == EventType::kKeyUp) {
+        ev.key = e.value("key", "");
+        std::transform(ev.key.begin(), ev.key.end(), ev.key.begin(), [](unsigned char c) { return std::tolower(c); });
+        if (!known_keys().count(ev.key))
+          throw InputError(at + ": unknown key \"" + ev.key + "\" (known: w a s d q e x up down left right pageup " +
+                           "pagedown space r)");
+      }
+      ev.text = e.value("name", "");
+      if (ev.type == EventType::kPreset && ev.text.empty()) throw InputError(at + ": a preset event needs \"name\"");
+      ev.index = e.value("index", -1);
+      if (ev.type == EventType::kJumpToFinding && ev.index < 0)
+        throw InputError(at + ": a jump event needs \"index\" >= 0 (the finding's number, from 0)");
+      if (ev.type == EventType::kWindowLevel) {
+        if (!e.contains("window") || !e.contains("level"))
+          throw InputError(at + ": a window_level event needs \"window\" and \"level\" (HU)");
+        ev.x = e["window"].get<double>();
+        ev.y = e["level"].get<double>();
+      }
+      script.events.push_back(std::move(se));
+    } catch (const nlohmann::json::exception& ex) {
+      throw InputError(at + " has a field of the wrong type: " + ex.what());
+    }
+  }
+  std::stable_sort(script.events.begin(), script.events.end(),
+                   [](const ScriptEvent& a, const ScriptEvent& b) { return a.frame < b.frame; });
+  return script;
+}
+
+InputScript read_input_script(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("script " + path.string() + " cannot be opened; check the path");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_input_script(text.str(), "script " + path.string());
+}
+
+std::vector<ViewerEvent> events_of_frame(const InputScript& script, int frame) {
+  std::vector<ViewerEvent> out;
+  for (const ScriptEvent& e : script.events)
+    if (e.frame == frame) out.push_back(e.event);
+  return out;
+}
+
+}  // namespace skelnav::viewer

@@ -1,0 +1,40 @@
+#pragma once
+// Input scripts for the headless mode (--script events.json --frames N): a timeline of
+// viewer events replayed at fixed frames, so a run is reproducible (docs/viewer.md):
+//   {"format": "skelnav-viewer-script", "version": 1, "fps": 30,
+//    "events": [{"frame": 0, "type": "mouse_down", "button": "left", "x": 0.2, "y": 0},
+//               {"frame": 45, "type": "mouse_up", "button": "left"}, ...]}
+// (a bare array of events is accepted too). Types: mouse_move, mouse_down, mouse_up,
+// double_click, key_down, key_up, mark, preset, jump, overview_pick, window_level; fields
+// as input.hpp's ViewerEvent ("button": left|middle|right, "key", "name", "index",
+// "x"/"y", "inside", and "window"/"level" for window_level). Events of frame f are applied,
+// in file order, before the camera advances in frame f (frames count from 0).
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "input.hpp"
+
+namespace skelnav::viewer {
+
+struct ScriptEvent {
+  int frame = 0;
+  ViewerEvent event;
+};
+
+struct InputScript {
+  std::optional<double> fps;          // frames per second of the timeline (the frame step)
+  std::vector<ScriptEvent> events;    // sorted by frame, stable (file order within a frame)
+};
+
+/// Parses script text; `where` names the source in messages. Throws InputError saying which
+/// event is wrong and why (unknown type, button or key; negative frame; missing field).
+InputScript parse_input_script(const std::string& text, const std::string& where = "script");
+InputScript read_input_script(const std::filesystem::path& path);
+
+/// The events of one frame, in order.
+std::vector<ViewerEvent> events_of_frame(const InputScript& script, int frame);
+
+}  // namespace skelnav::viewer
