@@ -27,7 +27,7 @@
 // are branches (level >= 1, parent = index of the curve they leave), each ordered from
 // its attachment point to its tip. tips_mm holds the free end of every curve except the
 // source end of curves[0] (so for the colon: just the cecum end). Points are dense
-// (spacing <= half the smallest voxel spacing). radius_mm[i] is the analytic radius of
+// (spacing <= half the smallest voxel spacing, at most 0.25 mm). radius_mm[i] is the analytic radius of
 // the navigable tube at points_mm[i] (the wall/bone surface is at that distance from the
 // curve, measured perpendicular to it).
 //
@@ -44,6 +44,7 @@
 #include <string>
 #include <vector>
 
+#include "skelnav/core/geometry.hpp"
 #include "skelnav/core/run_context.hpp"
 #include "skelnav/core/vec3.hpp"
 #include "skelnav/core/volume.hpp"
@@ -69,34 +70,41 @@ struct PhantomTruth {
 
 struct Phantom {
   std::string kind;   // "colon", "tree", "ribcage"
+  uint32_t seed = 0;  // the options that made it (also written to the truth JSON)
+  double scale = 1.0;
   ScalarVolume ct;    // HU
   MaskVolume lumen;   // 1 = navigable (analytic air lumen / bone), 0 elsewhere; same grid as ct
   PhantomTruth truth;
 };
 
+// `scale` is a resolution factor: the anatomy (every length in mm, the truth curves) is
+// the same at every scale for a given seed; dims = round(default dims * scale) and the
+// spacing grows so that the physical extent stays the same. Valid: (0, 4]. The grid is
+// centred on (0, 0, 0) mm with identity direction.
+
 struct ColonPhantomOptions {
   uint32_t seed = 0;
-  double scale = 1.0;         // 1: paper scale (512x512x361 at 0.7x0.7x1.0 mm); lengths and dims scale with it
-  double noise_hu = 20.0;     // standard deviation of the Gaussian noise (0: none)
-  double min_radius_mm = 8.0;   // at scale 1; multiplied by scale
-  double max_radius_mm = 25.0;  // at scale 1; multiplied by scale
-  double wall_mm = 3.0;         // at scale 1; multiplied by scale
-  double fold_depth = 0.35;     // haustral folds: relative constriction of the radius (0: none)
-  double fold_period_mm = 30.0; // at scale 1; multiplied by scale
+  double scale = 1.0;           // 1: 512x512x361 at 0.7x0.7x1.0 mm (the paper's colon scans)
+  double noise_hu = 20.0;       // standard deviation of the Gaussian noise (0: none)
+  double radius_factor = 1.0;   // multiplies the template radii (about 13-26 mm before folds); [0.5, 1.2]
+  double wall_mm = 3.0;         // colon wall thickness (0, 10]
+  double fold_depth = 0.35;     // haustral folds: relative constriction of the radius, [0, 0.8)
+  double fold_period_mm = 30.0; // distance between folds (about +-15% per seed), >= 10
 };
 
 struct TreePhantomOptions {
   uint32_t seed = 0;
-  double scale = 1.0;      // 1: 256x256x256 at 1 mm
-  int levels = 3;          // bifurcation levels (1..4); branches of level 1..levels
+  double scale = 1.0;            // 1: 256x256x256 at 1 mm
+  int levels = 3;                // bifurcation levels (1..4): 2^levels tips
   double noise_hu = 20.0;
-  double trunk_radius_mm = 9.0;  // at scale 1; each level multiplies it by about 0.7
+  double trunk_radius_mm = 10.0; // each level multiplies it by about 0.7-0.8; [4, 14]
+  double wall_mm = 2.0;
 };
 
 struct RibcagePhantomOptions {
   uint32_t seed = 0;
   double scale = 1.0;      // 1: 512x512x247 at 0.7x0.7x1.25 mm (the paper's second experiment)
-  int ribs = 24;           // even, 2..26: ribs/2 pairs along the spine
+  int ribs = 24;           // even, 2..26: ribs/2 left-right pairs along the spine
   double noise_hu = 20.0;
 };
 
@@ -104,14 +112,20 @@ Phantom make_colon_phantom(const ColonPhantomOptions& options = {}, const RunCon
 Phantom make_tree_phantom(const TreePhantomOptions& options = {}, const RunContext& ctx = {});
 Phantom make_ribcage_phantom(const RibcagePhantomOptions& options = {}, const RunContext& ctx = {});
 
+/// The grid a phantom of `kind` gets at `scale`, without building it (cheap); unknown
+/// kind or bad scale -> InputError.
+Geometry phantom_grid(const std::string& kind, double scale);
+
 /// Builds the phantom named `kind` ("colon", "tree", "ribcage") with its default options
 /// but the given seed and scale; unknown kind -> InputError naming the known ones.
+/// (For other options call the make_*_phantom functions.)
 Phantom make_phantom(const std::string& kind, uint32_t seed, double scale, const RunContext& ctx = {});
 
 /// The truth as JSON text (format "skelnav-phantom-truth", version 1; see docs/phantoms.md):
 /// volume geometry, source/end, tips, and every curve in mm and in continuous ijk with radius.
 std::string phantom_truth_json(const Phantom& phantom);
-/// Writes phantom_truth_json atomically (no partial file on failure).
+/// Writes phantom_truth_json atomically (no partial file on failure). Callers link
+/// skelnav_io too (write_file_atomically); the generators alone need only skelnav_core.
 void write_phantom_truth_json(const Phantom& phantom, const std::filesystem::path& path);
 
 }  // namespace skelnav
