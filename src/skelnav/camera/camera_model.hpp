@@ -114,6 +114,7 @@ struct CameraParams {
   double look_ahead_mm = 15.0;       // LookMode::ahead: look at the path point this far ahead
   double max_look_mm = 80.0;         // LookMode::first_disappear: farthest path point considered
   double view_smoothing_s = 0.3;     // time constant of the view's exponential smoothing
+  double look_update_s = 1.0 / 30.0; // how often the look target (and a blocked join) is re-evaluated
   double visibility_dfb_mm = 0.0;    // a sight line is blocked where the DFB falls below this;
                                      // 0: half the smallest spacing (the wall's voxel faces)
   // --- output ---
@@ -121,7 +122,7 @@ struct CameraParams {
 };
 
 /// What the user is doing during a frame. Buttons are "held"; toggle and reverse are
-/// presses, acted on once by the next advance_camera() (which clears them).
+/// presses: advance_camera() acts on them once at its start, so send them in one call only.
 struct CameraInput {
   bool forward = false;
   bool backward = false;          // forward and backward together cancel
@@ -153,6 +154,8 @@ struct CameraState {
   double arc_mm = 0;                // position along the flight path (automatic, on_path / join target)
   double arc_speed_mm_s = 0;        // signed speed along increasing arc (automatic)
   Vec3 join_target_mm;              // where the camera is heading while joining
+  Vec3 look_target_mm;              // what the automatic view turns toward (refreshed at ~30 Hz)
+  bool look_valid = false;
   // time
   int64_t steps = 0;                // internal steps taken; time_s() = steps * time_step_s
   double clock_s = 0;               // time requested so far (sum of frame durations)
@@ -195,6 +198,11 @@ CameraState camera_state_at(const CameraWorld& world, const CameraParams& params
 /// once, then runs whole internal steps up to state.clock_s + frame_dt_s.
 void advance_camera(CameraState& state, const CameraInput& input, double frame_dt_s, const CameraWorld& world,
                     const CameraParams& params);
+
+/// Runs exactly `steps` internal steps with `input` held (toggle / reverse acted on first);
+/// clock_s advances by steps * time_step_s. What replays use to place events on steps.
+void advance_camera_steps(CameraState& state, const CameraInput& input, int64_t steps, const CameraWorld& world,
+                          const CameraParams& params);
 
 /// Simulated time of the state: steps * time_step_s.
 inline double camera_time_s(const CameraState& state, const CameraParams& params) {
