@@ -283,6 +283,18 @@ CameraScript read_camera_script(const std::filesystem::path& path) {
 
 // ---------------------------------------------------------------- public: replay
 
+CameraState start_of_flight(const CameraWorld& world, const CameraParams& params, PathDirection direction) {
+  CameraState state = initial_camera_state(world, params);
+  if (direction == PathDirection::toward_source || world.path.points_mm.empty()) return state;
+  // Start at the other end, looking the other way.
+  const double far_arc = state.arc_mm > 0 ? 0.0 : world.path.length_mm();
+  const Vec3 view = world.path.tangent_at(far_arc) * (far_arc > 0 ? -1.0 : 1.0);
+  state = camera_state_at(world, params, world.path.point_at(far_arc), view);
+  state.arc_mm = far_arc;
+  state.direction = direction;
+  return state;
+}
+
 std::vector<CameraFrame> replay_camera_script(const CameraScript& script, const CameraWorld& world,
                                               const CameraParams& params, const ReplayOptions& options) {
   validate_camera_params(params);
@@ -293,10 +305,11 @@ std::vector<CameraFrame> replay_camera_script(const CameraScript& script, const 
   if (options.duration_s) duration = *options.duration_s;
   if (!(duration >= 0) || !std::isfinite(duration)) throw InputError("duration must be >= 0 seconds");
 
-  CameraState state = script.start_position_mm
-                          ? camera_state_at(world, params, *script.start_position_mm,
-                                            script.start_view.value_or(initial_camera_state(world, params).view))
-                          : initial_camera_state(world, params);
+  CameraState state = start_of_flight(world, params, options.direction);
+  if (script.start_position_mm) {
+    state = camera_state_at(world, params, *script.start_position_mm, script.start_view.value_or(state.view));
+    state.direction = options.direction;
+  }
   const double dt = params.time_step_s;
   const int64_t frames = static_cast<int64_t>(std::floor(duration * options.fps + 1e-9)) + 1;
   std::vector<CameraFrame> out;
@@ -327,16 +340,7 @@ std::vector<CameraFrame> replay_fly_through(const CameraWorld& world, const Came
   validate_camera_params(params);
   if (world.path.points_mm.empty()) throw InputError("the flight path is empty; nothing to fly along");
   if (!(options.fps > 0) || !std::isfinite(options.fps)) throw InputError("fps must be > 0");
-  CameraState state = initial_camera_state(world, params);
-  if (direction != PathDirection::toward_source) {
-    // Start at the other end, looking the other way.
-    const CameraState probe = state;
-    const double far_arc = probe.arc_mm > 0 ? 0.0 : world.path.length_mm();
-    const Vec3 view = world.path.tangent_at(far_arc) * (far_arc > 0 ? -1.0 : 1.0);
-    state = camera_state_at(world, params, world.path.point_at(far_arc), view);
-    state.arc_mm = far_arc;
-    state.direction = direction;
-  }
+  CameraState state = start_of_flight(world, params, direction);
   CameraInput press;
   press.toggle_automatic = true;
   advance_camera_steps(state, press, 0, world, params);

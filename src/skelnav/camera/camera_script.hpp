@@ -76,9 +76,12 @@ struct CameraFrame {
 struct ReplayOptions {
   double fps = 30;
   std::optional<double> duration_s;       // overrides the script's
+  /// Initial flight direction; away_from_source also starts at the source end of the path
+  /// (facing away from it) unless the script gives a start.
+  PathDirection direction = PathDirection::toward_source;
 };
 
-/// Replays events from `start` (initial_camera_state when the script gives no start).
+/// Replays events from the script's start (else the path end given by options.direction).
 /// Cost: duration / time_step internal steps. Deterministic.
 std::vector<CameraFrame> replay_camera_script(const CameraScript& script, const CameraWorld& world,
                                               const CameraParams& params, const ReplayOptions& options);
@@ -87,6 +90,10 @@ std::vector<CameraFrame> replay_camera_script(const CameraScript& script, const 
 /// reached and the camera has stopped (or duration_s, when given).
 std::vector<CameraFrame> replay_fly_through(const CameraWorld& world, const CameraParams& params,
                                             PathDirection direction, const ReplayOptions& options);
+
+/// Manual state at rest at the path end a flight in `direction` starts from, facing along it
+/// (initial_camera_state for toward_source).
+CameraState start_of_flight(const CameraWorld& world, const CameraParams& params, PathDirection direction);
 
 /// The poses file text (see above).
 std::string camera_frames_to_json(const std::vector<CameraFrame>& frames, const CameraWorld& world,
