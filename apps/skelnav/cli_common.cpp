@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "skelnav/core/error.hpp"
 
@@ -44,6 +46,32 @@ void check_outputs(const std::vector<std::string>& paths, const CommonOptions& o
       throw InputError("output " + p + " already exists; choose another name or pass --force to overwrite it");
     }
   }
+}
+
+Vec3 parse_triple(const std::string& text, const std::string& option) {
+  Vec3 v;
+  char comma1 = 0, comma2 = 0;
+  std::istringstream in(text);
+  in >> v.x >> comma1 >> v.y >> comma2 >> v.z;
+  if (!in || comma1 != ',' || comma2 != ',' || !(in >> std::ws).eof() || !is_finite(v)) {
+    throw InputError(option + " '" + text + "': expected three numbers separated by commas, e.g. " + option +
+                     " 120,200,45");
+  }
+  return v;
+}
+
+double peak_memory_mb() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmHWM:") {
+      double kb = 0;
+      status >> kb;
+      return kb / 1024.0;
+    }
+    status.ignore(1 << 20, '\n');
+  }
+  return 0;
 }
 
 void say(const CommonOptions& options, const std::string& line) {

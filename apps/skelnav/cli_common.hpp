@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "skelnav/core/run_context.hpp"
+#include "skelnav/core/vec3.hpp"
 
 namespace skelnav::cli {
 
@@ -24,6 +25,12 @@ RunContext make_run_context(const CommonOptions& options);
 /// Throws InputError when an output exists (without --force) or its folder does not.
 /// Empty paths are skipped. Call before any work, so bad outputs fail fast.
 void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options);
+
+/// Parses "X,Y,Z" (three numbers); throws InputError naming `option` otherwise.
+Vec3 parse_triple(const std::string& text, const std::string& option);
+
+/// Peak resident memory of this process so far (MB), from /proc/self/status (0 if unknown).
+double peak_memory_mb();
 
 /// Prints a line to stdout unless --quiet.
 void say(const CommonOptions& options, const std::string& line);

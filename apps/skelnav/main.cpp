@@ -14,7 +14,10 @@ namespace {
 using AddCommand = void (*)(CLI::App&);
 // Order here is the order of `skelnav --help`.
 constexpr AddCommand kCommands[] = {
-    nullptr,
+    skelnav::cli::add_info_command,
+    skelnav::cli::add_region_command,
+    skelnav::cli::add_skeleton_command,
+    skelnav::cli::add_navigate_command,
 };
 
 }  // namespace

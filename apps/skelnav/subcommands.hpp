@@ -8,4 +8,9 @@ namespace skelnav::cli {
 
 // (one declaration per subcommand file, in the order of kCommands in main.cpp)
 
+void add_info_command(CLI::App& app);    // info_command.cpp
+void add_region_command(CLI::App& app);  // region_command.cpp
+void add_skeleton_command(CLI::App& app);  // skeleton_command.cpp
+void add_navigate_command(CLI::App& app);  // navigate_command.cpp
+
 }  // namespace skelnav::cli

@@ -1,0 +1,247 @@
+// skelnav skeleton INPUT [region options] [--source ..] [--end ..] [--min-branch-length MM]
+//   [--levels N] -o OUT.skel.json [--vtk ..] [--swc ..] [--markups ..] [--csv ..] [--preview ..]
+//   [--save-dfb ..] [--save-dfs ..]
+// The paper's §2 on a scan: region -> DFB -> MCS tree -> centerline + branches, then
+// the outputs, with a summary of sizes, lengths, time and memory per stage.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "region_options.hpp"
+#include "skelnav/core/error.hpp"
+#include "skelnav/distance/edt_region.hpp"
+#include "skelnav/io/atomic_file.hpp"
+#include "skelnav/io/image_io.hpp"
+#include "skelnav/io/png_io.hpp"
+#include "skelnav/io/skeleton_exports.hpp"
+#include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/render/skeleton_preview.hpp"
+#include "skelnav/skeleton/skeletonize.hpp"
+#include "subcommands.hpp"
+
+namespace skelnav::cli {
+namespace {
+
+struct SkeletonCommandOptions {
+  std::string input;
+  RegionOptions region;
+  std::string source_ijk, source_mm, end_ijk, end_mm;
+  std::string source_side = "farthest";
+  std::string edge_cost = "inverse-dfb";
+  double min_branch_length_mm = 0;
+  double tip_clearance_ratio = 2.0;
+  int levels = 1;
+  std::string output, vtk, swc, markups, csv, preview, save_dfb, save_dfs;
+  CommonOptions common;
+};
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string format(const char* fmt, double a) {
+  char buffer[128];
+  std::snprintf(buffer, sizeof buffer, fmt, a);
+  return buffer;
+}
+
+std::string ijk_text(const Index3& v) {
+  return "(" + std::to_string(v[0]) + "," + std::to_string(v[1]) + "," + std::to_string(v[2]) + ")";
+}
+
+// Region index of a voxel given by --X (ijk) or --X-mm; -1 when neither is given.
+int64_t voxel_option(const Region& region, const std::string& ijk_text_value, const std::string& mm_text,
+                     const std::string& name) {
+  if (ijk_text_value.empty() && mm_text.empty()) return -1;
+  if (!ijk_text_value.empty() && !mm_text.empty())
+    throw InputError("give either --" + name + " or --" + name + "-mm, not both");
+  Index3 ijk{};
+  std::string given;
+  if (!ijk_text_value.empty()) {
+    const Vec3 v = parse_triple(ijk_text_value, "--" + name);
+    ijk = {std::llround(v.x), std::llround(v.y), std::llround(v.z)};
+    given = "--" + name + " " + ijk_text_value;
+  } else {
+    const Vec3 v = region.scan_geometry().mm_to_index(parse_triple(mm_text, "--" + name + "-mm"));
+    ijk = {std::llround(v.x), std::llround(v.y), std::llround(v.z)};
+    given = "--" + name + "-mm " + mm_text + " (voxel " + ijk_text(ijk) + ")";
+  }
+  const Geometry& g = region.scan_geometry();
+  if (!g.contains(ijk)) {
+    throw InputError(given + " lies outside the volume (" + std::to_string(g.dims[0]) + "x" + std::to_string(g.dims[1]) +
+                     "x" + std::to_string(g.dims[2]) + " voxels); give a voxel inside the navigable region");
+  }
+  const int64_t r = region.region_index_scan_ijk(ijk);
+  if (r < 0) {
+    throw InputError(given + " lies outside the navigable region; pick a voxel inside it (`skelnav region` writes the "
+                     "region as a mask to check), or omit --" + name + " to choose it automatically");
+  }
+  return r;
+}
+
+SourceSide parse_side(const std::string& s) {
+  if (s == "lowest-slice") return SourceSide::kLowestSlice;
+  if (s == "highest-slice") return SourceSide::kHighestSlice;
+  return SourceSide::kFarthest;
+}
+
+// "out.skel.json" -> "out.c2.skel.json" for the n-th component (n >= 2).
+std::string component_path(const std::string& path, size_t n) {
+  if (path.empty() || n < 2) return path;
+  const std::string ext = full_extension(path);
+  return path.substr(0, path.size() - ext.size()) + ".c" + std::to_string(n) + ext;
+}
+
+ScalarVolume scan_sized_field(const Region& region, std::span<const float> values, float outside) {
+  ScalarVolume field(region.scan_geometry(), outside);
+  for (int64_t r = 0; r < region.size(); ++r) field.at(region.scan_ijk_of(r)) = values[static_cast<size_t>(r)];
+  return field;
+}
+
+void skeletonize_component(const SkeletonCommandOptions& o, const Region& region, size_t component,
+                           const RunContext& ctx, double read_s) {
+  auto out = [&](const std::string& p) { return component_path(p, component); };
+  std::map<std::string, double> stage_mb;
+
+  auto t0 = Clock::now();
+  const std::vector<float> dfb = distance_from_boundary_mm(region, ctx);
+  const double dfb_s = seconds_since(t0);
+  stage_mb["dfb"] = peak_memory_mb();
+
+  SkeletonOptions options;
+  const int64_t source = voxel_option(region, o.source_ijk, o.source_mm, "source");
+  const int64_t end = voxel_option(region, o.end_ijk, o.end_mm, "end");
+  if (source >= 0) options.source = source;
+  if (end >= 0) options.end = end;
+  options.source_side = parse_side(o.source_side);
+  options.edge_cost = o.edge_cost == "length-over-dfb" ? EdgeCost::kLengthOverDfb : EdgeCost::kInverseDfb;
+  options.min_branch_length_mm = o.min_branch_length_mm;
+  options.tip_clearance_ratio = o.tip_clearance_ratio;
+  options.levels = o.levels;
+
+  Skeleton skeleton = skeletonize(region, dfb, options, ctx);
+  stage_mb["skeleton"] = peak_memory_mb();
+  if (skeleton.centerline().ijk.size() < 2 && end >= 0)
+    throw InputError("--end " + ijk_text(region.scan_ijk_of(end)) + " is not connected to the source inside the region");
+  skeleton.timings_s["read_and_region"] = read_s;
+  skeleton.timings_s["edt"] = dfb_s;
+  skeleton.options["input"] = "\"" + o.input + "\"";
+  skeleton.options["min_branch_length_mm"] = std::to_string(o.min_branch_length_mm);
+
+  t0 = Clock::now();
+  write_skeleton_json(skeleton, out(o.output));
+  if (!o.vtk.empty()) write_skeleton_vtk(skeleton, out(o.vtk));
+  if (!o.swc.empty()) write_skeleton_swc(skeleton, out(o.swc));
+  if (!o.markups.empty()) write_skeleton_markups(skeleton, out(o.markups));
+  if (!o.csv.empty()) write_skeleton_csv(skeleton, out(o.csv));
+  if (!o.preview.empty()) {
+    const Image image = render_skeleton_preview(region, dfb, skeleton);
+    write_png_rgba8(out(o.preview), image.width, image.height, image.rgba);
+  }
+  if (!o.save_dfb.empty()) write_volume(scan_sized_field(region, dfb, 0.0f), out(o.save_dfb));
+  if (!o.save_dfs.empty()) {
+    // DFS of every region voxel: rebuild from the centerline's tree source (same tree as above).
+    const McsTree tree = build_mcs_tree(region, dfb, region.region_index_scan_ijk(skeleton.source_ijk), options.edge_cost, ctx);
+    write_volume(scan_sized_field(region, tree.dfs_mm, -1.0f), out(o.save_dfs));
+  }
+  const double write_s = seconds_since(t0);
+
+  if (o.common.quiet) return;
+  const SkeletonPath& main = skeleton.centerline();
+  std::ostringstream s;
+  s << "region " << component << ": " << region.size() << " region voxels ("
+    << format("%.1f", static_cast<double>(region.size()) * region.scan_geometry().spacing_mm.x *
+                          region.scan_geometry().spacing_mm.y * region.scan_geometry().spacing_mm.z / 1000.0)
+    << " ml), box " << region.box_dims()[0] << "x" << region.box_dims()[1] << "x" << region.box_dims()[2] << "\n";
+  s << "  source S " << ijk_text(skeleton.source_ijk) << ", end E " << ijk_text(skeleton.end_ijk) << "\n";
+  s << "  centerline: " << main.ijk.size() << " voxels, " << format("%.1f", main.length_mm()) << " mm, DFS at E "
+    << format("%.1f", main.dfs_mm.front()) << " mm, radius " << format("%.2f", *std::min_element(main.radius_mm.begin(), main.radius_mm.end()))
+    << ".." << format("%.2f", *std::max_element(main.radius_mm.begin(), main.radius_mm.end())) << " mm\n";
+  s << "  branches:";
+  if (skeleton.max_level() == 0) s << " none";
+  for (int level = 1; level <= skeleton.max_level(); ++level) s << " level " << level << ": " << skeleton.branch_count(level);
+  s << " (longer than " << skeleton.options.at("min_branch_length_mm_used") << " mm)\n";
+  s << "  time (s): read+region " << format("%.3f", read_s) << ", dfb " << format("%.3f", dfb_s) << ", tree "
+    << format("%.3f", skeleton.timings_s["mcs"]) << ", centerline " << format("%.4f", skeleton.timings_s["centerline"])
+    << ", branches " << format("%.4f", skeleton.timings_s["branches"]) << ", write " << format("%.3f", write_s) << "\n";
+  s << "  peak memory (MB): after dfb " << format("%.0f", stage_mb["dfb"]) << ", after skeleton "
+    << format("%.0f", stage_mb["skeleton"]) << "\n";
+  s << "  wrote " << out(o.output);
+  for (const std::string* p : {&o.vtk, &o.swc, &o.markups, &o.csv, &o.preview, &o.save_dfb, &o.save_dfs})
+    if (!p->empty()) s << ", " << out(*p);
+  std::printf("%s\n", s.str().c_str());
+}
+
+void run_skeleton(const SkeletonCommandOptions& o) {
+  if (full_extension(o.output) != ".json" && full_extension(o.output) != ".skel.json")
+    throw InputError("-o " + o.output + ": the skeleton is JSON; give a name ending in .skel.json");
+  for (const std::string* p : {&o.save_dfb, &o.save_dfs})
+    if (!p->empty()) check_writable_volume_path(*p);
+  if (!o.preview.empty() && full_extension(o.preview) != ".png")
+    throw InputError("--preview " + o.preview + ": the preview is a PNG image; give a name ending in .png");
+  const std::vector<std::string> outputs{o.output, o.vtk, o.swc, o.markups, o.csv, o.preview, o.save_dfb, o.save_dfs};
+  check_outputs(outputs, o.common);
+
+  const RunContext ctx = make_run_context(o.common);
+  const auto t0 = Clock::now();
+  LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
+  const double read_s = seconds_since(t0);
+  say(o.common, loaded.description);
+  // Outputs of further components (--all-components) must be free too.
+  for (size_t n = 2; n <= 1 + loaded.more_regions.size(); ++n) {
+    std::vector<std::string> more;
+    for (const std::string& p : outputs) more.push_back(component_path(p, n));
+    check_outputs(more, o.common);
+  }
+  skeletonize_component(o, loaded.region, 1, ctx, read_s);
+  for (size_t n = 0; n < loaded.more_regions.size(); ++n) skeletonize_component(o, loaded.more_regions[n], n + 2, ctx, 0);
+}
+
+}  // namespace
+
+void add_skeleton_command(CLI::App& app) {
+  auto o = std::make_shared<SkeletonCommandOptions>();
+  CLI::App* sub = app.add_subcommand("skeleton", "Centerline and branches of the navigable region (paper §2)");
+  sub->add_option("input", o->input, "Scan: DICOM folder, .nii/.nii.gz, .nrrd/.nhdr, .mha/.mhd")->required();
+  add_region_options(*sub, o->region);
+  sub->add_option("--source", o->source_ijk, "Source S as voxel X,Y,Z (default: automatic, see --source-side)");
+  sub->add_option("--source-mm", o->source_mm, "Source S as a physical point X,Y,Z (LPS mm)");
+  sub->add_option("--end", o->end_ijk, "End E as voxel X,Y,Z (default: the voxel of largest DFS)");
+  sub->add_option("--end-mm", o->end_mm, "End E as a physical point X,Y,Z (LPS mm)");
+  sub->add_option("--source-side", o->source_side,
+                  "Automatic source: 'farthest' (an end of a two-sweep farthest-point search), 'lowest-slice' or "
+                  "'highest-slice' (that end of the two, e.g. the rectum or the top of the trachea)")
+      ->check(CLI::IsMember({"farthest", "lowest-slice", "highest-slice"}))
+      ->capture_default_str();
+  sub->add_option("--min-branch-length", o->min_branch_length_mm,
+                  "Keep a branch when dfs(T) - dfs(B) exceeds this (mm); 0: twice the largest radius on the centerline")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--tip-clearance", o->tip_clearance_ratio,
+                  "A branch tip must lie farther than this many local radii from every path already found (0: the "
+                  "paper's pure length test)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--levels", o->levels, "Branch levels: 0 centerline only, 1 first-level skeleton (paper), 2+ recursive")
+      ->check(CLI::Range(0, 16))
+      ->capture_default_str();
+  sub->add_option("--edge-cost", o->edge_cost,
+                  "'inverse-dfb' (paper: 1/dfb of the voxel entered) or 'length-over-dfb' (edge length / dfb)")
+      ->check(CLI::IsMember({"inverse-dfb", "length-over-dfb"}))
+      ->capture_default_str();
+  sub->add_option("-o,--output", o->output, "Skeleton file (*.skel.json)")->required();
+  sub->add_option("--vtk", o->vtk, "Also write VTK legacy polydata (.vtk) for ParaView");
+  sub->add_option("--swc", o->swc, "Also write SWC (.swc)");
+  sub->add_option("--markups", o->markups, "Also write 3D Slicer markups curves (.mrk.json)");
+  sub->add_option("--csv", o->csv, "Also write one CSV row per path point (.csv)");
+  sub->add_option("--preview", o->preview, "Also write three MIP views with the paths drawn (.png)");
+  sub->add_option("--save-dfb", o->save_dfb, "Also write the DFB field (mm) on the scan's grid (.nrrd/.nii.gz/.mha)");
+  sub->add_option("--save-dfs", o->save_dfs, "Also write the DFS field (mm; -1 outside) on the scan's grid");
+  add_common_options(*sub, o->common);
+  sub->callback([o]() { run_skeleton(*o); });
+}
+
+}  // namespace skelnav::cli

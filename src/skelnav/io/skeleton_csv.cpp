@@ -1,0 +1,26 @@
+// Skeleton as CSV, one row per path point.
+
+#include <fstream>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/io/atomic_file.hpp"
+#include "skelnav/io/skeleton_exports.hpp"
+
+namespace skelnav {
+
+void write_skeleton_csv(const Skeleton& skeleton, const std::filesystem::path& path) {
+  write_file_atomically(path, [&](const std::filesystem::path& temporary) {
+    std::ofstream out(temporary);
+    out.precision(10);
+    out << "path_id,level,parent,point_index,i,j,k,x_mm,y_mm,z_mm,radius_mm,dfs_mm\n";
+    for (const SkeletonPath& p : skeleton.paths)
+      for (size_t n = 0; n < p.ijk.size(); ++n) {
+        out << p.id << ',' << p.level << ',' << (p.parent ? std::to_string(*p.parent) : "") << ',' << n << ','
+            << p.ijk[n][0] << ',' << p.ijk[n][1] << ',' << p.ijk[n][2] << ',' << p.xyz_mm[n].x << ',' << p.xyz_mm[n].y
+            << ',' << p.xyz_mm[n].z << ',' << p.radius_mm[n] << ',' << p.dfs_mm[n] << '\n';
+      }
+    if (!out) throw InputError("cannot write " + path.string() + " (disk full or no permission?)");
+  });
+}
+
+}  // namespace skelnav

@@ -1,0 +1,123 @@
+// *.skel.json reading and writing (docs/formats.md).
+
+#include "skelnav/io/skeleton_json.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/io/atomic_file.hpp"
+
+namespace skelnav {
+namespace {
+
+using nlohmann::json;
+
+json vec(const Vec3& v) { return json::array({v.x, v.y, v.z}); }
+json idx(const Index3& v) { return json::array({v[0], v[1], v[2]}); }
+
+Vec3 to_vec(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+Index3 to_idx(const json& j) { return {j.at(0).get<int64_t>(), j.at(1).get<int64_t>(), j.at(2).get<int64_t>()}; }
+
+json geometry_json(const Geometry& g) {
+  return {{"dims", idx(g.dims)}, {"spacing", vec(g.spacing_mm)}, {"origin", vec(g.origin_mm)}, {"direction", g.direction}};
+}
+
+Geometry geometry_from(const json& j) {
+  Geometry g;
+  g.dims = to_idx(j.at("dims"));
+  g.spacing_mm = to_vec(j.at("spacing"));
+  g.origin_mm = to_vec(j.at("origin"));
+  const auto d = j.at("direction").get<std::vector<double>>();
+  if (d.size() != 9) throw InputError("\"direction\" must hold 9 numbers");
+  std::copy(d.begin(), d.end(), g.direction.begin());
+  return g;
+}
+
+json path_json(const SkeletonPath& p) {
+  json ijk = json::array(), xyz = json::array();
+  for (const Index3& v : p.ijk) ijk.push_back(idx(v));
+  for (const Vec3& v : p.xyz_mm) xyz.push_back(vec(v));
+  return {{"id", p.id},
+          {"level", p.level},
+          {"parent", p.parent ? json(*p.parent) : json(nullptr)},
+          {"parent_index", p.parent_index ? json(*p.parent_index) : json(nullptr)},
+          {"ijk", ijk},
+          {"xyz_mm", xyz},
+          {"radius_mm", p.radius_mm},
+          {"dfs_mm", p.dfs_mm}};
+}
+
+SkeletonPath path_from(const json& j) {
+  SkeletonPath p;
+  p.id = j.at("id").get<int>();
+  p.level = j.at("level").get<int>();
+  if (!j.at("parent").is_null()) p.parent = j.at("parent").get<int>();
+  if (!j.at("parent_index").is_null()) p.parent_index = j.at("parent_index").get<int64_t>();
+  for (const json& v : j.at("ijk")) p.ijk.push_back(to_idx(v));
+  for (const json& v : j.at("xyz_mm")) p.xyz_mm.push_back(to_vec(v));
+  p.radius_mm = j.at("radius_mm").get<std::vector<double>>();
+  p.dfs_mm = j.at("dfs_mm").get<std::vector<double>>();
+  const size_t n = p.ijk.size();
+  if (n == 0 || p.xyz_mm.size() != n || p.radius_mm.size() != n || p.dfs_mm.size() != n)
+    throw InputError("path " + std::to_string(p.id) + " has empty or mismatched ijk/xyz_mm/radius_mm/dfs_mm arrays");
+  return p;
+}
+
+}  // namespace
+
+void write_skeleton_json(const Skeleton& skeleton, const std::filesystem::path& path) {
+  json options = json::object();
+  for (const auto& [key, value] : skeleton.options) {
+    options[key] = json::parse(value, nullptr, /*allow_exceptions=*/false);
+    if (options[key].is_discarded()) options[key] = value;  // plain text
+  }
+  json paths = json::array();
+  for (const SkeletonPath& p : skeleton.paths) paths.push_back(path_json(p));
+  const json doc = {{"format", "skelnav-skeleton"},
+                    {"version", 1},
+                    {"volume", geometry_json(skeleton.volume)},
+                    {"source_ijk", idx(skeleton.source_ijk)},
+                    {"end_ijk", idx(skeleton.end_ijk)},
+                    {"options", options},
+                    {"paths", paths},
+                    {"stats", {{"region_voxels", skeleton.region_voxels}, {"timings_s", skeleton.timings_s}}}};
+  write_file_atomically(path, [&](const std::filesystem::path& temporary) {
+    std::ofstream out(temporary);
+    out << doc.dump(1) << '\n';
+    if (!out) throw InputError("cannot write " + path.string() + " (disk full or no permission?)");
+  });
+}
+
+Skeleton read_skeleton_json(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot open skeleton file " + path.string() + ": check the path");
+  const json doc = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded()) throw InputError(path.string() + " is not valid JSON; expected a *.skel.json from `skelnav skeleton`");
+  if (!doc.is_object() || doc.value("format", "") != "skelnav-skeleton")
+    throw InputError(path.string() + " is not a skelnav skeleton (\"format\" is not \"skelnav-skeleton\")");
+  if (doc.value("version", 0) != 1)
+    throw InputError(path.string() + " has skeleton format version " + doc.value("version", json(0)).dump() +
+                     "; this skelnav reads version 1");
+  try {
+    Skeleton s;
+    s.volume = geometry_from(doc.at("volume"));
+    s.source_ijk = to_idx(doc.at("source_ijk"));
+    s.end_ijk = to_idx(doc.at("end_ijk"));
+    const json options = doc.value("options", json::object());
+    for (const auto& [key, value] : options.items()) s.options[key] = value.dump();
+    for (const json& p : doc.at("paths")) s.paths.push_back(path_from(p));
+    if (s.paths.empty()) throw InputError("it holds no path");
+    const json stats = doc.value("stats", json::object());
+    s.region_voxels = stats.value("region_voxels", int64_t{0});
+    const json timings = stats.value("timings_s", json::object());
+    for (const auto& [key, value] : timings.items()) s.timings_s[key] = value.get<double>();
+    return s;
+  } catch (const json::exception& e) {
+    throw InputError(path.string() + " is not a valid skelnav skeleton: " + e.what());
+  } catch (const InputError& e) {
+    throw InputError(path.string() + " is not a valid skelnav skeleton: " + e.what());
+  }
+}
+
+}  // namespace skelnav
