@@ -8,3 +8,10 @@ if(benchmark_FOUND AND micro_sources)
   target_link_libraries(skelnav-micro-bench PRIVATE skelnav_skeleton skelnav_phantom skelnav_segment skelnav_render
                         benchmark::benchmark benchmark::benchmark_main)
 endif()
+
+# Stage timings + peak memory on the paper-scale case and the scaling series, as JSON
+# for bench/run.sh (`make bench`).
+add_executable(skelnav-bench-stages ${CMAKE_CURRENT_SOURCE_DIR}/skelnav_bench_stages.cpp)
+target_compile_options(skelnav-bench-stages PRIVATE ${SKELNAV_WARNINGS})
+target_link_libraries(skelnav-bench-stages PRIVATE skelnav_distance skelnav_io CLI11::CLI11
+                      nlohmann_json::nlohmann_json)

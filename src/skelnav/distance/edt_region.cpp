@@ -19,30 +19,34 @@ namespace {
 // Sites q = 0..n-1 with squared-distance values f[q]; f[0] and f[n-1] are the
 // run's bounding non-region voxels (value 0). Writes, for q = 1..n-2,
 //   d[q] = min_p f[p] + s2 * (q - p)^2.
-// v and z are scratch of n and n + 1 entries. O(n).
-void lower_envelope(const double* f, int n, double s2, int* v, double* z, double* d) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+// The parabolas of sites p < q cross at x = (h[q] - h[p]) / (2 s2 (q - p)) with
+// h[p] = f[p] + s2 p^2; breakpoints are kept as fractions (num, den > 0) and
+// compared by cross-multiplication, so the loop has no division.
+// v, zn, zd are scratch of n entries (zn, zd: n + 1). O(n).
+void lower_envelope(const double* f, int n, double s2, int* v, double* zn, double* zd, double* d) {
   int k = 0;
   v[0] = 0;
-  z[0] = -kInf;
-  z[1] = kInf;
   for (int q = 1; q < n; ++q) {
-    const double fq = f[q] + s2 * double(q) * double(q);
-    double s;
+    const double hq = f[q] + s2 * double(q) * double(q);
+    double num, den;
     for (;;) {
       const int p = v[k];
-      s = (fq - (f[p] + s2 * double(p) * double(p))) / (2.0 * s2 * double(q - p));
-      if (s > z[k]) break;
-      --k;  // never below 0: z[0] is -inf
+      num = hq - (f[p] + s2 * double(p) * double(p));
+      den = 2.0 * s2 * double(q - p);
+      // Keep p while the new breakpoint lies right of p's left breakpoint (k = 0: -inf).
+      if (k == 0 || num * zd[k] > zn[k] * den) break;
+      --k;
     }
     ++k;
     v[k] = q;
-    z[k] = s;
-    z[k + 1] = kInf;
+    zn[k] = num;
+    zd[k] = den;
   }
+  const int last = k;
   k = 0;
   for (int q = 1; q < n - 1; ++q) {
-    while (z[k + 1] < double(q)) ++k;
+    // Advance while the next breakpoint lies left of q.
+    while (k < last && zn[k + 1] < double(q) * zd[k + 1]) ++k;
     const double dq = double(q - v[k]);
     d[q] = f[v[k]] + s2 * dq * dq;
   }
@@ -78,6 +82,68 @@ std::vector<int64_t> run_starts(const Region& region, int64_t stride, const RunC
 // --- one axis pass ---------------------------------------------------------------
 enum class Pass { kFirst, kMiddle, kLast };
 
+// Scratch for one block of runs (sized for the longest possible run + 2 sites).
+struct LineScratch {
+  explicit LineScratch(size_t cap) : members(cap), f(cap), d(cap), zn(cap + 1), zd(cap + 1), v(cap) {}
+  std::vector<int64_t> members;
+  std::vector<double> f, d, zn, zd;
+  std::vector<int> v;
+};
+
+// The hot loop of a pass over runs [first, last) of `starts`. Cloned for CPUs with
+// POPCNT (Region::region_index is a popcount; without the clone it is a libgcc call).
+// Returns the membership lookups made.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("popcnt", "default")))
+#endif
+int64_t process_runs(const Region& region, const int64_t* starts, int64_t first, int64_t last, int64_t stride,
+                     double s2, Pass pass, double* g, float* out, LineScratch& sc) {
+  int64_t touched = 0;
+  int64_t* members = sc.members.data();
+  double* f = sc.f.data();
+  double* d = sc.d.data();
+  for (int64_t s = first; s < last; ++s) {
+    const int64_t r0 = starts[s];
+    // Walk the run: region voxels from r0 along the axis until a non-region voxel.
+    int64_t len = 0;
+    if (stride == 1) {
+      // Along x a run is a range of consecutive region indices.
+      const std::vector<int64_t>& box = region.box_indices();
+      const int64_t n = region.size();
+      do {
+        members[len] = r0 + len;
+        ++len;
+      } while (r0 + len < n && box[static_cast<size_t>(r0 + len)] == box[static_cast<size_t>(r0)] + len);
+    } else {
+      int64_t b = region.box_index_of(r0);
+      for (;;) {
+        members[len++] = region.region_index(b);
+        b += stride;
+        if (!region.contains_box_index(b)) break;
+      }
+    }
+    touched += len + 1;
+    if (pass == Pass::kFirst) {
+      for (int64_t t = 0; t < len; ++t) {
+        const double m = double(std::min(t + 1, len - t));
+        g[members[t]] = s2 * m * m;
+      }
+      continue;
+    }
+    const int n = static_cast<int>(len + 2);
+    f[0] = 0.0;
+    f[n - 1] = 0.0;
+    for (int64_t t = 0; t < len; ++t) f[t + 1] = g[members[t]];
+    lower_envelope(f, n, s2, sc.v.data(), sc.zn.data(), sc.zd.data(), d);
+    if (pass == Pass::kMiddle) {
+      for (int64_t t = 0; t < len; ++t) g[members[t]] = d[t + 1];
+    } else {
+      for (int64_t t = 0; t < len; ++t) out[members[t]] = static_cast<float>(std::sqrt(d[t + 1]));
+    }
+  }
+  return touched;
+}
+
 // Runs the 1-D transform along one axis (box-index stride `stride`, spacing s_mm)
 // over every run. kFirst: g[r] = squared distance to the nearer run end (the
 // distance to the nearest non-region voxel on the line). kMiddle: g <- lower
@@ -89,46 +155,13 @@ int64_t axis_pass(const Region& region, int64_t stride, int64_t max_run, double 
   const std::vector<int64_t> starts = run_starts(region, stride, ctx, visited);
   const int64_t runs = static_cast<int64_t>(starts.size());
   const double s2 = s_mm * s_mm;
-  constexpr int64_t kBlock = 64;  // runs per parallel task
+  constexpr int64_t kBlock = 256;  // runs per parallel task
   const int64_t blocks = (runs + kBlock - 1) / kBlock;
   const size_t cap = static_cast<size_t>(max_run + 2);
   parallel_for(ctx, 0, blocks, [&](int64_t blk) {
-    std::vector<int64_t> members(cap);
-    std::vector<double> f(cap), d(cap), z(cap + 1);
-    std::vector<int> v(cap);
-    int64_t touched = 0;
-    const int64_t end = std::min(runs, (blk + 1) * kBlock);
-    for (int64_t s = blk * kBlock; s < end; ++s) {
-      const int64_t r0 = starts[static_cast<size_t>(s)];
-      // Walk the run: region voxels from r0 along the axis until a non-region voxel.
-      int64_t len = 0;
-      int64_t b = region.box_index_of(r0);
-      for (;;) {
-        members[static_cast<size_t>(len++)] = region.region_index(b);
-        b += stride;
-        if (!region.contains_box_index(b)) break;
-      }
-      touched += len + 1;
-      const int n = static_cast<int>(len + 2);
-      if (pass == Pass::kFirst) {
-        for (int64_t t = 0; t < len; ++t) {
-          const double m = double(std::min(t + 1, len - t));
-          g[static_cast<size_t>(members[static_cast<size_t>(t)])] = s2 * m * m;
-        }
-        continue;
-      }
-      f[0] = 0.0;
-      f[static_cast<size_t>(n - 1)] = 0.0;
-      for (int64_t t = 0; t < len; ++t) f[static_cast<size_t>(t + 1)] = g[static_cast<size_t>(members[static_cast<size_t>(t)])];
-      lower_envelope(f.data(), n, s2, v.data(), z.data(), d.data());
-      if (pass == Pass::kMiddle) {
-        for (int64_t t = 0; t < len; ++t) g[static_cast<size_t>(members[static_cast<size_t>(t)])] = d[static_cast<size_t>(t + 1)];
-      } else {
-        for (int64_t t = 0; t < len; ++t)
-          out[static_cast<size_t>(members[static_cast<size_t>(t)])] =
-              static_cast<float>(std::sqrt(d[static_cast<size_t>(t + 1)]));
-      }
-    }
+    LineScratch sc(cap);
+    const int64_t touched = process_runs(region, starts.data(), blk * kBlock, std::min(runs, (blk + 1) * kBlock),
+                                         stride, s2, pass, g.data(), out.data(), sc);
     visited.fetch_add(touched, std::memory_order_relaxed);
   });
   return runs;
@@ -143,7 +176,7 @@ std::vector<float> distance_from_boundary_mm(const Region& region, const RunCont
   ctx.report("dfb", 0.0);
   const Index3& dims = region.box_dims();
   const Vec3& sp = region.scan_geometry().spacing_mm;
-  std::vector<double> g(static_cast<size_t>(region.size()));
+  std::vector<double> g(static_cast<size_t>(region.size()));  // fully written by the x pass
   std::atomic<int64_t> visited{0};
   // The box is padded by >= 1 non-region voxel on every side, so every walk stops
   // inside the box and every run's predecessor lies inside it.
