@@ -16,4 +16,4 @@ skelnav_test_suite(skeleton DEPS skelnav_skeleton skelnav_phantom skelnav_segmen
 skelnav_test_suite(camera DEPS skelnav_camera skelnav_phantom skelnav_segment skelnav_io)
 skelnav_test_suite(render DEPS skelnav_render skelnav_phantom skelnav_segment skelnav_io)
 skelnav_test_suite(cli DEPS skelnav_io nlohmann_json::nlohmann_json)
-skelnav_test_suite(viewer DEPS skelnav_io)
+skelnav_test_suite(viewer DEPS skelnav_viewer_testing skelnav_phantom skelnav_io)

@@ -562,10 +562,8 @@ void write_text_atomically(const std::string& path, const std::string& text) {
   });
 }
 
-int script_loop(App& app, Navigator& nav, const RunContext& ctx) {
+int script_loop(App& app, Navigator& nav, const InputScript& script, const RunContext& ctx) {
   const ViewerOptions& o = *app.options;
-  InputScript script;
-  if (!o.script_path.empty()) script = read_input_script(o.script_path);
   const double fps = script.fps.value_or(o.fps);
   int frames = o.frames;
   if (frames < 0) frames = script.events.empty() ? 1 : script.events.back().frame + 1;
@@ -677,8 +675,11 @@ std::unique_ptr<Scene> load_with_progress(App& app, LoadStatus& status, const Ru
 int run_viewer(const ViewerOptions& options) {
   App app;
   app.options = &options;
+  // Inputs that can be checked cheaply are checked before the window opens and the scan loads.
   Findings initial_findings;
   if (!options.findings_in.empty()) initial_findings = read_findings_json(options.findings_in);
+  InputScript script;
+  if (!options.script_path.empty()) script = read_input_script(options.script_path);
 
   if (SDL_Init(SDL_INIT_VIDEO) != 0)
     throw InputError(std::string("cannot open a window: ") + SDL_GetError() +
@@ -732,7 +733,7 @@ int run_viewer(const ViewerOptions& options) {
         ctx.progress = nullptr;
         Navigator nav = make_navigator(*scene, options.navigator, ctx);
         nav.findings.marks = initial_findings.marks;
-        status = headless(options) ? script_loop(app, nav, ctx) : interactive_loop(app, nav, ctx);
+        status = headless(options) ? script_loop(app, nav, script, ctx) : interactive_loop(app, nav, ctx);
       } catch (const InputError& e) {
         status = kExitBadInput;
         error = e.what();

@@ -1,0 +1,304 @@
+// skelnav-view for real: the binary under Xvfb with Mesa's software OpenGL (llvmpipe),
+// driven by input scripts. Checks that it starts on the colon phantom and on the real chest
+// CT, that scripted input moves the camera exactly as the camera model says, and that the
+// screenshot shows the scene (not blank, not garbage). Skips when Xvfb is not installed.
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "skelnav/io/png_io.hpp"
+#include "testing/test_support.hpp"
+#include "viewer/viewer_fixtures.hpp"
+
+extern char** environ;
+
+namespace skelnav::viewer {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string find_xvfb() {
+  for (const char* p : {"/usr/bin/Xvfb", "/usr/local/bin/Xvfb"})
+    if (fs::exists(p)) return p;
+  return "";
+}
+
+/// An Xvfb server on a free display number, killed when the object dies.
+class Xvfb {
+ public:
+  Xvfb() {
+    const std::string exe = find_xvfb();
+    if (exe.empty()) return;
+    for (int attempt = 0; attempt < 40 && pid_ <= 0; ++attempt) {
+      const int n = 100 + static_cast<int>((getpid() + attempt * 7) % 400);
+      if (fs::exists("/tmp/.X" + std::to_string(n) + "-lock") || fs::exists("/tmp/.X11-unix/X" + std::to_string(n)))
+        continue;
+      const std::string display = ":" + std::to_string(n);
+      std::vector<std::string> args{exe, display, "-screen", "0", "1280x800x24", "-nolisten", "tcp", "-noreset"};
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      posix_spawn_file_actions_t actions;
+      posix_spawn_file_actions_init(&actions);
+      posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+      posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+      pid_t pid = 0;
+      const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+      posix_spawn_file_actions_destroy(&actions);
+      if (rc != 0) continue;
+      // Ready when its socket appears; gone when it lost the race for the number.
+      bool ready = false;
+      for (int i = 0; i < 200 && !ready; ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        int status = 0;
+        if (waitpid(pid, &status, WNOHANG) == pid) break;
+        ready = fs::exists("/tmp/.X11-unix/X" + std::to_string(n));
+      }
+      if (!ready) {
+        kill(pid, SIGTERM);
+        waitpid(pid, nullptr, 0);
+        continue;
+      }
+      pid_ = pid;
+      display_ = display;
+    }
+  }
+  ~Xvfb() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  Xvfb(const Xvfb&) = delete;
+  Xvfb& operator=(const Xvfb&) = delete;
+  bool running() const { return pid_ > 0; }
+  const std::string& display() const { return display_; }
+
+ private:
+  pid_t pid_ = -1;
+  std::string display_;
+};
+
+struct RunResult {
+  int exit_status = -1;
+  std::string output;
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+RunResult run_viewer(const Xvfb& x, const std::string& args) {
+  const std::string command = "DISPLAY=" + x.display() + " LIBGL_ALWAYS_SOFTWARE=1 SDL_VIDEODRIVER=x11 " +
+                              quote(SKELNAV_VIEWER) + " " + args + " 2>&1";
+  RunResult r;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
+  if (!pipe) return r;
+  std::array<char, 4096> buffer{};
+  size_t n = 0;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe.get())) > 0) r.output.append(buffer.data(), n);
+  const int status = pclose(pipe.release());
+  r.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string scene_args(const SceneOptions& o) {
+  std::string a = quote(o.input);
+  if (!o.region.mask_path.empty()) a += " --mask " + quote(o.region.mask_path);
+  if (!o.region.threshold.empty()) a += " --threshold " + o.region.threshold + " --seed " + o.region.seed_ijk;
+  a += o.source_side == SourceSide::kLowestSlice ? " --source-side lowest"
+       : o.source_side == SourceSide::kHighestSlice ? " --source-side highest" : "";
+  return a;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return nlohmann::json::parse(s.str());
+}
+
+Vec3 vec3(const nlohmann::json& a) { return {a[0].get<double>(), a[1].get<double>(), a[2].get<double>()}; }
+
+/// What a screenshot of the scene must look like, measured over a rectangle of it.
+struct PictureStats {
+  int distinct_colours = 0;      // after quantising each channel to 4 bits
+  double mean_luma = 0, luma_stddev = 0;
+  double largest_luma_bin = 0;   // fraction of pixels in the fullest of 16 luma bins
+  double wall_fraction = 0;      // pixels that look like mucosa: lit, red over blue
+};
+
+PictureStats picture_stats(const PngPixels& img, int x0, int y0, int x1, int y1) {
+  PictureStats s;
+  std::set<int> colours;
+  std::array<int64_t, 16> bins{};
+  double sum = 0, sum2 = 0;
+  int64_t n = 0, wall = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const uint8_t* p = img.rgba.data() + 4 * (static_cast<size_t>(y) * img.width + x);
+      colours.insert((p[0] >> 4) << 8 | (p[1] >> 4) << 4 | (p[2] >> 4));
+      const double luma = 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2];
+      sum += luma;
+      sum2 += luma * luma;
+      ++bins[std::min(15, static_cast<int>(luma / 16))];
+      wall += p[0] > 60 && p[0] > p[2] + 20 && p[0] >= p[1];
+      ++n;
+    }
+  s.distinct_colours = static_cast<int>(colours.size());
+  s.mean_luma = sum / n;
+  s.luma_stddev = std::sqrt(std::max(0.0, sum2 / n - s.mean_luma * s.mean_luma));
+  s.largest_luma_bin = static_cast<double>(*std::max_element(bins.begin(), bins.end())) / n;
+  s.wall_fraction = static_cast<double>(wall) / n;
+  return s;
+}
+
+void expect_scene_picture(const fs::path& png, int width, int height) {
+  const PngPixels img = read_png_rgba8(png);
+  ASSERT_EQ(img.width, width);
+  ASSERT_EQ(img.height, height);
+  // The whole window: panels, text, slices: many colours, not one flat tone.
+  const PictureStats all = picture_stats(img, 0, 0, img.width, img.height);
+  EXPECT_GT(all.distinct_colours, 200);
+  EXPECT_GT(all.luma_stddev, 20);
+  EXPECT_LT(all.largest_luma_bin, 0.8);
+  // The endoscopic panel (the left ~68% above the status bar): a lit wall fills most of it.
+  const PictureStats view = picture_stats(img, 0, 0, img.width * 6 / 10, img.height - 40);
+  EXPECT_GT(view.wall_fraction, 0.3) << "the endoscopic view shows no wall-like pixels";
+  EXPECT_GT(view.distinct_colours, 40);
+  EXPECT_GT(view.mean_luma, 25);
+  EXPECT_LT(view.mean_luma, 240);
+  EXPECT_LT(view.largest_luma_bin, 0.9);
+}
+
+class ViewerApp : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (find_xvfb().empty()) GTEST_SKIP() << "Xvfb is not installed (Debian package xvfb); skipping the window tests";
+    x_ = std::make_unique<Xvfb>();
+    if (!x_->running()) GTEST_SKIP() << "could not start Xvfb on a free display";
+  }
+  std::unique_ptr<Xvfb> x_;
+};
+
+constexpr const char* kDriveScript = R"({"format": "skelnav-viewer-script", "version": 1, "fps": 30, "events": [
+  {"frame": 0, "type": "mouse_down", "button": "left", "x": 0.3, "y": 0.2},
+  {"frame": 30, "type": "mouse_up", "button": "left"},
+  {"frame": 31, "type": "mark", "x": 0.0, "y": 0.0, "name": "ahead"}]})";
+
+CameraInput drive_input(int f) {
+  CameraInput in;
+  in.forward = f < 30;
+  in.cursor_x = f < 30 ? 0.3 : 0;
+  in.cursor_y = f < 30 ? 0.2 : 0;
+  return in;
+}
+
+TEST_F(ViewerApp, ColonPhantomScriptMovesTheCameraAsTheModelSaysAndShowsTheScene) {
+  const fs::path dir = skelnav::testing::scratch_dir();
+  std::ofstream(dir / "drive.json") << kDriveScript;
+  const SceneOptions so = testing::colon_scene_options();
+  const RunResult r = run_viewer(*x_, scene_args(so) + " --size 960x600 --render-size 320 --threads 2 --script " +
+                                          quote((dir / "drive.json").string()) + " --frames 45 --screenshot " +
+                                          quote((dir / "shot.png").string()) + " --state-out " +
+                                          quote((dir / "state.json").string()) + " --findings-out " +
+                                          quote((dir / "findings.json").string()));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("OpenGL"), std::string::npos) << r.output;
+
+  // The camera model, run directly on the same scene and input.
+  const Scene scene = load_scene(so);
+  const CameraState expected = testing::replay_camera(scene, 45, 1.0 / 30, drive_input);
+  const nlohmann::json state = read_json(dir / "state.json");
+  EXPECT_EQ(state["frame"], 45);
+  EXPECT_EQ(state["mode"], "manual");
+  EXPECT_EQ(vec3(state["position_mm"]), expected.position_mm);
+  EXPECT_EQ(vec3(state["view"]), expected.view);
+  const CameraState start = testing::replay_camera(scene, 0, 1.0 / 30, drive_input);
+  EXPECT_GT(distance(start.position_mm, expected.position_mm), 5.0);
+
+  const nlohmann::json findings = read_json(dir / "findings.json");
+  ASSERT_EQ(findings["findings"].size(), 1u);
+  EXPECT_EQ(findings["findings"][0]["name"], "ahead");
+  expect_scene_picture(dir / "shot.png", 960, 600);
+}
+
+TEST_F(ViewerApp, DoubleClickFliesAutomaticallyTowardTheSource) {
+  const fs::path dir = skelnav::testing::scratch_dir();
+  std::ofstream(dir / "auto.json") << R"([{"frame": 0, "type": "double_click"}, {"frame": 0, "type": "mouse_up"},
+    {"frame": 2, "type": "preset", "name": "biopsy"}])";
+  const SceneOptions so = testing::colon_scene_options();
+  const RunResult r = run_viewer(*x_, scene_args(so) + " --size 800x500 --render-size 200 --script " +
+                                          quote((dir / "auto.json").string()) + " --frames 60 --state-out " +
+                                          quote((dir / "state.json").string()));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const Scene scene = load_scene(so);
+  const CameraState expected = testing::replay_camera(scene, 60, 1.0 / 30, [](int f) {
+    CameraInput in;
+    in.toggle_automatic = f == 0;
+    return in;
+  });
+  const nlohmann::json state = read_json(dir / "state.json");
+  EXPECT_EQ(state["mode"], "automatic");
+  EXPECT_EQ(state["preset"], "biopsy");
+  EXPECT_EQ(vec3(state["position_mm"]), expected.position_mm);
+  EXPECT_LT(state["dfs_mm"].get<double>(), camera_dfs_mm(testing::replay_camera(scene, 0, 1, drive_input),
+                                                         camera_world(scene)));
+}
+
+TEST_F(ViewerApp, RealChestCtAirway) {
+  SKELNAV_REQUIRE_SHARED_DATA("lidc-idri-0314-chest-ct/dicom");
+  const fs::path dir = skelnav::testing::scratch_dir();
+  std::ofstream(dir / "drive.json") << kDriveScript;
+  const SceneOptions so = testing::chest_airway_scene_options(skelnav::testing::shared_data("lidc-idri-0314-chest-ct/dicom"));
+  const RunResult r = run_viewer(*x_, scene_args(so) + " --size 960x600 --render-size 320 --script " +
+                                          quote((dir / "drive.json").string()) + " --frames 45 --screenshot " +
+                                          quote((dir / "shot.png").string()) + " --state-out " +
+                                          quote((dir / "state.json").string()));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const Scene scene = load_scene(so);
+  const CameraState expected = testing::replay_camera(scene, 45, 1.0 / 30, drive_input);
+  const nlohmann::json state = read_json(dir / "state.json");
+  EXPECT_EQ(vec3(state["position_mm"]), expected.position_mm);
+  EXPECT_GT(state["dfb_mm"].get<double>(), 0);
+  expect_scene_picture(dir / "shot.png", 960, 600);
+}
+
+TEST_F(ViewerApp, BadInputExitsWithStatus2AndWritesNothing) {
+  const fs::path dir = skelnav::testing::scratch_dir();
+  RunResult r = run_viewer(*x_, quote((dir / "missing.nrrd").string()) + " --auto-lumen --frames 1 --screenshot " +
+                                    quote((dir / "shot.png").string()));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("error"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "shot.png"));
+  std::ofstream(dir / "exists.png") << "x";
+  r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --frames 1 --screenshot " +
+                          quote((dir / "exists.png").string()));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("--force"), std::string::npos) << r.output;
+  std::ofstream(dir / "bad.json") << R"([{"type": "fly"}])";
+  r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --script " + quote((dir / "bad.json").string()));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown event type"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace skelnav::viewer
