@@ -13,5 +13,5 @@ endif()
 # for bench/run.sh (`make bench`).
 add_executable(skelnav-bench-stages ${CMAKE_CURRENT_SOURCE_DIR}/skelnav_bench_stages.cpp)
 target_compile_options(skelnav-bench-stages PRIVATE ${SKELNAV_WARNINGS})
-target_link_libraries(skelnav-bench-stages PRIVATE skelnav_distance skelnav_io CLI11::CLI11
-                      nlohmann_json::nlohmann_json)
+target_link_libraries(skelnav-bench-stages PRIVATE skelnav_skeleton skelnav_segment skelnav_phantom skelnav_io
+                      CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -54,6 +54,13 @@ inline std::vector<TubePoint> tube_curve(const TubeOptions& o) {
 
 }  // namespace detail
 
+/// Voxel (ijk) of the tube's first axis point: a natural source S.
+inline Index3 tube_start_ijk(const TubeOptions& o) {
+  const Vec3 p = detail::tube_curve(o).front().p_mm;
+  return {std::llround(p[0] / o.spacing_mm[0]), std::llround(p[1] / o.spacing_mm[1]),
+          std::llround(p[2] / o.spacing_mm[2])};
+}
+
 /// Rasterises the tube into a new scan-sized mask (1 inside).
 inline MaskVolume make_tube_mask(const TubeOptions& o) {
   Geometry g;
