@@ -32,8 +32,6 @@ Vec3 vec3_at(const json& j, const std::string& where) {
   return {number_at(j[0], where + "[0]"), number_at(j[1], where + "[1]"), number_at(j[2], where + "[2]")};
 }
 
-json vec3_json(const Vec3& v) { return json::array({v.x, v.y, v.z}); }
-
 struct NamedEvent {
   const char* name;
   CameraEventType type;
@@ -373,8 +371,9 @@ double max_view_change_deg(const std::vector<CameraFrame>& frames) {
 
 std::string camera_frames_to_json(const std::vector<CameraFrame>& frames, const CameraWorld& world,
                                   const CameraParams& params, double fps) {
+  using ojson = nlohmann::ordered_json;   // keys in the documented order
   const ResolvedCameraParams r = resolve_camera_params(world, params);
-  json doc;
+  ojson doc;
   doc["format"] = "skelnav-camera-poses";
   doc["version"] = 1;
   doc["fps"] = fps;
@@ -391,12 +390,13 @@ std::string camera_frames_to_json(const std::vector<CameraFrame>& frames, const 
                     {"min_dfb_mm", min_dfb},
                     {"max_view_change_deg", max_view_change_deg(frames)},
                     {"path_length_mm", world.path.length_mm()}};
-  json list = json::array();
+  auto v3 = [](const Vec3& v) { return ojson::array({v.x, v.y, v.z}); };
+  ojson list = ojson::array();
   for (const auto& f : frames) {
     list.push_back({{"t_s", f.t_s},
-                    {"position_mm", vec3_json(f.pose.position_mm)},
-                    {"view", vec3_json(f.pose.view)},
-                    {"up", vec3_json(f.pose.up)},
+                    {"position_mm", v3(f.pose.position_mm)},
+                    {"view", v3(f.pose.view)},
+                    {"up", v3(f.pose.up)},
                     {"mode", f.mode == CameraMode::automatic ? "automatic" : "manual"},
                     {"dfb_mm", f.dfb_mm},
                     {"dfs_mm", f.dfs_mm},
