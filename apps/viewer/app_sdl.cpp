@@ -584,9 +584,9 @@ int script_loop(App& app, Navigator& nav, const InputScript& script, const RunCo
   const auto t0 = std::chrono::steady_clock::now();
   render_views(nav, true, ctx);
   upload_views(app, nav);
+  nav.times.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   begin_imgui_frame();
   draw_panels(app, nav);  // events from the (idle) real mouse are not applied
-  nav.times.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   end_imgui_frame(app);
   if (!o.screenshot_path.empty()) save_window_png(app, o.screenshot_path);
   SDL_GL_SwapWindow(app.window);
