@@ -54,8 +54,9 @@ double layout_violation(const Vec3& p, double e, const Geometry& g) {
   const double qx = (std::abs(p.x) + e) / ax, qy = (std::abs(p.y) + e) / by;
   double bad = (qx * qx + qy * qy - 1) * 100;
   bad = std::max(bad, (kSpineR + e + 2) - std::hypot(p.x, p.y - kSpineY));
-  const double zlo = g.origin_mm.z + 2 * g.spacing_mm.z;
-  const double zhi = g.origin_mm.z + static_cast<double>(g.dims[2] - 3) * g.spacing_mm.z;
+  // 8 mm inside the physical extent (the same at every scale, so the anatomy is too).
+  const double zlo = g.origin_mm.z - 0.5 * g.spacing_mm.z + 8;
+  const double zhi = g.origin_mm.z + (static_cast<double>(g.dims[2]) - 0.5) * g.spacing_mm.z - 8;
   bad = std::max(bad, std::max(zlo - (p.z - e), (p.z + e) - zhi));
   return bad;
 }

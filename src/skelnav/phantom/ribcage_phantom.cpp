@@ -101,8 +101,9 @@ Layout draw_ribcage(const RibcagePhantomOptions& o, PhantomRng& rng, double step
 
 // --- checks ---------------------------------------------------------------------------------
 std::string check_ribcage(const Layout& L, const Geometry& g) {
-  const double zlo = g.origin_mm.z + 2 * g.spacing_mm.z;
-  const double zhi = g.origin_mm.z + static_cast<double>(g.dims[2] - 3) * g.spacing_mm.z;
+  // 8 mm inside the physical extent (the same at every scale, so the anatomy is too).
+  const double zlo = g.origin_mm.z - 0.5 * g.spacing_mm.z + 8;
+  const double zhi = g.origin_mm.z + (static_cast<double>(g.dims[2]) - 0.5) * g.spacing_mm.z - 8;
   std::vector<PhantomCurve> curves{L.spine};
   curves.insert(curves.end(), L.ribs.begin(), L.ribs.end());
   for (const PhantomCurve& c : curves) {

@@ -43,9 +43,9 @@ struct Segment {
 };
 
 std::vector<Segment> grow_tree(const TreePhantomOptions& o, const Geometry& g, PhantomRng& rng, double step) {
-  const double top = g.origin_mm.z + static_cast<double>(g.dims[2] - 1) * g.spacing_mm.z;
+  const double top = g.origin_mm.z + (static_cast<double>(g.dims[2]) - 0.5) * g.spacing_mm.z;  // physical top
   const double r0 = o.trunk_radius_mm;
-  const Vec3 start{rng.uniform(-5, 5), rng.uniform(-5, 5), top - (r0 + o.wall_mm + 6)};
+  const Vec3 start{rng.uniform(-5, 5), rng.uniform(-5, 5), top - (r0 + o.wall_mm + 14)};
   const double trunk_len = rng.uniform(60, 75);
   std::vector<Segment> segs;
   struct Pending {
@@ -96,8 +96,9 @@ std::vector<Segment> grow_tree(const TreePhantomOptions& o, const Geometry& g, P
 
 // --- checks --------------------------------------------------------------------------------
 std::string check_tree(const std::vector<Segment>& segs, const TreePhantomOptions& o, const Geometry& g) {
-  const double zlo = g.origin_mm.z + 2 * g.spacing_mm.z;
-  const double zhi = g.origin_mm.z + static_cast<double>(g.dims[2] - 3) * g.spacing_mm.z;
+  // 8 mm inside the physical extent (the same at every scale, so the anatomy is too).
+  const double zlo = g.origin_mm.z - 0.5 * g.spacing_mm.z + 8;
+  const double zhi = g.origin_mm.z + (static_cast<double>(g.dims[2]) - 0.5) * g.spacing_mm.z - 8;
   std::vector<PhantomCurve> curves;
   for (const Segment& s : segs) {
     for (size_t i = 0; i < s.curve.points_mm.size(); i += 4) {
