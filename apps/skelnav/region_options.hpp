@@ -5,16 +5,22 @@
 //   --threshold LO:HI --seed X,Y,Z     connected component holding the seed (voxel ijk)
 //                     --seed-mm X,Y,Z  (the same, physical LPS mm)
 //   --connectivity 6|26
-//   --auto-lumen [--all-components]    air inside the body (see docs)
+//   --auto-lumen [--air-max HU]        air inside the body (docs/segmentation.md)
+//   --all-components [--min-component-voxels N]
+//                                      keep every component (one Region each) instead of the largest
 //   --series UID                       DICOM series to read
+// Exactly one mode (--mask, --threshold, --auto-lumen) must be given.
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "skelnav/core/region.hpp"
 #include "skelnav/core/run_context.hpp"
 #include "skelnav/core/volume.hpp"
+#include "skelnav/segment/components.hpp"
 
 namespace skelnav::cli {
 
@@ -26,7 +32,9 @@ struct RegionOptions {
   std::string seed_mm;         // "X,Y,Z"
   int connectivity = 26;
   bool auto_lumen = false;
+  double air_max_hu = -800;    // --auto-lumen: air is <= this
   bool all_components = false;
+  int64_t min_component_voxels = 1000;  // --all-components: smaller components are only reported
   std::string series_uid;
 };
 
@@ -34,8 +42,13 @@ void add_region_options(CLI::App& sub, RegionOptions& options);
 
 struct LoadedScan {
   ScalarVolume scan;        // the intensities (HU)
-  Region region;            // the navigable region; never empty (empty is an InputError)
+  Region region;            // the navigable region (the largest selected component); never empty
   std::string description;  // how the region was chosen and its size, one line per component
+
+  std::vector<Region> more_regions;          // --all-components: the other selected components, largest first
+  std::string mode;                          // "mask", "label", "threshold", "auto-lumen"
+  std::vector<ComponentReport> components;   // every component found (by label)
+  std::vector<ComponentReport> selected;     // region, then more_regions
 };
 
 /// Reads INPUT and builds the region; throws InputError with an actionable message.

@@ -1,0 +1,234 @@
+#include "region_options.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/io/image_io.hpp"
+#include "skelnav/segment/navigable_region.hpp"
+
+namespace skelnav::cli {
+namespace {
+
+const char* kModes =
+    "choose exactly one region mode: --mask FILE [--label N], --threshold LO:HI with --seed I,J,K (or "
+    "--seed-mm X,Y,Z), or --auto-lumen";
+
+double parse_number(const std::string& text, const std::string& option, const std::string& whole) {
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno != 0 || !std::isfinite(v)) {
+    throw InputError(option + " " + whole + " is not valid: '" + text + "' is not a number");
+  }
+  return v;
+}
+
+std::vector<double> parse_list(const std::string& text, const std::string& option, char separator, size_t count,
+                               const std::string& form) {
+  std::vector<double> out;
+  size_t start = 0;
+  while (true) {
+    const size_t p = text.find(separator, start);
+    out.push_back(parse_number(text.substr(start, p == std::string::npos ? std::string::npos : p - start), option,
+                               text));
+    if (p == std::string::npos) break;
+    start = p + 1;
+  }
+  if (out.size() != count) throw InputError(option + " " + text + " is not valid: expected " + form);
+  return out;
+}
+
+Index3 parse_seed_ijk(const std::string& text) {
+  const std::vector<double> v = parse_list(text, "--seed", ',', 3, "three voxel indices I,J,K such as 256,200,40");
+  Index3 ijk{};
+  for (int a = 0; a < 3; ++a) {
+    if (v[a] != std::floor(v[a])) {
+      throw InputError("--seed " + text + " is not valid: voxel indices are integers (use --seed-mm for mm)");
+    }
+    ijk[a] = static_cast<int64_t>(v[a]);
+  }
+  return ijk;
+}
+
+std::string name_of(const std::string& path) { return std::filesystem::path(path).filename().string(); }
+
+std::string lines_for(const std::vector<ComponentReport>& components, const std::vector<ComponentReport>& selected,
+                      const std::string& what, const RegionOptions& o) {
+  std::string text;
+  const size_t n = components.size();
+  const ComponentReport& largest = selected.front();
+  if (n == 1) {
+    text = what + ": 1 component (" + std::to_string(o.connectivity) + "-connected), " +
+           describe_component(largest);
+    return text;
+  }
+  text = what + ": " + std::to_string(n) + " components (" + std::to_string(o.connectivity) + "-connected); ";
+  if (!o.all_components) {
+    text += "using the largest (" + std::to_string(largest.voxels) +
+            " voxels); pass --all-components to keep every component of at least --min-component-voxels (" +
+            std::to_string(o.min_component_voxels) + ") voxels";
+  } else {
+    text += "using " + std::to_string(selected.size()) + " of them (at least " +
+            std::to_string(o.min_component_voxels) + " voxels each), one region each, largest first";
+  }
+  // Every component when few; else the 20 largest (auto-lumen finds many small air pockets).
+  constexpr size_t kListed = 20;
+  std::vector<ComponentReport> listed = components;
+  if (listed.size() > kListed) {
+    std::stable_sort(listed.begin(), listed.end(),
+                     [](const ComponentReport& a, const ComponentReport& b) { return a.voxels > b.voxels; });
+    listed.resize(kListed);
+  }
+  for (const ComponentReport& c : listed) {
+    int rank = -1;
+    for (size_t i = 0; i < selected.size(); ++i)
+      if (selected[i].label == c.label) rank = static_cast<int>(i);
+    text += "\n  component " + std::to_string(c.label) + ": " + describe_component(c);
+    if (rank >= 0) text += rank == 0 ? "  [used: largest]" : "  [used: region " + std::to_string(rank + 1) + "]";
+  }
+  if (components.size() > listed.size()) {
+    text += "\n  ... and " + std::to_string(components.size() - listed.size()) + " smaller components (at most " +
+            std::to_string(listed.back().voxels) + " voxels each)";
+  }
+  return text;
+}
+
+}  // namespace
+
+void add_region_options(CLI::App& sub, RegionOptions& o) {
+  auto* g = "Navigable region";
+  sub.add_option("--mask", o.mask_path, "Mask or label file on the scan's grid: its nonzero voxels")->group(g);
+  sub.add_option("--label", o.label, "With --mask: the voxels equal to this label")->group(g);
+  sub.add_option("--threshold", o.threshold, "Window LO:HI (HU) for --seed (write --threshold=-1024:-900)")
+      ->group(g);
+  sub.add_option("--seed", o.seed_ijk, "Seed voxel I,J,K (indices) inside the structure, with --threshold")
+      ->group(g);
+  sub.add_option("--seed-mm", o.seed_mm, "Seed point X,Y,Z (mm, LPS), with --threshold")->group(g);
+  sub.add_option("--connectivity", o.connectivity, "Voxel connectivity of components: 6 or 26")
+      ->check(CLI::IsMember({6, 26}))
+      ->group(g);
+  sub.add_flag("--auto-lumen", o.auto_lumen,
+               "Air inside the body: voxels <= --air-max not connected to the scan border")
+      ->group(g);
+  sub.add_option("--air-max", o.air_max_hu, "With --auto-lumen: air threshold in HU (default -800)")->group(g);
+  sub.add_flag("--all-components", o.all_components,
+               "Keep every component of at least --min-component-voxels (one region each), not just the largest")
+      ->group(g);
+  sub.add_option("--min-component-voxels", o.min_component_voxels,
+                 "With --all-components: smallest component kept (default 1000)")
+      ->check(CLI::PositiveNumber)
+      ->group(g);
+  sub.add_option("--series", o.series_uid, "DICOM folder: the SeriesInstanceUID to read (default: most slices)")
+      ->group(g);
+}
+
+LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o, const RunContext& ctx) {
+  const bool mask_mode = !o.mask_path.empty();
+  const bool threshold_mode = !o.threshold.empty();
+  const int modes = int(mask_mode) + int(threshold_mode) + int(o.auto_lumen);
+  const bool has_seed = !o.seed_ijk.empty(), has_seed_mm = !o.seed_mm.empty();
+  if ((has_seed || has_seed_mm) && !threshold_mode) {
+    throw InputError("--seed/--seed-mm need --threshold LO:HI (the window of the structure's values)");
+  }
+  if (modes == 0) throw InputError(std::string("no navigable region given; ") + kModes);
+  if (modes > 1) {
+    std::string given;
+    if (mask_mode) given += " --mask";
+    if (threshold_mode) given += " --threshold";
+    if (o.auto_lumen) given += " --auto-lumen";
+    throw InputError("several region modes given (" + given.substr(1) + "); " + kModes);
+  }
+  if (o.label && !mask_mode) throw InputError("--label needs --mask FILE (the label file)");
+  if (threshold_mode && has_seed == has_seed_mm) {
+    throw InputError(has_seed ? "give either --seed or --seed-mm, not both"
+                              : "--threshold needs a seed inside the structure: --seed I,J,K or --seed-mm X,Y,Z");
+  }
+  if (!o.auto_lumen && o.air_max_hu != -800) throw InputError("--air-max is for --auto-lumen only");
+
+  // Parse everything before the (slow) read.
+  SeedOptions seed;
+  std::optional<Vec3> seed_mm;
+  if (threshold_mode) {
+    const std::vector<double> w =
+        parse_list(o.threshold, "--threshold", ':', 2, "LO:HI such as -1024:-900 (write --threshold=-1024:-900)");
+    seed.lo = static_cast<float>(w[0]);
+    seed.hi = static_cast<float>(w[1]);
+    if (!(seed.lo <= seed.hi)) throw InputError("--threshold " + o.threshold + " is empty: LO must be <= HI");
+    seed.connectivity = o.connectivity;
+    if (has_seed) seed.seed_ijk = parse_seed_ijk(o.seed_ijk);
+    if (has_seed_mm) {
+      const std::vector<double> p =
+          parse_list(o.seed_mm, "--seed-mm", ',', 3, "three coordinates X,Y,Z in mm (LPS)");
+      seed_mm = Vec3{p[0], p[1], p[2]};
+    }
+  }
+
+  ctx.report("reading scan", 0.0);
+  LoadedScan out;
+  out.scan = read_scan(input, {.series_uid = o.series_uid});
+  ctx.report("reading scan", 1.0);
+  ctx.report("segmenting", 0.0);
+
+  const ComponentChoice choice{o.connectivity, o.all_components, o.min_component_voxels};
+  Segmentation s;
+  std::string what;
+  if (mask_mode) {
+    ScalarVolume mask_copy;
+    const bool same_file = std::filesystem::exists(o.mask_path) && std::filesystem::exists(input) &&
+                           std::filesystem::equivalent(o.mask_path, input);
+    if (!same_file) mask_copy = read_scan(o.mask_path);
+    const ScalarVolume& mask = same_file ? out.scan : mask_copy;
+    if (!same_grid(mask.geometry, out.scan.geometry, 1e-3)) {
+      const Geometry& a = mask.geometry;
+      const Geometry& b = out.scan.geometry;
+      throw InputError("mask " + o.mask_path + " (" + std::to_string(a.dims[0]) + "x" + std::to_string(a.dims[1]) +
+                       "x" + std::to_string(a.dims[2]) + ") is not on the grid of " + input + " (" +
+                       std::to_string(b.dims[0]) + "x" + std::to_string(b.dims[1]) + "x" +
+                       std::to_string(b.dims[2]) +
+                       "): dims, spacing, origin and direction must agree; resample the mask onto the scan");
+    }
+    MaskOptions mo{o.label, choice, "mask " + name_of(o.mask_path)};
+    s = region_from_mask(mask, mo);
+    out.mode = o.label ? "label" : "mask";
+    what = o.label ? "label " + std::to_string(*o.label) + " of " + mo.name : mo.name;
+  } else if (threshold_mode) {
+    if (seed_mm) seed.seed_ijk = seed_ijk_from_mm(out.scan.geometry, *seed_mm);
+    s = region_from_seed(out.scan, seed);
+    out.mode = "threshold";
+    const Index3& q = seed.seed_ijk;
+    what = "window " + o.threshold + " from seed (" + std::to_string(q[0]) + "," + std::to_string(q[1]) + "," +
+           std::to_string(q[2]) + ")";
+  } else {
+    AutoLumenOptions ao;
+    ao.air_max = static_cast<float>(o.air_max_hu);
+    ao.choice = choice;
+    s = auto_lumen(out.scan, ao);
+    out.mode = "auto-lumen";
+    int64_t border = 0;
+    for (const auto& c : s.components) border += c.touches_border;
+    what = "air <= " + std::to_string(static_cast<int>(o.air_max_hu)) + " HU inside the body (" +
+           std::to_string(border) + " border-touching air components dropped)";
+    // Report only the candidates (inside the body) as components.
+    std::vector<ComponentReport> inside;
+    for (const auto& c : s.components)
+      if (!c.touches_border) inside.push_back(c);
+    out.description = lines_for(inside, s.selected, what, o);
+    out.components = s.components;
+  }
+  if (out.description.empty()) {
+    out.description = lines_for(s.components, s.selected, what, o);
+    out.components = s.components;
+  }
+  out.selected = s.selected;
+  out.region = std::move(s.regions.front());
+  for (size_t i = 1; i < s.regions.size(); ++i) out.more_regions.push_back(std::move(s.regions[i]));
+  ctx.report("segmenting", 1.0);
+  return out;
+}
+
+}  // namespace skelnav::cli

@@ -1,0 +1,237 @@
+// `skelnav region`: every mode on generated scans with known answers, the written
+// mask (scan geometry, exact voxels) and JSON report, the colon's 3 components, and
+// every error: exit status 2, a message, no output file left behind.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "skelnav/io/image_io.hpp"
+#include "testing/test_support.hpp"
+
+namespace skelnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string q(const fs::path& p) {
+  std::string s(1, '\'');
+  s += p.string();
+  s += '\'';
+  return s;
+}
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+void fill_box(ScalarVolume& v, const Index3& lo, const Index3& hi, float value) {
+  for (int64_t k = lo[2]; k <= hi[2]; ++k)
+    for (int64_t j = lo[1]; j <= hi[1]; ++j)
+      for (int64_t i = lo[0]; i <= hi[0]; ++i) v.at(i, j, k) = value;
+}
+
+Geometry scan_grid() {
+  Geometry g;
+  g.dims = {30, 24, 20};
+  g.spacing_mm = {0.8, 0.8, 1.5};
+  g.origin_mm = {-12, -9.6, 40};
+  return g;
+}
+
+// A body (40 HU) in air, holding an air tube (6x4x... voxels) and a small air pocket.
+ScalarVolume phantom_scan() {
+  ScalarVolume s(scan_grid(), -1000.0f);
+  fill_box(s, {2, 2, 2}, {27, 21, 17}, 40);
+  fill_box(s, {5, 10, 5}, {24, 13, 8}, -1000);  // tube 20x4x4 = 320
+  fill_box(s, {8, 4, 12}, {10, 6, 14}, -990);   // pocket 27
+  return s;
+}
+
+// Mask with three components: 320 (tube), 27 (pocket), 8 (a label-2 speck).
+ScalarVolume phantom_mask() {
+  ScalarVolume m(scan_grid(), 0.0f);
+  fill_box(m, {5, 10, 5}, {24, 13, 8}, 1);
+  fill_box(m, {8, 4, 12}, {10, 6, 14}, 1);
+  fill_box(m, {20, 18, 15}, {21, 19, 16}, 2);
+  return m;
+}
+
+struct Fixture {
+  fs::path dir, scan, mask;
+};
+
+Fixture make_fixture() {
+  Fixture f;
+  f.dir = testing::scratch_dir();
+  f.scan = f.dir / "scan.nii.gz";
+  f.mask = f.dir / "mask.nrrd";
+  write_volume(phantom_scan(), f.scan);
+  write_volume(phantom_mask(), f.mask);
+  return f;
+}
+
+int64_t count_nonzero(const ScalarVolume& v, float value = 0) {
+  int64_t n = 0;
+  for (float x : v.voxels) n += value == 0 ? (x != 0) : (x == value);
+  return n;
+}
+
+int files_in(const fs::path& dir) {
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
+  return n;
+}
+
+TEST(RegionCommand, MaskWithSeveralComponentsSaysSoAndUsesTheLargest) {
+  const Fixture f = make_fixture();
+  const auto r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.mask) + " -o " + q(f.dir / "out.mha") +
+                                  " --json " + q(f.dir / "report.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "3 components (26-connected); using the largest (320 voxels); pass --all-components"))
+      << r.output;
+  const ScalarVolume out = read_scan(f.dir / "out.mha");
+  EXPECT_TRUE(same_grid(out.geometry, scan_grid(), 1e-5));
+  EXPECT_EQ(count_nonzero(out), 320);
+  const ScalarVolume mask = phantom_mask();
+  for (size_t i = 0; i < out.voxels.size(); ++i)
+    if (out.voxels[i] != 0) {
+      ASSERT_EQ(mask.voxels[i], 1.0f);
+    }
+
+  std::ifstream in(f.dir / "report.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["format"], "skelnav-region-report");
+  EXPECT_EQ(j["mode"], "mask");
+  ASSERT_EQ(j["components"].size(), 3u);
+  ASSERT_EQ(j["selected"].size(), 1u);
+  EXPECT_EQ(j["selected"][0]["voxels"], 320);
+  EXPECT_EQ(j["region_voxels"], 320);
+  EXPECT_EQ(j["selected"][0]["min_ijk"], nlohmann::json::array({5, 10, 5}));
+}
+
+TEST(RegionCommand, AllComponentsWritesOneLabelPerComponentLargestFirst) {
+  const Fixture f = make_fixture();
+  const auto r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.mask) +
+                                  " --all-components --min-component-voxels 5 -o " + q(f.dir / "all.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "using 3 of them")) << r.output;
+  const ScalarVolume out = read_scan(f.dir / "all.nrrd");
+  EXPECT_EQ(count_nonzero(out, 1), 320);
+  EXPECT_EQ(count_nonzero(out, 2), 27);
+  EXPECT_EQ(count_nonzero(out, 3), 8);
+}
+
+TEST(RegionCommand, LabelMode) {
+  const Fixture f = make_fixture();
+  auto r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.mask) + " --label 2 -o " + q(f.dir / "l.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "label 2 of mask mask.nrrd: 1 component (26-connected), 8 voxels")) << r.output;
+  EXPECT_EQ(count_nonzero(read_scan(f.dir / "l.nrrd")), 8);
+}
+
+TEST(RegionCommand, ThresholdAndSeedInVoxelsOrMillimetres) {
+  const Fixture f = make_fixture();
+  auto r = testing::run_cli("region " + q(f.scan) + " --threshold -1024:-900 --seed 10,11,6 -o " + q(f.dir / "t.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "1 component (26-connected), 320 voxels")) << r.output;
+  EXPECT_EQ(count_nonzero(read_scan(f.dir / "t.nrrd")), 320);
+  // The same voxel in mm: origin + spacing * ijk (identity direction).
+  const Vec3 p = scan_grid().index_to_mm({10, 11, 6});
+  r = testing::run_cli("region " + q(f.scan) + " --threshold=-1024:-900 --seed-mm " + std::to_string(p.x) + "," +
+                       std::to_string(p.y) + "," + std::to_string(p.z) + " --connectivity 6 -q");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(r.output.empty()) << r.output;  // --quiet
+}
+
+TEST(RegionCommand, AutoLumenKeepsAirInsideTheBody) {
+  const Fixture f = make_fixture();
+  auto r = testing::run_cli("region " + q(f.scan) + " --auto-lumen --all-components --min-component-voxels 10 -o " +
+                            q(f.dir / "lumen.nii.gz"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "1 border-touching air components dropped")) << r.output;
+  const ScalarVolume out = read_scan(f.dir / "lumen.nii.gz");
+  EXPECT_EQ(count_nonzero(out, 1), 320);
+  EXPECT_EQ(count_nonzero(out, 2), 27);
+}
+
+TEST(RegionCommand, OutputsAreNotOverwrittenWithoutForce) {
+  const Fixture f = make_fixture();
+  std::ofstream(f.dir / "exists.nrrd") << "keep me";
+  auto r = testing::run_cli("region " + q(f.scan) + " --auto-lumen -o " + q(f.dir / "exists.nrrd"));
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_TRUE(contains(r.output, "already exists")) << r.output;
+  std::ifstream in(f.dir / "exists.nrrd");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "keep me");
+  r = testing::run_cli("region " + q(f.scan) + " --auto-lumen --force -o " + q(f.dir / "exists.nrrd"));
+  EXPECT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(count_nonzero(read_scan(f.dir / "exists.nrrd")), 320);
+}
+
+struct BadCase {
+  const char* name;
+  std::string args;      // after "region SCAN"
+  const char* message;   // part of the expected message
+};
+
+TEST(RegionCommand, EveryBadInputExitsWith2AndLeavesNoOutput) {
+  const Fixture f = make_fixture();
+  ScalarVolume empty(scan_grid(), 0.0f);
+  write_volume(empty, f.dir / "empty.nrrd");
+  Geometry other = scan_grid();
+  other.dims = {10, 10, 10};
+  write_volume(ScalarVolume(other, 1.0f), f.dir / "other.nrrd");
+  const std::string out = " -o " + q(f.dir / "out.nrrd") + " --json " + q(f.dir / "out.json");
+  const std::vector<BadCase> cases = {
+      {"no mode", "", "no navigable region given; choose exactly one region mode"},
+      {"two modes", " --auto-lumen --threshold -1024:-900 --seed 1,1,1", "several region modes given"},
+      {"seed outside volume", " --threshold -1024:-900 --seed 30,5,5", "seed (30,5,5) lies outside the volume"},
+      {"seed mm outside", " --threshold -1024:-900 --seed-mm 500,0,0", "lies outside the volume"},
+      {"seed outside window", " --threshold -1024:-600 --seed 3,3,3",
+       "seed (3,3,3) has 40 HU, above the -600 HU upper threshold"},
+      {"window selects nothing", " --threshold 500:900 --seed 3,3,3", "selects no voxel"},
+      {"empty window", " --threshold -600:-1024 --seed 3,3,3", "is empty"},
+      {"bad window", " --threshold -600 --seed 3,3,3", "expected LO:HI"},
+      {"bad seed", " --threshold -1024:-900 --seed 3,3", "three voxel indices"},
+      {"threshold without seed", " --threshold -1024:-900", "needs a seed"},
+      {"seed without threshold", " --seed 3,3,3", "need --threshold"},
+      {"label absent", " --mask " + q(f.mask) + " --label 7", "label 7 is not present"},
+      {"label without mask", " --auto-lumen --label 2", "--label needs --mask"},
+      {"empty mask", " --mask " + q(f.dir / "empty.nrrd"), "no nonzero voxel"},
+      {"mask on another grid", " --mask " + q(f.dir / "other.nrrd"), "is not on the grid"},
+      {"missing mask", " --mask " + q(f.dir / "absent.nrrd"), "does not exist"},
+      {"no air inside", " --auto-lumen --air-max -1001", "no air voxel"},
+      {"too small", " --auto-lumen --all-components --min-component-voxels 5000", "lower --min-component-voxels"},
+      {"bad connectivity", " --auto-lumen --connectivity 5", "connectivity"},
+  };
+  for (const BadCase& c : cases) {
+    const auto r = testing::run_cli("region " + q(f.scan) + c.args + out);
+    EXPECT_EQ(r.exit_status, 2) << c.name << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, c.message)) << c.name << ": " << r.output;
+    EXPECT_FALSE(fs::exists(f.dir / "out.nrrd")) << c.name;
+    EXPECT_FALSE(fs::exists(f.dir / "out.json")) << c.name;
+    EXPECT_EQ(files_in(f.dir), 4) << c.name;  // scan, mask, empty, other: nothing else
+  }
+  // Missing input, unknown output extension, missing output folder.
+  auto r = testing::run_cli("region " + q(f.dir / "absent.nii.gz") + " --auto-lumen" + out);
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_TRUE(contains(r.output, "does not exist")) << r.output;
+  r = testing::run_cli("region " + q(f.scan) + " --auto-lumen -o " + q(f.dir / "out.vtk"));
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_TRUE(contains(r.output, "unknown extension")) << r.output;
+  r = testing::run_cli("region " + q(f.scan) + " --auto-lumen -o " + q(f.dir / "no" / "out.nrrd"));
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_TRUE(contains(r.output, "does not exist")) << r.output;
+  EXPECT_EQ(files_in(f.dir), 4);
+}
+
+TEST(RegionCommand, ColonMaskReportsItsThreeComponents) {
+  SKELNAV_REQUIRE_SHARED_DATA("totalsegmentator-example/masks/colon.nii.gz");
+  const auto r = testing::run_cli("region " + q(testing::shared_data("totalsegmentator-example/ct.nii.gz")) +
+                                  " --mask " + q(testing::shared_data("totalsegmentator-example/masks/colon.nii.gz")));
+  EXPECT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "mask colon.nii.gz: 3 components (26-connected); using the largest (54115 voxels)"))
+      << r.output;
+}
+
+}  // namespace
+}  // namespace skelnav
