@@ -18,6 +18,7 @@ constexpr AddCommand kCommands[] = {
     skelnav::cli::add_region_command,
     skelnav::cli::add_skeleton_command,
     skelnav::cli::add_navigate_command,
+    skelnav::cli::add_phantom_command,
 };
 
 }  // namespace

@@ -1,0 +1,94 @@
+// skelnav phantom KIND -o VOLUME [--truth TRUTH.json] [--mask LUMEN] [--seed N] [--scale S]
+// [--levels N] [--ribs N] [--noise HU]: writes a synthetic CT (HU) with its analytic
+// ground truth (src/skelnav/phantom/phantom.hpp; docs/phantoms.md). Every output is
+// checked before any work and written atomically.
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "cli_common.hpp"
+#include "skelnav/core/error.hpp"
+#include "skelnav/io/atomic_file.hpp"
+#include "skelnav/io/image_io.hpp"
+#include "skelnav/phantom/phantom.hpp"
+#include "subcommands.hpp"
+
+namespace skelnav::cli {
+namespace {
+
+struct PhantomCommandOptions {
+  std::string kind;
+  std::string output;
+  std::string truth;
+  std::string mask;
+  uint32_t seed = 0;
+  double scale = 1.0;
+  int levels = 3;
+  int ribs = 24;
+  double noise_hu = 20.0;
+  CommonOptions common;
+};
+
+void check_volume_extension(const std::string& path, const char* what) {
+  if (path.empty()) return;
+  const std::string ext = full_extension(path);
+  if (ext != ".nrrd" && ext != ".nhdr" && ext != ".nii" && ext != ".nii.gz" && ext != ".mha" && ext != ".mhd") {
+    throw InputError(std::string(what) + " " + path + " has an unsupported extension '" + ext +
+                     "'; use .nrrd, .nii.gz, .nii, .mha or .mhd");
+  }
+}
+
+void run_phantom(const PhantomCommandOptions& o) {
+  check_volume_extension(o.output, "volume");
+  check_volume_extension(o.mask, "mask");
+  if (!o.truth.empty() && full_extension(o.truth) != ".json")
+    throw InputError("truth " + o.truth + " must end in .json");
+  check_outputs({o.output, o.truth, o.mask}, o.common);
+  phantom_grid(o.kind, o.scale);  // validates kind and scale before any work
+  const RunContext ctx = make_run_context(o.common);
+  Phantom p;
+  if (o.kind == "colon") {
+    p = make_colon_phantom({.seed = o.seed, .scale = o.scale, .noise_hu = o.noise_hu}, ctx);
+  } else if (o.kind == "tree") {
+    p = make_tree_phantom({.seed = o.seed, .scale = o.scale, .levels = o.levels, .noise_hu = o.noise_hu}, ctx);
+  } else {
+    p = make_ribcage_phantom({.seed = o.seed, .scale = o.scale, .ribs = o.ribs, .noise_hu = o.noise_hu}, ctx);
+  }
+  write_volume(p.ct, o.output);
+  if (!o.mask.empty()) write_volume(p.lumen, o.mask);
+  if (!o.truth.empty()) write_phantom_truth_json(p, o.truth);
+  int64_t lumen = 0;
+  for (const uint8_t v : p.lumen.voxels) lumen += v != 0;
+  const Geometry& g = p.ct.geometry;
+  char line[256];
+  std::snprintf(line, sizeof line, "%s phantom (seed %u, scale %g): %lldx%lldx%lld voxels, %lld %s voxels, %zu curves, "
+                "%zu tips, main curve %.1f mm",
+                p.kind.c_str(), o.seed, o.scale, static_cast<long long>(g.dims[0]), static_cast<long long>(g.dims[1]),
+                static_cast<long long>(g.dims[2]), static_cast<long long>(lumen),
+                p.kind == "ribcage" ? "bone" : "lumen", p.truth.curves.size(), p.truth.tips_mm.size(),
+                p.truth.curves[0].length_mm());
+  say(o.common, line);
+}
+
+}  // namespace
+
+void add_phantom_command(CLI::App& app) {
+  auto o = std::make_shared<PhantomCommandOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "phantom", "Write a synthetic CT (colon, tree or ribcage) with its analytic centerline as ground truth");
+  sub->add_option("kind", o->kind, "colon | tree | ribcage")->required()->check(CLI::IsMember({"colon", "tree", "ribcage"}));
+  sub->add_option("-o,--output", o->output, "The CT volume (HU): .nrrd, .nii.gz, .nii, .mha, .mhd")->required();
+  sub->add_option("--truth", o->truth, "Ground truth JSON: curves in mm and ijk with radii, tips (docs/phantoms.md)");
+  sub->add_option("--mask", o->mask, "The analytic navigable region (air lumen; bone for the ribcage) as a 0/1 volume");
+  sub->add_option("--seed", o->seed, "Another seed gives another phantom (deterministic for a seed)");
+  sub->add_option("--scale", o->scale, "Resolution factor in (0, 4]; 1 = paper scale (colon 512x512x361)")
+      ->check(CLI::Range(1e-6, 4.0));
+  sub->add_option("--levels", o->levels, "tree: bifurcation levels (1..4)")->check(CLI::Range(1, 4));
+  sub->add_option("--ribs", o->ribs, "ribcage: number of ribs (even, 2..26)")->check(CLI::Range(2, 26));
+  sub->add_option("--noise", o->noise_hu, "Standard deviation of the Gaussian noise (HU)")->check(CLI::Range(0.0, 500.0));
+  add_common_options(*sub, o->common);
+  sub->callback([o] { run_phantom(*o); });
+}
+
+}  // namespace skelnav::cli
