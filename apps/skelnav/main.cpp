@@ -18,6 +18,9 @@ constexpr AddCommand kCommands[] = {
     skelnav::cli::add_region_command,
     skelnav::cli::add_skeleton_command,
     skelnav::cli::add_navigate_command,
+    skelnav::cli::add_render_command,
+    skelnav::cli::add_flythrough_command,
+    skelnav::cli::add_coverage_command,
     skelnav::cli::add_phantom_command,
 };
 

@@ -12,6 +12,9 @@ void add_info_command(CLI::App& app);    // info_command.cpp
 void add_region_command(CLI::App& app);  // region_command.cpp
 void add_skeleton_command(CLI::App& app);  // skeleton_command.cpp
 void add_navigate_command(CLI::App& app);  // navigate_command.cpp
+void add_render_command(CLI::App& app);      // render_command.cpp
+void add_flythrough_command(CLI::App& app);  // flythrough_command.cpp
+void add_coverage_command(CLI::App& app);    // coverage_command.cpp
 void add_phantom_command(CLI::App& app);   // phantom_command.cpp
 
 }  // namespace skelnav::cli

@@ -217,11 +217,19 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats) const {
   const Region& region = scene_.region;
   const float* dfb = scene_.dfb_mm.data();
   double r = 0, g = 0, b = 0, a = 0;
-  // Samples at t = k * step (k integer >= ceil(t0 / step)): the same positions with or without leaping.
+  // Samples at t = k * step + phase (k integer): the same positions with or without leaping.
+  // phase starts at 0 and is reset at each transparent -> opaque transition (surface
+  // refinement below), so the samples through a thin wall do not depend on where the fixed
+  // grid happens to fall (which would draw wood-grain rings on the wall).
+  double phase = 0;
   int64_t k = static_cast<int64_t>(std::ceil(t0 / step));
-  const int64_t k_end = static_cast<int64_t>(std::floor(t1 / step));
+  int64_t k_end = static_cast<int64_t>(std::floor(t1 / step));
+  bool prev_transparent = true;   // the sample at k - 1 (or the leap before it) was empty
+  bool prev_known = false;        // prev_hu holds the value at k - 1
+  float prev_hu = 0;
   while (k <= k_end) {
-    const double t = k * step;
+    const double t = k * step + phase;
+    if (t > t1) break;
     const Vec3 p = eye_ijk_ + d * t;
     if (leaping_) {
       const Vec3 q = p - box_min_;
@@ -233,18 +241,49 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats) const {
         if (leap >= step) {
           k += static_cast<int64_t>(leap / step);
           ++stats.leaps;
+          prev_known = false;
+          prev_transparent = true;
           continue;
         }
       }
     }
-    const float hu = sampler_.sample(p.x, p.y, p.z);
+    float hu = sampler_.sample(p.x, p.y, p.z);
     ++stats.samples;
+    if (hu >= first_opaque_hu_ && prev_transparent && k > 0 && std::isfinite(first_opaque_hu_)) {
+      // Entering the opaque range: find the crossing of first_opaque_hu between the previous
+      // sample and this one (bisection), and restart the sample grid half a step past it.
+      const double ta = t - step;
+      float hu_a = prev_hu;
+      if (!prev_known) {
+        const Vec3 pa = eye_ijk_ + d * ta;
+        hu_a = sampler_.sample(pa.x, pa.y, pa.z);
+        ++stats.samples;
+      }
+      if (hu_a < first_opaque_hu_ && ta >= t0) {
+        double lo = ta, hi = t;
+        for (int it = 0; it < 6; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          const Vec3 pm = eye_ijk_ + d * mid;
+          (sampler_.sample(pm.x, pm.y, pm.z) >= first_opaque_hu_ ? hi : lo) = mid;
+        }
+        stats.samples += 6;
+        const double t_new = 0.5 * (lo + hi) + 0.5 * step;
+        phase = t_new - k * step;
+        k_end = static_cast<int64_t>(std::floor((t1 - phase) / step));
+        prev_transparent = false;
+        continue;  // sample at k with the new phase (t_new)
+      }
+    }
+    prev_hu = hu;
+    prev_known = true;
+    prev_transparent = true;
     if (hu >= first_opaque_hu_) {
       float tt = (hu - tf.hu_min) * tf.table_scale;
       tt = tt < 0 ? 0 : (tt > TransferFunction::kTableSize - 1 ? TransferFunction::kTableSize - 1 : tt);
       const auto& e = table_[static_cast<size_t>(tt + 0.5f)];
       const double alpha = e[3];
       if (alpha > 0) {
+        prev_transparent = false;
         double cr = e[0], cg = e[1], cb = e[2];
         if (options_.shading) {
           const Vec3 grad_ijk{sampler_.sample(p.x + 1, p.y, p.z) - sampler_.sample(p.x - 1, p.y, p.z),

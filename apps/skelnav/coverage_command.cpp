@@ -1,0 +1,149 @@
+// skelnav coverage INPUT [region options] [--skeleton S.skel.json] [--fov DEG]
+//   [--direction antegrade|retrograde|both] [--fps N] [--speed MM_S] [--min-patch MM2]
+//   [--depth-size N] [--max-distance MM] [-o report.json]
+// How much of the wall a fly-through shows (render/coverage.hpp): the percentage of the
+// region's wall surface seen antegrade, retrograde and both ways, and the missed patches
+// (connected unseen surface of at least --min-patch mm^2) with location, area and DFS.
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "region_options.hpp"
+#include "skelnav/core/error.hpp"
+#include "skelnav/distance/edt_region.hpp"
+#include "skelnav/io/atomic_file.hpp"
+#include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/render/coverage.hpp"
+#include "skelnav/render/flythrough.hpp"
+#include "skelnav/skeleton/skeletonize.hpp"
+#include "subcommands.hpp"
+
+namespace skelnav::cli {
+namespace {
+
+struct CoverageCommandOptions {
+  std::string input;
+  RegionOptions region;
+  std::string skeleton;
+  double fov_deg = 90;
+  std::string direction = "both";
+  double fps = 10;
+  double speed_mm_s = 0;
+  double min_patch_mm2 = 25;
+  int depth_size = 256;
+  double max_distance_mm = 0;
+  std::string output;
+  CommonOptions common;
+};
+
+nlohmann::json vec_json(const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+nlohmann::json summary_json(const CoverageSummary& s, int64_t frames) {
+  nlohmann::json patches = nlohmann::json::array();
+  for (const MissedPatch& p : s.missed)
+    patches.push_back({{"area_mm2", p.area_mm2}, {"faces", p.faces}, {"centroid_mm", vec_json(p.centroid_mm)},
+                       {"dfs_mm", p.dfs_mm}});
+  return {{"frames", frames},
+          {"percent_seen", s.percent_seen},
+          {"seen_area_mm2", s.seen_area_mm2},
+          {"total_area_mm2", s.total_area_mm2},
+          {"missed_patches", patches}};
+}
+
+void run_coverage(const CoverageCommandOptions& o) {
+  if (!o.output.empty() && full_extension(o.output) != ".json")
+    throw InputError("-o " + o.output + ": the report is JSON; give a name ending in .json");
+  check_outputs({o.output}, o.common);
+  const FlyDirection direction = parse_fly_direction(o.direction);
+  CameraParams params;
+  params.fov_deg = o.fov_deg;
+  if (o.speed_mm_s > 0) params.fly_speed_mm_s = o.speed_mm_s;
+  validate_camera_params(params);
+
+  const RunContext ctx = make_run_context(o.common);
+  LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
+  say(o.common, loaded.description);
+  const Region& region = loaded.region;
+  const std::vector<float> dfb = distance_from_boundary_mm(region, ctx);
+  const Skeleton skeleton = o.skeleton.empty() ? skeletonize(region, dfb, {}, ctx) : read_skeleton_json(o.skeleton);
+  const FlightPath path = centerline_flight_path(skeleton, region, dfb);
+  const WallSurface surface = extract_wall_surface(region);
+  CoverageOptions co;
+  co.depth_width = co.depth_height = o.depth_size;
+  co.max_distance_mm = o.max_distance_mm;
+
+  nlohmann::json report;
+  report["format"] = "skelnav-coverage";
+  report["version"] = 1;
+  report["input"] = o.input;
+  report["options"] = {{"fov_deg", o.fov_deg},     {"fps", o.fps},
+                       {"fly_speed_mm_s", params.fly_speed_mm_s}, {"min_patch_mm2", o.min_patch_mm2},
+                       {"depth_size", o.depth_size}, {"max_distance_mm", o.max_distance_mm},
+                       {"direction", std::string(fly_direction_name(direction))}};
+  report["wall"] = {{"faces", surface.size()}, {"area_mm2", surface.total_area_mm2}};
+  report["flight_path_mm"] = path.length_mm();
+
+  std::vector<uint8_t> both(static_cast<size_t>(surface.size()), 0);
+  int64_t both_frames = 0;
+  for (FlyDirection d : {FlyDirection::antegrade, FlyDirection::retrograde}) {
+    if (direction != FlyDirection::both && direction != d) continue;
+    const std::vector<CameraFrame> frames = fly_through_frames(region, dfb, path, d, o.fps, params);
+    std::vector<CameraPose> poses;
+    poses.reserve(frames.size());
+    for (const CameraFrame& f : frames) poses.push_back(f.pose);
+    const std::vector<uint8_t> seen = seen_faces(surface, region, dfb, poses, co, ctx);
+    for (size_t i = 0; i < seen.size(); ++i) both[i] |= seen[i];
+    both_frames += static_cast<int64_t>(frames.size());
+    const CoverageSummary s = summarize_coverage(surface, region, seen, o.min_patch_mm2, path.points_mm, path.dfs_mm);
+    report[std::string(fly_direction_name(d))] = summary_json(s, static_cast<int64_t>(frames.size()));
+    char line[160];
+    std::snprintf(line, sizeof line, "%-10s %6.2f%% of %.0f mm^2 seen in %zu frames; %zu missed patches >= %g mm^2",
+                  std::string(fly_direction_name(d)).c_str(), s.percent_seen, s.total_area_mm2, frames.size(),
+                  s.missed.size(), o.min_patch_mm2);
+    say(o.common, line);
+  }
+  if (direction == FlyDirection::both) {
+    const CoverageSummary s = summarize_coverage(surface, region, both, o.min_patch_mm2, path.points_mm, path.dfs_mm);
+    report["both"] = summary_json(s, both_frames);
+    char line[160];
+    std::snprintf(line, sizeof line, "%-10s %6.2f%% seen; %zu missed patches >= %g mm^2 (largest %.0f mm^2)", "both",
+                  s.percent_seen, s.missed.size(), o.min_patch_mm2, s.missed.empty() ? 0.0 : s.missed[0].area_mm2);
+    say(o.common, line);
+  }
+  if (!o.output.empty()) {
+    const std::string text = report.dump(2) + "\n";
+    write_file_atomically(o.output, [&](const std::filesystem::path& tmp) {
+      std::ofstream out(tmp, std::ios::binary);
+      out << text;
+      if (!out.flush()) throw InputError("cannot write " + o.output + " (disk full?)");
+    });
+    say(o.common, "wrote " + o.output);
+  }
+}
+
+}  // namespace
+
+void add_coverage_command(CLI::App& app) {
+  auto o = std::make_shared<CoverageCommandOptions>();
+  CLI::App* sub = app.add_subcommand("coverage", "Percentage of the wall seen during a fly-through, and missed patches");
+  sub->add_option("input", o->input, "Scan: NIfTI/NRRD/MHA file or DICOM folder")->required();
+  add_region_options(*sub, o->region);
+  sub->add_option("--skeleton", o->skeleton, "Skeleton (*.skel.json); computed from the region when absent");
+  sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default 90)")->check(CLI::Range(1.0, 120.0));
+  sub->add_option("--direction", o->direction, "antegrade, retrograde, or both (default: both, reporting each)")
+      ->check(CLI::IsMember({"antegrade", "retrograde", "both"}));
+  sub->add_option("--fps", o->fps, "Frames per second of the fly-through sampled (default 10)")->check(CLI::Range(0.5, 240.0));
+  sub->add_option("--speed", o->speed_mm_s, "Flight speed in mm/s (default 20)")->check(CLI::PositiveNumber);
+  sub->add_option("--min-patch", o->min_patch_mm2, "Report missed patches of at least this area (mm^2; default 25)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--depth-size", o->depth_size, "Depth-map resolution per frame (default 256)")->check(CLI::Range(16, 2048));
+  sub->add_option("--max-distance", o->max_distance_mm, "Count only wall within this distance of the camera (mm; 0: any)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("-o,--output", o->output, "Report (*.json)");
+  add_common_options(*sub, o->common);
+  sub->callback([o]() { run_coverage(*o); });
+}
+
+}  // namespace skelnav::cli

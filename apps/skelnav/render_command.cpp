@@ -1,0 +1,188 @@
+// skelnav render INPUT [region options] (--pose POSE.json [--frame N] | --at-dfs MM [--skeleton S.skel.json])
+//   -o frame.png [--preset endoluminal|biopsy|bone|soft] [--size WxH] [--fov DEG] [--step MM]
+//   [--quality full|interactive] [--direction antegrade|retrograde] [--no-overlay] [--no-caption]
+//   [--overview overview.png]
+// One endoluminal frame (paper §4) from a camera pose, with the centerline drawn in (Fig. 6)
+// and the DFS as text; optionally the outside view with the camera marked.
+// POSE.json: {"position_mm": [x,y,z], "view": [x,y,z], "up": [x,y,z], "fov_deg": 90}, or a
+// poses file of `skelnav navigate` ({"frames": [...]}) with --frame N.
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "region_options.hpp"
+#include "skelnav/core/error.hpp"
+#include "skelnav/distance/edt_region.hpp"
+#include "skelnav/io/atomic_file.hpp"
+#include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/render/flythrough.hpp"
+#include "skelnav/render/overview.hpp"
+#include "skelnav/render/render_frame.hpp"
+#include "skelnav/skeleton/skeletonize.hpp"
+#include "subcommands.hpp"
+
+namespace skelnav::cli {
+namespace {
+
+struct RenderCommandOptions {
+  std::string input;
+  RegionOptions region;
+  std::string pose;
+  int frame = -1;
+  std::optional<double> at_dfs_mm;
+  std::string skeleton;
+  std::string output;
+  std::string overview;
+  std::string preset = "endoluminal";
+  std::string size = "512x512";
+  double fov_deg = 0;
+  double step_mm = 0;
+  std::string quality = "full";
+  std::string direction = "antegrade";
+  bool no_overlay = false;
+  bool no_caption = false;
+  CommonOptions common;
+};
+
+Vec3 json_vec3(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3)
+    throw InputError(where + ": \"" + key + "\" must be an array of 3 numbers");
+  Vec3 v;
+  for (int a = 0; a < 3; ++a) {
+    if (!j[key][a].is_number()) throw InputError(where + ": \"" + key + "\" must hold numbers");
+    v[a] = j[key][a].get<double>();
+  }
+  return v;
+}
+
+CameraPose read_pose(const std::string& path, int frame) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot read pose file " + path + "; check the path");
+  nlohmann::json doc;
+  try {
+    in >> doc;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("pose file " + path + " is not valid JSON: " + e.what());
+  }
+  std::string where = path;
+  double fov = 90;
+  if (doc.contains("fov_deg") && doc["fov_deg"].is_number()) fov = doc["fov_deg"].get<double>();
+  if (doc.contains("frames")) {
+    if (!doc["frames"].is_array() || doc["frames"].empty()) throw InputError(path + ": \"frames\" is empty");
+    const int n = static_cast<int>(doc["frames"].size());
+    if (frame < 0) frame = 0;
+    if (frame >= n) throw InputError("--frame " + std::to_string(frame) + ": " + path + " has " + std::to_string(n) + " frames (0.." + std::to_string(n - 1) + ")");
+    where = path + " frames[" + std::to_string(frame) + "]";
+    doc = doc["frames"][static_cast<size_t>(frame)];
+  } else if (frame >= 0) {
+    throw InputError("--frame is for poses files with a \"frames\" list; " + path + " holds one pose");
+  }
+  CameraPose pose;
+  pose.position_mm = json_vec3(doc, "position_mm", where);
+  pose.view = json_vec3(doc, "view", where);
+  pose.up = doc.contains("up") ? json_vec3(doc, "up", where) : Vec3{0, -1, 0};
+  pose.fov_deg = doc.contains("fov_deg") && doc["fov_deg"].is_number() ? doc["fov_deg"].get<double>() : fov;
+  return pose;
+}
+
+std::pair<int, int> parse_size(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> extra) || w < 1 || h < 1 || w > 8192 || h > 8192)
+    throw InputError("--size " + text + ": give WIDTHxHEIGHT in pixels, e.g. 512x512 (1..8192 each)");
+  return {w, h};
+}
+
+void run_render(const RenderCommandOptions& o) {
+  if (o.pose.empty() == !o.at_dfs_mm.has_value())
+    throw InputError("give exactly one of --pose POSE.json or --at-dfs MM (a distance from the skeleton's source)");
+  if (full_extension(o.output) != ".png") throw InputError("-o " + o.output + ": frames are PNG; give a name ending in .png");
+  if (!o.overview.empty() && full_extension(o.overview) != ".png")
+    throw InputError("--overview " + o.overview + ": give a name ending in .png");
+  check_outputs({o.output, o.overview}, o.common);
+  const auto [width, height] = parse_size(o.size);
+  RenderOptions options;
+  options.width = width;
+  options.height = height;
+  options.transfer = preset_transfer_function(parse_transfer_preset(o.preset));
+  options.sample_step_mm = o.step_mm;
+  options.quality = o.quality == "interactive" ? RenderQuality::interactive : RenderQuality::full;
+  options.draw_overlays = !o.no_overlay;
+  const FlyDirection direction = parse_fly_direction(o.direction);
+  if (direction == FlyDirection::both) throw InputError("--direction for one frame is antegrade or retrograde");
+  std::optional<CameraPose> pose;
+  if (!o.pose.empty()) pose = read_pose(o.pose, o.frame);
+
+  const RunContext ctx = make_run_context(o.common);
+  LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
+  say(o.common, loaded.description);
+  const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
+  std::optional<Skeleton> skeleton;
+  if (!o.skeleton.empty()) {
+    skeleton = read_skeleton_json(o.skeleton);
+  } else if (o.at_dfs_mm || (!o.no_overlay)) {
+    skeleton = skeletonize(loaded.region, dfb, {}, ctx);
+  }
+  std::optional<FlightPath> path;
+  if (skeleton && !skeleton->paths.empty()) path = centerline_flight_path(*skeleton, loaded.region, dfb);
+  if (o.at_dfs_mm) {
+    if (!path) throw InputError("--at-dfs needs a skeleton with a centerline");
+    pose = pose_at_dfs(*path, *o.at_dfs_mm, direction, o.fov_deg > 0 ? o.fov_deg : 90.0);
+  }
+  if (o.fov_deg > 0) pose->fov_deg = o.fov_deg;
+  if (!o.no_caption && !o.no_overlay && path) {
+    char caption[64];
+    std::snprintf(caption, sizeof caption, "DFS %.1f MM", path->dfs_at(path->nearest_arc_mm(pose->position_mm)));
+    options.overlays.caption = caption;
+  }
+  const RenderScene scene{loaded.scan, loaded.region, dfb, skeleton ? &*skeleton : nullptr};
+  const FrameBuffers fb = render_frame_buffers(scene, *pose, options, ctx);
+  write_png(fb.image, o.output);
+  say(o.common, "wrote " + o.output + " (" + std::to_string(width) + "x" + std::to_string(height) + ", " +
+                    std::string(transfer_preset_name(parse_transfer_preset(o.preset))) + ", " +
+                    std::to_string(fb.stats.samples) + " samples, " + std::to_string(fb.stats.leaps) + " leaps)");
+  if (!o.overview.empty()) {
+    OverviewOptions ov;
+    ov.width = width;
+    ov.height = height;
+    ov.camera = *pose;
+    write_png(render_overview(scene, ov, ctx), o.overview);
+    say(o.common, "wrote " + o.overview);
+  }
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+  auto o = std::make_shared<RenderCommandOptions>();
+  CLI::App* sub = app.add_subcommand("render", "Render one endoluminal frame (volume rendering) from a camera pose");
+  sub->add_option("input", o->input, "Scan: NIfTI/NRRD/MHA file or DICOM folder")->required();
+  add_region_options(*sub, o->region);
+  sub->add_option("--pose", o->pose, "Camera pose JSON (position_mm, view, up, fov_deg) or a `navigate` poses file");
+  sub->add_option("--frame", o->frame, "Frame of a poses file (default 0)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--at-dfs", o->at_dfs_mm, "Place the camera on the centerline at this distance from the source (mm)");
+  sub->add_option("--skeleton", o->skeleton, "Skeleton (*.skel.json); computed from the region when absent");
+  sub->add_option("-o,--output", o->output, "Frame (*.png)")->required();
+  sub->add_option("--overview", o->overview, "Also write the outside view with the camera marked (*.png)");
+  sub->add_option("--preset", o->preset, "Transfer function")->check(CLI::IsMember({"endoluminal", "biopsy", "bone", "soft"}));
+  sub->add_option("--size", o->size, "Frame size WIDTHxHEIGHT (default 512x512)");
+  sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default: the pose's, else 90)")
+      ->check(CLI::Range(1.0, 120.0));
+  sub->add_option("--step", o->step_mm, "Ray sample step (mm; default half the smallest spacing)")->check(CLI::PositiveNumber);
+  sub->add_option("--quality", o->quality, "full, or interactive (half resolution, upscaled)")
+      ->check(CLI::IsMember({"full", "interactive"}));
+  sub->add_option("--direction", o->direction, "With --at-dfs: look antegrade (away from the source) or retrograde")
+      ->check(CLI::IsMember({"antegrade", "retrograde"}));
+  sub->add_flag("--no-overlay", o->no_overlay, "No centerline and no caption");
+  sub->add_flag("--no-caption", o->no_caption, "No DFS text");
+  add_common_options(*sub, o->common);
+  sub->callback([o]() { run_render(*o); });
+}
+
+}  // namespace skelnav::cli
