@@ -15,3 +15,8 @@ add_executable(skelnav-bench-stages ${CMAKE_CURRENT_SOURCE_DIR}/skelnav_bench_st
 target_compile_options(skelnav-bench-stages PRIVATE ${SKELNAV_WARNINGS})
 target_link_libraries(skelnav-bench-stages PRIVATE skelnav_skeleton skelnav_segment skelnav_phantom skelnav_io
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Accuracy against the phantoms' analytic truth (bench/accuracy/run.sh -> docs/accuracy.md).
+add_executable(skelnav-accuracy ${CMAKE_CURRENT_SOURCE_DIR}/accuracy/skelnav_accuracy.cpp)
+target_compile_options(skelnav-accuracy PRIVATE ${SKELNAV_WARNINGS})
+target_link_libraries(skelnav-accuracy PRIVATE skelnav_skeleton skelnav_phantom skelnav_io nlohmann_json::nlohmann_json)
