@@ -13,6 +13,7 @@
 
 #include "camera_fixtures.hpp"
 #include "skelnav/camera/camera_script.hpp"
+#include "skelnav/camera/segment_clearance.hpp"
 #include "skelnav/core/error.hpp"
 
 namespace skelnav {
@@ -254,6 +255,37 @@ TEST(CameraModel, SwitchingModesIsSmoothBothWays) {
   EXPECT_LT(angle_deg(prev_view, s.view), 1e-6) << "no turn without cursor input";
 }
 
+TEST(CameraModel, SwitchingToAutomaticInAHiddenSidePocketRoutesBackToThePath) {
+  // Main path along x; an L-shaped side branch whose far arm sees no path point.
+  auto w = camtest::make_tube_world({camtest::straight_axis({0, 0, 0}, {40, 0, 0}), {{20, 0, 0}, {20, 14, 0}, {34, 14, 0}}},
+                                    3.0);
+  const CameraWorld world = w->world();
+  const CameraParams p;
+  const ResolvedCameraParams r = resolve_camera_params(world, p);
+  CameraState s = camera_state_at(world, p, {31, 14, 0}, {1, 0, 0});
+  for (size_t i = 0; i < w->path.points_mm.size(); i += 4)
+    ASSERT_FALSE(segment_is_clear(w->region, w->dfb, s.position_mm, w->path.points_mm[i], r.margin_mm));
+  CameraInput toggle;
+  toggle.toggle_automatic = true;
+  advance_camera(s, toggle, 0.0, world, p);
+  EXPECT_EQ(s.phase, AutoPhase::routing);
+  EXPECT_FALSE(s.route_mm.empty());
+  Vec3 prev = s.position_mm;
+  double worst_jump = 0;
+  const CameraInput idle;
+  bool on_path = false;
+  for (int frame = 0; frame < 30 * 6 && !on_path; ++frame) {
+    advance_camera(s, idle, 1.0 / 30, world, p);
+    expect_sane_pose(s, world, r.margin_mm, 1.0);
+    worst_jump = std::max(worst_jump, distance(prev, s.position_mm));
+    prev = s.position_mm;
+    on_path = s.phase == AutoPhase::on_path;
+  }
+  EXPECT_TRUE(on_path) << "the camera should reach the path within 6 s";
+  EXPECT_LT(camtest::point_polyline_distance(s.position_mm, w->axes[0]), 0.05);
+  EXPECT_LT(worst_jump, p.fly_speed_mm_s / 30 * 1.2 + 0.01);
+}
+
 TEST(CameraModel, EmptyPathRefusesAutomaticAndBadParamsAreInputErrors) {
   auto w = camtest::straight_tube();
   FlightPath empty;
@@ -354,6 +386,12 @@ TEST(CameraModelProperty, RandomScriptsStayInsideAnisotropicTorus) {
 TEST(CameraModelProperty, RandomScriptsStayInsideY) {
   auto w = camtest::y_tube();
   run_random_scripts(*w, 1.0, 700, 3);
+}
+
+TEST(CameraModelProperty, RandomScriptsStayInsideAWorldWithAHiddenPocket) {
+  auto w = camtest::make_tube_world({camtest::straight_axis({0, 0, 0}, {40, 0, 0}), {{20, 0, 0}, {20, 14, 0}, {34, 14, 0}}},
+                                    3.0);
+  run_random_scripts(*w, 1.0, 400, 4);
 }
 
 // ---------------------------------------------------------------- determinism

@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <queue>
 #include <string>
 #include <vector>
 
@@ -267,17 +269,113 @@ int64_t nearest_visible_sample(const CameraState& s, const CameraWorld& world, d
   return -1;
 }
 
+/// The region voxel of the cell around x nearest to x (-1 when none of the 8 is in the region).
+int64_t voxel_near(const Region& region, const Vec3& x_mm) {
+  const Vec3 b = region.box_geometry().mm_to_index(x_mm);
+  if (!is_finite(b)) return -1;
+  const auto i0 = static_cast<int64_t>(std::floor(b.x)), j0 = static_cast<int64_t>(std::floor(b.y)),
+             k0 = static_cast<int64_t>(std::floor(b.z));
+  int64_t best = -1;
+  double best_d = 1e300;
+  for (int c = 0; c < 8; ++c) {
+    const int64_t r = region.region_index_box_ijk(i0 + (c & 1), j0 + ((c >> 1) & 1), k0 + ((c >> 2) & 1));
+    if (r < 0) continue;
+    const double d = distance(region.mm_of(r), x_mm);
+    if (d < best_d) best_d = d, best = r;
+  }
+  return best;
+}
+
+/// Minimum-cost voxel route (26-neighbours, cost = step length / DFB) from the camera's
+/// voxel to the voxel of a path sample; ends with that sample's point. Sets arc_out to the
+/// sample's arc. Empty when no route exists.
+std::vector<Vec3> route_to_path(const CameraState& s, const CameraWorld& world, double& arc_out) {
+  const Region& region = world.region;
+  const FlightPath& path = world.path;
+  const int64_t start = voxel_near(region, s.position_mm);
+  if (start < 0 || path.points_mm.empty()) return {};
+  std::vector<std::pair<int64_t, int64_t>> targets;   // (region index, sample index)
+  for (size_t i = 0; i < path.points_mm.size(); ++i) {
+    const int64_t r = voxel_near(region, path.points_mm[i]);
+    if (r >= 0) targets.push_back({r, static_cast<int64_t>(i)});
+  }
+  std::sort(targets.begin(), targets.end());
+  const auto target_sample = [&](int64_t r) -> int64_t {
+    auto it = std::lower_bound(targets.begin(), targets.end(), std::pair<int64_t, int64_t>{r, -1});
+    return it != targets.end() && it->first == r ? it->second : -1;
+  };
+  const size_t n = static_cast<size_t>(region.size());
+  std::vector<float> cost(n, std::numeric_limits<float>::infinity());
+  std::vector<int32_t> parent(n, -1);
+  using Item = std::pair<double, int64_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  cost[static_cast<size_t>(start)] = 0;
+  heap.push({0.0, start});
+  const Vec3 sp = region.scan_geometry().spacing_mm;
+  int64_t found = -1;
+  while (!heap.empty()) {
+    const auto [c, r] = heap.top();
+    heap.pop();
+    if (c > cost[static_cast<size_t>(r)]) continue;
+    if (target_sample(r) >= 0) {
+      found = r;
+      break;
+    }
+    const Index3 ijk = region.box_ijk_of(r);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!dx && !dy && !dz) continue;
+          const int64_t q = region.region_index_box_ijk(ijk[0] + dx, ijk[1] + dy, ijk[2] + dz);
+          if (q < 0) continue;
+          const double len = std::sqrt(dx * dx * sp.x * sp.x + dy * dy * sp.y * sp.y + dz * dz * sp.z * sp.z);
+          const double nc = c + len / std::max(1e-6, static_cast<double>(world.dfb_mm[static_cast<size_t>(q)]));
+          if (nc < cost[static_cast<size_t>(q)]) {
+            cost[static_cast<size_t>(q)] = static_cast<float>(nc);
+            parent[static_cast<size_t>(q)] = static_cast<int32_t>(r);
+            heap.push({nc, q});
+          }
+        }
+  }
+  if (found < 0) return {};
+  std::vector<Vec3> route;
+  for (int64_t r = found; r >= 0; r = parent[static_cast<size_t>(r)]) route.push_back(region.mm_of(r));
+  std::reverse(route.begin(), route.end());
+  const auto sample = static_cast<size_t>(target_sample(found));
+  route.push_back(path.points_mm[sample]);
+  arc_out = path.arc_mm[sample];
+  return route;
+}
+
 void plan_join(CameraState& s, const CameraWorld& world, const Resolved& res) {
   const int64_t i = nearest_visible_sample(s, world, res.r.margin_mm);
   if (i >= 0) {
     s.phase = AutoPhase::joining;
     s.arc_mm = world.path.arc_mm[static_cast<size_t>(i)];
     s.join_target_mm = world.path.points_mm[static_cast<size_t>(i)];
-  } else {
-    s.phase = AutoPhase::climbing;
-    s.arc_mm = world.path.nearest_arc_mm(s.position_mm);
-    s.join_target_mm = world.path.point_at(s.arc_mm);
+    s.route_mm.clear();
+    return;
   }
+  s.phase = AutoPhase::routing;
+  double arc = world.path.nearest_arc_mm(s.position_mm);
+  s.route_mm = route_to_path(s, world, arc);
+  s.arc_mm = arc;
+  s.route_next = 0;
+  s.join_target_mm = s.route_mm.empty() ? s.position_mm : s.route_mm.front();
+}
+
+/// Routing: aim at the farthest route point in sight (at most 64 ahead of the current one).
+void aim_along_route(CameraState& s, const CameraWorld& world, const Resolved& res) {
+  if (s.route_mm.empty()) return;
+  const double threshold = move_threshold(world, s.position_mm, res.r.margin_mm);
+  const size_t last = std::min(s.route_mm.size() - 1, s.route_next + 64);
+  for (size_t j = last; j > s.route_next; --j) {
+    if (segment_is_clear(world.region, world.dfb_mm, s.position_mm, s.route_mm[j], threshold)) {
+      s.route_next = j;
+      break;
+    }
+  }
+  s.join_target_mm = s.route_mm[s.route_next];
 }
 
 /// The point the automatic view turns toward.
@@ -286,6 +384,7 @@ Vec3 look_target(const CameraState& s, const CameraWorld& world, const CameraPar
   const double sign = arc_sign(path, s.direction);
   const double length = path.length_mm();
   const Vec3 ahead = path.point_at(std::clamp(s.arc_mm + sign * p.look_ahead_mm, 0.0, length));
+  if (s.phase == AutoPhase::routing) return s.join_target_mm;
   if (p.look_mode == LookMode::ahead || s.phase != AutoPhase::on_path) return ahead;
   // First disappearance: the last path point ahead still visible from the camera.
   const double stride = std::max(path.step_mm, res.spacing_mm);
@@ -371,11 +470,30 @@ void automatic_step(CameraState& s, const CameraWorld& world, const CameraParams
         plan_join(s, world, res);
       }
       fallback = normalized(d);
-    } else {  // climbing the DFB toward the middle until a path point is visible
-      const Vec3 g = normalized(region_field_gradient_mm(world.region, world.dfb_mm, s.position_mm,
-                                                         res.gradient_h_mm));
-      if (norm(g) > 0) move_safely(s, s.position_mm + g * (speed * dt), world, res.r.margin_mm);
-      if (s.steps % look_update_steps(p) == 0) plan_join(s, world, res);
+    } else {  // routing through the region until a path point is in sight
+      if (s.steps % look_update_steps(p) == 0) {
+        const int64_t i = nearest_visible_sample(s, world, res.r.margin_mm);
+        if (i >= 0) {
+          plan_join(s, world, res);
+        } else {
+          aim_along_route(s, world, res);
+        }
+      }
+      if (s.phase == AutoPhase::routing && !s.route_mm.empty()) {
+        const Vec3 d = s.join_target_mm - s.position_mm;
+        const double dist = norm(d);
+        const Vec3 to = dist <= speed * dt ? s.join_target_mm : s.position_mm + d * (speed * dt / dist);
+        const bool arrived = move_safely(s, to, world, res.r.margin_mm) && dist <= speed * dt;
+        if (arrived && s.route_next + 1 < s.route_mm.size()) {
+          ++s.route_next;
+          s.join_target_mm = s.route_mm[s.route_next];
+        } else if (arrived) {
+          s.phase = AutoPhase::on_path;
+          s.arc_speed_mm_s = sign * speed;
+          s.look_valid = false;
+        }
+        if (dist > 0) fallback = normalized(d);
+      }
     }
   }
   steer_view(s, world, p, res, norm(fallback) > 0 ? fallback : s.view);

@@ -50,9 +50,11 @@
 // double-reflection rotation-minimising frame, rotation_minimizing_frame.hpp), so it
 // never flips, and is levelled slowly like the manual frame.
 // Dual mode: switching to automatic first "joins" the path: the camera flies straight to
-// the nearest path point it can see (checked through the region; if none is visible it
-// climbs the DFB gradient until one is) while its view turns smoothly toward the path;
-// then it follows the path. Switching back re-bases the manual frame on the current
+// the nearest path point it can see (checked through the region) while its view turns
+// smoothly toward the path; then it follows the path. When no path point is visible (a
+// side pocket, around a corner), it first flies along a route through the region: the
+// minimum-cost voxel route to the path (Dijkstra over 26-neighbours, cost length / DFB,
+// so the route keeps to the middle), shortcut to the farthest route point in sight. Switching back re-bases the manual frame on the current
 // pose (a = b = 0, angular momenta zero) and keeps the current speed along the view, so
 // nothing jumps.
 //
@@ -62,7 +64,9 @@
 //
 // Cost per internal step: O(1) field lookups in manual mode; in automatic mode up to
 // max_look_mm / step of path samples for first_disappear (each a segment march); a
-// switch to automatic scans the path once (O(path samples)). No allocation per step.
+// switch to automatic scans the path once (O(path samples)), plus, only when no path point
+// is in sight, one Dijkstra over at most the region (O(V log V), 8 bytes per region voxel,
+// freed at once). No allocation per step otherwise.
 // Thread safety: functions are pure over their arguments; distinct states may be
 // advanced concurrently with a shared world.
 //
@@ -73,6 +77,7 @@
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "skelnav/core/camera_pose.hpp"
 #include "skelnav/core/region.hpp"
@@ -133,8 +138,9 @@ struct CameraInput {
   bool reverse_direction = false; // automatic: flip toward/away from the source
 };
 
-/// Where the automatic mode is: joining the path, or on it.
-enum class AutoPhase { joining, climbing, on_path };
+/// Where the automatic mode is: flying straight to a visible path point (joining), along a
+/// route through the region to the path when none is visible (routing), or on the path.
+enum class AutoPhase { joining, routing, on_path };
 
 struct CameraState {
   // pose
@@ -153,7 +159,9 @@ struct CameraState {
   AutoPhase phase = AutoPhase::joining;
   double arc_mm = 0;                // position along the flight path (automatic, on_path / join target)
   double arc_speed_mm_s = 0;        // signed speed along increasing arc (automatic)
-  Vec3 join_target_mm;              // where the camera is heading while joining
+  Vec3 join_target_mm;              // where the camera is heading while joining / routing
+  std::vector<Vec3> route_mm;       // routing: voxel route from the camera to a path sample (mm)
+  size_t route_next = 0;            // routing: index of the route point being flown to
   Vec3 look_target_mm;              // what the automatic view turns toward (refreshed at ~30 Hz)
   bool look_valid = false;
   // time
