@@ -27,7 +27,6 @@
 #include <itkGDCMImageIO.h>
 #include <itkGDCMSeriesFileNames.h>
 #include <itkImage.h>
-#include <itkImageFileReader.h>
 #include <itkImageFileWriter.h>
 #include <itkImageSeriesReader.h>
 #include <itkMetaImageIO.h>
@@ -150,6 +149,11 @@ Geometry geometry_of(const itk::ImageIOBase& io) {
     const std::vector<double> col = io.GetDirection(c);
     for (unsigned r = 0; r < 3; ++r) g.direction[3 * r + c] = r < col.size() ? col[r] : (r == c ? 1.0 : 0.0);
   }
+  // A degenerate direction (some writers leave it zero) means "unknown": identity, as ITK's reader does.
+  const auto& d = g.direction;
+  const double det = d[0] * (d[4] * d[8] - d[5] * d[7]) - d[1] * (d[3] * d[8] - d[5] * d[6]) +
+                     d[2] * (d[3] * d[7] - d[4] * d[6]);
+  if (!(std::abs(det) > 1e-6)) g.direction = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   return g;
 }
 
@@ -380,13 +384,58 @@ void check_meta_payload(const fs::path& path) {
   }
 }
 
-ScalarVolume volume_from(const FloatImage* image) {
-  ScalarVolume v;
-  v.geometry = geometry_of(image);
-  const size_t n = static_cast<size_t>(v.geometry.voxel_count());
-  v.voxels.resize(n);
-  std::memcpy(v.voxels.data(), image->GetBufferPointer(), n * sizeof(float));
-  return v;
+template <class S>
+void convert_from(const void* src, float* dst, size_t n) {
+  const S* s = static_cast<const S*>(src);
+  for (size_t i = 0; i < n; ++i) dst[i] = static_cast<float>(s[i]);
+}
+
+// Converts n scalars of the IO's component type to float.
+void convert_to_float(itk::IOComponentEnum c, const void* src, float* dst, size_t n, const fs::path& what) {
+  using C = itk::IOComponentEnum;
+  switch (c) {
+    case C::UCHAR: return convert_from<unsigned char>(src, dst, n);
+    case C::CHAR: return convert_from<signed char>(src, dst, n);
+    case C::USHORT: return convert_from<unsigned short>(src, dst, n);
+    case C::SHORT: return convert_from<short>(src, dst, n);
+    case C::UINT: return convert_from<unsigned int>(src, dst, n);
+    case C::INT: return convert_from<int>(src, dst, n);
+    case C::ULONG: return convert_from<unsigned long>(src, dst, n);
+    case C::LONG: return convert_from<long>(src, dst, n);
+    case C::ULONGLONG: return convert_from<unsigned long long>(src, dst, n);
+    case C::LONGLONG: return convert_from<long long>(src, dst, n);
+    case C::FLOAT: return convert_from<float>(src, dst, n);
+    case C::DOUBLE: return convert_from<double>(src, dst, n);
+    default:
+      throw InputError("cannot read " + what.string() + ": unsupported voxel type " +
+                       itk::ImageIOBase::GetComponentTypeAsString(c) + "; convert it to an integer or float type");
+  }
+}
+
+// Reads the whole image an IO (whose information is read) describes into `dst`
+// (n floats), converting from the stored type: no second float copy of the scan.
+void read_into(itk::ImageIOBase& io, float* dst, size_t n, const fs::path& what) {
+  const unsigned nd = io.GetNumberOfDimensions();
+  itk::ImageIORegion region(nd);
+  size_t count = 1;
+  for (unsigned d = 0; d < nd; ++d) {
+    region.SetIndex(d, 0);
+    region.SetSize(d, io.GetDimensions(d));
+    count *= io.GetDimensions(d);
+  }
+  if (count != n || io.GetNumberOfComponents() != 1) {
+    throw InputError("cannot read " + what.string() + ": it holds " + std::to_string(count) + " voxels of " +
+                     std::to_string(io.GetNumberOfComponents()) + " components where " + std::to_string(n) +
+                     " scalars were expected; check that every file of the series has the same size");
+  }
+  io.SetIORegion(region);
+  if (io.GetComponentType() == itk::IOComponentEnum::FLOAT) {
+    io.Read(dst);
+    return;
+  }
+  std::vector<char> raw(static_cast<size_t>(io.GetImageSizeInBytes()));
+  io.Read(raw.data());
+  convert_to_float(io.GetComponentType(), raw.data(), dst, n, what);
 }
 
 }  // namespace
@@ -398,14 +447,26 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options) {
     const DicomRequest req = dicom_request(path, options);
     const DicomFolder d = scan_dicom_folder(req.folder);
     const size_t chosen = select_series(d, req.series_uid);
-    auto reader = make_series_reader(d.files[chosen], req.folder);
-    try {
-      reader->Update();
-    } catch (const itk::ExceptionObject& e) {
-      throw InputError("cannot read DICOM series " + d.series[chosen].uid + " in " + req.folder.string() + ": " +
-                       itk_message(e) + "; check that its files are complete");
+    // Geometry from the series reader (headers only); voxels file by file straight
+    // into the float volume, slice k = file k of GDCM's order (as ImageSeriesReader).
+    ScalarVolume v;
+    v.geometry = info.geometry;
+    v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
+    const std::vector<std::string>& files = d.files[chosen];
+    const size_t per_file = v.voxels.size() / files.size();
+    for (size_t f = 0; f < files.size(); ++f) {
+      auto io = itk::GDCMImageIO::New();
+      io->LoadPrivateTagsOff();
+      io->SetFileName(files[f]);
+      try {
+        io->ReadImageInformation();
+        read_into(*io, v.voxels.data() + f * per_file, per_file, files[f]);
+      } catch (const itk::ExceptionObject& e) {
+        throw InputError("cannot read " + files[f] + " of DICOM series " + d.series[chosen].uid + ": " +
+                         itk_message(e) + "; check that its files are complete");
+      }
     }
-    return volume_from(reader->GetOutput());
+    return v;
   }
   const Format format = detect_file_format(path);
   if (format == Format::kMeta) {
@@ -415,16 +476,19 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options) {
       throw InputError("cannot read " + path.string() + " as MetaImage: " + itk_message(e));
     }
   }
-  auto reader = itk::ImageFileReader<FloatImage>::New();
-  reader->SetImageIO(make_io(format));
-  reader->SetFileName(path.string());
+  ScalarVolume v;
+  v.geometry = info.geometry;
+  v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
+  auto io = make_io(format);
+  io->SetFileName(path.string());
   try {
-    reader->Update();
+    io->ReadImageInformation();
+    read_into(*io, v.voxels.data(), v.voxels.size(), path);
   } catch (const itk::ExceptionObject& e) {
     throw InputError("cannot read " + path.string() + " as " + format_name(format) + ": " + itk_message(e) +
                      "; check that the file is complete");
   }
-  return volume_from(reader->GetOutput());
+  return v;
 }
 
 // ---------------------------------------------------------------- 5. writing
