@@ -20,3 +20,9 @@ target_link_libraries(skelnav-bench-stages PRIVATE skelnav_skeleton skelnav_segm
 add_executable(skelnav-accuracy ${CMAKE_CURRENT_SOURCE_DIR}/accuracy/skelnav_accuracy.cpp)
 target_compile_options(skelnav-accuracy PRIVATE ${SKELNAV_WARNINGS})
 target_link_libraries(skelnav-accuracy PRIVATE skelnav_skeleton skelnav_phantom skelnav_io nlohmann_json::nlohmann_json)
+
+# Ray-casting frames per second against VTK on the same scene (bench/render/run.sh).
+add_executable(skelnav-render-bench ${CMAKE_CURRENT_SOURCE_DIR}/render/render_bench.cpp)
+target_compile_options(skelnav-render-bench PRIVATE ${SKELNAV_WARNINGS})
+target_link_libraries(skelnav-render-bench PRIVATE skelnav_render skelnav_skeleton skelnav_segment skelnav_phantom
+                      skelnav_io nlohmann_json::nlohmann_json)

@@ -1,0 +1,214 @@
+// skelnav-render-bench: frames per second of the endoluminal ray caster with the camera inside
+// a lumen, and the exact inputs (volume, camera, transfer function, sample distance) the VTK
+// comparison (bench/render/vtk_raycast.py) renders, so both run on the same scene.
+//
+//   skelnav-render-bench --scene colon [--scale 1] | --scene chest --data DICOM_DIR
+//       --out DIR [--sizes 512,256] [--runs 9] [--threads 2]
+// Writes DIR/SCENE.mha (the scan cropped to the region's box + 8 voxels; identity direction),
+// DIR/SCENE.json (camera, transfer function, sample step, our timings) and prints one line per
+// size: "ours SCENE SIZE median_ms fps". Never asserts a time.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/distance/edt_region.hpp"
+#include "skelnav/io/image_io.hpp"
+#include "skelnav/phantom/phantom.hpp"
+#include "skelnav/render/flythrough.hpp"
+#include "skelnav/render/render_frame.hpp"
+#include "skelnav/segment/navigable_region.hpp"
+#include "skelnav/skeleton/skeletonize.hpp"
+
+using namespace skelnav;
+
+namespace {
+
+struct Args {
+  std::string scene = "colon";
+  double scale = 1.0;
+  std::string data;
+  std::string out = ".";
+  std::vector<int> sizes{512, 256};
+  int runs = 9;
+  int threads = 2;
+  double at_fraction = 0.4;  // camera at this fraction of the centerline's DFS range
+};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw InputError("missing value after " + k);
+      return argv[++i];
+    };
+    if (k == "--scene") a.scene = next();
+    else if (k == "--scale") a.scale = std::stod(next());
+    else if (k == "--data") a.data = next();
+    else if (k == "--out") a.out = next();
+    else if (k == "--runs") a.runs = std::stoi(next());
+    else if (k == "--threads") a.threads = std::stoi(next());
+    else if (k == "--at") a.at_fraction = std::stod(next());
+    else if (k == "--sizes") {
+      a.sizes.clear();
+      std::stringstream ss(next());
+      std::string item;
+      while (std::getline(ss, item, ',')) a.sizes.push_back(std::stoi(item));
+    } else {
+      throw InputError("unknown option " + k);
+    }
+  }
+  return a;
+}
+
+// The scan cropped to the region's box grown by `margin` voxels (clamped to the scan), with the
+// region re-expressed on the crop; identity direction required (VTK image data has none).
+struct Cropped {
+  ScalarVolume scan;
+  Region region;
+};
+
+Cropped crop_to_region(const ScalarVolume& scan, const Region& region, int margin) {
+  const Geometry& g = scan.geometry;
+  Index3 lo{}, hi{};
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max<int64_t>(0, region.box_min_ijk()[a] - margin);
+    hi[a] = std::min<int64_t>(g.dims[a] - 1, region.box_min_ijk()[a] + region.box_dims()[a] - 1 + margin);
+  }
+  Geometry cg = g;
+  cg.dims = {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
+  cg.origin_mm = g.index_to_mm(to_vec3(lo));
+  Cropped c;
+  c.scan = ScalarVolume(cg);
+  MaskVolume mask(cg, 0);
+  for (int64_t k = 0; k < cg.dims[2]; ++k)
+    for (int64_t j = 0; j < cg.dims[1]; ++j)
+      for (int64_t i = 0; i < cg.dims[0]; ++i) {
+        const Index3 s{i + lo[0], j + lo[1], k + lo[2]};
+        c.scan.at(i, j, k) = scan.at(s);
+        mask.at(i, j, k) = region.region_index_scan_ijk(s) >= 0;
+      }
+  c.region = Region::from_mask(mask);
+  return c;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+nlohmann::json vec(const Vec3& v) { return {v.x, v.y, v.z}; }
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const Args args = parse(argc, argv);
+  RunContext ctx;
+  ctx.threads = args.threads;
+  ScalarVolume scan;
+  Region region;
+  std::string description;
+  if (args.scene == "colon") {
+    ColonPhantomOptions po;
+    po.scale = args.scale;
+    Phantom ph = make_colon_phantom(po, ctx);
+    scan = std::move(ph.ct);
+    region = Region::from_mask(ph.lumen);
+    description = "colon phantom (seed 0, scale " + std::to_string(args.scale) + ")";
+  } else if (args.scene == "chest") {
+    if (args.data.empty()) throw InputError("--scene chest needs --data DICOM_DIR");
+    scan = read_scan(args.data);
+    // The airway: air below -950 HU connected to the trachea (docs/segmentation.md's seed).
+    const SeedOptions airway{.lo = -1024, .hi = -950, .seed_ijk = {240, 236, 260}, .connectivity = 26};
+    region = std::move(region_from_seed(scan, airway).regions.at(0));
+    description = "chest CT LIDC-IDRI-0314, airway (-1024..-950 HU from the trachea seed)";
+  } else {
+    throw InputError("--scene must be colon or chest");
+  }
+  const std::array<double, 9> identity{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  for (int i = 0; i < 9; ++i)
+    if (std::abs(scan.geometry.direction[i] - identity[i]) > 1e-6)
+      throw InputError("the benchmark needs an axis-aligned scan (identity direction) to match VTK's image data");
+  Cropped c = crop_to_region(scan, region, 8);
+  scan = ScalarVolume();
+  const std::vector<float> dfb = distance_from_boundary_mm(c.region, ctx);
+  const Skeleton skeleton = skeletonize(c.region, dfb, {}, ctx);
+  const FlightPath path = centerline_flight_path(skeleton, c.region, dfb);
+  const auto [dfs_lo, dfs_hi] = std::minmax_element(path.dfs_mm.begin(), path.dfs_mm.end());
+  const double at = *dfs_lo + args.at_fraction * (*dfs_hi - *dfs_lo);
+  const CameraPose pose = pose_at_dfs(path, at, FlyDirection::antegrade, 90.0);
+
+  RenderOptions o;
+  o.draw_overlays = false;
+  const TransferFunction& tf = o.transfer;
+  const double step = 0.5 * std::min({c.scan.geometry.spacing_mm.x, c.scan.geometry.spacing_mm.y,
+                                      c.scan.geometry.spacing_mm.z});
+  o.sample_step_mm = step;
+  const RenderScene scene{c.scan, c.region, dfb};
+
+  std::filesystem::create_directories(args.out);
+  const std::filesystem::path volume_path = std::filesystem::path(args.out) / (args.scene + ".mha");
+  write_volume(c.scan, volume_path);
+
+  nlohmann::json doc;
+  doc["scene"] = args.scene;
+  doc["description"] = description;
+  doc["volume"] = volume_path.filename().string();
+  doc["dims"] = {c.scan.geometry.dims[0], c.scan.geometry.dims[1], c.scan.geometry.dims[2]};
+  doc["region_voxels"] = c.region.size();
+  doc["camera"] = {{"position_mm", vec(pose.position_mm)},
+                   {"focal_point_mm", vec(pose.position_mm + pose.view * 10.0)},
+                   {"view", vec(pose.view)},
+                   {"up", vec(pose.up)},
+                   {"fov_deg", pose.fov_deg},
+                   {"dfs_mm", at}};
+  nlohmann::json points = nlohmann::json::array();
+  for (const TransferPoint& p : tf.points) points.push_back({p.hu, p.r, p.g, p.b, p.opacity});
+  doc["transfer"] = {{"points", points},
+                     {"unit_distance_mm", tf.unit_distance_mm},
+                     {"ambient", tf.material.ambient},
+                     {"diffuse", tf.material.diffuse},
+                     {"specular", tf.material.specular},
+                     {"specular_power", tf.material.shininess}};
+  doc["sample_step_mm"] = step;
+  doc["threads"] = args.threads;
+  nlohmann::json timings = nlohmann::json::array();
+  for (int size : args.sizes) {
+    o.width = o.height = size;
+    for (RenderQuality q : {RenderQuality::full, RenderQuality::interactive}) {
+      o.quality = q;
+      render_frame(scene, pose, o, ctx);  // warm-up
+      std::vector<double> ms;
+      RenderStats stats;
+      for (int r = 0; r < args.runs; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const FrameBuffers fb = render_frame_buffers(scene, pose, o, ctx);
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        stats = fb.stats;
+        if (r == 0 && q == RenderQuality::full) {
+          write_png(fb.image, std::filesystem::path(args.out) / (args.scene + "_ours_" + std::to_string(size) + ".png"));
+        }
+      }
+      const double med = median(ms);
+      const char* qn = q == RenderQuality::full ? "full" : "interactive";
+      std::printf("ours %s %d %s %.2f %.1f\n", args.scene.c_str(), size, qn, med, 1000.0 / med);
+      timings.push_back({{"size", size}, {"quality", qn}, {"median_ms", med}, {"fps", 1000.0 / med}, {"runs", args.runs},
+                         {"samples", stats.samples}, {"leaps", stats.leaps}, {"rays", stats.rays}});
+    }
+  }
+  doc["ours"] = timings;
+  std::ofstream(std::filesystem::path(args.out) / (args.scene + ".json")) << doc.dump(2) << "\n";
+  return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "skelnav-render-bench: %s\n", e.what());
+  return 2;
+}

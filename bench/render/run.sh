@@ -1,0 +1,79 @@
+#!/bin/sh
+# bench/render/run.sh BUILD_DIR: frames per second of skelnav's endoluminal ray caster against
+# VTK's CPU ray caster (vtkFixedPointVolumeRayCastMapper, Debian python3-vtk9) on the same
+# volume, camera, image size, sample distance and transfer function, in the same run, with the
+# camera inside the colon phantom and inside the airway of the real chest CT. Prints a markdown
+# section on stdout (bench/run.sh appends it to docs/benchmarks.md). Medians of several runs.
+# Environment: RENDER_BENCH_RUNS (default 9 ours / 5 VTK), RENDER_BENCH_SCALE (colon phantom
+# scale, default 1 = 512x512x361), SKELNAV_DATA_DIR (default ../shared/data from the source tree).
+set -eu
+BUILD_DIR=${1:?usage: bench/render/run.sh BUILD_DIR}
+HERE=$(cd "$(dirname "$0")" && pwd)
+ROOT=$(cd "$HERE/../.." && pwd)
+BENCH="$BUILD_DIR/bin/skelnav-render-bench"
+if [ ! -x "$BENCH" ]; then
+  cmake --build "$BUILD_DIR" --target skelnav-render-bench >&2
+fi
+DATA=${SKELNAV_DATA_DIR:-$ROOT/../shared/data}
+CHEST="$DATA/lidc-idri-0314-chest-ct/dicom"
+RUNS=${RENDER_BENCH_RUNS:-9}
+VTK_RUNS=${RENDER_BENCH_VTK_RUNS:-5}
+SCALE=${RENDER_BENCH_SCALE:-1}
+THREADS=2
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/skelnav-render-bench.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+
+VTK_OK=1
+/usr/bin/python3 -c "import vtk" 2>/dev/null || VTK_OK=0
+run_vtk() {
+  if [ "$VTK_OK" = 1 ]; then
+    if command -v xvfb-run >/dev/null 2>&1; then
+      xvfb-run -a /usr/bin/python3 "$HERE/vtk_raycast.py" "$1" --runs "$VTK_RUNS" --threads $THREADS 2>>"$WORK/vtk.log" || true
+    else
+      /usr/bin/python3 "$HERE/vtk_raycast.py" "$1" --runs "$VTK_RUNS" --threads $THREADS 2>>"$WORK/vtk.log" || true
+    fi
+  fi
+}
+
+: > "$WORK/results.txt"
+"$BENCH" --scene colon --scale "$SCALE" --out "$WORK" --runs "$RUNS" --threads $THREADS >> "$WORK/results.txt"
+run_vtk "$WORK/colon.json" >> "$WORK/results.txt"
+HAVE_CHEST=0
+if [ -d "$CHEST" ]; then
+  HAVE_CHEST=1
+  "$BENCH" --scene chest --data "$CHEST" --out "$WORK" --runs "$RUNS" --threads $THREADS >> "$WORK/results.txt"
+  run_vtk "$WORK/chest.json" >> "$WORK/results.txt"
+fi
+
+CPU=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
+echo "## Endoluminal volume rendering (bench/render)"
+echo
+echo "Camera inside the lumen, 90 degree field of view, endoluminal transfer function, Phong headlight,"
+echo "sample step = half the smallest voxel spacing, $THREADS threads, medians of $RUNS runs (VTK: $VTK_RUNS) after a"
+echo "warm-up. VTK = vtkFixedPointVolumeRayCastMapper (python3-vtk9, off-screen) on the same cropped volume,"
+echo "camera, size, sample distance and transfer function. CPU: $CPU ($(nproc) cores visible;"
+echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)). Command: \`bench/render/run.sh BUILD_DIR\`."
+echo
+for scene in colon chest; do
+  [ -f "$WORK/$scene.json" ] || continue
+  DESC=$(/usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('%s, volume %dx%dx%d, %d region voxels, camera at DFS %.0f mm' % (d['description'], *d['dims'], d['region_voxels'], d['camera']['dfs_mm']))" "$WORK/$scene.json")
+  echo "**$scene**: $DESC"
+  echo
+  echo "| size | ours full (fps) | ours interactive (fps) | VTK (fps) | ours full / VTK |"
+  echo "|---|---|---|---|---|"
+  for size in 512 256; do
+    OF=$(awk -v s=$scene -v z=$size '$1=="ours" && $2==s && $3==z && $4=="full" {print $6}' "$WORK/results.txt")
+    OI=$(awk -v s=$scene -v z=$size '$1=="ours" && $2==s && $3==z && $4=="interactive" {print $6}' "$WORK/results.txt")
+    VF=$(awk -v s=$scene -v z=$size '$1=="vtk" && $2==s && $3==z {print $6}' "$WORK/results.txt")
+    if [ -n "$VF" ] && [ -n "$OF" ]; then
+      RATIO=$(awk -v a="$OF" -v b="$VF" 'BEGIN { printf "%.1fx", a / b }')
+    else
+      VF="n/a"; RATIO="n/a"
+    fi
+    echo "| ${size}x${size} | ${OF:-n/a} | ${OI:-n/a} | $VF | $RATIO |"
+  done
+  echo
+done
+[ "$HAVE_CHEST" = 1 ] || echo "(chest CT not found under $DATA: airway scene skipped)"
+[ "$VTK_OK" = 1 ] || echo "(python3-vtk9 not importable by /usr/bin/python3: VTK columns skipped)"
+echo "Targets (issue 6): >= 30 fps full quality at 512x512 on 2 cores, >= 7x VTK. Reported, never asserted."
