@@ -1,6 +1,6 @@
 // Exact Euclidean DFB restricted to the region's runs (see edt_region.hpp).
 //
-// Sections: 1-D lower envelope of parabolas; run discovery; one axis pass;
+// Sections: 1-D lower envelope of parabolas; one axis pass (runs found and solved);
 // distance_from_boundary_mm.
 
 #include "skelnav/distance/edt_region.hpp"
@@ -52,37 +52,10 @@ void lower_envelope(const double* f, int n, double s2, int* v, double* zn, doubl
   }
 }
 
-// --- run discovery -------------------------------------------------------------
-// Region indices of the first voxel of every run along the axis of box-index
-// stride `stride`: region voxels whose predecessor along that axis is not in the
-// region. Ascending region index; computed in parallel blocks, concatenated in
-// order, so the list does not depend on the thread count.
-std::vector<int64_t> run_starts(const Region& region, int64_t stride, const RunContext& ctx,
-                                std::atomic<int64_t>& visited) {
-  const int64_t n = region.size();
-  const std::vector<int64_t>& box = region.box_indices();
-  constexpr int64_t kBlock = 1 << 16;
-  const int64_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<std::vector<int64_t>> found(static_cast<size_t>(blocks));
-  parallel_for(ctx, 0, blocks, [&](int64_t b) {
-    std::vector<int64_t>& out = found[static_cast<size_t>(b)];
-    const int64_t end = std::min(n, (b + 1) * kBlock);
-    for (int64_t r = b * kBlock; r < end; ++r)
-      if (!region.contains_box_index(box[static_cast<size_t>(r)] - stride)) out.push_back(r);
-    visited.fetch_add(end - b * kBlock, std::memory_order_relaxed);
-  });
-  std::vector<int64_t> starts;
-  size_t total = 0;
-  for (const auto& f : found) total += f.size();
-  starts.reserve(total);
-  for (const auto& f : found) starts.insert(starts.end(), f.begin(), f.end());
-  return starts;
-}
-
 // --- one axis pass ---------------------------------------------------------------
 enum class Pass { kFirst, kMiddle, kLast };
 
-// Scratch for one block of runs (sized for the longest possible run + 2 sites).
+// Scratch for one block (sized for the longest possible run + 2 sites).
 struct LineScratch {
   explicit LineScratch(size_t cap) : members(cap), f(cap), d(cap), zn(cap + 1), zd(cap + 1), v(cap) {}
   std::vector<int64_t> members;
@@ -90,39 +63,47 @@ struct LineScratch {
   std::vector<int> v;
 };
 
-// The hot loop of a pass over runs [first, last) of `starts`. Cloned for CPUs with
-// POPCNT (Region::region_index is a popcount; without the clone it is a libgcc call).
-// Returns the membership lookups made.
+struct BlockCount {
+  int64_t runs = 0;
+  int64_t lookups = 0;
+};
+
+// The hot loop of a pass: every run whose first voxel has a region index in
+// [first, last) (a run starts where the predecessor along the axis is not in the
+// region). Cloned for CPUs with POPCNT (Region::region_index is a popcount; without
+// the clone it is a libgcc call).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("popcnt", "default")))
 #endif
-int64_t process_runs(const Region& region, const int64_t* starts, int64_t first, int64_t last, int64_t stride,
-                     double s2, Pass pass, double* g, float* out, LineScratch& sc) {
-  int64_t touched = 0;
+BlockCount process_runs(const Region& region, int64_t first, int64_t last, int64_t stride, double s2, Pass pass,
+                        double* g, float* out, LineScratch& sc) {
+  BlockCount count;
   int64_t* members = sc.members.data();
   double* f = sc.f.data();
   double* d = sc.d.data();
-  for (int64_t s = first; s < last; ++s) {
-    const int64_t r0 = starts[s];
+  const int64_t* box = region.box_indices().data();
+  const int64_t n_region = region.size();
+  count.lookups = last - first;  // one run-start test per voxel
+  for (int64_t r0 = first; r0 < last; ++r0) {
+    if (region.contains_box_index(box[r0] - stride)) continue;  // not the first voxel of its run
+    ++count.runs;
     // Walk the run: region voxels from r0 along the axis until a non-region voxel.
     int64_t len = 0;
     if (stride == 1) {
       // Along x a run is a range of consecutive region indices.
-      const std::vector<int64_t>& box = region.box_indices();
-      const int64_t n = region.size();
       do {
         members[len] = r0 + len;
         ++len;
-      } while (r0 + len < n && box[static_cast<size_t>(r0 + len)] == box[static_cast<size_t>(r0)] + len);
+      } while (r0 + len < n_region && box[r0 + len] == box[r0] + len);
     } else {
-      int64_t b = region.box_index_of(r0);
+      int64_t b = box[r0];
       for (;;) {
         members[len++] = region.region_index(b);
         b += stride;
         if (!region.contains_box_index(b)) break;
       }
     }
-    touched += len + 1;
+    count.lookups += len + 1;
     if (pass == Pass::kFirst) {
       for (int64_t t = 0; t < len; ++t) {
         const double m = double(std::min(t + 1, len - t));
@@ -141,30 +122,32 @@ int64_t process_runs(const Region& region, const int64_t* starts, int64_t first,
       for (int64_t t = 0; t < len; ++t) out[members[t]] = static_cast<float>(std::sqrt(d[t + 1]));
     }
   }
-  return touched;
+  return count;
 }
 
 // Runs the 1-D transform along one axis (box-index stride `stride`, spacing s_mm)
 // over every run. kFirst: g[r] = squared distance to the nearer run end (the
 // distance to the nearest non-region voxel on the line). kMiddle: g <- lower
 // envelope of g along the line. kLast: same, then out[r] = float(sqrt(g[r])).
-// Returns the number of runs.
-int64_t axis_pass(const Region& region, int64_t stride, int64_t max_run, double s_mm, Pass pass,
-                  std::vector<double>& g, std::vector<float>& out, const RunContext& ctx,
-                  std::atomic<int64_t>& visited) {
-  const std::vector<int64_t> starts = run_starts(region, stride, ctx, visited);
-  const int64_t runs = static_cast<int64_t>(starts.size());
+// Parallel over blocks of region indices; a run belongs to the block holding its
+// first voxel and writes only its own voxels, so the result ignores the thread count.
+void axis_pass(const Region& region, int64_t stride, int64_t max_run, double s_mm, Pass pass,
+               std::vector<double>& g, std::vector<float>& out, const RunContext& ctx, DfbWork& work) {
+  const int64_t n = region.size();
   const double s2 = s_mm * s_mm;
-  constexpr int64_t kBlock = 256;  // runs per parallel task
-  const int64_t blocks = (runs + kBlock - 1) / kBlock;
+  constexpr int64_t kBlock = 4096;  // region voxels per parallel task
+  const int64_t blocks = (n + kBlock - 1) / kBlock;
   const size_t cap = static_cast<size_t>(max_run + 2);
+  std::atomic<int64_t> runs{0}, lookups{0};
   parallel_for(ctx, 0, blocks, [&](int64_t blk) {
     LineScratch sc(cap);
-    const int64_t touched = process_runs(region, starts.data(), blk * kBlock, std::min(runs, (blk + 1) * kBlock),
-                                         stride, s2, pass, g.data(), out.data(), sc);
-    visited.fetch_add(touched, std::memory_order_relaxed);
+    const BlockCount c = process_runs(region, blk * kBlock, std::min(n, (blk + 1) * kBlock), stride, s2, pass,
+                                      g.data(), out.data(), sc);
+    runs.fetch_add(c.runs, std::memory_order_relaxed);
+    lookups.fetch_add(c.lookups, std::memory_order_relaxed);
   });
-  return runs;
+  work.runs += runs.load();
+  work.voxels_visited += lookups.load();
 }
 
 }  // namespace
@@ -177,16 +160,14 @@ std::vector<float> distance_from_boundary_mm(const Region& region, const RunCont
   const Index3& dims = region.box_dims();
   const Vec3& sp = region.scan_geometry().spacing_mm;
   std::vector<double> g(static_cast<size_t>(region.size()));  // fully written by the x pass
-  std::atomic<int64_t> visited{0};
-  // The box is padded by >= 1 non-region voxel on every side, so every walk stops
-  // inside the box and every run's predecessor lies inside it.
-  work.runs += axis_pass(region, 1, dims[0], sp[0], Pass::kFirst, g, out, ctx, visited);
+  // The box is padded by >= 1 non-region voxel on every side, so every run's
+  // predecessor and every walk's stopping voxel lie inside the box.
+  axis_pass(region, 1, dims[0], sp[0], Pass::kFirst, g, out, ctx, work);
   ctx.report("dfb", 1.0 / 3.0);
-  work.runs += axis_pass(region, dims[0], dims[1], sp[1], Pass::kMiddle, g, out, ctx, visited);
+  axis_pass(region, dims[0], dims[1], sp[1], Pass::kMiddle, g, out, ctx, work);
   ctx.report("dfb", 2.0 / 3.0);
-  work.runs += axis_pass(region, dims[0] * dims[1], dims[2], sp[2], Pass::kLast, g, out, ctx, visited);
+  axis_pass(region, dims[0] * dims[1], dims[2], sp[2], Pass::kLast, g, out, ctx, work);
   ctx.report("dfb", 1.0);
-  work.voxels_visited = visited.load();
   return out;
 }
 

@@ -1,0 +1,250 @@
+#!/usr/bin/python3
+"""Turns the JSON of one `make bench` run (bench/run.sh) into docs/benchmarks.md.
+
+Usage: report.py WORK_DIR OUTPUT.md
+WORK_DIR holds what run.sh produced: commands.tsv (key <TAB> command), meta.json,
+colon.json, colon_t1.json, series_*.json, peers.json, micro.json, render.md
+(any of them may be missing: the section then says so). The file is written
+atomically (temporary name, then rename).
+"""
+
+import glob
+import json
+import os
+import sys
+
+TARGETS = {"dfb_s": 0.15, "skeleton_s": 0.6, "extra_mb": 300.0}
+SKELETON_STAGES = ["dfb", "tree", "centerline", "branches"]
+
+
+def load(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def stage(j, name, key="median_s"):
+    for s in j.get("stages", []):
+        if s["name"] == name:
+            v = s.get(key, -1)
+            return v if v is not None and v >= 0 else None
+    return None
+
+
+def fmt_s(v, digits=3):
+    return "–" if v is None else f"{v:.{digits}f}"
+
+
+def ratio(a, b):
+    return "–" if a is None or b is None or b <= 0 else f"{a / b:.1f}×"
+
+
+def mega(n):
+    return f"{n / 1e6:.2f}M"
+
+
+def main():
+    work, out_path = sys.argv[1], sys.argv[2]
+    commands = {}
+    try:
+        with open(os.path.join(work, "commands.tsv")) as f:
+            for line in f:
+                if "\t" in line:
+                    k, v = line.rstrip("\n").split("\t", 1)
+                    commands[k] = v
+    except OSError:
+        pass
+    meta = load(os.path.join(work, "meta.json")) or {}
+    colon = load(os.path.join(work, "colon.json"))
+    colon1 = load(os.path.join(work, "colon_t1.json"))
+    peers = load(os.path.join(work, "peers.json"))
+    micro = load(os.path.join(work, "micro.json"))
+    series = sorted((j for j in (load(p) for p in glob.glob(os.path.join(work, "series_*.json"))) if j),
+                    key=lambda j: j["region_voxels"])
+
+    def cmd(key):
+        c = commands.get(key)
+        return f"\nCommand: `{c}`\n" if c else ""
+
+    md = []
+    w = md.append
+    w("# Benchmarks")
+    w("")
+    w("Produced by `make bench` (= `bash bench/run.sh BUILD_DIR`), which rebuilds, runs every measurement "
+      "below in one go and rewrites this file. Do not edit by hand.")
+    w("")
+    w(f"- Run: {meta.get('date', '?')}, commit `{meta.get('commit', '?')}`")
+    w(f"- Machine: {meta.get('cpu', '?')}, {meta.get('cores', '?')} cores, {meta.get('mem', '?')} RAM; "
+      f"load average {meta.get('load_start', '?')} at the start, {meta.get('load_end', '?')} at the end "
+      "(other work on the machine inflates wall-clock times; CPU times are less sensitive to it)")
+    w(f"- Peers: {meta.get('peers', '?')}")
+    w("- Times are medians of the repeated runs (all runs are in the JSON the tables come from). "
+      "Targets are reported here, never asserted in tests.")
+    w("")
+
+    # --- paper-scale colon ----------------------------------------------------------
+    w("## Paper-scale colon: stage timings and memory")
+    w("")
+    if colon:
+        d = colon["scan_dims"]
+        sp = colon["spacing_mm"]
+        w(f"{colon['description']}: scan {d[0]}×{d[1]}×{d[2]} ({mega(colon['scan_voxels'])} voxels) at "
+          f"{sp[0]}×{sp[1]}×{sp[2]} mm; navigable region {colon['region_voxels']:,} voxels in a "
+          f"{colon['box_dims'][0]}×{colon['box_dims'][1]}×{colon['box_dims'][2]} box; source S = seed voxel "
+          f"{tuple(colon['seed_ijk'])}; centerline {colon['centerline_mm']:.0f} mm, {colon['branches']} branches "
+          f"(level 1, default threshold); {colon['threads']} threads, {colon['repeats']} runs per stage.")
+        w("")
+        w("| stage | median wall (s) | median CPU (s) | runs, wall (s) |")
+        w("|---|---:|---:|---|")
+        for s in colon["stages"]:
+            cpu = s.get("cpu_median_s")
+            runs = ", ".join(f"{x:.3f}" for x in s["runs_s"])
+            note = " (not in the totals)" if s["name"] == "auto source" else ""
+            w(f"| {s['name']}{note} | {fmt_s(s['median_s'])} | {fmt_s(cpu if cpu is not None and cpu >= 0 else None)} "
+              f"| {runs} |")
+        sk = [stage(colon, n) for n in SKELETON_STAGES]
+        sk_total = sum(sk) if all(v is not None for v in sk) else None
+        dfb = stage(colon, "dfb")
+        mem = colon["memory"]
+        w(f"| **whole skeleton** (dfb + tree + centerline + branches) | **{fmt_s(sk_total)}** | | |")
+        w("")
+        w("| target (paper-scale colon, this machine) | goal | measured | met? |")
+        w("|---|---:|---:|:---:|")
+
+        def met(v, goal):
+            return "–" if v is None else ("yes" if v <= goal else "**no**")
+        w(f"| DFB | ≤ {TARGETS['dfb_s']} s | {fmt_s(dfb)} s | {met(dfb, TARGETS['dfb_s'])} |")
+        w(f"| whole skeleton | ≤ {TARGETS['skeleton_s']} s | {fmt_s(sk_total)} s | "
+          f"{met(sk_total, TARGETS['skeleton_s'])} |")
+        extra = mem["peak_extra_mb"] if mem.get("peak_reset_supported") else None
+        w(f"| peak memory beyond the input CT ({mem['input_mb']:.0f} MB) | ≤ {TARGETS['extra_mb']:.0f} MB | "
+          f"{fmt_s(extra, 0)} MB | {met(extra, TARGETS['extra_mb'])} |")
+        w("")
+        w(f"Memory: RSS {mem['baseline_rss_mb']:.0f} MB with the CT loaded, peak {mem['pipeline_peak_rss_mb']:.0f} MB "
+          "during region → DFB → tree → centerline → branches → write (peak-RSS mark reset before the pass); "
+          f"the Region itself holds {mem['region_mb']:.1f} MB. DFB work counter: "
+          f"{colon['dfb_work']['voxels_visited'] / colon['region_voxels']:.2f} voxel visits per region voxel "
+          f"({colon['dfb_work']['runs']:,} runs over the three axes).")
+        w(cmd("colon"))
+    else:
+        w("*Not measured in this run (the driver failed; see the `make bench` log).*")
+        w("")
+
+    # --- side by side ---------------------------------------------------------------
+    w("## Side by side with peers, same mask")
+    w("")
+    if peers and colon:
+        ours2 = stage(colon, "dfb")
+        ours2_cpu = stage(colon, "dfb", "cpu_median_s")
+        ours1 = stage(colon1, "dfb") if colon1 else None
+        ps, pb = peers["scipy_edt_scan"], peers["scipy_edt_box"]
+        chk = ps.get("result", {})
+        w("The mask is the region our driver segmented from the colon phantom, written as `.npy` and read by "
+          "`bench/peers.py` (Debian's `/usr/bin/python3`). scipy and scikit-image run on one thread.")
+        w("")
+        w("| distance transform | median wall (s) | median CPU (s) | peak extra memory (MB) | scipy ÷ this |")
+        w("|---|---:|---:|---:|---:|")
+        w(f"| skelnav DFB, {colon['threads']} threads (region runs only) | {fmt_s(ours2)} | {fmt_s(ours2_cpu)} | "
+          f"see above | |")
+        if colon1:
+            w(f"| skelnav DFB, 1 thread | {fmt_s(ours1)} | {fmt_s(stage(colon1, 'dfb', 'cpu_median_s'))} | | |")
+        w(f"| scipy `distance_transform_edt(sampling=…)`, whole scan {'×'.join(map(str, peers['scan_shape_kji'][::-1]))}"
+          f" | {fmt_s(ps['median_s'])} | {fmt_s(ps['cpu_median_s'])} | {ps['peak_extra_mb']:.0f} | "
+          f"{ratio(ps['median_s'], ours2)} ({colon['threads']} thr), {ratio(ps['median_s'], ours1)} (1 thr) |")
+        w(f"| scipy, cropped to the region's box + 1 voxel {'×'.join(map(str, peers['box_shape_kji'][::-1]))} | "
+          f"{fmt_s(pb['median_s'])} | {fmt_s(pb['cpu_median_s'])} | {pb['peak_extra_mb']:.0f} | "
+          f"{ratio(pb['median_s'], ours2)} ({colon['threads']} thr), {ratio(pb['median_s'], ours1)} (1 thr) |")
+        w("")
+        if "max_abs_diff_mm" in chk:
+            w(f"Agreement: over all {chk['compared_voxels']:,} region voxels, |scipy − skelnav| ≤ "
+              f"{chk['max_abs_diff_mm']:.2e} mm (mean {chk['mean_abs_diff_mm']:.2e} mm): the same exact "
+              "Euclidean distances, ours rounded to float.")
+            w("")
+        skp = peers.get("skimage_skeletonize_3d_box")
+        sk = [stage(colon, n) for n in SKELETON_STAGES]
+        sk_total = sum(sk) if all(v is not None for v in sk) else None
+        if skp:
+            w("| skeleton | median wall (s) | peak extra memory (MB) | output | skimage ÷ this |")
+            w("|---|---:|---:|---|---:|")
+            w(f"| skelnav: DFB + MCS tree + centerline + branches, given S | {fmt_s(sk_total)} | see above | "
+              f"centerline {colon['centerline_mm']:.0f} mm + {colon['branches']} branches | |")
+            w(f"| scikit-image `skeletonize_3d` (thinning), on the box | {fmt_s(skp['median_s'])} | "
+              f"{skp['peak_extra_mb']:.0f} | {skp['result'].get('skeleton_voxels', '?')} skeleton voxels, "
+              f"no paths or radii | {ratio(skp['median_s'], sk_total)} |")
+            w("")
+        w(cmd("peers"))
+        if colon1:
+            w(cmd("colon_t1"))
+    else:
+        w("*Not measured in this run.*")
+        w("")
+
+    # --- scaling series -----------------------------------------------------------------
+    w("## Scaling: cost follows the region, not the scan")
+    w("")
+    if series:
+        d = series[0]["scan_dims"]
+        w(f"The synthetic tortuous tube (`bench/synthetic_tube.hpp`) at four radii, always in the same "
+          f"{d[0]}×{d[1]}×{d[2]} scan ({mega(series[0]['scan_voxels'])} voxels) at 0.7×0.7×1.0 mm; "
+          f"{series[0]['threads']} threads, median of {series[0]['repeats']} runs. The region stage "
+          "(threshold + seeded flood) and the DFB touch only the component; per-voxel costs stay flat.")
+        w("")
+        w("| region voxels | box voxels | region (s) | DFB (s) | DFB ns/voxel | DFB visits/voxel | tree (s) | "
+          "branches (s) | whole skeleton (s) | peak extra (MB) |")
+        w("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+        for j in series:
+            n = j["region_voxels"]
+            dfb = stage(j, "dfb")
+            sk = [stage(j, s) for s in SKELETON_STAGES]
+            tot = sum(sk) if all(v is not None for v in sk) else None
+            w(f"| {n:,} | {mega(j['box_voxels'])} | {fmt_s(stage(j, 'region'))} | {fmt_s(dfb)} | "
+              f"{(dfb / n * 1e9 if dfb else 0):.0f} | {j['dfb_work']['voxels_visited'] / n:.2f} | "
+              f"{fmt_s(stage(j, 'tree'))} | {fmt_s(stage(j, 'branches'))} | {fmt_s(tot)} | "
+              f"{j['memory']['peak_extra_mb']:.0f} |")
+        w(cmd("series"))
+    else:
+        w("*Not measured in this run.*")
+        w("")
+
+    # --- micro-benchmarks ---------------------------------------------------------------
+    w("## Micro-benchmarks (Google Benchmark)")
+    w("")
+    if micro and micro.get("benchmarks"):
+        w("| benchmark | wall (ms) | CPU (ms) | iterations |")
+        w("|---|---:|---:|---:|")
+        for b in micro["benchmarks"]:
+            if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+                continue
+            w(f"| `{b['name']}` | {b['real_time']:.1f} | {b['cpu_time']:.1f} | {b['iterations']} |")
+        w(cmd("micro"))
+    else:
+        w("*Not measured in this run (skelnav-micro-bench not built: Google Benchmark missing?).*")
+        w("")
+
+    # --- render and accuracy ----------------------------------------------------------
+    render = os.path.join(work, "render.md")
+    if os.path.exists(render) and os.path.getsize(render) > 0:
+        w("## Rendering")
+        w("")
+        w("From `bench/render/run.sh` (the render engineer's benchmark), run by the same `make bench`.")
+        w("")
+        with open(render) as f:
+            w(f.read().rstrip())
+        w(cmd("render"))
+    if meta.get("accuracy"):
+        w("## Accuracy")
+        w("")
+        w(f"See [accuracy.md](accuracy.md), regenerated by the same run (`{commands.get('accuracy', '')}`).")
+        w("")
+
+    text = "\n".join(md).rstrip() + "\n"
+    tmp = out_path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, out_path)
+
+
+if __name__ == "__main__":
+    main()

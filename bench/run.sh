@@ -1,0 +1,140 @@
+#!/usr/bin/env bash
+# make bench (= bash bench/run.sh BUILD_DIR): speed of skelnav against peers, in one run.
+#   1. the paper-scale colon phantom: every stage (read .. write), peak memory   (2 threads)
+#   2. the same DFB on 1 thread (for the single-threaded peers)
+#   3. peers on the very same mask: scipy distance_transform_edt, skimage skeletonize_3d
+#   4. scaling series: a tube of about 0.3M, 1M, 3M, 10M voxels in the same scan
+#   5. Google Benchmark micro-benchmarks of the DFB
+#   6. bench/accuracy/run.sh and bench/render/run.sh, when present (their own engineers' scripts)
+# then bench/report.py writes docs/benchmarks.md (tables + the command behind each).
+# Needs: the build (the Makefile builds first), Debian's /usr/bin/python3 with numpy,
+# scipy, scikit-image (scripts/install-deps.sh). About 5-10 minutes on 2 cores.
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD=${1:-build}
+[[ "$BUILD" = /* ]] || BUILD="$PWD/$BUILD"
+PY=/usr/bin/python3
+THREADS=${SKELNAV_BENCH_THREADS:-$(nproc)}
+
+log() { echo "[bench $(date +%H:%M:%S)] $*" >&2; }
+
+if [[ ! -d "$BUILD" ]]; then
+  echo "bench/run.sh: build folder $BUILD not found; run 'make bench' (it builds first) or pass the build folder" >&2
+  exit 2
+fi
+if ! "$PY" -c 'import numpy, scipy, skimage' 2>/dev/null; then
+  echo "bench/run.sh: $PY lacks numpy/scipy/scikit-image; run 'bash scripts/install-deps.sh'" >&2
+  exit 2
+fi
+log "building the benchmark targets in $BUILD"
+cmake --build "$BUILD" --target skelnav-bench-stages -j "$(nproc)" >/dev/null
+cmake --build "$BUILD" --target skelnav-micro-bench -j "$(nproc)" >/dev/null 2>&1 || true
+STAGES="$BUILD/bin/skelnav-bench-stages"
+MICRO="$BUILD/bin/skelnav-micro-bench"
+
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/skelnav-bench.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+CMDS="$WORK/commands.tsv"
+: >"$CMDS"
+# run KEY CMD...: records the command (as a user would type it, from the project root) and runs it.
+run() {
+  local key=$1
+  shift
+  local shown="$*"
+  shown=${shown//$BUILD/BUILD_DIR}
+  shown=${shown//$WORK/WORK}
+  shown=${shown//$ROOT\//}
+  printf '%s\t%s\n' "$key" "$shown" >>"$CMDS"
+  "$@"
+}
+
+load() { cut -d' ' -f1-3 /proc/loadavg; }
+LOAD_START=$(load)
+
+log "1/6 paper-scale colon phantom, $THREADS threads (phantom generation + NRRD write first)"
+run colon "$STAGES" --case colon --repeats 5 --threads "$THREADS" --work-dir "$WORK" \
+  --mask-npy "$WORK/colon_mask.npy" --dfb-npy "$WORK/colon_dfb.npy" --json "$WORK/colon.json" \
+  || log "colon case failed"
+
+log "2/6 the colon DFB on 1 thread"
+run colon_t1 "$STAGES" --case colon --repeats 3 --threads 1 --no-skeleton --work-dir "$WORK" \
+  --json "$WORK/colon_t1.json" || log "1-thread colon case failed"
+rm -f "$WORK/colon.nrrd"
+
+if [[ -f "$WORK/colon_mask.npy" && -f "$WORK/colon.json" ]]; then
+  log "3/6 peers on the same mask (scipy EDT on the whole scan takes a while)"
+  SP=$("$PY" -c 'import json,sys; print(",".join(map(str, json.load(open(sys.argv[1]))["spacing_mm"])))' "$WORK/colon.json")
+  run peers "$PY" "$ROOT/bench/peers.py" --mask "$WORK/colon_mask.npy" --spacing "$SP" --dfb "$WORK/colon_dfb.npy" \
+    --repeats 3 --scan-repeats 1 >"$WORK/peers.json" || log "peers failed"
+  rm -f "$WORK/colon_mask.npy" "$WORK/colon_dfb.npy"
+fi
+
+log "4/6 scaling series"
+printf '%s\t%s\n' series "BUILD_DIR/bin/skelnav-bench-stages --case tube --target-voxels N --repeats 3 --threads $THREADS --work-dir WORK --json WORK/series_N.json, N = 300000, 1000000, 3000000, 10000000" >>"$CMDS"
+for n in 300000 1000000 3000000 10000000; do
+  "$STAGES" --case tube --target-voxels "$n" --repeats 3 --threads "$THREADS" --work-dir "$WORK" \
+    --json "$WORK/series_$n.json" || log "series $n failed"
+done
+
+if [[ -x "$MICRO" ]]; then
+  log "5/6 micro-benchmarks"
+  run micro "$MICRO" --benchmark_min_time=0.5 --benchmark_format=console --benchmark_out_format=json \
+    --benchmark_out="$WORK/micro.json" >&2 || log "micro-benchmarks failed"
+fi
+
+log "6/6 accuracy and render benchmarks (when present)"
+ACCURACY=false
+if [[ -f "$ROOT/bench/accuracy/run.sh" ]]; then
+  if run accuracy bash "$ROOT/bench/accuracy/run.sh" "$BUILD" >&2; then ACCURACY=true; else log "accuracy failed"; fi
+fi
+if [[ -f "$ROOT/bench/render/run.sh" ]]; then
+  run render bash "$ROOT/bench/render/run.sh" "$BUILD" >"$WORK/render.md" || { log "render benchmark failed"; : >"$WORK/render.md"; }
+fi
+
+"$PY" - "$WORK/meta.json" "$ROOT" "$LOAD_START" "$(load)" "$ACCURACY" <<'EOF'
+import json, subprocess, sys, datetime, os
+out, root, l0, l1, acc = sys.argv[1:]
+cpu = "?"
+for line in open("/proc/cpuinfo"):
+    if line.startswith("model name"):
+        cpu = line.split(":", 1)[1].strip(); break
+mem_kb = int(next(l for l in open("/proc/meminfo") if l.startswith("MemTotal")).split()[1])
+try:
+    commit = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    if subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True).stdout.strip():
+        commit += " (with local changes)"
+except OSError:
+    commit = "?"
+import numpy, scipy, skimage
+json.dump({"date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"), "commit": commit,
+           "cpu": cpu, "cores": os.cpu_count(), "mem": f"{mem_kb / 1024 / 1024:.0f} GB",
+           "load_start": l0, "load_end": l1, "accuracy": acc == "true",
+           "peers": f"Python {sys.version.split()[0]}, NumPy {numpy.__version__}, SciPy {scipy.__version__}, scikit-image {skimage.__version__} (Debian packages)"},
+          open(out, "w"))
+EOF
+
+mkdir -p "$ROOT/docs"
+"$PY" "$ROOT/bench/report.py" "$WORK" "$ROOT/docs/benchmarks.md"
+log "wrote docs/benchmarks.md"
+# The headline numbers on the terminal.
+"$PY" - "$WORK" <<'EOF'
+import json, os, sys
+w = sys.argv[1]
+def load(n):
+    try: return json.load(open(os.path.join(w, n)))
+    except Exception: return None
+c, p = load("colon.json"), load("peers.json")
+if c:
+    st = {s["name"]: s["median_s"] for s in c["stages"]}
+    sk = sum(st.get(k, 0) for k in ("dfb", "tree", "centerline", "branches"))
+    print(f"colon {c['region_voxels']:,} voxels, {c['threads']} threads: " +
+          ", ".join(f"{k} {v:.3f} s" for k, v in st.items()) +
+          f"; whole skeleton {sk:.3f} s (target 0.6), DFB target 0.15; peak extra {c['memory']['peak_extra_mb']:.0f} MB (target 300)")
+    if p:
+        print(f"scipy EDT whole scan {p['scipy_edt_scan']['median_s']:.2f} s = {p['scipy_edt_scan']['median_s'] / st['dfb']:.1f}x ours; "
+              f"box {p['scipy_edt_box']['median_s']:.2f} s = {p['scipy_edt_box']['median_s'] / st['dfb']:.1f}x ours")
+        if "skimage_skeletonize_3d_box" in p:
+            print(f"skimage skeletonize_3d {p['skimage_skeletonize_3d_box']['median_s']:.2f} s = "
+                  f"{p['skimage_skeletonize_3d_box']['median_s'] / sk:.1f}x our whole skeleton")
+EOF
