@@ -63,7 +63,7 @@ void check_fly_through(const Anatomy& a, const char* name, double spacing_mm) {
     EXPECT_LT(worst_offset, 0.1 * spacing_mm) << name;
     EXPECT_GT(min_dfb, 0.5 * spacing_mm) << name;
     const double turn = max_view_change_deg(frames);
-    EXPECT_LT(turn, 15.0) << name;
+    EXPECT_LE(turn, p.max_turn_deg_s / 30 + 1e-9) << name;
     std::printf("[camera] %s fly-through (look %s): path %.1f mm, %zu frames, max view change %.2f deg/frame, "
                 "min DFB %.2f mm\n",
                 name, mode == LookMode::ahead ? "ahead" : "first-disappear", a.path.length_mm(), frames.size(), turn,

@@ -192,8 +192,9 @@ TEST(CameraModel, AutomaticFlightReachesTheFarEndOnThePathWithBoundedTurning) {
     }
     EXPECT_LT(worst_offset, 0.05) << "positions stay on the flight path (voxel 1 mm)";
     const double turn = max_view_change_deg(frames);
-    // 20 mm/s around a 14 mm radius bend: the path turns 2.7 deg per frame at 30 fps.
-    EXPECT_LT(turn, 6.0) << "look mode " << static_cast<int>(mode);
+    // 20 mm/s around a 14 mm radius bend: the path turns 2.7 deg per frame at 30 fps; the
+    // view's turn rate is capped at max_turn_deg_s (4 deg per frame), plus the up's transport.
+    EXPECT_LE(turn, p.max_turn_deg_s / 30 + 1e-9) << "look mode " << static_cast<int>(mode);
     RecordProperty(mode == LookMode::ahead ? "max_turn_deg_ahead" : "max_turn_deg_first_disappear",
                    std::to_string(turn));
     std::printf("[camera] fly-through torus (look mode %d): %zu frames, max view change %.3f deg/frame\n",
@@ -240,7 +241,7 @@ TEST(CameraModel, SwitchingModesIsSmoothBothWays) {
   EXPECT_EQ(s.phase, AutoPhase::on_path);
   EXPECT_LT(camtest::point_polyline_distance(s.position_mm, w->axes[0]), 0.05);
   EXPECT_LT(worst_jump, p.fly_speed_mm_s / 30 * 1.2 + 0.01) << "no position jump when joining";
-  EXPECT_LT(worst_turn, 10.0);
+  EXPECT_LE(worst_turn, p.max_turn_deg_s / 30 + 1e-9);
   EXPECT_LT(worst_up, 10.0);
   // Back to manual: pose unchanged by the switch, the speed along the view kept.
   const CameraState before = s;
@@ -284,6 +285,21 @@ TEST(CameraModel, SwitchingToAutomaticInAHiddenSidePocketRoutesBackToThePath) {
   EXPECT_TRUE(on_path) << "the camera should reach the path within 6 s";
   EXPECT_LT(camtest::point_polyline_distance(s.position_mm, w->axes[0]), 0.05);
   EXPECT_LT(worst_jump, p.fly_speed_mm_s / 30 * 1.2 + 0.01);
+}
+
+TEST(CameraModel, FrameRateDoesNotChangeTheTrajectory) {
+  auto w = camtest::torus_tube();
+  const CameraWorld world = w->world();
+  const CameraParams p;
+  CameraInput in;
+  in.forward = true;
+  in.cursor_x = 0.3;
+  CameraState a = initial_camera_state(world, p), b = a;
+  for (int i = 0; i < 30; ++i) advance_camera(a, in, 1.0 / 30, world, p);
+  for (int i = 0; i < 60; ++i) advance_camera(b, in, 1.0 / 60, world, p);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.position_mm, b.position_mm);
+  EXPECT_EQ(a.view, b.view);
 }
 
 TEST(CameraModel, EmptyPathRefusesAutomaticAndBadParamsAreInputErrors) {

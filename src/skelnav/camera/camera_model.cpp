@@ -46,16 +46,16 @@ Vec3 orthogonal_part(const Vec3& t, const Vec3& v, const Vec3& fallback) {
 /// 1 - exp(-dt / tau): the fraction of the way an exponential smoother moves in one step.
 double smoothing_fraction(double dt, double tau) { return tau > 0 ? 1.0 - std::exp(-dt / tau) : 1.0; }
 
-/// Turns unit v toward unit target by `fraction` of the angle between them (spherical);
-/// about `spin_axis` when they are opposite.
-Vec3 turn_toward(const Vec3& v, const Vec3& target, double fraction, const Vec3& spin_axis) {
+/// Turns unit v toward unit target by `fraction` of the angle between them (spherical), by
+/// at most max_angle; about `spin_axis` when they are opposite.
+Vec3 turn_toward(const Vec3& v, const Vec3& target, double fraction, double max_angle, const Vec3& spin_axis) {
   const double c = std::clamp(dot(v, target), -1.0, 1.0);
   const double angle = std::acos(c);
   if (angle < 1e-12) return target;
   Vec3 axis = cross(v, target);
   if (norm(axis) < 1e-9) axis = spin_axis;
   axis = normalized(axis);
-  return normalized(rotate_about(v, axis, angle * fraction));
+  return normalized(rotate_about(v, axis, std::min(angle * fraction, max_angle)));
 }
 
 // ---------------------------------------------------------------- parameters
@@ -414,7 +414,7 @@ void steer_view(CameraState& s, const CameraWorld& world, const CameraParams& p,
   want = normalized(want);
   if (norm(want) == 0) return;
   const Vec3 old_view = s.view;
-  s.view = turn_toward(s.view, want, smoothing_fraction(dt, p.view_smoothing_s), s.up);
+  s.view = turn_toward(s.view, want, smoothing_fraction(dt, p.view_smoothing_s), p.max_turn_deg_s * kDeg * dt, s.up);
   s.up = orthogonal_part(s.view, minimal_rotation(old_view, s.view, s.up), s.up);
   const double roll = level_roll(s.view, s.up, p) * smoothing_fraction(dt, p.level_time_s);
   if (roll != 0.0) s.up = orthogonal_part(s.view, rotate_about(s.up, s.view, roll), s.up);
@@ -598,6 +598,7 @@ void validate_camera_params(const CameraParams& p) {
   require(std::isfinite(p.look_ahead_mm) && p.look_ahead_mm > 0, "look_ahead_mm must be > 0");
   require(std::isfinite(p.max_look_mm) && p.max_look_mm > 0, "max_look_mm must be > 0");
   require(std::isfinite(p.view_smoothing_s) && p.view_smoothing_s >= 0, "view_smoothing_s must be >= 0");
+  require(std::isfinite(p.max_turn_deg_s) && p.max_turn_deg_s > 0, "max_turn_deg_s must be > 0");
   require(std::isfinite(p.look_update_s) && p.look_update_s > 0, "look_update_s must be > 0");
   require(std::isfinite(p.visibility_dfb_mm) && p.visibility_dfb_mm >= 0, "visibility_dfb_mm must be >= 0");
   require(p.fov_deg > 0 && p.fov_deg < 180, "fov_deg must be in (0, 180)");

@@ -42,8 +42,8 @@
 // Automatic fly-through (§3.2). Along the flight path toward the source (decreasing
 // DFS) or away from it, at fly_speed_mm_s (the speed along the path ramps with time
 // constant speed_time_s, so starting, reversing and stopping at the end are smooth).
-// The view is smoothed exponentially (time constant view_smoothing_s) toward the look
-// target: the path point look_ahead_mm ahead (LookMode::ahead), or the last path point
+// The view is smoothed exponentially (time constant view_smoothing_s, turn rate capped at
+// max_turn_deg_s) toward the look target: the path point look_ahead_mm ahead (LookMode::ahead), or the last path point
 // ahead still visible from the camera before the path first disappears around a corner
 // (LookMode::first_disappear; sight lines through the region, up to max_look_mm). The up
 // vector is carried by the minimal rotation taking the old view to the new one (the
@@ -119,6 +119,7 @@ struct CameraParams {
   double look_ahead_mm = 15.0;       // LookMode::ahead: look at the path point this far ahead
   double max_look_mm = 80.0;         // LookMode::first_disappear: farthest path point considered
   double view_smoothing_s = 0.3;     // time constant of the view's exponential smoothing
+  double max_turn_deg_s = 120.0;     // automatic: the view never turns faster (4 deg per frame at 30 fps)
   double look_update_s = 1.0 / 30.0; // how often the look target (and a blocked join) is re-evaluated
   double visibility_dfb_mm = 0.0;    // a sight line is blocked where the DFB falls below this;
                                      // 0: half the smallest spacing (the wall's voxel faces)

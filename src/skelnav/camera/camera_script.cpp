@@ -77,6 +77,7 @@ constexpr NamedParam kParams[] = {
     {"look_ahead_mm", &CameraParams::look_ahead_mm},
     {"max_look_mm", &CameraParams::max_look_mm},
     {"view_smoothing_s", &CameraParams::view_smoothing_s},
+    {"max_turn_deg_s", &CameraParams::max_turn_deg_s},
     {"look_update_s", &CameraParams::look_update_s},
     {"visibility_dfb_mm", &CameraParams::visibility_dfb_mm},
     {"fov_deg", &CameraParams::fov_deg},
