@@ -238,10 +238,11 @@ TEST(ChestCt, TracheaSeedGivesTheAirwayTreeNotTheLungs) {
   EXPECT_LT(c.min_ijk[2], 150);
   EXPECT_LT(c.min_ijk[0], 200);  // reaches into the right lung's bronchi (patient right = low i)...
   EXPECT_GT(c.max_ijk[0], 290);  // ...and the left's
-  // The classic failure: a window reaching lung parenchyma leaks into the lungs.
+  // The classic failure: a window reaching into the partial volume of the bronchial
+  // walls leaks into the lung parenchyma (645,470 voxels at -900 HU, 26-connected).
   SeedOptions leaky = airway;
-  leaky.hi = -800;
-  EXPECT_GT(region_from_seed(ct, leaky).selected[0].voxels, 1000000);
+  leaky.hi = -900;
+  EXPECT_GT(region_from_seed(ct, leaky).selected[0].voxels, 300000);
 }
 
 TEST(TotalSegmentator, ColonMaskHasThreeComponents) {

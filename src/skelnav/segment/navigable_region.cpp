@@ -7,6 +7,7 @@
 #include <set>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/segment/components_impl.hpp"
 
 namespace skelnav {
 namespace {
@@ -55,12 +56,13 @@ std::vector<size_t> choose(const std::vector<ComponentReport>& components, const
   return keep;
 }
 
-Segmentation collect(const Geometry& g, const VoxelPredicate& pred, int connectivity,
+template <class Pred>
+Segmentation collect(const Geometry& g, const Pred& pred, int connectivity,
                      std::vector<ComponentReport> all, const std::vector<size_t>& keep, int64_t tested) {
   Segmentation s;
   s.voxels_tested = tested;
   for (size_t i : keep) {
-    FloodResult f = flood_component(g, pred, connectivity, all[i].first_ijk);
+    FloodResult f = detail::flood_component(g, pred, connectivity, all[i].first_ijk);
     s.voxels_tested += f.voxels_tested;
     s.regions.push_back(region_from_scan_indices(g, f.linear_indices));
     s.selected.push_back(all[i]);
@@ -80,44 +82,46 @@ std::string describe_component(const ComponentReport& c) {
   return text;
 }
 
+[[noreturn]] void throw_empty_mask(const ScalarVolume& mask, const MaskOptions& options) {
+  if (!options.label) {
+    throw InputError(options.name + " has no nonzero voxel, so the region would be empty; check that it is the "
+                     "right mask (or use --threshold/--seed or --auto-lumen)");
+  }
+  std::set<float> present;
+  for (float x : mask.voxels) {
+    if (std::isnan(x)) continue;
+    present.insert(x);
+    if (present.size() > 16) break;
+  }
+  std::string list;
+  int shown = 0;
+  for (float x : present) {
+    if (shown++ == 16) {
+      list += ", ...";
+      break;
+    }
+    list += (list.empty() ? "" : ", ") + num(x);
+  }
+  throw InputError("label " + std::to_string(*options.label) + " is not present in " + options.name +
+                   " (values present: " + list + "); pass one of them to --label");
+}
+
 Segmentation region_from_mask(const ScalarVolume& mask, const MaskOptions& options) {
   check_connectivity(options.choice.connectivity);
   const Geometry& g = mask.geometry;
   const float* v = mask.voxels.data();
-  VoxelPredicate pred;
+  const int connectivity = options.choice.connectivity;
+  const auto segment = [&](const auto& pred) {
+    std::vector<ComponentReport> all = detail::label_components(g, pred, connectivity);
+    if (all.empty()) throw_empty_mask(mask, options);
+    const std::vector<size_t> keep = choose(all, options.choice, options.name);
+    return collect(g, pred, connectivity, std::move(all), keep, g.voxel_count());
+  };
   if (options.label) {
     const float label = static_cast<float>(*options.label);
-    pred = [v, label](int64_t l) { return v[l] == label; };
-  } else {
-    pred = [v](int64_t l) { return v[l] != 0 && !std::isnan(v[l]); };
+    return segment([v, label](int64_t l) { return v[l] == label; });
   }
-  std::vector<ComponentReport> all = label_components(g, pred, options.choice.connectivity);
-  if (all.empty()) {
-    if (!options.label) {
-      throw InputError(options.name + " has no nonzero voxel, so the region would be empty; check that it is the "
-                       "right mask (or use --threshold/--seed or --auto-lumen)");
-    }
-    std::set<float> present;
-    for (float x : mask.voxels) {
-      if (std::isnan(x)) continue;
-      present.insert(x);
-      if (present.size() > 16) break;
-    }
-    std::string list;
-    int shown = 0;
-    for (float x : present) {
-      if (shown++ == 16) {
-        list += ", ...";
-        break;
-      }
-      list += (list.empty() ? "" : ", ") + num(x);
-    }
-    throw InputError("label " + std::to_string(*options.label) + " is not present in " + options.name +
-                     " (values present: " + list + "); pass one of them to --label");
-  }
-  const int64_t tested = g.voxel_count();
-  const std::vector<size_t> keep = choose(all, options.choice, options.name);
-  return collect(g, pred, options.choice.connectivity, std::move(all), keep, tested);
+  return segment([v](int64_t l) { return v[l] != 0 && !std::isnan(v[l]); });
 }
 
 Index3 seed_ijk_from_mm(const Geometry& g, const Vec3& xyz_mm) {
@@ -151,7 +155,7 @@ Segmentation region_from_seed(const ScalarVolume& scan, const SeedOptions& o) {
   }
   const float* v = scan.voxels.data();
   const float lo = o.lo, hi = o.hi;
-  const VoxelPredicate pred = [v, lo, hi](int64_t l) { return v[l] >= lo && v[l] <= hi; };
+  const auto pred = [v, lo, hi](int64_t l) { return v[l] >= lo && v[l] <= hi; };
   const float seed_value = scan.at(o.seed_ijk);
   const std::string window = num(lo) + ":" + num(hi);
   if (!pred(g.linear_index(o.seed_ijk))) {
@@ -172,7 +176,7 @@ Segmentation region_from_seed(const ScalarVolume& scan, const SeedOptions& o) {
                      " (window " + window + "), so it lies outside the navigable region; move the seed into the "
                      "structure or widen the window");
   }
-  FloodResult f = flood_component(g, pred, o.connectivity, o.seed_ijk);
+  FloodResult f = detail::flood_component(g, pred, o.connectivity, o.seed_ijk);
   Segmentation s;
   s.voxels_tested = f.voxels_tested;
   f.report.label = 1;
@@ -187,8 +191,8 @@ Segmentation auto_lumen(const ScalarVolume& scan, const AutoLumenOptions& option
   const Geometry& g = scan.geometry;
   const float* v = scan.voxels.data();
   const float air = options.air_max;
-  const VoxelPredicate pred = [v, air](int64_t l) { return v[l] <= air; };
-  std::vector<ComponentReport> all = label_components(g, pred, options.choice.connectivity);
+  const auto pred = [v, air](int64_t l) { return v[l] <= air; };
+  std::vector<ComponentReport> all = detail::label_components(g, pred, options.choice.connectivity);
   if (all.empty()) {
     throw InputError("no air voxel (<= " + num(air) + " HU) in the scan; is it a CT in HU? use --threshold and "
                      "--seed, or --mask, instead of --auto-lumen");
