@@ -198,8 +198,12 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   max_t_ = options.max_distance_mm > 0 ? options.max_distance_mm : std::numeric_limits<double>::infinity();
   lo_ = {-0.5, -0.5, -0.5};
   hi_ = {g.dims[0] - 0.5, g.dims[1] - 0.5, g.dims[2] - 0.5};
-  // Light and material.
+  // Light and material; specular * (n.l)^shininess tabulated over n.l in [0, 1].
   material_ = tf.material;
+  specular_table_.resize(kSpecularTable);
+  for (int i = 0; i < kSpecularTable; ++i)
+    specular_table_[static_cast<size_t>(i)] =
+        material_.specular * std::pow(static_cast<double>(i) / (kSpecularTable - 1), static_cast<double>(material_.shininess));
 }
 
 // ---- 3. The ray -------------------------------------------------------------------------------
@@ -233,9 +237,10 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats) const {
     const Vec3 p = eye_ijk_ + d * t;
     if (leaping_) {
       const Vec3 q = p - box_min_;
-      const int64_t ri = region.region_index_box_ijk(static_cast<int64_t>(std::floor(q.x + 0.5)),
-                                                     static_cast<int64_t>(std::floor(q.y + 0.5)),
-                                                     static_cast<int64_t>(std::floor(q.z + 0.5)));
+      // Nearest voxel; truncation equals rounding for q >= -0.5, and below that both land on
+      // box voxels outside the region (the box has at least one voxel of padding).
+      const int64_t ri = region.region_index_box_ijk(static_cast<int64_t>(q.x + 0.5), static_cast<int64_t>(q.y + 0.5),
+                                                     static_cast<int64_t>(q.z + 0.5));
       if (ri >= 0) {
         const double leap = dfb[ri] - margin_mm_;
         if (leap >= step) {
@@ -261,12 +266,12 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats) const {
       }
       if (hu_a < first_opaque_hu_ && ta >= t0) {
         double lo = ta, hi = t;
-        for (int it = 0; it < 6; ++it) {
+        for (int it = 0; it < 5; ++it) {
           const double mid = 0.5 * (lo + hi);
           const Vec3 pm = eye_ijk_ + d * mid;
           (sampler_.sample(pm.x, pm.y, pm.z) >= first_opaque_hu_ ? hi : lo) = mid;
         }
-        stats.samples += 6;
+        stats.samples += 5;
         const double t_new = 0.5 * (lo + hi) + 0.5 * step;
         phase = t_new - k * step;
         k_end = static_cast<int64_t>(std::floor((t1 - phase) / step));
@@ -293,9 +298,9 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats) const {
           const double gn = norm(grad);
           double lit = material_.ambient + material_.diffuse, spec = 0;
           if (gn > 1e-6) {
-            const double ndotl = std::abs(dot(grad, dir_mm)) / gn;  // headlight: light along the view ray
+            const double ndotl = std::min(1.0, std::abs(dot(grad, dir_mm)) / gn);  // headlight: light along the view ray
             lit = material_.ambient + material_.diffuse * ndotl;
-            spec = material_.specular * std::pow(ndotl, static_cast<double>(material_.shininess));
+            spec = specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5)];
           }
           cr = cr * lit + spec;
           cg = cg * lit + spec;

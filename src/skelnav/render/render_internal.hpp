@@ -68,6 +68,8 @@ class RayCaster {
   std::vector<std::array<float, 4>> table_;
   float first_opaque_hu_ = 0;
   PhongMaterial material_;
+  static constexpr int kSpecularTable = 1024;
+  std::vector<double> specular_table_;
 };
 
 /// Draws a 3-D polyline as splatted disks, depth tested against fb.depth_mm; where hidden, it is
