@@ -9,35 +9,39 @@
 // volume's geometry maps them to continuous ijk) with the tube radius along them,
 // and the tips of every branch.
 //
-//   colon   : a tortuous closed tube from a "rectum" (low slices, small k) to a "cecum";
-//             air lumen near -1000 HU, a wall ~40 HU a few mm thick, fat ~-100 HU around,
-//             a soft-tissue body outline (so the air outside the body is separate), noise.
-//             Default (scale 1): 512x512x361 at 0.7x0.7x1.0 mm, about 1.5-2 m long, radius
-//             about 8-25 mm with haustral folds, about 3M lumen voxels. The axis keeps a
-//             clearance from itself (non-adjacent parts) larger than twice (radius + wall).
-//             lumen = the air inside the tube.
-//   tree    : a branching tube tree (airway-like): a trunk from the top slice downward,
-//             `levels` levels of bifurcations, radius shrinking per level; air lumen in
-//             soft tissue inside a body outline. lumen = the air inside the tree.
-//   ribcage : a spine (vertical cylinder of bone) with `ribs` curved ribs attached in
-//             left/right pairs; bone 400-1000 HU in soft tissue. lumen = the bone.
+//   colon   : a tortuous closed tube laid out like a colon, from a "rectum" (low slices,
+//             small k) to a "cecum"; air lumen near -1000 HU, a 3 mm wall ~40 HU, fat
+//             ~-100 HU around, a soft-tissue body outline (so the air outside the body is
+//             a separate component), a spine, Gaussian noise. Default (scale 1):
+//             512x512x361 at 0.7x0.7x1.0 mm, about 1.4-1.5 m long, radius about 8-28 mm
+//             with haustral folds, about 2.8M lumen voxels. Parts of the axis far apart
+//             along it stay farther apart than ra + rb + 2 walls + 4 mm. lumen = the air.
+//   tree    : a branching airway-like tube tree: a trunk from near the top slice
+//             downward, `levels` levels of bifurcations (2^levels tips), radius and length
+//             shrinking per level; air lumen with a wall, in lung-like tissue (-850 HU)
+//             inside a body outline. lumen = the air inside the tree.
+//   ribcage : a spine (vertical bone cylinder) with `ribs` curved ribs attached in
+//             left/right pairs; bone 450-900 HU, lungs inside, soft tissue and fat
+//             around. lumen = the bone.
 //
 // Truth: curves[0] is the main centerline from the source end (rectum for the colon,
 // trachea top for the tree, spine bottom for the ribcage) to the far end; curves[i>0]
-// are branches (level >= 1, parent = index of the curve they leave), each ordered from
-// its attachment point to its tip. tips_mm holds the free end of every curve except the
-// source end of curves[0] (so for the colon: just the cecum end). Points are dense
-// (spacing <= half the smallest voxel spacing, at most 0.25 mm). radius_mm[i] is the analytic radius of
-// the navigable tube at points_mm[i] (the wall/bone surface is at that distance from the
-// curve, measured perpendicular to it).
+// are branches (level >= 1, parent = index of the curve they leave, starting on its
+// axis), each ordered from its attachment point to its tip. For the tree, curves are the
+// longest-path decomposition (curve 0 reaches the tip farthest along the tree).
+// tips_mm[c] is the last point of curves[c] (for the colon: just the cecum end).
+// Points are dense (step <= min(0.25 mm, half the smallest voxel spacing)).
+// radius_mm[i] is the analytic radius at points_mm[i]: a tube is the set of points whose
+// nearest axis point q is closer than radius(q); curves combine as a union.
 //
 // Determinism: the result depends only on the options (the seed drives a fixed
-// std::mt19937 stream; noise is a hash of the voxel index and the seed), never on
-// ctx.threads. Cost: O(voxels) for the background fill plus O(tube volume) for the
-// rasterisation (each tube segment is drawn only inside its bounding box); scale 1 colon:
-// 94M voxels, about 470 MB (float CT + byte mask), a few seconds on 2 cores.
-// Bad options (scale <= 0 or too small to hold the shape, levels/ribs out of range)
-// throw InputError.
+// std::mt19937 stream, retried with sub-seeds until the layout checks pass; noise is a
+// hash of the voxel index and the seed), never on ctx.threads. Cost: O(voxels) for the
+// background plus O(tube volume) for the tubes (each segment is drawn only in the slab of
+// voxels that project onto it), threaded over slices. Scale-1 colon: 94M voxels, 470 MB
+// (float CT + byte mask), about 3 s of CPU. Thread safety: pure functions.
+// Bad options (kind, scale outside (0, 4], levels/ribs/wall out of range) throw
+// InputError; so does a seed whose layout fails every retry (not seen for seeds 0-7).
 
 #include <cstdint>
 #include <filesystem>
