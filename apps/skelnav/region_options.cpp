@@ -168,10 +168,8 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
     }
   }
 
-  ctx.report("reading scan", 0.0);
   LoadedScan out;
-  out.scan = read_scan(input, {.series_uid = o.series_uid});
-  ctx.report("reading scan", 1.0);
+  out.scan = read_scan(input, {.series_uid = o.series_uid}, ctx);
   ctx.report("segmenting", 0.0);
 
   const ComponentChoice choice{o.connectivity, o.all_components, o.min_component_voxels};

@@ -224,6 +224,22 @@ TEST(RegionCommand, EveryBadInputExitsWith2AndLeavesNoOutput) {
   EXPECT_EQ(files_in(f.dir), 4);
 }
 
+TEST(RegionCommand, OutputsAreIdenticalForAnyThreadCount) {
+  const Fixture f = make_fixture();
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  for (const char* threads : {"1", "2"}) {
+    const auto r = testing::run_cli("region " + q(f.scan) + " --auto-lumen --all-components --min-component-voxels 1 --threads " +
+                                    threads + " -o " + q(f.dir / (std::string("t") + threads + ".nrrd")) + " --json " +
+                                    q(f.dir / (std::string("t") + threads + ".json")));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+  }
+  EXPECT_EQ(bytes(f.dir / "t1.nrrd"), bytes(f.dir / "t2.nrrd"));
+  EXPECT_EQ(bytes(f.dir / "t1.json"), bytes(f.dir / "t2.json"));
+}
+
 TEST(RegionCommand, ColonMaskReportsItsThreeComponents) {
   SKELNAV_REQUIRE_SHARED_DATA("totalsegmentator-example/masks/colon.nii.gz");
   const auto r = testing::run_cli("region " + q(testing::shared_data("totalsegmentator-example/ct.nii.gz")) +

@@ -440,7 +440,7 @@ void read_into(itk::ImageIOBase& io, float* dst, size_t n, const fs::path& what)
 
 }  // namespace
 
-ScalarVolume read_scan(const fs::path& path, const ReadOptions& options) {
+ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
   const ImageInfo info = read_image_info(path, options);
   require_scalar_3d(info);
   if (info.format == std::string(format_name(Format::kDicom))) {
@@ -455,6 +455,7 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options) {
     const std::vector<std::string>& files = d.files[chosen];
     const size_t per_file = v.voxels.size() / files.size();
     for (size_t f = 0; f < files.size(); ++f) {
+      if (f % 8 == 0) ctx.report("reading DICOM series", static_cast<double>(f) / static_cast<double>(files.size()));
       auto io = itk::GDCMImageIO::New();
       io->LoadPrivateTagsOff();
       io->SetFileName(files[f]);
@@ -466,6 +467,7 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options) {
                          itk_message(e) + "; check that its files are complete");
       }
     }
+    ctx.report("reading DICOM series", 1.0);
     return v;
   }
   const Format format = detect_file_format(path);
@@ -488,6 +490,7 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options) {
     throw InputError("cannot read " + path.string() + " as " + format_name(format) + ": " + itk_message(e) +
                      "; check that the file is complete");
   }
+  ctx.report("reading scan", 1.0);
   return v;
 }
 

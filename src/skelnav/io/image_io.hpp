@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "skelnav/core/run_context.hpp"
 #include "skelnav/core/volume.hpp"
 
 namespace skelnav {
@@ -30,7 +31,10 @@ struct ReadOptions {
 /// Throws InputError (what is wrong, what to do) for a missing path, an unreadable
 /// or unsupported format, a 2-D image (or one with a single slice along an axis),
 /// a vector/multi-component image, or a DICOM folder without a series.
-ScalarVolume read_scan(const std::filesystem::path& path, const ReadOptions& options = {});
+/// Progress: ctx.report("reading DICOM series", fraction) once per slice file for a
+/// series (and once at the end for a file); a cancel through ctx throws Cancelled.
+ScalarVolume read_scan(const std::filesystem::path& path, const ReadOptions& options = {},
+                       const RunContext& ctx = {});
 
 struct WriteOptions {
   /// Compress the voxel data (gzip for NRRD/MetaImage; .nii.gz is always compressed,
