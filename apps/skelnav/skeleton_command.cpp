@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli_common.hpp"
@@ -128,7 +129,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
     throw InputError("--end " + ijk_text(region.scan_ijk_of(end)) + " is not connected to the source inside the region");
   skeleton.timings_s["read_and_region"] = read_s;
   skeleton.timings_s["edt"] = dfb_s;
-  skeleton.options["input"] = "\"" + o.input + "\"";
+  skeleton.options["input"] = nlohmann::json(o.input).dump();
   skeleton.options["min_branch_length_mm"] = std::to_string(o.min_branch_length_mm);
 
   t0 = Clock::now();
@@ -213,7 +214,7 @@ void add_skeleton_command(CLI::App& app) {
   sub->add_option("--end-mm", o->end_mm, "End E as a physical point X,Y,Z (LPS mm)");
   sub->add_option("--source-side", o->source_side,
                   "Automatic source: 'farthest' (an end of a two-sweep farthest-point search), 'lowest-slice' or "
-                  "'highest-slice' (that end of the two, e.g. the rectum or the top of the trachea)")
+                  "'highest-slice' (the centre of the region's lowest/highest slice: the rectum, the trachea)")
       ->check(CLI::IsMember({"farthest", "lowest-slice", "highest-slice"}))
       ->capture_default_str();
   sub->add_option("--min-branch-length", o->min_branch_length_mm,

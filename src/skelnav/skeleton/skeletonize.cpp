@@ -18,6 +18,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// A JSON string literal of plain text (our option names need no escaping).
+std::string json_string(std::string text) {
+  text.insert(text.begin(), '"');
+  text.push_back('"');
+  return text;
+}
+
 int64_t deepest_voxel(std::span<const float> dfb_mm) {
   // First maximum in region order: deterministic.
   return std::max_element(dfb_mm.begin(), dfb_mm.end()) - dfb_mm.begin();
@@ -143,16 +150,28 @@ void find_branches_of(const Region& region, std::span<const float> dfb_mm, const
 int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, SourceSide side, EdgeCost cost,
                          const RunContext& ctx, McsTree* tree_from_source) {
   assert(!region.empty());
-  const int64_t a = farthest_by_steps(region, deepest_voxel(dfb_mm));
-  if (side == SourceSide::kFarthest && !tree_from_source) return a;
-  McsTree tree_a = build_mcs_tree(region, dfb_mm, a, cost, ctx);
-  const int64_t b = max_dfs_voxel(tree_a);
-  int64_t chosen = a;
-  if (side == SourceSide::kLowestSlice && region.scan_ijk_of(b)[2] < region.scan_ijk_of(a)[2]) chosen = b;
-  if (side == SourceSide::kHighestSlice && region.scan_ijk_of(b)[2] > region.scan_ijk_of(a)[2]) chosen = b;
-  if (tree_from_source) {
-    *tree_from_source = chosen == a ? std::move(tree_a) : build_mcs_tree(region, dfb_mm, chosen, cost, ctx);
+  int64_t chosen = -1;
+  if (side == SourceSide::kFarthest) {
+    chosen = farthest_by_steps(region, deepest_voxel(dfb_mm));
+  } else {
+    // Region voxels are in ascending box index, so k is non-decreasing along them and
+    // the extreme slice is a contiguous run at one end.
+    const bool lowest = side == SourceSide::kLowestSlice;
+    const int64_t k = region.box_ijk_of(lowest ? 0 : region.size() - 1)[2];
+    int64_t first = lowest ? 0 : region.size() - 1, last = first;
+    while (lowest ? (last + 1 < region.size() && region.box_ijk_of(last + 1)[2] == k)
+                  : (first > 0 && region.box_ijk_of(first - 1)[2] == k))
+      lowest ? ++last : --first;
+    Vec3 centroid;
+    for (int64_t r = first; r <= last; ++r) centroid += region.mm_of(r);
+    centroid = centroid / static_cast<double>(last - first + 1);
+    double best = 1e300;
+    for (int64_t r = first; r <= last; ++r) {
+      const double d = distance(region.mm_of(r), centroid);
+      if (d < best) best = d, chosen = r;
+    }
   }
+  if (tree_from_source) *tree_from_source = build_mcs_tree(region, dfb_mm, chosen, cost, ctx);
   return chosen;
 }
 
@@ -210,7 +229,7 @@ Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_
   skeleton.timings_s["branches"] = seconds_since(t0);
   skeleton.options["levels"] = std::to_string(options.levels);
   skeleton.options["tip_clearance_ratio"] = std::to_string(options.tip_clearance_ratio);
-  skeleton.options["edge_cost"] = "\"" + to_string(options.edge_cost) + "\"";
+  skeleton.options["edge_cost"] = json_string(to_string(options.edge_cost));
   return skeleton;
 }
 
@@ -229,7 +248,7 @@ Skeleton skeletonize(const Region& region, std::span<const float> dfb_mm, const 
   const double mcs_s = seconds_since(t0);
   Skeleton skeleton = skeletonize_with_tree(region, dfb_mm, tree, options, ctx);
   skeleton.timings_s["mcs"] = mcs_s;
-  skeleton.options["source_side"] = "\"" + to_string(options.source_side) + "\"";
+  skeleton.options["source_side"] = json_string(to_string(options.source_side));
   skeleton.options["source_given"] = options.source ? "true" : "false";
   skeleton.options["end_given"] = options.end ? "true" : "false";
   return skeleton;

@@ -46,8 +46,8 @@ McsTree build_mcs_tree(const Region& region, std::span<const float> dfb_mm, int6
 /// Which end of the region an automatic source prefers.
 enum class SourceSide {
   kFarthest,      // no preference: an end of a two-sweep farthest-point search (default)
-  kLowestSlice,   // the end with the smaller k (e.g. the rectum in a supine abdominal CT)
-  kHighestSlice,  // the end with the larger k (e.g. the top of the trachea)
+  kLowestSlice,   // the centre of the region's lowest slice k (e.g. the rectum)
+  kHighestSlice,  // the centre of the region's highest slice k (e.g. the trachea leaving a chest CT)
 };
 
 struct SkeletonOptions {
@@ -68,12 +68,16 @@ struct SkeletonOptions {
   EdgeCost edge_cost = EdgeCost::kInverseDfb;
 };
 
-/// The automatic source: two sweeps of farthest points. Sweep 1 runs a breadth-first
-/// search (26-neighbour steps) from the voxel of largest DFB; its last voxel A is an
-/// end of the region. Sweep 2 builds the MCS tree from A; its voxel of largest DFS,
-/// B, is the other end. S = A, or whichever of A and B the side preference picks.
-/// `tree_from_source`, when given, receives the MCS tree from the chosen S if it was
-/// built on the way (saves a Dijkstra). Cost: O(N) + one or two MCS trees.
+/// The automatic source.
+/// kFarthest: two sweeps of farthest points. A breadth-first search (26-neighbour
+/// steps) from the voxel of largest DFB ends at A, an end of the region; S = A, and
+/// the MCS tree from A then reaches the other end as its voxel of largest DFS.
+/// kLowestSlice / kHighestSlice: on the region's lowest (highest) slice k, the voxel
+/// nearest the centroid of that slice's region voxels: e.g. the bottom of the rectum
+/// in a supine abdominal CT, or the centre of the trachea where it leaves a chest CT.
+/// Ties: the smallest region index.
+/// `tree_from_source`, when given, receives the MCS tree from S.
+/// Cost: O(N) + one MCS tree when tree_from_source is given.
 int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, SourceSide side, EdgeCost cost,
                          const RunContext& ctx = {}, McsTree* tree_from_source = nullptr);
 

@@ -1,0 +1,175 @@
+// Skeleton files: *.skel.json round trip and the exports (VTK, SWC, Slicer markups, CSV).
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/io/skeleton_exports.hpp"
+#include "skelnav/io/skeleton_json.hpp"
+#include "testing/test_support.hpp"
+
+namespace skelnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+Skeleton two_path_skeleton() {
+  Skeleton s;
+  s.volume.dims = {10, 12, 14};
+  s.volume.spacing_mm = {0.7, 0.7, 1.25};
+  s.volume.origin_mm = {-100.5, 20.25, 3};
+  s.volume.direction = {0, 1, 0, -1, 0, 0, 0, 0, 1};
+  SkeletonPath main;
+  for (int k = 5; k >= 1; --k) {
+    main.ijk.push_back({4, 4, k});
+    main.xyz_mm.push_back(s.volume.index_to_mm({4, 4, double(k)}));
+    main.radius_mm.push_back(1.5 + 0.1 * k);
+    main.dfs_mm.push_back(1.25 * (k - 1));
+  }
+  SkeletonPath branch;
+  branch.id = 1;
+  branch.level = 1;
+  branch.parent = 0;
+  branch.parent_index = 2;  // attaches at (4,4,3)
+  for (int i = 7; i >= 4; --i) {
+    branch.ijk.push_back({i, 4, 3});
+    branch.xyz_mm.push_back(s.volume.index_to_mm({double(i), 4, 3}));
+    branch.radius_mm.push_back(1.0);
+    branch.dfs_mm.push_back(2.5 + 0.7 * (i - 4));
+  }
+  s.paths = {main, branch};
+  s.source_ijk = {4, 4, 1};
+  s.end_ijk = {4, 4, 5};
+  s.region_voxels = 321;
+  s.options["levels"] = "1";
+  s.options["edge_cost"] = "\"inverse-dfb\"";
+  s.timings_s["mcs"] = 0.5;
+  return s;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(SkeletonJson, RoundTripKeepsEverything) {
+  const fs::path file = testing::scratch_dir() / "s.skel.json";
+  const Skeleton s = two_path_skeleton();
+  write_skeleton_json(s, file);
+  const Skeleton r = read_skeleton_json(file);
+  EXPECT_TRUE(same_grid(r.volume, s.volume, 1e-12));
+  EXPECT_EQ(r.source_ijk, s.source_ijk);
+  EXPECT_EQ(r.end_ijk, s.end_ijk);
+  ASSERT_EQ(r.paths.size(), 2u);
+  for (size_t p = 0; p < 2; ++p) {
+    EXPECT_EQ(r.paths[p].ijk, s.paths[p].ijk);
+    EXPECT_EQ(r.paths[p].xyz_mm, s.paths[p].xyz_mm);
+    EXPECT_EQ(r.paths[p].radius_mm, s.paths[p].radius_mm);
+    EXPECT_EQ(r.paths[p].dfs_mm, s.paths[p].dfs_mm);
+    EXPECT_EQ(r.paths[p].parent, s.paths[p].parent);
+    EXPECT_EQ(r.paths[p].parent_index, s.paths[p].parent_index);
+    EXPECT_EQ(r.paths[p].level, s.paths[p].level);
+  }
+  EXPECT_EQ(r.region_voxels, 321);
+  EXPECT_EQ(r.options.at("edge_cost"), "\"inverse-dfb\"");
+  // The layout of DESIGN.md: format, version, options as JSON values, stats.
+  const auto doc = nlohmann::json::parse(slurp(file));
+  EXPECT_EQ(doc["format"], "skelnav-skeleton");
+  EXPECT_EQ(doc["version"], 1);
+  EXPECT_EQ(doc["options"]["levels"], 1);
+  EXPECT_TRUE(doc["paths"][0]["parent"].is_null());
+  EXPECT_EQ(doc["stats"]["timings_s"]["mcs"], 0.5);
+}
+
+TEST(SkeletonJson, BadFilesAreClearErrors) {
+  const fs::path dir = testing::scratch_dir();
+  EXPECT_THROW(read_skeleton_json(dir / "missing.skel.json"), InputError);
+  std::ofstream(dir / "garbage.skel.json") << "{not json";
+  EXPECT_THROW(read_skeleton_json(dir / "garbage.skel.json"), InputError);
+  std::ofstream(dir / "other.skel.json") << R"({"format": "something-else", "version": 1})";
+  EXPECT_THROW(read_skeleton_json(dir / "other.skel.json"), InputError);
+  std::ofstream(dir / "future.skel.json") << R"({"format": "skelnav-skeleton", "version": 7})";
+  EXPECT_THROW(read_skeleton_json(dir / "future.skel.json"), InputError);
+  std::ofstream(dir / "broken.skel.json") << R"({"format": "skelnav-skeleton", "version": 1, "volume": {}})";
+  EXPECT_THROW(read_skeleton_json(dir / "broken.skel.json"), InputError);
+}
+
+TEST(SkeletonJson, FailedWriteLeavesNoFile) {
+  const fs::path dir = testing::scratch_dir();
+  EXPECT_ANY_THROW(write_skeleton_json(two_path_skeleton(), dir / "no-such-folder" / "s.skel.json"));
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(SkeletonExports, VtkHasEveryPointAndOneLinePerPath) {
+  const fs::path file = testing::scratch_dir() / "s.vtk";
+  write_skeleton_vtk(two_path_skeleton(), file);
+  const std::string text = slurp(file);
+  EXPECT_NE(text.find("DATASET POLYDATA"), std::string::npos);
+  EXPECT_NE(text.find("POINTS 9 double"), std::string::npos);
+  EXPECT_NE(text.find("LINES 2 11"), std::string::npos);
+  EXPECT_NE(text.find("SCALARS radius_mm double 1"), std::string::npos);
+  EXPECT_NE(text.find("SCALARS dfs_mm double 1"), std::string::npos);
+}
+
+TEST(SkeletonExports, SwcIsATreeRootedAtTheSource) {
+  const fs::path file = testing::scratch_dir() / "s.swc";
+  const Skeleton s = two_path_skeleton();
+  write_skeleton_swc(s, file);
+  std::ifstream in(file);
+  std::string line;
+  std::vector<std::array<double, 7>> rows;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::array<double, 7> r{};
+    for (double& v : r) ls >> v;
+    rows.push_back(r);
+  }
+  ASSERT_EQ(rows.size(), 5u + 3u);  // the branch's attachment point is shared
+  EXPECT_EQ(rows[0][6], -1);
+  const Vec3 source = s.volume.index_to_mm(to_vec3(s.source_ijk));
+  EXPECT_NEAR(rows[0][2], source.x, 1e-9);
+  for (size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i][0], static_cast<double>(i + 1));
+    EXPECT_GE(rows[i][6], 1);
+    EXPECT_LT(rows[i][6], rows[i][0]) << "parents come first";
+  }
+  // The branch's first point (next to the attachment) hangs off the attachment (4,4,3): SWC id 3.
+  EXPECT_EQ(rows[5][6], 3);
+  EXPECT_EQ(rows[5][1], 6);  // type 5 + level 1
+}
+
+TEST(SkeletonExports, MarkupsAreLpsCurvesOnePerPath) {
+  const fs::path file = testing::scratch_dir() / "s.mrk.json";
+  const Skeleton s = two_path_skeleton();
+  write_skeleton_markups(s, file);
+  const auto doc = nlohmann::json::parse(slurp(file));
+  ASSERT_EQ(doc["markups"].size(), 2u);
+  for (size_t p = 0; p < 2; ++p) {
+    const auto& m = doc["markups"][p];
+    EXPECT_EQ(m["type"], "Curve");
+    EXPECT_EQ(m["coordinateSystem"], "LPS");
+    ASSERT_EQ(m["controlPoints"].size(), s.paths[p].xyz_mm.size());
+    EXPECT_EQ(m["controlPoints"][0]["position"][0].get<double>(), s.paths[p].xyz_mm[0].x);
+  }
+}
+
+TEST(SkeletonExports, CsvHasOneRowPerPoint) {
+  const fs::path file = testing::scratch_dir() / "s.csv";
+  write_skeleton_csv(two_path_skeleton(), file);
+  std::ifstream in(file);
+  std::string line;
+  int rows = 0;
+  std::getline(in, line);
+  EXPECT_EQ(line, "path_id,level,parent,point_index,i,j,k,x_mm,y_mm,z_mm,radius_mm,dfs_mm");
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, 9);
+}
+
+}  // namespace
+}  // namespace skelnav
