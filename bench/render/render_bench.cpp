@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -101,6 +102,14 @@ Cropped crop_to_region(const ScalarVolume& scan, const Region& region, int margi
   return c;
 }
 
+// CPU time of the whole process (all threads), ms: on a shared machine wall time measures the
+// other users too; CPU time per frame / threads is what the frame costs on dedicated cores.
+double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
@@ -187,21 +196,26 @@ int main(int argc, char** argv) try {
     for (RenderQuality q : {RenderQuality::full, RenderQuality::interactive}) {
       o.quality = q;
       render_frame(scene, pose, o, ctx);  // warm-up
-      std::vector<double> ms;
+      std::vector<double> ms, cpu;
       RenderStats stats;
       for (int r = 0; r < args.runs; ++r) {
         const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = process_cpu_ms();
         const FrameBuffers fb = render_frame_buffers(scene, pose, o, ctx);
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        cpu.push_back(process_cpu_ms() - c0);
         stats = fb.stats;
         if (r == 0 && q == RenderQuality::full) {
           write_png(fb.image, std::filesystem::path(args.out) / (args.scene + "_ours_" + std::to_string(size) + ".png"));
         }
       }
-      const double med = median(ms);
+      const double med = median(ms), med_cpu = median(cpu);
       const char* qn = q == RenderQuality::full ? "full" : "interactive";
-      std::printf("ours %s %d %s %.2f %.1f\n", args.scene.c_str(), size, qn, med, 1000.0 / med);
-      timings.push_back({{"size", size}, {"quality", qn}, {"median_ms", med}, {"fps", 1000.0 / med}, {"runs", args.runs},
+      // Columns: ours SCENE SIZE QUALITY wall_ms wall_fps cpu_ms cpu_fps(= threads * 1000 / cpu_ms)
+      std::printf("ours %s %d %s %.2f %.1f %.2f %.1f\n", args.scene.c_str(), size, qn, med, 1000.0 / med, med_cpu,
+                  args.threads * 1000.0 / med_cpu);
+      timings.push_back({{"size", size}, {"quality", qn}, {"median_ms", med}, {"fps", 1000.0 / med},
+                         {"median_cpu_ms", med_cpu}, {"cpu_fps", args.threads * 1000.0 / med_cpu}, {"runs", args.runs},
                          {"samples", stats.samples}, {"leaps", stats.leaps}, {"rays", stats.rays}});
     }
   }

@@ -52,25 +52,29 @@ echo "Camera inside the lumen, 90 degree field of view, endoluminal transfer fun
 echo "sample step = half the smallest voxel spacing, $THREADS threads, medians of $RUNS runs (VTK: $VTK_RUNS) after a"
 echo "warm-up. VTK = vtkFixedPointVolumeRayCastMapper (python3-vtk9, off-screen) on the same cropped volume,"
 echo "camera, size, sample distance and transfer function. CPU: $CPU ($(nproc) cores visible;"
-echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)). Command: \`bench/render/run.sh BUILD_DIR\`."
+echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)). \"CPU\" fps = $THREADS x 1000 / (median CPU ms of all"
+echo "threads per frame): what the frame would cost on $THREADS dedicated cores, robust to a shared machine."
+echo "Command: \`bench/render/run.sh BUILD_DIR\`."
 echo
 for scene in colon chest; do
   [ -f "$WORK/$scene.json" ] || continue
   DESC=$(/usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('%s, volume %dx%dx%d, %d region voxels, camera at DFS %.0f mm' % (d['description'], *d['dims'], d['region_voxels'], d['camera']['dfs_mm']))" "$WORK/$scene.json")
   echo "**$scene**: $DESC"
   echo
-  echo "| size | ours full (fps) | ours interactive (fps) | VTK (fps) | ours full / VTK |"
+  echo "| size | ours full fps (wall / CPU-based) | ours interactive fps (wall / CPU) | VTK fps (wall / CPU) | ours / VTK (wall, CPU) |"
   echo "|---|---|---|---|---|"
   for size in 512 256; do
-    OF=$(awk -v s=$scene -v z=$size '$1=="ours" && $2==s && $3==z && $4=="full" {print $6}' "$WORK/results.txt")
-    OI=$(awk -v s=$scene -v z=$size '$1=="ours" && $2==s && $3==z && $4=="interactive" {print $6}' "$WORK/results.txt")
-    VF=$(awk -v s=$scene -v z=$size '$1=="vtk" && $2==s && $3==z {print $6}' "$WORK/results.txt")
+    col() { awk -v w="$1" -v s=$scene -v z=$size -v q="$2" -v c="$3" '$1==w && $2==s && $3==z && $4==q {print $c}' "$WORK/results.txt"; }
+    OF=$(col ours full 6); OFC=$(col ours full 8)
+    OI=$(col ours interactive 6); OIC=$(col ours interactive 8)
+    VF=$(col vtk full 6); VFC=$(col vtk full 8)
     if [ -n "$VF" ] && [ -n "$OF" ]; then
-      RATIO=$(awk -v a="$OF" -v b="$VF" 'BEGIN { printf "%.1fx", a / b }')
+      RATIO=$(awk -v a="$OF" -v b="$VF" -v ac="$OFC" -v bc="$VFC" 'BEGIN { printf "%.1fx, %.1fx", a / b, ac / bc }')
+      VCOL="$VF / $VFC"
     else
-      VF="n/a"; RATIO="n/a"
+      VCOL="n/a"; RATIO="n/a"
     fi
-    echo "| ${size}x${size} | ${OF:-n/a} | ${OI:-n/a} | $VF | $RATIO |"
+    echo "| ${size}x${size} | ${OF:-n/a} / ${OFC:-n/a} | ${OI:-n/a} / ${OIC:-n/a} | $VCOL | $RATIO |"
   done
   echo
 done

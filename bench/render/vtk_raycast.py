@@ -79,15 +79,20 @@ def main():
         window.SetSize(size, size)
         cam.SetClippingRange(0.1, 2000.0)
         window.Render()  # warm-up
-        times = []
+        times, cpu = [], []
         for _ in range(a.runs):
             volume.Modified()
             cam.SetClippingRange(0.1, 2000.0)
             t0 = time.perf_counter()
+            c0 = time.process_time()  # all threads of the process
             window.Render()
             times.append((time.perf_counter() - t0) * 1000.0)
+            cpu.append((time.process_time() - c0) * 1000.0)
         med = statistics.median(times)
-        print("vtk %s %d full %.2f %.2f" % (scene["scene"], size, med, 1000.0 / med))
+        med_cpu = statistics.median(cpu)
+        # Columns as skelnav-render-bench: wall_ms wall_fps cpu_ms cpu_fps (= threads * 1000 / cpu_ms)
+        print("vtk %s %d full %.2f %.2f %.2f %.2f" % (scene["scene"], size, med, 1000.0 / med, med_cpu,
+                                                    a.threads * 1000.0 / med_cpu))
         sys.stdout.flush()
         grab = vtk.vtkWindowToImageFilter()
         grab.SetInput(window)

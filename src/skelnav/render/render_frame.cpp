@@ -180,6 +180,7 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   const double min_spacing = std::min({g.spacing_mm.x, g.spacing_mm.y, g.spacing_mm.z});
   step_mm_ = (options.sample_step_mm > 0 ? options.sample_step_mm : 0.5 * min_spacing) * step_factor;
   const double diagonal = norm(g.spacing_mm);
+  shade_reuse_mm_ = min_spacing;
   margin_mm_ = options.leap_margin_mm > 0 ? options.leap_margin_mm : 1.5 * diagonal;
   leaping_ = options.space_leaping && !scene.dfb_mm.empty() && !scene.region.empty() &&
              static_cast<int64_t>(scene.dfb_mm.size()) == scene.region.size();
@@ -226,6 +227,7 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats) const {
   // refinement below), so the samples through a thin wall do not depend on where the fixed
   // grid happens to fall (which would draw wood-grain rings on the wall).
   double phase = 0;
+  double shade_t = -std::numeric_limits<double>::infinity(), lit = 1, spec = 0;  // last shading computed
   int64_t k = static_cast<int64_t>(std::ceil(t0 / step));
   int64_t k_end = static_cast<int64_t>(std::floor(t1 / step));
   bool prev_transparent = true;   // the sample at k - 1 (or the leap before it) was empty
@@ -290,18 +292,25 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats) const {
       if (alpha > 0) {
         prev_transparent = false;
         double cr = e[0], cg = e[1], cb = e[2];
-        if (options_.shading) {
+        if (options_.shading && std::isfinite(shade_t) && (t - shade_t < shade_reuse_mm_ || (1 - a) * alpha < 0.02)) {
+          // Reuse the shading computed less than a voxel back along this ray (or for a sample
+          // that contributes under 2%): the wall's normal hardly turns within a voxel.
+        } else if (options_.shading) {
+          shade_t = t;
           const Vec3 grad_ijk{sampler_.sample(p.x + 1, p.y, p.z) - sampler_.sample(p.x - 1, p.y, p.z),
                               sampler_.sample(p.x, p.y + 1, p.z) - sampler_.sample(p.x, p.y - 1, p.z),
                               sampler_.sample(p.x, p.y, p.z + 1) - sampler_.sample(p.x, p.y, p.z - 1)};
           const Vec3 grad = xf_.gradient_to_mm(grad_ijk);
           const double gn = norm(grad);
-          double lit = material_.ambient + material_.diffuse, spec = 0;
+          lit = material_.ambient + material_.diffuse;
+          spec = 0;
           if (gn > 1e-6) {
             const double ndotl = std::min(1.0, std::abs(dot(grad, dir_mm)) / gn);  // headlight: light along the view ray
             lit = material_.ambient + material_.diffuse * ndotl;
             spec = specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5)];
           }
+        }
+        if (options_.shading) {
           cr = cr * lit + spec;
           cg = cg * lit + spec;
           cb = cb * lit + spec;

@@ -6,7 +6,8 @@
 // fov_deg in (0, 120]; horizontal fov from the aspect ratio), sampled front to back every
 // sample_step_mm with trilinear interpolation of the scan (HU), classified by the transfer
 // function, opacity-corrected for the step, shaded (Phong, headlight; gradient by central
-// differences of the trilinear scan, one voxel apart) and composited until alpha > 0.98
+// differences of the trilinear scan, one voxel apart; reused for samples less than a voxel
+// further along the same ray or contributing under 2%) and composited until alpha > 0.98
 // (early ray termination) or the ray leaves the scan.
 //
 // Space leaping (paper §1's distance field put to work): where the ray is inside the

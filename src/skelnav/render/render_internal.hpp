@@ -62,7 +62,7 @@ class RayCaster {
   CameraBasis basis_;
   IndexTransform xf_;
   ScanSampler sampler_;
-  double step_mm_ = 1, margin_mm_ = 1, max_t_ = 0;
+  double step_mm_ = 1, margin_mm_ = 1, max_t_ = 0, shade_reuse_mm_ = 1;
   bool leaping_ = false;
   Vec3 box_min_, eye_ijk_, lo_, hi_;
   std::vector<std::array<float, 4>> table_;
