@@ -14,7 +14,24 @@ import os
 import sys
 
 TARGETS = {"dfb_s": 0.15, "skeleton_s": 0.6, "extra_mb": 300.0}
-SKELETON_STAGES = ["dfb", "tree", "centerline", "branches"]
+SKELETON_STAGES = ["dfb", "tree", "centerline + branches"]
+EXTRA_STAGES = {"auto source": " (extra: automatic S; not in the totals)",
+                "of which centerline": " (part of the row above)", "of which branches": " (part of the row above)"}
+
+
+def total(j, key="median_s"):
+    """Whole skeleton = dfb + tree + centerline + branches, or None when a stage is missing."""
+    if j is None:
+        return None
+    names = SKELETON_STAGES if stage(j, SKELETON_STAGES[-1]) is not None else ["dfb", "tree", "centerline", "branches"]
+    v = [stage(j, n, key) for n in names]
+    return sum(v) if all(x is not None for x in v) else None
+
+
+def both(a, b, a_cpu=None, b_cpu=None):
+    """'wall ratio (CPU ratio)' of a over b."""
+    r = ratio(a, b)
+    return r if a_cpu is None or b_cpu is None else f"{r} (CPU {ratio(a_cpu, b_cpu)})"
 
 
 def load(path):
@@ -101,26 +118,25 @@ def main():
         for s in colon["stages"]:
             cpu = s.get("cpu_median_s")
             runs = ", ".join(f"{x:.3f}" for x in s["runs_s"])
-            note = " (not in the totals)" if s["name"] == "auto source" else ""
+            note = EXTRA_STAGES.get(s["name"], "")
             w(f"| {s['name']}{note} | {fmt_s(s['median_s'])} | {fmt_s(cpu if cpu is not None and cpu >= 0 else None)} "
               f"| {runs} |")
-        sk = [stage(colon, n) for n in SKELETON_STAGES]
-        sk_total = sum(sk) if all(v is not None for v in sk) else None
-        dfb = stage(colon, "dfb")
+        sk_total, sk_cpu = total(colon), total(colon, "cpu_median_s")
+        dfb, dfb_cpu = stage(colon, "dfb"), stage(colon, "dfb", "cpu_median_s")
         mem = colon["memory"]
-        w(f"| **whole skeleton** (dfb + tree + centerline + branches) | **{fmt_s(sk_total)}** | | |")
+        w(f"| **whole skeleton** (dfb + tree + centerline + branches) | **{fmt_s(sk_total)}** | **{fmt_s(sk_cpu)}** | |")
         w("")
-        w("| target (paper-scale colon, this machine) | goal | measured | met? |")
-        w("|---|---:|---:|:---:|")
+        w("| target (paper-scale colon, this machine) | goal | measured, wall | met? | CPU time (all threads) |")
+        w("|---|---:|---:|:---:|---:|")
 
         def met(v, goal):
             return "–" if v is None else ("yes" if v <= goal else "**no**")
-        w(f"| DFB | ≤ {TARGETS['dfb_s']} s | {fmt_s(dfb)} s | {met(dfb, TARGETS['dfb_s'])} |")
+        w(f"| DFB | ≤ {TARGETS['dfb_s']} s | {fmt_s(dfb)} s | {met(dfb, TARGETS['dfb_s'])} | {fmt_s(dfb_cpu)} s |")
         w(f"| whole skeleton | ≤ {TARGETS['skeleton_s']} s | {fmt_s(sk_total)} s | "
-          f"{met(sk_total, TARGETS['skeleton_s'])} |")
+          f"{met(sk_total, TARGETS['skeleton_s'])} | {fmt_s(sk_cpu)} s |")
         extra = mem["peak_extra_mb"] if mem.get("peak_reset_supported") else None
         w(f"| peak memory beyond the input CT ({mem['input_mb']:.0f} MB) | ≤ {TARGETS['extra_mb']:.0f} MB | "
-          f"{fmt_s(extra, 0)} MB | {met(extra, TARGETS['extra_mb'])} |")
+          f"{fmt_s(extra, 0)} MB | {met(extra, TARGETS['extra_mb'])} | |")
         w("")
         w(f"Memory: RSS {mem['baseline_rss_mb']:.0f} MB with the CT loaded, peak {mem['pipeline_peak_rss_mb']:.0f} MB "
           "during region → DFB → tree → centerline → branches → write (peak-RSS mark reset before the pass); "
@@ -139,6 +155,7 @@ def main():
         ours2 = stage(colon, "dfb")
         ours2_cpu = stage(colon, "dfb", "cpu_median_s")
         ours1 = stage(colon1, "dfb") if colon1 else None
+        ours1_cpu = stage(colon1, "dfb", "cpu_median_s") if colon1 else None
         ps, pb = peers["scipy_edt_scan"], peers["scipy_edt_box"]
         chk = ps.get("result", {})
         w("The mask is the region our driver segmented from the colon phantom, written as `.npy` and read by "
@@ -152,10 +169,12 @@ def main():
             w(f"| skelnav DFB, 1 thread | {fmt_s(ours1)} | {fmt_s(stage(colon1, 'dfb', 'cpu_median_s'))} | | |")
         w(f"| scipy `distance_transform_edt(sampling=…)`, whole scan {'×'.join(map(str, peers['scan_shape_kji'][::-1]))}"
           f" | {fmt_s(ps['median_s'])} | {fmt_s(ps['cpu_median_s'])} | {ps['peak_extra_mb']:.0f} | "
-          f"{ratio(ps['median_s'], ours2)} ({colon['threads']} thr), {ratio(ps['median_s'], ours1)} (1 thr) |")
+          f"{both(ps['median_s'], ours2, ps['cpu_median_s'], ours2_cpu)} vs {colon['threads']} threads; "
+          f"{both(ps['median_s'], ours1, ps['cpu_median_s'], ours1_cpu)} vs 1 thread |")
         w(f"| scipy, cropped to the region's box + 1 voxel {'×'.join(map(str, peers['box_shape_kji'][::-1]))} | "
           f"{fmt_s(pb['median_s'])} | {fmt_s(pb['cpu_median_s'])} | {pb['peak_extra_mb']:.0f} | "
-          f"{ratio(pb['median_s'], ours2)} ({colon['threads']} thr), {ratio(pb['median_s'], ours1)} (1 thr) |")
+          f"{both(pb['median_s'], ours2, pb['cpu_median_s'], ours2_cpu)} vs {colon['threads']} threads; "
+          f"{both(pb['median_s'], ours1, pb['cpu_median_s'], ours1_cpu)} vs 1 thread |")
         w("")
         if "max_abs_diff_mm" in chk:
             w(f"Agreement: over all {chk['compared_voxels']:,} region voxels, |scipy − skelnav| ≤ "
@@ -163,16 +182,17 @@ def main():
               "Euclidean distances, ours rounded to float.")
             w("")
         skp = peers.get("skimage_skeletonize_3d_box")
-        sk = [stage(colon, n) for n in SKELETON_STAGES]
-        sk_total = sum(sk) if all(v is not None for v in sk) else None
+        sk_total, sk_cpu = total(colon), total(colon, "cpu_median_s")
         if skp:
-            w("| skeleton | median wall (s) | peak extra memory (MB) | output | skimage ÷ this |")
-            w("|---|---:|---:|---|---:|")
-            w(f"| skelnav: DFB + MCS tree + centerline + branches, given S | {fmt_s(sk_total)} | see above | "
-              f"centerline {colon['centerline_mm']:.0f} mm + {colon['branches']} branches | |")
+            w("| skeleton | median wall (s) | median CPU (s) | peak extra memory (MB) | output | skimage ÷ this |")
+            w("|---|---:|---:|---:|---|---:|")
+            w(f"| skelnav: DFB + MCS tree + centerline + branches, given S, {colon['threads']} threads | "
+              f"{fmt_s(sk_total)} | {fmt_s(sk_cpu)} | see above | "
+              f"centerline {colon['centerline_mm']:.0f} mm + {colon['branches']} branches, radii, DFS | |")
             w(f"| scikit-image `skeletonize_3d` (thinning), on the box | {fmt_s(skp['median_s'])} | "
-              f"{skp['peak_extra_mb']:.0f} | {skp['result'].get('skeleton_voxels', '?')} skeleton voxels, "
-              f"no paths or radii | {ratio(skp['median_s'], sk_total)} |")
+              f"{fmt_s(skp['cpu_median_s'])} | {skp['peak_extra_mb']:.0f} | "
+              f"{skp['result'].get('skeleton_voxels', '?')} skeleton voxels, no paths or radii | "
+              f"{both(skp['median_s'], sk_total, skp['cpu_median_s'], sk_cpu)} |")
             w("")
         w(cmd("peers"))
         if colon1:
@@ -191,17 +211,15 @@ def main():
           f"{series[0]['threads']} threads, median of {series[0]['repeats']} runs. The region stage "
           "(threshold + seeded flood) and the DFB touch only the component; per-voxel costs stay flat.")
         w("")
-        w("| region voxels | box voxels | region (s) | DFB (s) | DFB ns/voxel | DFB visits/voxel | tree (s) | "
-          "branches (s) | whole skeleton (s) | peak extra (MB) |")
-        w("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+        w("| region voxels | box voxels | region (s) | DFB (s) | DFB CPU (s) | DFB CPU ns/voxel | DFB visits/voxel | "
+          "tree (s) | whole skeleton (s) | whole skeleton CPU (s) | peak extra (MB) |")
+        w("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         for j in series:
             n = j["region_voxels"]
-            dfb = stage(j, "dfb")
-            sk = [stage(j, s) for s in SKELETON_STAGES]
-            tot = sum(sk) if all(v is not None for v in sk) else None
-            w(f"| {n:,} | {mega(j['box_voxels'])} | {fmt_s(stage(j, 'region'))} | {fmt_s(dfb)} | "
-              f"{(dfb / n * 1e9 if dfb else 0):.0f} | {j['dfb_work']['voxels_visited'] / n:.2f} | "
-              f"{fmt_s(stage(j, 'tree'))} | {fmt_s(stage(j, 'branches'))} | {fmt_s(tot)} | "
+            dfb, dfb_cpu = stage(j, "dfb"), stage(j, "dfb", "cpu_median_s")
+            w(f"| {n:,} | {mega(j['box_voxels'])} | {fmt_s(stage(j, 'region'))} | {fmt_s(dfb)} | {fmt_s(dfb_cpu)} | "
+              f"{(dfb_cpu / n * 1e9 if dfb_cpu else 0):.0f} | {j['dfb_work']['voxels_visited'] / n:.2f} | "
+              f"{fmt_s(stage(j, 'tree'))} | {fmt_s(total(j))} | {fmt_s(total(j, 'cpu_median_s'))} | "
               f"{j['memory']['peak_extra_mb']:.0f} |")
         w(cmd("series"))
     else:
@@ -212,7 +230,7 @@ def main():
     w("## Micro-benchmarks (Google Benchmark)")
     w("")
     if micro and micro.get("benchmarks"):
-        w("| benchmark | wall (ms) | CPU (ms) | iterations |")
+        w("| benchmark | wall (ms) | CPU of the main thread (ms) | iterations |")
         w("|---|---:|---:|---:|")
         for b in micro["benchmarks"]:
             if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
@@ -226,12 +244,14 @@ def main():
     # --- render and accuracy ----------------------------------------------------------
     render = os.path.join(work, "render.md")
     if os.path.exists(render) and os.path.getsize(render) > 0:
-        w("## Rendering")
-        w("")
-        w("From `bench/render/run.sh` (the render engineer's benchmark), run by the same `make bench`.")
-        w("")
         with open(render) as f:
-            w(f.read().rstrip())
+            text_r = f.read().rstrip()
+        if not text_r.startswith("#"):
+            w("## Rendering")
+            w("")
+        w(text_r)
+        w("")
+        w("(This section is `bench/render/run.sh`'s own output, run by the same `make bench`.)")
         w(cmd("render"))
     if meta.get("accuracy"):
         w("## Accuracy")

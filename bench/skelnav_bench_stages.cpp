@@ -11,7 +11,7 @@
 //            source end of the lumen), flooding only the seeded component
 //   dfb      distance_from_boundary_mm
 //   tree     build_mcs_tree from the given source S (the paper: S is user-given)
-//   centerline, branches   skeletonize_with_tree's own stage timings
+//   centerline + branches   skeletonize_with_tree (its own split is reported too)
 //   write    write_skeleton_json
 //   auto source (extra, not in the totals): automatic_source, when S is not given
 // Every stage runs `--repeats` times; the JSON holds every run and the median, both
@@ -208,20 +208,22 @@ Outcome pipeline(const Options& o, const Case& c, const ScalarVolume& ct, const 
   so.source = region.region_index_scan_ijk(c.seed_ijk);
   McsTree tree;
   stage(3, [&] { tree = build_mcs_tree(region, dfb, *so.source, so.edge_cost, ctx); });
-  const Skeleton sk = skeletonize_with_tree(region, dfb, tree, so, ctx);
+  Skeleton sk;
+  stage(4, [&] { sk = skeletonize_with_tree(region, dfb, tree, so, ctx); });
   if (t) {
-    for (auto [i, key] : {std::pair<size_t, const char*>{4, "centerline"}, {5, "branches"}}) {
+    // skeletonize's own split of stage 4 (wall clock only).
+    for (auto [i, key] : {std::pair<size_t, const char*>{7, "centerline"}, {8, "branches"}}) {
       const auto it = sk.timings_s.find(key);
       (*t)[i].runs_s.push_back(it == sk.timings_s.end() ? 0.0 : it->second);
-      (*t)[i].cpu_runs_s.push_back(-1);  // only wall clock is reported by skeletonize
+      (*t)[i].cpu_runs_s.push_back(-1);
     }
   }
   const std::filesystem::path skel_path = std::filesystem::path(o.work_dir) / "bench.skel.json";
-  stage(6, [&] {
+  stage(5, [&] {
     std::filesystem::remove(skel_path);
     write_skeleton_json(sk, skel_path);
   });
-  if (t) stage(7, [&] { automatic_source(region, dfb, SourceSide::kFarthest, so.edge_cost, ctx); });
+  if (t) stage(6, [&] { automatic_source(region, dfb, SourceSide::kFarthest, so.edge_cost, ctx); });
   out.centerline_mm = sk.centerline().length_mm();
   for (int level = 1; level <= sk.max_level(); ++level) out.branches += sk.branch_count(level);
   return out;
@@ -232,9 +234,10 @@ int run(const Options& o) {
   RunContext ctx;
   ctx.threads = o.threads;
   Case c = make_case(o);
-  std::vector<StageTimes> t{{"read", {}, {}},       {"region", {}, {}},   {"dfb", {}, {}},
-                            {"tree", {}, {}},       {"centerline", {}, {}}, {"branches", {}, {}},
-                            {"write", {}, {}},      {"auto source", {}, {}}};
+  std::vector<StageTimes> t{{"read", {}, {}},        {"region", {}, {}},     {"dfb", {}, {}},
+                            {"tree", {}, {}},        {"centerline + branches", {}, {}},
+                            {"write", {}, {}},       {"auto source", {}, {}}, {"of which centerline", {}, {}},
+                            {"of which branches", {}, {}}};
 
   // The input CT: read from disk (colon) or the one in memory (tube).
   ScalarVolume read_ct;

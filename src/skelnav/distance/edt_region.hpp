@@ -42,11 +42,13 @@ struct DfbWork {
 ///
 /// Exactness: squared distances are accumulated in double; out[r] is
 /// float(sqrt(d2)), i.e. exact up to float rounding of the true distance.
-/// Cost: three passes, each O(region voxels) time (about 3 * region voxels
-/// membership-bit lookups per pass); memory one double + one float per region
-/// voxel, plus the run-start lists (one int64 per run) and O(longest run) scratch
-/// per thread. Threaded over runs with parallel_for; every run writes only its own
-/// voxels, so the output is bit-identical for any ctx.threads.
+/// Cost: three passes, each O(region voxels) time (at most 3 * region voxels
+/// membership-bit lookups per pass, see DfbWork); memory one double + one float per
+/// region voxel, plus O(longest run) scratch per task. Nothing of the box's or the
+/// scan's size is allocated or walked. Threaded with parallel_for over blocks of
+/// region indices (a run belongs to the block holding its first voxel); every run
+/// writes only its own voxels, so the output is bit-identical for any ctx.threads.
+/// Measured: docs/benchmarks.md (`make bench`).
 /// Progress: ctx.report("dfb", f) before and after each pass (Cancelled is thrown
 /// from the calling thread, between passes).
 /// Degenerate cases: empty region -> empty vector (not an error).
