@@ -1,0 +1,175 @@
+// `skelnav skeleton`: the whole §2 pipeline through the command line, its outputs,
+// its determinism across thread counts, its errors, and real anatomy.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "skelnav/io/image_io.hpp"
+#include "skelnav/io/png_io.hpp"
+#include "skelnav/io/skeleton_json.hpp"
+#include "testing/test_support.hpp"
+
+namespace skelnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// A U-shaped tube (two legs and a bend) as a 0/1 mask with anisotropic spacing.
+fs::path write_u_tube(const fs::path& dir) {
+  Geometry g;
+  g.dims = {40, 40, 24};
+  g.spacing_mm = {1.0, 1.0, 1.5};
+  g.origin_mm = {10, -20, 5};
+  MaskVolume mask(g, 0);
+  const double r = 4.0;
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i) {
+        const double x = i, y = j, z = k * 1.5;
+        // Legs along y at x = 10 and x = 30 mm (z = 18 mm) from y = 5 to 22 mm, joined
+        // by a half circle of radius 10 mm about (20, 22).
+        double d = 1e9;
+        if (y >= 5 && y <= 22) d = std::min(std::hypot(x - 10, z - 18), std::hypot(x - 30, z - 18));
+        if (y > 22) d = std::hypot(std::hypot(x - 20, y - 22) - 10, z - 18);
+        if (d < r) mask.at(i, j, k) = 1;
+      }
+  write_volume(mask, dir / "u.nrrd");
+  return dir / "u.nrrd";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(SkeletonCommand, WritesEveryOutputAndASummary) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  const auto r = testing::run_cli("skeleton " + q(mask) + " --mask " + q(mask) + " -o " + q(dir / "u.skel.json") +
+                                  " --vtk " + q(dir / "u.vtk") + " --swc " + q(dir / "u.swc") + " --markups " +
+                                  q(dir / "u.mrk.json") + " --csv " + q(dir / "u.csv") + " --preview " +
+                                  q(dir / "u.png") + " --save-dfb " + q(dir / "dfb.nrrd") + " --save-dfs " +
+                                  q(dir / "dfs.nii.gz"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("centerline:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("time (s):"), std::string::npos) << r.output;
+  for (const char* f : {"u.skel.json", "u.vtk", "u.swc", "u.mrk.json", "u.csv", "u.png", "dfb.nrrd", "dfs.nii.gz"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  const Skeleton s = read_skeleton_json(dir / "u.skel.json");
+  // The centerline runs the whole U: two legs of 17 mm and a half circle of 31 mm.
+  EXPECT_GT(s.centerline().length_mm(), 55.0);
+  EXPECT_EQ(s.paths.size(), 1u) << "a U has no branch";
+  const ScalarVolume dfb = read_scan(dir / "dfb.nrrd");
+  EXPECT_EQ(dfb.geometry.dims, (Index3{40, 40, 24}));
+  EXPECT_NEAR(dfb.geometry.origin_mm.x, 10, 1e-6);
+  // The DFB on the centerline is the radius written into the skeleton.
+  const Index3 mid = s.centerline().ijk[s.centerline().ijk.size() / 2];
+  EXPECT_FLOAT_EQ(dfb.at(mid), static_cast<float>(s.centerline().radius_mm[s.centerline().ijk.size() / 2]));
+  const PngPixels png = read_png_rgba8(dir / "u.png");
+  EXPECT_GT(png.width, 100);
+}
+
+TEST(SkeletonCommand, SameOutputForOneAndTwoThreads) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  for (int t : {1, 2}) {
+    const auto r = testing::run_cli("skeleton " + q(mask) + " --mask " + q(mask) + " --levels 2 --threads " +
+                                    std::to_string(t) + " -q -o " + q(dir / ("t" + std::to_string(t) + ".skel.json")) +
+                                    " --save-dfb " + q(dir / ("t" + std::to_string(t) + ".nrrd")));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+  }
+  const Skeleton a = read_skeleton_json(dir / "t1.skel.json"), b = read_skeleton_json(dir / "t2.skel.json");
+  ASSERT_EQ(a.paths.size(), b.paths.size());
+  for (size_t i = 0; i < a.paths.size(); ++i) {
+    EXPECT_EQ(a.paths[i].ijk, b.paths[i].ijk);
+    EXPECT_EQ(a.paths[i].radius_mm, b.paths[i].radius_mm);
+    EXPECT_EQ(a.paths[i].dfs_mm, b.paths[i].dfs_mm);
+  }
+  EXPECT_EQ(slurp(dir / "t1.nrrd"), slurp(dir / "t2.nrrd"));
+}
+
+TEST(SkeletonCommand, BadInputIsExitTwoWithNoOutput) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  const std::string base = "skeleton " + q(mask) + " --mask " + q(mask) + " ";
+  struct Case {
+    std::string args, message;
+  };
+  const std::vector<Case> cases{
+      {"--source 0,0,0 -o " + q(dir / "a.skel.json"), "outside the navigable region"},
+      {"--source 99,0,0 -o " + q(dir / "a.skel.json"), "outside the volume"},
+      {"--source 1,2 -o " + q(dir / "a.skel.json"), "three numbers"},
+      {"-o " + q(dir / "a.txt"), ".skel.json"},
+      {"-o " + q(dir / "nofolder" / "a.skel.json"), "does not exist"},
+      {"-o " + q(dir / "a.skel.json") + " --save-dfb " + q(dir / "d.xyz"), ""},
+  };
+  for (const Case& c : cases) {
+    const auto r = testing::run_cli(base + c.args);
+    EXPECT_EQ(r.exit_status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(dir / "a.skel.json")) << c.args;
+  }
+  const auto missing = testing::run_cli("skeleton " + q(dir / "nothing.nrrd") + " --mask " + q(mask) + " -o " +
+                                        q(dir / "a.skel.json"));
+  EXPECT_EQ(missing.exit_status, 2) << missing.output;
+}
+
+TEST(SkeletonCommand, ExistingOutputIsKeptUnlessForced) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  std::ofstream(dir / "mine.skel.json") << "precious";
+  const std::string cmd = "skeleton " + q(mask) + " --mask " + q(mask) + " -q -o " + q(dir / "mine.skel.json");
+  const auto refused = testing::run_cli(cmd);
+  EXPECT_EQ(refused.exit_status, 2);
+  EXPECT_NE(refused.output.find("--force"), std::string::npos) << refused.output;
+  EXPECT_EQ(slurp(dir / "mine.skel.json"), "precious");
+  EXPECT_EQ(testing::run_cli(cmd + " --force").exit_status, 0);
+  EXPECT_NO_THROW(read_skeleton_json(dir / "mine.skel.json"));
+}
+
+TEST(SkeletonCommand, ColonOfTheTotalSegmentatorExample) {
+  SKELNAV_REQUIRE_SHARED_DATA("totalsegmentator-example/masks/colon.nii.gz");
+  const fs::path dir = testing::scratch_dir();
+  const fs::path ct = testing::shared_data("totalsegmentator-example/ct.nii.gz");
+  const fs::path colon = testing::shared_data("totalsegmentator-example/masks/colon.nii.gz");
+  const auto r = testing::run_cli("skeleton " + q(ct) + " --mask " + q(colon) + " -o " + q(dir / "c.skel.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("3 components"), std::string::npos) << r.output;
+  const Skeleton s = read_skeleton_json(dir / "c.skel.json");
+  EXPECT_EQ(s.region_voxels, 54115);
+  // A colon segment of half a metre or more, radius plausible for a colon (3 mm voxels).
+  EXPECT_GT(s.centerline().length_mm(), 400.0);
+  for (double radius : s.centerline().radius_mm) {
+    EXPECT_GE(radius, 3.0);
+    EXPECT_LE(radius, 40.0);
+  }
+}
+
+TEST(SkeletonCommand, AirwayTreeOfTheChestCt) {
+  SKELNAV_REQUIRE_SHARED_DATA("lidc-idri-0314-chest-ct/dicom");
+  const fs::path dir = testing::scratch_dir();
+  const fs::path ct = testing::shared_data("lidc-idri-0314-chest-ct/dicom");
+  const auto r = testing::run_cli("skeleton " + q(ct) + " --threshold=-1024:-950 --seed 240,236,260 " +
+                                  "--source-side highest-slice -o " + q(dir / "a.skel.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const Skeleton s = read_skeleton_json(dir / "a.skel.json");
+  // The source is on the top slice, where the trachea leaves the scan; the centerline
+  // comes down the trachea (radius several mm) and the tree has branches.
+  EXPECT_EQ(s.source_ijk[2], 274);
+  const auto& radius = s.centerline().radius_mm;
+  EXPECT_GT(*std::max_element(radius.end() - 40, radius.end()), 5.0) << "trachea radius near the source";
+  EXPECT_GT(s.centerline().length_mm(), 150.0);
+  EXPECT_GE(s.branch_count(1), 4);
+  EXPECT_LE(s.branch_count(1), 60);
+}
+
+}  // namespace
+}  // namespace skelnav
