@@ -41,7 +41,7 @@
 // voxels that project onto it), threaded over slices. Scale-1 colon: 94M voxels, 470 MB
 // (float CT + byte mask), about 3 s of CPU. Thread safety: pure functions.
 // Bad options (kind, scale outside (0, 4], levels/ribs/wall out of range) throw
-// InputError; so does a seed whose layout fails every retry (not seen for seeds 0-7).
+// InputError; so does a seed whose layout fails every retry (none of seeds 0-15 does).
 
 #include <cstdint>
 #include <filesystem>
