@@ -96,7 +96,7 @@ inline std::unique_ptr<TubeWorld> make_tube_world(const std::vector<std::vector<
 inline std::vector<Vec3> straight_axis(const Vec3& a, const Vec3& b) { return {a, b}; }
 
 /// 270-degree arc of a circle of radius major_mm in the plane z = 0 around the origin.
-inline std::vector<Vec3> torus_arc_axis(double major_mm, double degrees = 270, int pieces = 216) {
+inline std::vector<Vec3> torus_arc_axis(double major_mm, double degrees = 270, int pieces = 72) {
   std::vector<Vec3> out;
   for (int i = 0; i <= pieces; ++i) {
     const double a = degrees * 3.14159265358979323846 / 180.0 * i / pieces;
