@@ -548,6 +548,7 @@ int interactive_loop(App& app, Navigator& nav, const RunContext& ctx) {
     SDL_GL_SwapWindow(app.window);
     nav.times.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
+  log(*app.options, "skelnav-view: " + std::to_string(nav.frame_index) + " frames; " + status_line(nav));
   return kExitOk;
 }
 

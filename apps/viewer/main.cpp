@@ -34,6 +34,9 @@ int main(int argc, char** argv) {
   app.add_option("--source-side", source_side, "When computing the skeleton: farthest | lowest | highest slice")
       ->check(CLI::IsMember({"farthest", "lowest", "highest"}));
   app.add_option("--levels", o.scene.levels, "Branch levels when computing the skeleton")->check(CLI::Range(0, 8));
+  std::string start = "end";
+  app.add_option("--start", start, "Where the camera starts: end (the far end E, flying toward the source) | source")
+      ->check(CLI::IsMember({"end", "source"}));
   std::string size = "1280x800", preset = "endoluminal";
   app.add_option("--size", size, "Window size WIDTHxHEIGHT");
   app.add_option("--render-size", o.max_render_size, "Larger side of the full-quality endoscopic frame (pixels)")
@@ -54,6 +57,7 @@ int main(int argc, char** argv) {
     o.window_width = w;
     o.window_height = h;
     o.navigator.preset = parse_transfer_preset(preset);
+    o.navigator.start_at_source = start == "source";
     o.scene.source_side = source_side == "lowest"    ? SourceSide::kLowestSlice
                           : source_side == "highest" ? SourceSide::kHighestSlice
                                                      : SourceSide::kFarthest;

@@ -52,6 +52,14 @@ Navigator make_navigator(const Scene& scene, const NavigatorSettings& settings, 
   nav.params.fov_deg = settings.fov_deg;
   validate_camera_params(nav.params);
   nav.camera = initial_camera_state(camera_world(scene), nav.params);
+  const FlightPath& path = scene.path;
+  if (settings.start_at_source && !path.points_mm.empty()) {
+    // The path runs from E to S: start at its last sample, looking back along it.
+    Vec3 view = -path.tangent_at(path.length_mm());
+    if (norm(view) == 0) view = nav.camera.view;
+    nav.camera = camera_state_at(camera_world(scene), nav.params, path.points_mm.back(), view);
+    nav.camera.direction = PathDirection::away_from_source;
+  }
   nav.transfer = preset_transfer_function(settings.preset);
   nav.findings.scan = scene.input;
   nav.overview = make_overview_panel(render_scene(scene), settings.overview_size, settings.overview_size, ctx);

@@ -36,6 +36,9 @@ struct NavigatorSettings {
   TransferPreset preset = TransferPreset::endoluminal;
   WindowLevel window_level;          // slices
   bool overlays = true;              // centerline/branches in the endoscopic view
+  /// Start at the source S looking along the path, automatic direction away from the source;
+  /// false: the camera model's start (the far end E, looking toward the source).
+  bool start_at_source = false;
 };
 
 struct FrameTimes {
@@ -67,7 +70,8 @@ struct Navigator {
 
 // --- setup ---------------------------------------------------------------------------
 /// The camera at the flight path's far end looking toward the source (initial_camera_state),
-/// the preset's transfer function and the overview rendered. `scene` must outlive it.
+/// or at the source looking away from it (settings.start_at_source), the preset's transfer
+/// function and the overview rendered. `scene` must outlive it.
 Navigator make_navigator(const Scene& scene, const NavigatorSettings& settings, const RunContext& ctx = {});
 
 /// The camera world of the scene (references into it).

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/render/transfer_function.hpp"  // preset names
 
 namespace skelnav::viewer {
 
@@ -88,6 +89,13 @@ InputScript parse_input_script(const std::string& text, const std::string& where
       }
       ev.text = e.value("name", "");
       if (ev.type == EventType::kPreset && ev.text.empty()) throw InputError(at + ": a preset event needs \"name\"");
+      if (ev.type == EventType::kPreset) {
+        try {
+          parse_transfer_preset(ev.text);
+        } catch (const InputError& bad) {
+          throw InputError(at + ": " + bad.what());
+        }
+      }
       ev.index = e.value("index", -1);
       if (ev.type == EventType::kJumpToFinding && ev.index < 0)
         throw InputError(at + ": a jump event needs \"index\" >= 0 (the finding's number, from 0)");

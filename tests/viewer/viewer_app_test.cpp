@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "skelnav/io/png_io.hpp"
+#include "skelnav/io/skeleton_json.hpp"
 #include "testing/test_support.hpp"
 #include "viewer/viewer_fixtures.hpp"
 
@@ -280,6 +281,62 @@ TEST_F(ViewerApp, RealChestCtAirway) {
   EXPECT_EQ(vec3(state["position_mm"]), expected.position_mm);
   EXPECT_GT(state["dfb_mm"].get<double>(), 0);
   expect_scene_picture(dir / "shot.png", 960, 600);
+}
+
+TEST_F(ViewerApp, InteractiveModeRunsFramesAndQuitsCleanlyOnSigterm) {
+  const fs::path dir = skelnav::testing::scratch_dir();
+  const SceneOptions so = testing::colon_scene_options();
+  const std::string command = "DISPLAY=" + x_->display() + " LIBGL_ALWAYS_SOFTWARE=1 SDL_VIDEODRIVER=x11 exec " +
+                              quote(SKELNAV_VIEWER) + " " + scene_args(so) + " --size 800x500 --render-size 160 > " +
+                              quote((dir / "log.txt").string()) + " 2>&1";
+  pid_t pid = 0;
+  std::string sh_c = "-c";
+  std::vector<char*> argv{const_cast<char*>("/bin/sh"), sh_c.data(), const_cast<char*>(command.c_str()), nullptr};
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ), 0);
+  auto log_text = [&] {
+    std::ifstream in(dir / "log.txt");
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  // Loaded when the scene summary is printed; then let it run a few frames.
+  bool loaded = false;
+  for (int i = 0; i < 1200 && !loaded; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    loaded = log_text().find("skeleton:") != std::string::npos;
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) FAIL() << "the viewer exited early:\n" << log_text();
+  }
+  ASSERT_TRUE(loaded) << log_text();
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  kill(pid, SIGTERM);  // SDL turns it into SDL_QUIT: a clean exit
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << log_text();
+  EXPECT_EQ(WEXITSTATUS(status), 0) << log_text();
+  const std::string text = log_text();
+  const auto at = text.rfind("skelnav-view: ");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_GT(std::atoi(text.c_str() + at + 14), 1) << text;  // "skelnav-view: N frames; ..."
+}
+
+TEST_F(ViewerApp, ReadsASkeletonFileAndRefusesOneOfAnotherGrid) {
+  const fs::path dir = skelnav::testing::scratch_dir();
+  const SceneOptions so = testing::colon_scene_options();
+  Scene scene = load_scene(so);
+  write_skeleton_json(scene.skeleton, dir / "colon.skel.json");
+  std::ofstream(dir / "still.json") << R"([{"frame": 0, "type": "mouse_move", "x": 0, "y": 0}])";
+  RunResult r = run_viewer(*x_, scene_args(so) + " --skeleton " + quote((dir / "colon.skel.json").string()) +
+                                    " --size 800x500 --render-size 160 --script " + quote((dir / "still.json").string()) +
+                                    " --frames 3 --state-out " + quote((dir / "state.json").string()));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const CameraState expected = testing::replay_camera(scene, 3, 1.0 / 30, [](int) { return CameraInput{}; });
+  EXPECT_EQ(vec3(read_json(dir / "state.json")["position_mm"]), expected.position_mm);
+  scene.skeleton.volume.spacing_mm.x *= 2;
+  write_skeleton_json(scene.skeleton, dir / "other.skel.json");
+  r = run_viewer(*x_, scene_args(so) + " --skeleton " + quote((dir / "other.skel.json").string()) + " --frames 1");
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("another grid"), std::string::npos) << r.output;
 }
 
 TEST_F(ViewerApp, BadInputExitsWithStatus2AndWritesNothing) {

@@ -184,6 +184,7 @@ TEST(Script, BadScriptsSayWhatIsWrong) {
   EXPECT_NE(message(R"([{"type": "key_down", "key": "f9"}])").find("unknown key"), std::string::npos);
   EXPECT_NE(message(R"([{"type": "mouse_up", "frame": -1}])").find("frame"), std::string::npos);
   EXPECT_NE(message(R"([{"type": "preset"}])").find("needs \"name\""), std::string::npos);
+  EXPECT_NE(message(R"([{"type": "preset", "name": "xray"}])").find("event 0"), std::string::npos);
   EXPECT_NE(message(R"({"events": 3})").find("array"), std::string::npos);
   EXPECT_THROW(read_input_script("/nonexistent/script.json"), InputError);
 }
@@ -267,6 +268,21 @@ TEST_F(NavigatorOnColon, DoubleClickFliesTowardTheSourceAndAClickHandsBack) {
   EXPECT_FALSE(nav.input.mouse_left);  // the hand-back click does not drive
 }
 
+TEST_F(NavigatorOnColon, StartAtTheSourceFliesAwayFromIt) {
+  NavigatorSettings settings = small();
+  settings.start_at_source = true;
+  Navigator nav = make_navigator(*scene_, settings);
+  const CameraWorld world = camera_world(*scene_);
+  EXPECT_LT(distance(nav.camera.position_mm, scene_->path.points_mm.back()), 1e-9);
+  EXPECT_EQ(direction_name(nav), "away from source");
+  const double dfs0 = camera_dfs_mm(nav.camera, world);
+  handle_event(nav, mouse(EventType::kDoubleClick));
+  handle_event(nav, mouse(EventType::kMouseUp));
+  for (int f = 0; f < 90; ++f) advance_navigator(nav, 1.0 / 30);
+  EXPECT_EQ(mode_name(nav), "automatic");
+  EXPECT_GT(camera_dfs_mm(nav.camera, world), dfs0 + 10);
+}
+
 TEST_F(NavigatorOnColon, MarksPickTheWallAndRenderTheViews) {
   Navigator nav = make_navigator(*scene_, small());
   render_views(nav, true);
@@ -290,6 +306,12 @@ TEST_F(NavigatorOnColon, MarksPickTheWallAndRenderTheViews) {
     EXPECT_LT(dfb, 2.5 * scene_->scan.geometry.spacing_mm.z) << f.name;
     EXPECT_GE(f.dfs_mm, 0);
   }
+  // The picked point projects back onto the clicked pixel of the frame (same pose, same size).
+  const CameraPose pose = camera_pose(nav.camera, nav.params);
+  const auto back = project_point(pose, 96, 96, nav.findings.marks[1].xyz_mm);
+  ASSERT_TRUE(back);
+  EXPECT_NEAR(back->x_px, (0.5 + 1) / 2 * 96, 0.01);
+  EXPECT_NEAR(back->y_px, 48, 0.01);
   // Jump to a finding: the camera lands on the flight path, looking at it.
   handle_event(nav, ViewerEvent{EventType::kJumpToFinding, MouseButton::kLeft, 0, 0, true, "", "", 0});
   const Vec3 to = normalized(nav.findings.marks[0].xyz_mm - nav.camera.position_mm);
