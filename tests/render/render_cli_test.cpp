@@ -1,0 +1,109 @@
+// `skelnav render` / `coverage` on a small tube written to disk: a good pose gives a PNG, bad
+// poses (NaN, outside the volume, zero view) are clear errors with exit status 2 and no output.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "render_fixtures.hpp"
+#include "skelnav/io/image_io.hpp"
+#include "skelnav/render/image.hpp"
+#include "testing/test_support.hpp"
+
+namespace skelnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Files {
+  fs::path scan, mask, dir;
+  Vec3 axis_mm;
+};
+
+Files write_tube(const fs::path& dir) {
+  const auto s = test::make_tube_scene(48, 26, {1, 1, 1}, 8.0);
+  Files f;
+  f.dir = dir;
+  f.scan = dir / "tube.nrrd";
+  f.mask = dir / "tube_mask.nrrd";
+  write_volume(s.scan, f.scan);
+  write_volume(s.region.to_scan_mask(), f.mask);
+  f.axis_mm = s.axis_point_mm;
+  return f;
+}
+
+void write_pose(const fs::path& path, const std::string& position, const std::string& view) {
+  std::ofstream(path) << "{\"position_mm\": " << position << ", \"view\": " << view
+                      << ", \"up\": [0, 0, 1], \"fov_deg\": 90}\n";
+}
+
+// Joins arguments with spaces (building it with += keeps GCC 12's -Wrestrict false positive away).
+std::string join(std::initializer_list<std::string> parts) {
+  std::string out;
+  for (const std::string& p : parts) {
+    if (!out.empty()) out += ' ';
+    out += p;
+  }
+  return out;
+}
+
+std::string vec(const Vec3& v) {
+  char text[128];
+  std::snprintf(text, sizeof text, "[%.6f, %.6f, %.6f]", v.x, v.y, v.z);
+  return text;
+}
+
+TEST(RenderCli, GoodPoseWritesAFrameAndBadPosesExitWithStatus2) {
+  const fs::path dir = testing::scratch_dir();
+  const Files f = write_tube(dir);
+  const std::string base = join({f.scan.string(), "--mask", f.mask.string(), "--size 48x32 -q"});
+  write_pose(dir / "good.json", vec(f.axis_mm + Vec3{10, 0, 0}), "[1, 0, 0]");
+  auto r = testing::run_cli(join({"render", base, "--pose", (dir / "good.json").string(), "-o",
+                                  (dir / "frame.png").string(), "--overview", (dir / "overview.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const Image frame = read_png(dir / "frame.png");
+  EXPECT_EQ(frame.width, 48);
+  EXPECT_EQ(frame.height, 32);
+  EXPECT_TRUE(fs::exists(dir / "overview.png"));
+  // The same output again without --force: refused before any work.
+  r = testing::run_cli(join({"render", base, "--pose", (dir / "good.json").string(), "-o", (dir / "frame.png").string()}));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("already exists"), std::string::npos) << r.output;
+
+  write_pose(dir / "outside.json", vec(f.axis_mm + Vec3{10, 500, 0}), "[1, 0, 0]");
+  write_pose(dir / "zero.json", vec(f.axis_mm + Vec3{10, 0, 0}), "[0, 0, 0]");
+  std::ofstream(dir / "nan.json") << "{\"position_mm\": [NaN, 0, 0], \"view\": [1, 0, 0]}\n";  // not even JSON
+  for (const char* name_c : {"outside", "zero", "nan"}) {
+    const std::string name = name_c;
+    fs::path out = dir / name;
+    out += ".png";
+    fs::path pose_file = dir / name;
+    pose_file += ".json";
+    r = testing::run_cli(join({"render", base, "--pose", pose_file.string(), "-o", out.string()}));
+    EXPECT_EQ(r.exit_status, 2) << name << ": " << r.output;
+    EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out)) << name;
+  }
+  EXPECT_NE(testing::run_cli(join({"render", base, "--pose", (dir / "outside.json").string(), "-o",
+                                   (dir / "o2.png").string()}))
+                .output.find("outside the scan"),
+            std::string::npos);
+}
+
+TEST(RenderCli, CoverageReportOnATube) {
+  const fs::path dir = testing::scratch_dir();
+  const Files f = write_tube(dir);
+  const auto r = testing::run_cli(join({"coverage", f.scan.string(), "--mask", f.mask.string(),
+                                        "--depth-size 48 --fps 5 -q -o", (dir / "coverage.json").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  std::ifstream in(dir / "coverage.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"antegrade\""), std::string::npos);
+  EXPECT_NE(text.find("\"both\""), std::string::npos);
+  EXPECT_NE(text.find("percent_seen"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace skelnav
