@@ -9,6 +9,7 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "skelnav/segment/fill_holes.hpp"
 #include "skelnav/segment/navigable_region.hpp"
 
 namespace skelnav::cli {
@@ -104,7 +105,8 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
   auto* g = "Navigable region";
   sub.add_option("--mask", o.mask_path, "Mask or label file on the scan's grid: its nonzero voxels")->group(g);
   sub.add_option("--label", o.label, "With --mask: the voxels equal to this label")->group(g);
-  sub.add_option("--threshold", o.threshold, "Window LO:HI (HU) for --seed (write --threshold=-1024:-900)")
+  sub.add_option("--threshold", o.threshold,
+                 "Window LO:HI (HU) of the structure, with --seed; e.g. -1024:-950 for airways")
       ->group(g);
   sub.add_option("--seed", o.seed_ijk, "Seed voxel I,J,K (indices) inside the structure, with --threshold")
       ->group(g);
@@ -116,6 +118,9 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
                "Air inside the body: voxels <= --air-max not connected to the scan border")
       ->group(g);
   sub.add_option("--air-max", o.air_max_hu, "With --auto-lumen: air threshold in HU (default -800)")->group(g);
+  sub.add_flag("--keep-holes", o.keep_holes,
+               "With --threshold/--auto-lumen: keep enclosed holes (by default they join the region)")
+      ->group(g);
   sub.add_flag("--all-components", o.all_components,
                "Keep every component of at least --min-component-voxels (one region each), not just the largest")
       ->group(g);
@@ -126,6 +131,17 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
   sub.add_option("--series", o.series_uid, "DICOM folder: the SeriesInstanceUID to read (default: most slices)")
       ->group(g);
 }
+
+namespace {
+
+// Adds the region's enclosed holes to it; returns how many voxels were added.
+int64_t fill_holes_in_place(Region& region) {
+  HoleFillResult filled = fill_region_holes(region);
+  region = std::move(filled.region);
+  return filled.filled_voxels;
+}
+
+}  // namespace
 
 LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o, const RunContext& ctx) {
   const bool mask_mode = !o.mask_path.empty();
@@ -225,6 +241,16 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   out.selected = s.selected;
   out.region = std::move(s.regions.front());
   for (size_t i = 1; i < s.regions.size(); ++i) out.more_regions.push_back(std::move(s.regions[i]));
+  // A window leaves noise specks inside a lumen as enclosed holes, each capping the DFB
+  // around it; close them unless asked not to. A given mask is taken as it is.
+  if (!mask_mode && !o.keep_holes) {
+    int64_t filled = fill_holes_in_place(out.region);
+    for (Region& r : out.more_regions) filled += fill_holes_in_place(r);
+    if (filled > 0) {
+      out.description += "\n  closed " + std::to_string(filled) +
+                         " enclosed non-region voxels (holes: noise inside the lumen); --keep-holes keeps them";
+    }
+  }
   ctx.report("segmenting", 1.0);
   return out;
 }

@@ -165,7 +165,10 @@ TEST(SkeletonCommand, AirwayTreeOfTheChestCt) {
   // comes down the trachea (radius several mm) and the tree has branches.
   EXPECT_EQ(s.source_ijk[2], 274);
   const auto& radius = s.centerline().radius_mm;
-  EXPECT_GT(*std::max_element(radius.end() - 40, radius.end()), 5.0) << "trachea radius near the source";
+  // (Within 40 mm of the top slice the scan's border caps the DFB; noise specks left as
+  // holes would cap it near 2 mm.)
+  EXPECT_GT(*std::max_element(radius.end() - 40, radius.end()), 3.5) << "trachea radius near the source";
+  EXPECT_GT(*std::max_element(radius.begin(), radius.end()), 5.5) << "trachea radius";
   EXPECT_GT(s.centerline().length_mm(), 150.0);
   EXPECT_GE(s.branch_count(1), 4);
   EXPECT_LE(s.branch_count(1), 60);
