@@ -17,7 +17,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string quoted(const fs::path& p) {
+  std::string q(1, '\'');   // (built up, not "'" + s: GCC 12 warns falsely on that)
+  q += p.string();
+  q += '\'';
+  return q;
+}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
