@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -303,6 +305,38 @@ TEST(ChestCtDicom, VoxelsAreHounsfieldUnitsWithAirNearMinus1000) {
   EXPECT_GT(bone, 100000);
   // A corner voxel is air outside the body.
   EXPECT_NEAR(ct.voxels.front(), -1000, 50);
+
+  // Slices are sorted by position, not by file name: ten files (000001..000010 are not
+  // neighbours in space), linked under names in reverse order, read as a series; each
+  // of its slices must be a slice of the full series, in increasing k.
+  const fs::path dir = testing::scratch_dir();
+  for (int n = 1; n <= 10; ++n) {
+    char src[32], dst[32];
+    std::snprintf(src, sizeof src, "%06d.dcm", n);
+    std::snprintf(dst, sizeof dst, "slice-%02d.dcm", 11 - n);
+    fs::create_symlink(testing::shared_data(kChest) / src, dir / dst);
+  }
+  const ScalarVolume part = read_scan(dir);
+  ASSERT_EQ(part.geometry.dims, (Index3{512, 512, 10}));
+  const size_t slice = 512 * 512;
+  int64_t previous = -1, first = -1;
+  for (size_t k = 0; k < 10; ++k) {
+    int64_t match = -1;
+    for (size_t full = 0; full < 275 && match < 0; ++full) {
+      if (std::equal(part.voxels.begin() + static_cast<std::ptrdiff_t>(k * slice),
+                     part.voxels.begin() + static_cast<std::ptrdiff_t>((k + 1) * slice),
+                     ct.voxels.begin() + static_cast<std::ptrdiff_t>(full * slice)))
+        match = static_cast<int64_t>(full);
+    }
+    ASSERT_GE(match, 0) << "slice " << k << " of the subset is no slice of the full series";
+    EXPECT_GT(match, previous) << "slice " << k;
+    previous = match;
+    if (k == 0) first = match;
+  }
+  // Its origin is the position of its lowest slice (k grows along +z).
+  EXPECT_NEAR(part.geometry.origin_mm.z,
+              ct.geometry.origin_mm.z + static_cast<double>(first) * ct.geometry.spacing_mm.z, 1e-3);
+  EXPECT_NEAR(part.geometry.direction[8], 1.0, 1e-6);
 }
 
 TEST(ChestCtDicom, OneFileReadsItsSeriesHeader) {
