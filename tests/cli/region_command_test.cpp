@@ -230,14 +230,18 @@ TEST(RegionCommand, OutputsAreIdenticalForAnyThreadCount) {
     std::ifstream in(p, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
   };
+  // Same output names in two folders (the report names its mask file).
   for (const char* threads : {"1", "2"}) {
-    const auto r = testing::run_cli("region " + q(f.scan) + " --auto-lumen --all-components --min-component-voxels 1 --threads " +
-                                    threads + " -o " + q(f.dir / (std::string("t") + threads + ".nrrd")) + " --json " +
-                                    q(f.dir / (std::string("t") + threads + ".json")));
+    fs::create_directories(f.dir / threads);
+    fs::current_path(f.dir / threads);
+    const auto r = testing::run_cli("region " + q(f.scan) +
+                                    " --auto-lumen --all-components --min-component-voxels 1 --threads " + threads +
+                                    " -o t.nrrd --json t.json");
     ASSERT_EQ(r.exit_status, 0) << r.output;
   }
-  EXPECT_EQ(bytes(f.dir / "t1.nrrd"), bytes(f.dir / "t2.nrrd"));
-  EXPECT_EQ(bytes(f.dir / "t1.json"), bytes(f.dir / "t2.json"));
+  fs::current_path(f.dir);
+  EXPECT_EQ(bytes(f.dir / "1" / "t.nrrd"), bytes(f.dir / "2" / "t.nrrd"));
+  EXPECT_EQ(bytes(f.dir / "1" / "t.json"), bytes(f.dir / "2" / "t.json"));
 }
 
 TEST(RegionCommand, ColonMaskReportsItsThreeComponents) {

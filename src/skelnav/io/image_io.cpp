@@ -154,6 +154,8 @@ Geometry geometry_of(const itk::ImageIOBase& io) {
   const double det = d[0] * (d[4] * d[8] - d[5] * d[7]) - d[1] * (d[3] * d[8] - d[5] * d[6]) +
                      d[2] * (d[3] * d[7] - d[4] * d[6]);
   if (!(std::abs(det) > 1e-6)) g.direction = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  for (double& v : g.direction)
+    if (v == 0) v = 0;  // no -0 (NIfTI's RAS -> LPS flip makes them) in reports
   return g;
 }
 
