@@ -164,7 +164,8 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   s << "  branches:";
   if (skeleton.max_level() == 0) s << " none";
   for (int level = 1; level <= skeleton.max_level(); ++level) s << " level " << level << ": " << skeleton.branch_count(level);
-  s << " (longer than " << skeleton.options.at("min_branch_length_mm_used") << " mm)\n";
+  const std::string& used = skeleton.options.at("min_branch_length_mm_used");
+  s << " (longer than " << (used.front() == '"' ? used.substr(1, used.size() - 2) : used + " mm") << ")\n";
   s << "  time (s): read+region " << format("%.3f", read_s) << ", dfb " << format("%.3f", dfb_s) << ", tree "
     << format("%.3f", skeleton.timings_s["mcs"]) << ", centerline " << format("%.4f", skeleton.timings_s["centerline"])
     << ", branches " << format("%.4f", skeleton.timings_s["branches"]) << ", write " << format("%.3f", write_s) << "\n";
@@ -218,7 +219,7 @@ void add_skeleton_command(CLI::App& app) {
       ->check(CLI::IsMember({"farthest", "lowest-slice", "highest-slice"}))
       ->capture_default_str();
   sub->add_option("--min-branch-length", o->min_branch_length_mm,
-                  "Keep a branch when dfs(T) - dfs(B) exceeds this (mm); 0: twice the largest radius on the centerline")
+                  "Keep a branch when dfs(T) - dfs(B) exceeds this (mm); 0: twice the radius where it attaches")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--tip-clearance", o->tip_clearance_ratio,

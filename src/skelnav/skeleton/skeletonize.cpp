@@ -130,7 +130,9 @@ void find_branches_of(const Region& region, std::span<const float> dfb_mm, const
       if (b < 0 || tree.parent[static_cast<size_t>(b)] != c || on_path[static_cast<size_t>(b)]) continue;
       const int32_t t = tip[static_cast<size_t>(b)];
       const double len = tree.dfs_mm[static_cast<size_t>(t)] - tree.dfs_mm[static_cast<size_t>(b)];
-      if (!(len > min_length_mm)) continue;
+      // Automatic threshold (min_length_mm <= 0): longer than the diameter of the tube at C.
+      const double threshold = min_length_mm > 0 ? min_length_mm : 2.0 * dfb_mm[static_cast<size_t>(c)];
+      if (!(len > threshold)) continue;
       if (!tip_is_clear(region, dfb_mm, known, t, options.tip_clearance_ratio) ||
           !tip_is_clear(region, dfb_mm, found, t, options.tip_clearance_ratio))
         continue;
@@ -190,13 +192,9 @@ Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_
   skeleton.timings_s["centerline"] = seconds_since(t0);
 
   t0 = Clock::now();
-  double min_length_mm = options.min_branch_length_mm;
-  if (min_length_mm <= 0) {
-    double widest = 0;
-    for (int64_t v : main.voxels) widest = std::max<double>(widest, dfb_mm[static_cast<size_t>(v)]);
-    min_length_mm = 2 * widest;
-  }
-  skeleton.options["min_branch_length_mm_used"] = std::to_string(min_length_mm);
+  const double min_length_mm = options.min_branch_length_mm;
+  skeleton.options["min_branch_length_mm_used"] =
+      min_length_mm > 0 ? std::to_string(min_length_mm) : json_string("2 x DFB at the attachment");
   if (options.levels > 0 && !main.voxels.empty()) {
     std::vector<uint8_t> on_path(static_cast<size_t>(region.size()), 0);
     for (int64_t v : main.voxels) on_path[static_cast<size_t>(v)] = 1;

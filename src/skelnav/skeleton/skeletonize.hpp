@@ -55,8 +55,8 @@ struct SkeletonOptions {
   std::optional<int64_t> end;            // region index of E; the voxel of maximum DFS when absent
   SourceSide source_side = SourceSide::kFarthest;
   /// A branch is kept when dfs(T) - dfs(B) exceeds this (mm). <= 0: automatic, twice
-  /// the largest DFB on the main centerline (the side sub-trees that merely reach
-  /// the wall of a tube are up to about one radius long).
+  /// the DFB at the attachment voxel C, i.e. longer than the tube it grows from is
+  /// wide (side sub-trees that merely reach the wall are about one radius long).
   double min_branch_length_mm = 0;
   /// Our addition to the paper's length test: a tip T must also lie outside the tube
   /// of the paths found so far, |T - Q| > ratio * dfb(Q) for every path point Q. The
