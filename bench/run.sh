@@ -5,7 +5,8 @@
 #   3. peers on the very same mask: scipy distance_transform_edt, skimage skeletonize_3d
 #   4. scaling series: a tube of about 0.3M, 1M, 3M, 10M voxels in the same scan
 #   5. Google Benchmark micro-benchmarks of the DFB
-#   6. bench/accuracy/run.sh and bench/render/run.sh, when present (their own engineers' scripts)
+#   6. bench/accuracy/run.sh and bench/render/run.sh, when present (their own engineers' scripts;
+#      render's markdown goes into docs/benchmarks.md, accuracy's tables stay in docs/accuracy.md)
 # then bench/report.py writes docs/benchmarks.md (tables + the command behind each).
 # Needs: the build (the Makefile builds first), Debian's /usr/bin/python3 with numpy,
 # scipy, scikit-image (scripts/install-deps.sh). About 5-10 minutes on 2 cores.
@@ -84,9 +85,17 @@ if [[ -x "$MICRO" ]]; then
 fi
 
 log "6/6 accuracy and render benchmarks (when present)"
+# ACCURACY: "docs" when the script rewrote docs/accuracy.md, "build" when it only wrote its
+# own output (BUILD_DIR/accuracy/accuracy.md), "false" when absent or failed.
 ACCURACY=false
 if [[ -f "$ROOT/bench/accuracy/run.sh" ]]; then
-  if run accuracy bash "$ROOT/bench/accuracy/run.sh" "$BUILD" >&2; then ACCURACY=true; else log "accuracy failed"; fi
+  BEFORE=$(stat -c %Y "$ROOT/docs/accuracy.md" 2>/dev/null || echo 0)
+  if run accuracy bash "$ROOT/bench/accuracy/run.sh" "$BUILD" >"$WORK/accuracy.md"; then
+    AFTER=$(stat -c %Y "$ROOT/docs/accuracy.md" 2>/dev/null || echo 0)
+    if [[ "$AFTER" != "$BEFORE" ]]; then ACCURACY=docs; else ACCURACY=build; fi
+  else
+    log "accuracy failed"
+  fi
 fi
 if [[ -f "$ROOT/bench/render/run.sh" ]]; then
   run render bash "$ROOT/bench/render/run.sh" "$BUILD" >"$WORK/render.md" || { log "render benchmark failed"; : >"$WORK/render.md"; }
@@ -109,7 +118,7 @@ except OSError:
 import numpy, scipy, skimage
 json.dump({"date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"), "commit": commit,
            "cpu": cpu, "cores": os.cpu_count(), "mem": f"{mem_kb / 1024 / 1024:.0f} GB",
-           "load_start": l0, "load_end": l1, "accuracy": acc == "true",
+           "load_start": l0, "load_end": l1, "accuracy": acc,
            "peers": f"Python {sys.version.split()[0]}, NumPy {numpy.__version__}, SciPy {scipy.__version__}, scikit-image {skimage.__version__} (Debian packages)"},
           open(out, "w"))
 EOF
