@@ -28,6 +28,14 @@ set(SKELNAV_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
 # Shared data (real scans) used by tests and benchmarks when present.
 set(SKELNAV_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the shared real scans")
 
+# Region::region_index (every DFB, Dijkstra and ray-casting step) popcounts: use the CPU
+# instruction instead of libgcc's software fallback where the target has it.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-mpopcnt SKELNAV_HAS_MPOPCNT)
+if(SKELNAV_HAS_MPOPCNT AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_options(-mpopcnt)
+endif()
+
 include(cmake/skelnav_module.cmake)
 
 add_subdirectory(src)

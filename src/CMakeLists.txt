@@ -12,10 +12,3 @@ skelnav_module(phantom DEPS skelnav_core)
 skelnav_module(skeleton DEPS skelnav_distance)
 skelnav_module(camera DEPS skelnav_skeleton nlohmann_json::nlohmann_json)
 skelnav_module(render DEPS skelnav_camera skelnav_io)
-# The ray caster's region lookups (Region::region_index) popcount per sample: use the CPU
-# instruction instead of libgcc's software fallback where the target has it.
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag(-mpopcnt SKELNAV_HAS_MPOPCNT)
-if(SKELNAV_HAS_MPOPCNT AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  target_compile_options(skelnav_render PRIVATE -mpopcnt)
-endif()
