@@ -36,8 +36,9 @@ command -v ffmpeg >/dev/null || movie="$out/flythrough_frames"
 "$cli" flythrough "$out/colon.nrrd" "${region[@]}" --skeleton "$out/colon.skel.json" --speed 100 --fps 10 \
   --size 256x256 -o "$movie" --force
 
-step "7/7 surface coverage of the fly-through, one direction and both"
-"$cli" coverage "$out/colon.nrrd" "${region[@]}" --skeleton "$out/colon.skel.json" -o "$out/coverage.json" --force
+step "7/7 surface coverage of the fly-through, one direction and both (coarse sampling, to keep the demo short)"
+"$cli" coverage "$out/colon.nrrd" "${region[@]}" --skeleton "$out/colon.skel.json" --speed 100 --fps 2 \
+  --depth-size 128 -o "$out/coverage.json" --force
 
 printf '\nDone. Outputs in %s/:\n' "$out"
 ls -1 "$out"
