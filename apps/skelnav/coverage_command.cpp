@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "skeleton_source.hpp"
 #include "region_options.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/distance/edt_region.hpp"
@@ -67,7 +68,7 @@ void run_coverage(const CoverageCommandOptions& o) {
   say(o.common, loaded.description);
   const Region& region = loaded.region;
   const std::vector<float> dfb = distance_from_boundary_mm(region, ctx);
-  const Skeleton skeleton = o.skeleton.empty() ? skeletonize(region, dfb, {}, ctx) : read_skeleton_json(o.skeleton);
+  const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, region, dfb, ctx);
   const FlightPath path = centerline_flight_path(skeleton, region, dfb);
   const WallSurface surface = extract_wall_surface(region);
   CoverageOptions co;

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "skeleton_source.hpp"
 #include "region_options.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/distance/edt_region.hpp"
@@ -113,7 +114,7 @@ void run_flythrough(const FlythroughOptions& o) {
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
-  const Skeleton skeleton = o.skeleton.empty() ? skeletonize(loaded.region, dfb, {}, ctx) : read_skeleton_json(o.skeleton);
+  const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, loaded.region, dfb, ctx);
   const FlightPath path = centerline_flight_path(skeleton, loaded.region, dfb);
   const std::vector<CameraFrame> frames = fly_through_frames(loaded.region, dfb, path, direction, o.fps, params);
   say(o.common, "flight path " + std::to_string(static_cast<int>(path.length_mm())) + " mm, " +

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "skeleton_source.hpp"
 #include "region_options.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/distance/edt_region.hpp"
@@ -124,11 +125,8 @@ void run_render(const RenderCommandOptions& o) {
   say(o.common, loaded.description);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
   std::optional<Skeleton> skeleton;
-  if (!o.skeleton.empty()) {
-    skeleton = read_skeleton_json(o.skeleton);
-  } else if (o.at_dfs_mm || (!o.no_overlay)) {
-    skeleton = skeletonize(loaded.region, dfb, {}, ctx);
-  }
+  if (!o.skeleton.empty() || o.at_dfs_mm || !o.no_overlay)
+    skeleton = read_or_compute_skeleton(o.skeleton, loaded.region, dfb, ctx);
   std::optional<FlightPath> path;
   if (skeleton && !skeleton->paths.empty()) path = centerline_flight_path(*skeleton, loaded.region, dfb);
   if (o.at_dfs_mm) {

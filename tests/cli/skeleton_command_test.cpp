@@ -135,6 +135,26 @@ TEST(SkeletonCommand, ExistingOutputIsKeptUnlessForced) {
   EXPECT_NO_THROW(read_skeleton_json(dir / "mine.skel.json"));
 }
 
+TEST(SkeletonCommand, NavigationCommandsRefuseASkeletonOfAnotherGrid) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  ASSERT_EQ(testing::run_cli("skeleton " + q(mask) + " --mask " + q(mask) + " -q -o " + q(dir / "u.skel.json")).exit_status, 0);
+  // The same tube on a grid shifted by one voxel.
+  ScalarVolume other = read_scan(mask);
+  other.geometry.origin_mm.x += 1.0;
+  write_volume(other, dir / "other.nrrd");
+  const std::string common = q(dir / "other.nrrd") + " --mask " + q(dir / "other.nrrd") + " --skeleton " + q(dir / "u.skel.json");
+  for (const std::string& cmd : {"render " + common + " --at-dfs 10 -o " + q(dir / "f.png"),
+                                 "flythrough " + common + " -o " + q(dir / "frames"),
+                                 "coverage " + common + " -o " + q(dir / "c.json")}) {
+    const auto r = testing::run_cli(cmd);
+    EXPECT_EQ(r.exit_status, 2) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find("another grid"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "f.png"));
+  EXPECT_FALSE(fs::exists(dir / "c.json"));
+}
+
 TEST(SkeletonCommand, ColonOfTheTotalSegmentatorExample) {
   SKELNAV_REQUIRE_SHARED_DATA("totalsegmentator-example/masks/colon.nii.gz");
   const fs::path dir = testing::scratch_dir();
