@@ -20,7 +20,13 @@ namespace fs = std::filesystem;
 using testing::run_cli;
 using testing::scratch_dir;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+// Built by appending: GCC 12 warns (-Wrestrict, a false positive) on "'" + p.string() + "'" here.
+std::string q(const fs::path& p) {
+  std::string quoted(1, '\'');
+  quoted += p.string();
+  quoted += '\'';
+  return quoted;
+}
 
 TEST(PhantomCli, WritesVolumeMaskAndTruth) {
   const fs::path dir = scratch_dir();
