@@ -123,7 +123,8 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   options.tip_clearance_ratio = o.tip_clearance_ratio;
   options.levels = o.levels;
 
-  Skeleton skeleton = skeletonize(region, dfb, options, ctx);
+  McsTree tree;  // kept only for --save-dfs
+  Skeleton skeleton = skeletonize(region, dfb, options, ctx, o.save_dfs.empty() ? nullptr : &tree);
   stage_mb["skeleton"] = peak_memory_mb();
   if (skeleton.centerline().ijk.size() < 2 && end >= 0)
     throw InputError("--end " + ijk_text(region.scan_ijk_of(end)) + " is not connected to the source inside the region");
@@ -143,11 +144,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
     write_png_rgba8(out(o.preview), image.width, image.height, image.rgba);
   }
   if (!o.save_dfb.empty()) write_volume(scan_sized_field(region, dfb, 0.0f), out(o.save_dfb));
-  if (!o.save_dfs.empty()) {
-    // DFS of every region voxel: rebuild from the centerline's tree source (same tree as above).
-    const McsTree tree = build_mcs_tree(region, dfb, region.region_index_scan_ijk(skeleton.source_ijk), options.edge_cost, ctx);
-    write_volume(scan_sized_field(region, tree.dfs_mm, -1.0f), out(o.save_dfs));
-  }
+  if (!o.save_dfs.empty()) write_volume(scan_sized_field(region, tree.dfs_mm, -1.0f), out(o.save_dfs));
   const double write_s = seconds_since(t0);
 
   if (o.common.quiet) return;

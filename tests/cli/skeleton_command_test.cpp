@@ -73,6 +73,11 @@ TEST(SkeletonCommand, WritesEveryOutputAndASummary) {
   // The DFB on the centerline is the radius written into the skeleton.
   const Index3 mid = s.centerline().ijk[s.centerline().ijk.size() / 2];
   EXPECT_FLOAT_EQ(dfb.at(mid), static_cast<float>(s.centerline().radius_mm[s.centerline().ijk.size() / 2]));
+  // The DFS field holds every voxel's distance from the source: 0 at S, the centerline's at E.
+  const ScalarVolume dfs = read_scan(dir / "dfs.nii.gz");
+  EXPECT_FLOAT_EQ(dfs.at(s.source_ijk), 0.0f);
+  EXPECT_FLOAT_EQ(dfs.at(s.end_ijk), static_cast<float>(s.centerline().dfs_mm.front()));
+  EXPECT_FLOAT_EQ(dfs.at(0, 0, 0), -1.0f);
   const PngPixels png = read_png_rgba8(dir / "u.png");
   EXPECT_GT(png.width, 100);
 }

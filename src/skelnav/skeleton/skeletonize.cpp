@@ -232,7 +232,7 @@ Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_
 }
 
 Skeleton skeletonize(const Region& region, std::span<const float> dfb_mm, const SkeletonOptions& options,
-                     const RunContext& ctx) {
+                     const RunContext& ctx, McsTree* tree_out) {
   assert(!region.empty());
   auto t0 = Clock::now();
   McsTree tree;
@@ -249,6 +249,7 @@ Skeleton skeletonize(const Region& region, std::span<const float> dfb_mm, const 
   skeleton.options["source_side"] = json_string(to_string(options.source_side));
   skeleton.options["source_given"] = options.source ? "true" : "false";
   skeleton.options["end_given"] = options.end ? "true" : "false";
+  if (tree_out) *tree_out = std::move(tree);
   return skeleton;
 }
 

@@ -88,9 +88,10 @@ std::vector<int64_t> trace_to_source(const McsTree& tree, int64_t end);
 /// The whole §2 pipeline: MCS tree, centerline, branches to options.levels.
 /// Timings of each stage go to skeleton.timings_s ("mcs", "centerline", "branches").
 /// The region must be non-empty; voxels not connected to S are ignored (a region is
-/// expected to be one connected component, as the paper assumes).
+/// expected to be one connected component, as the paper assumes). `tree_out`, when
+/// given, receives the MCS tree (e.g. to save every voxel's DFS).
 Skeleton skeletonize(const Region& region, std::span<const float> dfb_mm, const SkeletonOptions& options = {},
-                     const RunContext& ctx = {});
+                     const RunContext& ctx = {}, McsTree* tree_out = nullptr);
 
 /// Same, reusing an MCS tree already built from options.source.
 Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
