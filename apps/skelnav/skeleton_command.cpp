@@ -189,6 +189,11 @@ void run_skeleton(const SkeletonCommandOptions& o) {
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   const double read_s = seconds_since(t0);
   say(o.common, loaded.description);
+  const bool voxel_given = !(o.source_ijk + o.source_mm + o.end_ijk + o.end_mm).empty();
+  if (voxel_given && !loaded.more_regions.empty())
+    throw InputError("--source/--end name voxels of one component, but --all-components selected " +
+                     std::to_string(1 + loaded.more_regions.size()) +
+                     "; drop --all-components, or run once per component without --source/--end");
   // Outputs of further components (--all-components) must be free too.
   for (size_t n = 2; n <= 1 + loaded.more_regions.size(); ++n) {
     std::vector<std::string> more;

@@ -176,6 +176,15 @@ TEST(SkeletonCommand, ColonOfTheTotalSegmentatorExample) {
     EXPECT_GE(radius, 3.0);
     EXPECT_LE(radius, 40.0);
   }
+  // --all-components: one skeleton per component, largest first; a --source cannot serve them all.
+  const std::string all = "skeleton " + q(ct) + " --mask " + q(colon) + " --all-components -q ";
+  ASSERT_EQ(testing::run_cli(all + "-o " + q(dir / "all.skel.json")).exit_status, 0);
+  EXPECT_EQ(read_skeleton_json(dir / "all.skel.json").region_voxels, 54115);
+  EXPECT_EQ(read_skeleton_json(dir / "all.c2.skel.json").region_voxels, 2697);
+  EXPECT_EQ(read_skeleton_json(dir / "all.c3.skel.json").region_voxels, 1076);
+  const auto refused = testing::run_cli(all + "--source 50,60,90 -o " + q(dir / "one.skel.json"));
+  EXPECT_EQ(refused.exit_status, 2) << refused.output;
+  EXPECT_FALSE(fs::exists(dir / "one.skel.json"));
 }
 
 TEST(SkeletonCommand, AirwayTreeOfTheChestCt) {
