@@ -498,6 +498,26 @@ void draw_polyline_depth_tested(FrameBuffers& fb, const CameraBasis& basis, cons
 
 }  // namespace detail
 
+namespace {
+
+// The voxel path zigzags by up to a voxel where the lumen is wide (the paper's cost does
+// not weigh step length); for display only, draw it through a moving average of +-3
+// points, the window shrunk symmetrically at the ends so they stay put.
+std::vector<Vec3> smoothed_for_display(const std::vector<Vec3>& points) {
+  constexpr int64_t kHalfWindow = 3;
+  const int64_t n = static_cast<int64_t>(points.size());
+  std::vector<Vec3> out(points.size());
+  for (int64_t i = 0; i < n; ++i) {
+    const int64_t w = std::min({kHalfWindow, i, n - 1 - i});
+    Vec3 sum;
+    for (int64_t d = -w; d <= w; ++d) sum += points[static_cast<size_t>(i + d)];
+    out[static_cast<size_t>(i)] = sum / static_cast<double>(2 * w + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
 void draw_skeleton_overlay(FrameBuffers& buffers, const Skeleton& skeleton, const CameraPose& pose,
                            const OverlayOptions& overlays) {
   if (buffers.depth_mm.size() != static_cast<size_t>(buffers.image.width) * buffers.image.height) return;
@@ -508,7 +528,7 @@ void draw_skeleton_overlay(FrameBuffers& buffers, const Skeleton& skeleton, cons
       const bool main = path.level == 0;
       if (pass == 0 && (main || !overlays.branches)) continue;
       if (pass == 1 && (!main || !overlays.centerline)) continue;
-      detail::draw_polyline_depth_tested(buffers, basis, path.xyz_mm, overlays.line_width_px,
+      detail::draw_polyline_depth_tested(buffers, basis, smoothed_for_display(path.xyz_mm), overlays.line_width_px,
                                          main ? overlays.centerline_colour : overlays.branch_colour, 0.0);
     }
 }
