@@ -127,6 +127,7 @@ const Glyph& glyph_of(char c) {
 int text_width_px(std::string_view text, int scale) { return static_cast<int>(text.size()) * 6 * std::max(1, scale); }
 
 void draw_text(Image& image, int x, int y, std::string_view text, Rgba8 colour, int scale) {
+  if (text.empty()) return;  // no backing box either (text_width_px is 0)
   scale = std::max(1, scale);
   // Darkened backing box, one glyph cell's margin.
   const int bx0 = x - scale, by0 = y - scale;
