@@ -6,6 +6,7 @@
 // raw frames to Debian's ffmpeg when it is installed; otherwise (or for a folder) PNG frames
 // frame_00000.png, frame_00001.png, ...
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -69,6 +70,25 @@ std::string find_ffmpeg() {
   return "";
 }
 
+// Ignores SIGPIPE while alive: ffmpeg may exit early (e.g. libx264 refuses an odd size), and a
+// write to its pipe must then fail with EPIPE (a clear error, the partial file removed) instead
+// of killing the process with the partial movie left behind.
+class IgnoreSigpipe {
+ public:
+  IgnoreSigpipe() {
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;
+    sigemptyset(&ignore.sa_mask);
+    sigaction(SIGPIPE, &ignore, &previous_);
+  }
+  ~IgnoreSigpipe() { sigaction(SIGPIPE, &previous_, nullptr); }
+  IgnoreSigpipe(const IgnoreSigpipe&) = delete;
+  IgnoreSigpipe& operator=(const IgnoreSigpipe&) = delete;
+
+ private:
+  struct sigaction previous_ {};
+};
+
 std::string shell_quote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -80,6 +100,9 @@ void run_flythrough(const FlythroughOptions& o) {
   const FlyDirection direction = parse_fly_direction(o.direction);
   const bool want_mp4 = full_extension(o.output) == ".mp4";
   std::string ffmpeg = want_mp4 ? find_ffmpeg() : "";
+  if (!ffmpeg.empty() && (width % 2 != 0 || height % 2 != 0))
+    throw InputError("--size " + o.size + ": an MP4 (H.264, yuv420p) needs an even width and height; give an even "
+                     "--size or write PNG frames to a folder instead");
   fs::path frames_dir;
   if (want_mp4) {
     check_outputs({o.output}, o.common);
@@ -147,6 +170,7 @@ void run_flythrough(const FlythroughOptions& o) {
                                   std::to_string(width) + "x" + std::to_string(height) + " -r " + rate +
                                   " -i - -an -c:v libx264 -pix_fmt yuv420p -crf 20 -movflags +faststart " +
                                   shell_quote(tmp.string());
+      const IgnoreSigpipe ignore_sigpipe;
       FILE* pipe = popen(command.c_str(), "w");
       if (!pipe) throw InputError("cannot start ffmpeg (" + ffmpeg + ")");
       bool ok = true;
