@@ -15,5 +15,10 @@ skelnav_test_suite(phantom DEPS skelnav_phantom skelnav_io)
 skelnav_test_suite(skeleton DEPS skelnav_skeleton skelnav_phantom skelnav_segment skelnav_io)
 skelnav_test_suite(camera DEPS skelnav_camera skelnav_phantom skelnav_segment skelnav_io)
 skelnav_test_suite(render DEPS skelnav_render skelnav_phantom skelnav_segment skelnav_io)
+# Stored reference frames of tests/render/reference_frame_test.cpp, rewritten in the source
+# tree when the test runs with SKELNAV_UPDATE_RENDER_REFERENCE=1.
+if(TARGET tests_render)
+  target_compile_definitions(tests_render PRIVATE SKELNAV_RENDER_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/render/data")
+endif()
 skelnav_test_suite(cli DEPS skelnav_io nlohmann_json::nlohmann_json)
 skelnav_test_suite(viewer DEPS skelnav_viewer_testing skelnav_phantom skelnav_io)
