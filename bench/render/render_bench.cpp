@@ -24,6 +24,7 @@
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/phantom/phantom.hpp"
+#include "skelnav/render/empty_space.hpp"
 #include "skelnav/render/flythrough.hpp"
 #include "skelnav/render/render_frame.hpp"
 #include "skelnav/segment/navigable_region.hpp"
@@ -162,7 +163,12 @@ int main(int argc, char** argv) try {
   const double step = 0.5 * std::min({c.scan.geometry.spacing_mm.x, c.scan.geometry.spacing_mm.y,
                                       c.scan.geometry.spacing_mm.z});
   o.sample_step_mm = step;
-  const RenderScene scene{c.scan, c.region, dfb};
+  // Built once per scene and transfer function, as the viewer and fly-through do.
+  const auto space_t0 = std::chrono::steady_clock::now();
+  const EmptySpaceMap space = build_empty_space_map(c.scan, c.region, dfb, o.transfer, ctx);
+  const double space_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - space_t0).count();
+  const RenderScene scene{c.scan, c.region, dfb, nullptr, &space};
 
   std::filesystem::create_directories(args.out);
   const std::filesystem::path volume_path = std::filesystem::path(args.out) / (args.scene + ".mha");
@@ -190,6 +196,7 @@ int main(int argc, char** argv) try {
                      {"specular_power", tf.material.shininess}};
   doc["sample_step_mm"] = step;
   doc["threads"] = args.threads;
+  doc["empty_space_map"] = {{"build_ms", space_ms}, {"bytes", space.memory_bytes()}};
   nlohmann::json timings = nlohmann::json::array();
   for (int size : args.sizes) {
     o.width = o.height = size;
@@ -216,7 +223,7 @@ int main(int argc, char** argv) try {
                   args.threads * 1000.0 / med_cpu);
       timings.push_back({{"size", size}, {"quality", qn}, {"median_ms", med}, {"fps", 1000.0 / med},
                          {"median_cpu_ms", med_cpu}, {"cpu_fps", args.threads * 1000.0 / med_cpu}, {"runs", args.runs},
-                         {"samples", stats.samples}, {"leaps", stats.leaps}, {"rays", stats.rays}});
+                         {"samples", stats.samples}, {"leaps", stats.leaps}, {"skipped", stats.skipped}, {"rays", stats.rays}});
     }
   }
   doc["ours"] = timings;

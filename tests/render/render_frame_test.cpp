@@ -59,16 +59,26 @@ TEST(RenderFrame, SpaceLeapingDoesNotChangeThePixels) {
   for (Vec3 spacing : {Vec3{1, 1, 1}, Vec3{0.7, 0.8, 1.3}}) {
     const auto s = test::make_tube_scene(100, 44, spacing, 13.0);
     const RenderScene with{s.scan, s.region, s.dfb_mm};
-    const RenderScene without{s.scan, s.region, {}};
+    const RenderScene cells_only{s.scan, s.region, {}};
     for (double fov : {60.0, 120.0}) {
       const CameraPose pose = axis_pose(s, 8.0, fov);
       RenderOptions o = small_options(80, 60);
-      const FrameBuffers a = render_frame_buffers(with, pose, o);
-      const FrameBuffers b = render_frame_buffers(without, pose, o);
-      EXPECT_EQ(a.image.rgba, b.image.rgba) << "fov " << fov;
-      EXPECT_EQ(a.depth_mm, b.depth_mm);
-      EXPECT_GT(a.stats.leaps, 0);
-      EXPECT_LT(a.stats.samples * 2, b.stats.samples) << "leaping should save most samples in the lumen";
+      const FrameBuffers both = render_frame_buffers(with, pose, o);
+      const FrameBuffers cells = render_frame_buffers(cells_only, pose, o);
+      o.space_leaping = false;
+      const FrameBuffers none = render_frame_buffers(with, pose, o);
+      EXPECT_EQ(both.image.rgba, none.image.rgba) << "fov " << fov;
+      EXPECT_EQ(both.depth_mm, none.depth_mm);
+      EXPECT_EQ(cells.image.rgba, none.image.rgba) << "fov " << fov;
+      EXPECT_EQ(cells.depth_mm, none.depth_mm);
+      EXPECT_EQ(none.stats.leaps + none.stats.skipped, 0);
+      EXPECT_GT(both.stats.leaps, 0);
+      EXPECT_GT(cells.stats.skipped, 0);
+      EXPECT_EQ(cells.stats.leaps, 0) << "no DFB, no leaps";
+      // Both ways of skipping leave only the samples near the wall.
+      EXPECT_LT(both.stats.samples * 2, none.stats.samples) << "skipping should save most samples in the lumen";
+      EXPECT_EQ(both.stats.samples, cells.stats.samples) << "the same positions are sampled";
+      EXPECT_LT(both.stats.leaps + both.stats.skipped, cells.stats.skipped) << "a leap replaces many steps";
     }
   }
 }

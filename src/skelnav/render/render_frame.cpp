@@ -1,9 +1,9 @@
 // The endoluminal ray caster (see render_frame.hpp for the contract).
 //   1. Validation
-//   2. Frame set-up: camera basis, physical <-> index transforms, opacity-corrected table
-//   3. The ray: leap, sample, classify, shade, composite
+//   2. Frame set-up: camera basis, physical <-> index transforms
 //   4. Frames, interactive quality, pick
 //   5. Skeleton overlay
+// (3., the ray itself, is ray_caster.cpp.)
 
 #include "skelnav/render/render_frame.hpp"
 
@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -143,199 +144,6 @@ bool clip_ray_to_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& h
   return t0 <= t1;
 }
 
-float ScanSampler::sample(double x, double y, double z) const {
-  x = std::clamp(x, 0.0, max_x);
-  y = std::clamp(y, 0.0, max_y);
-  z = std::clamp(z, 0.0, max_z);
-  int64_t i = static_cast<int64_t>(x), j = static_cast<int64_t>(y), k = static_cast<int64_t>(z);
-  const double fx = x - i, fy = y - j, fz = z - k;
-  const int64_t di = i + 1 < nx ? 1 : 0, dj = j + 1 < ny ? nx : 0, dk = k + 1 < nz ? nxy : 0;
-  const float* p = voxels + i + nx * j + nxy * k;
-  const double c00 = p[0] + fx * (p[di] - p[0]);
-  const double c10 = p[dj] + fx * (p[dj + di] - p[dj]);
-  const double c01 = p[dk] + fx * (p[dk + di] - p[dk]);
-  const double c11 = p[dk + dj] + fx * (p[dk + dj + di] - p[dk + dj]);
-  const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-  return static_cast<float>(c0 + fz * (c1 - c0));
-}
-
-ScanSampler make_sampler(const ScalarVolume& scan) {
-  ScanSampler s;
-  s.voxels = scan.voxels.data();
-  s.nx = scan.geometry.dims[0];
-  s.ny = scan.geometry.dims[1];
-  s.nz = scan.geometry.dims[2];
-  s.nxy = s.nx * s.ny;
-  s.max_x = static_cast<double>(s.nx - 1);
-  s.max_y = static_cast<double>(s.ny - 1);
-  s.max_z = static_cast<double>(s.nz - 1);
-  return s;
-}
-
-RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options, int width,
-                     int height, double step_factor)
-    : scene_(scene), options_(options), basis_(make_camera_basis(pose, width, height)),
-      xf_(make_index_transform(scene.scan.geometry)), sampler_(make_sampler(scene.scan)) {
-  const Geometry& g = scene.scan.geometry;
-  const double min_spacing = std::min({g.spacing_mm.x, g.spacing_mm.y, g.spacing_mm.z});
-  step_mm_ = (options.sample_step_mm > 0 ? options.sample_step_mm : 0.5 * min_spacing) * step_factor;
-  const double diagonal = norm(g.spacing_mm);
-  shade_reuse_mm_ = min_spacing;
-  margin_mm_ = options.leap_margin_mm > 0 ? options.leap_margin_mm : 1.5 * diagonal;
-  leaping_ = options.space_leaping && !scene.dfb_mm.empty() && !scene.region.empty() &&
-             static_cast<int64_t>(scene.dfb_mm.size()) == scene.region.size();
-  box_min_ = to_vec3(scene.region.box_min_ijk());
-  eye_ijk_ = xf_.point(basis_.eye_mm);
-  // Opacity corrected for the step: alpha = 1 - (1 - opacity)^(step / unit distance).
-  const TransferFunction& tf = options.transfer;
-  table_.resize(tf.table.size());
-  const double exponent = step_mm_ / tf.unit_distance_mm;
-  for (size_t i = 0; i < tf.table.size(); ++i) {
-    const auto& e = tf.table[i];
-    const double a = e[3] >= 1 ? 1.0 : 1.0 - std::pow(1.0 - e[3], exponent);
-    table_[i] = {e[0], e[1], e[2], static_cast<float>(a)};
-  }
-  first_opaque_hu_ = tf.first_opaque_hu;
-  max_t_ = options.max_distance_mm > 0 ? options.max_distance_mm : std::numeric_limits<double>::infinity();
-  lo_ = {-0.5, -0.5, -0.5};
-  hi_ = {g.dims[0] - 0.5, g.dims[1] - 0.5, g.dims[2] - 0.5};
-  // Light and material; specular * (n.l)^shininess tabulated over n.l in [0, 1].
-  material_ = tf.material;
-  specular_table_.resize(kSpecularTable);
-  for (int i = 0; i < kSpecularTable; ++i)
-    specular_table_[static_cast<size_t>(i)] =
-        material_.specular * std::pow(static_cast<double>(i) / (kSpecularTable - 1), static_cast<double>(material_.shininess));
-}
-
-// ---- 3. The ray -------------------------------------------------------------------------------
-
-RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats) const {
-  RayResult out;
-  out.depth_mm = std::numeric_limits<float>::infinity();
-  const Vec3 d = xf_.vector(dir_mm);  // index units per mm along the ray
-  double t0 = 0, t1 = max_t_;
-  ++stats.rays;
-  if (!clip_ray_to_box(eye_ijk_, d, lo_, hi_, t0, t1)) return out;
-  const TransferFunction& tf = options_.transfer;
-  const double step = step_mm_;
-  const double hit_alpha = options_.hit_alpha, stop_alpha = options_.early_termination_alpha;
-  const Region& region = scene_.region;
-  const float* dfb = scene_.dfb_mm.data();
-  double r = 0, g = 0, b = 0, a = 0;
-  // Samples at t = k * step + phase (k integer): the same positions with or without leaping.
-  // phase starts at 0 and is reset at each transparent -> opaque transition (surface
-  // refinement below), so the samples through a thin wall do not depend on where the fixed
-  // grid happens to fall (which would draw wood-grain rings on the wall).
-  double phase = 0;
-  double shade_t = -std::numeric_limits<double>::infinity(), lit = 1, spec = 0;  // last shading computed
-  int64_t k = static_cast<int64_t>(std::ceil(t0 / step));
-  int64_t k_end = static_cast<int64_t>(std::floor(t1 / step));
-  bool prev_transparent = true;   // the sample at k - 1 (or the leap before it) was empty
-  bool prev_known = false;        // prev_hu holds the value at k - 1
-  float prev_hu = 0;
-  while (k <= k_end) {
-    const double t = k * step + phase;
-    if (t > t1) break;
-    const Vec3 p = eye_ijk_ + d * t;
-    if (leaping_) {
-      const Vec3 q = p - box_min_;
-      // Nearest voxel; truncation equals rounding for q >= -0.5, and below that both land on
-      // box voxels outside the region (the box has at least one voxel of padding).
-      const int64_t ri = region.region_index_box_ijk(static_cast<int64_t>(q.x + 0.5), static_cast<int64_t>(q.y + 0.5),
-                                                     static_cast<int64_t>(q.z + 0.5));
-      if (ri >= 0) {
-        const double leap = dfb[ri] - margin_mm_;
-        if (leap >= step) {
-          k += static_cast<int64_t>(leap / step);
-          ++stats.leaps;
-          prev_known = false;
-          prev_transparent = true;
-          continue;
-        }
-      }
-    }
-    float hu = sampler_.sample(p.x, p.y, p.z);
-    ++stats.samples;
-    if (hu >= first_opaque_hu_ && prev_transparent && k > 0 && std::isfinite(first_opaque_hu_)) {
-      // Entering the opaque range: find the crossing of first_opaque_hu between the previous
-      // sample and this one (bisection), and restart the sample grid half a step past it.
-      const double ta = t - step;
-      float hu_a = prev_hu;
-      if (!prev_known) {
-        const Vec3 pa = eye_ijk_ + d * ta;
-        hu_a = sampler_.sample(pa.x, pa.y, pa.z);
-        ++stats.samples;
-      }
-      if (hu_a < first_opaque_hu_ && ta >= t0) {
-        double lo = ta, hi = t;
-        for (int it = 0; it < 5; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          const Vec3 pm = eye_ijk_ + d * mid;
-          (sampler_.sample(pm.x, pm.y, pm.z) >= first_opaque_hu_ ? hi : lo) = mid;
-        }
-        stats.samples += 5;
-        const double t_new = 0.5 * (lo + hi) + 0.5 * step;
-        phase = t_new - k * step;
-        k_end = static_cast<int64_t>(std::floor((t1 - phase) / step));
-        prev_transparent = false;
-        continue;  // sample at k with the new phase (t_new)
-      }
-    }
-    prev_hu = hu;
-    prev_known = true;
-    prev_transparent = true;
-    if (hu >= first_opaque_hu_) {
-      float tt = (hu - tf.hu_min) * tf.table_scale;
-      tt = tt < 0 ? 0 : (tt > TransferFunction::kTableSize - 1 ? TransferFunction::kTableSize - 1 : tt);
-      const auto& e = table_[static_cast<size_t>(tt + 0.5f)];
-      const double alpha = e[3];
-      if (alpha > 0) {
-        prev_transparent = false;
-        double cr = e[0], cg = e[1], cb = e[2];
-        if (options_.shading && std::isfinite(shade_t) && (t - shade_t < shade_reuse_mm_ || (1 - a) * alpha < 0.02)) {
-          // Reuse the shading computed less than a voxel back along this ray (or for a sample
-          // that contributes under 2%): the wall's normal hardly turns within a voxel.
-        } else if (options_.shading) {
-          shade_t = t;
-          const Vec3 grad_ijk{sampler_.sample(p.x + 1, p.y, p.z) - sampler_.sample(p.x - 1, p.y, p.z),
-                              sampler_.sample(p.x, p.y + 1, p.z) - sampler_.sample(p.x, p.y - 1, p.z),
-                              sampler_.sample(p.x, p.y, p.z + 1) - sampler_.sample(p.x, p.y, p.z - 1)};
-          const Vec3 grad = xf_.gradient_to_mm(grad_ijk);
-          const double gn = norm(grad);
-          lit = material_.ambient + material_.diffuse;
-          spec = 0;
-          if (gn > 1e-6) {
-            const double ndotl = std::min(1.0, std::abs(dot(grad, dir_mm)) / gn);  // headlight: light along the view ray
-            lit = material_.ambient + material_.diffuse * ndotl;
-            spec = specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5)];
-          }
-        }
-        if (options_.shading) {
-          cr = cr * lit + spec;
-          cg = cg * lit + spec;
-          cb = cb * lit + spec;
-        }
-        const double w = (1 - a) * alpha;
-        r += w * cr;
-        g += w * cg;
-        b += w * cb;
-        a += w;
-        if (a >= hit_alpha && !std::isfinite(out.depth_mm)) out.depth_mm = static_cast<float>(t);
-        if (a >= stop_alpha) {
-          ++stats.terminated;
-          break;
-        }
-      }
-    }
-    ++k;
-  }
-  out.r = r;
-  out.g = g;
-  out.b = b;
-  out.a = a;
-  return out;
-}
-
 }  // namespace detail
 
 // ---- 4. Frames, interactive quality, pick ---------------------------------------------------------
@@ -345,33 +153,48 @@ namespace {
 uint8_t to_byte(double v) { return static_cast<uint8_t>(std::clamp(v * 255.0 + 0.5, 0.0, 255.0)); }
 
 FrameBuffers cast_frame(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options, int width,
-                        int height, double step_factor, const RunContext& ctx) {
-  const detail::RayCaster caster(scene, pose, options, width, height, step_factor);
+                        int height, double step_factor, const EmptySpaceMap* empty_space, const RunContext& ctx) {
+  const detail::RayCaster caster(scene, pose, options, width, height, step_factor, empty_space);
   FrameBuffers fb;
   fb.image = Image(width, height, options.background);
   fb.depth_mm.assign(static_cast<size_t>(width) * height, std::numeric_limits<float>::infinity());
-  std::vector<RenderStats> row_stats(static_cast<size_t>(height));
+  constexpr int kTile = 16, kBundle = 4;
+  const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
+  std::vector<RenderStats> tile_stats(static_cast<size_t>(tiles_x) * tiles_y);
   const double bg_r = options.background.r / 255.0, bg_g = options.background.g / 255.0,
                bg_b = options.background.b / 255.0;
-  parallel_for(ctx, 0, height, [&](int64_t y) {
-    RenderStats& st = row_stats[static_cast<size_t>(y)];
-    for (int x = 0; x < width; ++x) {
-      const Vec3 dir = caster.basis().ray(x + 0.5, y + 0.5);
-      const detail::RayResult res = caster.cast(dir, st);
-      const double rest = 1 - res.a;
-      const size_t pix = static_cast<size_t>(x) + static_cast<size_t>(width) * static_cast<size_t>(y);
-      uint8_t* q = &fb.image.rgba[4 * pix];
-      q[0] = to_byte(res.r + rest * bg_r);
-      q[1] = to_byte(res.g + rest * bg_g);
-      q[2] = to_byte(res.b + rest * bg_b);
-      q[3] = 255;
-      fb.depth_mm[pix] = res.depth_mm;
-    }
+  parallel_for(ctx, 0, static_cast<int64_t>(tile_stats.size()), [&](int64_t tile) {
+    RenderStats& st = tile_stats[static_cast<size_t>(tile)];
+    const int x0 = static_cast<int>(tile % tiles_x) * kTile, y0 = static_cast<int>(tile / tiles_x) * kTile;
+    // Bundles of kBundle x kBundle neighbouring rays share their first DFB leaps.
+    for (int by = y0; by < std::min(height, y0 + kTile); by += kBundle)
+      for (int bx = x0; bx < std::min(width, x0 + kTile); bx += kBundle) {
+        const int bx1 = std::min(width, bx + kBundle), by1 = std::min(height, by + kBundle);
+        const Vec3 axis = caster.basis().ray(0.5 * (bx + bx1), 0.5 * (by + by1));
+        double spread = 0;
+        for (int y = by; y < by1; ++y)
+          for (int x = bx; x < bx1; ++x) spread = std::max(spread, norm(caster.basis().ray(x + 0.5, y + 0.5) - axis));
+        const int64_t k_start = caster.bundle_start(axis, spread * (1 + 1e-6), st);
+        for (int y = by; y < by1; ++y)
+          for (int x = bx; x < bx1; ++x) {
+            const Vec3 dir = caster.basis().ray(x + 0.5, y + 0.5);
+            const detail::RayResult res = caster.cast(dir, st, k_start);
+            const double rest = 1 - res.a;
+            const size_t pix = static_cast<size_t>(x) + static_cast<size_t>(width) * static_cast<size_t>(y);
+            uint8_t* q = &fb.image.rgba[4 * pix];
+            q[0] = to_byte(res.r + rest * bg_r);
+            q[1] = to_byte(res.g + rest * bg_g);
+            q[2] = to_byte(res.b + rest * bg_b);
+            q[3] = 255;
+            fb.depth_mm[pix] = res.depth_mm;
+          }
+      }
   });
-  for (const RenderStats& st : row_stats) {
+  for (const RenderStats& st : tile_stats) {
     fb.stats.rays += st.rays;
     fb.stats.samples += st.samples;
     fb.stats.leaps += st.leaps;
+    fb.stats.skipped += st.skipped;
     fb.stats.terminated += st.terminated;
   }
   return fb;
@@ -383,11 +206,17 @@ FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& po
                                   const RunContext& ctx) {
   validate_render_options(options);
   validate_pose(scene.scan, pose);
+  std::optional<EmptySpaceMap> own_space;
+  const EmptySpaceMap* space = scene.empty_space;
+  if (!space && options.space_leaping) {
+    own_space = build_empty_space_map(scene.scan, scene.region, scene.dfb_mm, options.transfer, ctx);
+    space = &*own_space;
+  }
   FrameBuffers fb;
   if (options.quality == RenderQuality::interactive && options.interactive_downscale > 1) {
     const int ds = options.interactive_downscale;
     const int w = std::max(1, (options.width + ds - 1) / ds), h = std::max(1, (options.height + ds - 1) / ds);
-    FrameBuffers low = cast_frame(scene, pose, options, w, h, 2.0, ctx);
+    FrameBuffers low = cast_frame(scene, pose, options, w, h, 2.0, space, ctx);
     fb.image = resize_bilinear(low.image, options.width, options.height);
     fb.depth_mm.resize(static_cast<size_t>(options.width) * options.height);
     for (int y = 0; y < options.height; ++y)
@@ -398,7 +227,7 @@ FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& po
       }
     fb.stats = low.stats;
   } else {
-    fb = cast_frame(scene, pose, options, options.width, options.height, 1.0, ctx);
+    fb = cast_frame(scene, pose, options, options.width, options.height, 1.0, space, ctx);
   }
   if (options.draw_overlays) {
     if (scene.skeleton) draw_skeleton_overlay(fb, *scene.skeleton, pose, options.overlays);
@@ -439,7 +268,7 @@ std::optional<Vec3> pick_point_mm(const RenderScene& scene, const CameraPose& po
                                   double x_px, double y_px) {
   validate_render_options(options);
   validate_pose(scene.scan, pose);
-  const detail::RayCaster caster(scene, pose, options, options.width, options.height, 1.0);
+  const detail::RayCaster caster(scene, pose, options, options.width, options.height, 1.0, scene.empty_space);
   RenderStats st;
   const Vec3 dir = caster.basis().ray(x_px, y_px);
   const detail::RayResult res = caster.cast(dir, st);

@@ -15,17 +15,23 @@
 // ray can jump without coming within a voxel cell of any non-region voxel, so it jumps (to
 // the last sample position of the fixed step grid before that distance, so the samples taken
 // are exactly those the ray would take without leaping); within the margin of the wall it
-// samples every step. The default margin (1.5 voxel diagonals) makes this exact as long as the
+// steps on. The default margin (1.5 voxel diagonals) makes this exact as long as the
 // region's voxels are transparent under the transfer function (air lumen with the
 // endoluminal/biopsy presets); a region holding opaque values (e.g. tagged fluid inside a
 // mask) would be seen through — pass an empty dfb_mm to disable leaping.
+// Empty-space skipping: a sample position whose trilinear cell has all 8 corners below the
+// transfer function's first non-transparent HU is stepped over without sampling (exact for
+// any transfer function). Both come from an EmptySpaceMap (empty_space.hpp), built once per
+// scene; options.space_leaping = false turns both off.
 //
 // Depth: for every pixel, the distance along the ray (mm) where the accumulated opacity first
 // reaches hit_alpha (infinity if never): used to hide overlays behind the wall and to pick.
 //
-// Threads: rows in parallel (parallel_for); every pixel depends only on its own ray, so the
-// output is identical for any ctx.threads. Cost: O(pixels * samples per ray); with leaping a
-// ray in the lumen costs O(log(distance) + wall samples). Memory: the image + depth.
+// Threads: 16 x 16 pixel tiles in parallel (parallel_for; neighbouring rays share cache
+// lines); every pixel depends only on its own ray, so the output is identical for any
+// ctx.threads. Cost: O(pixels * samples per ray); with leaping a ray in the lumen costs
+// O(log(distance) + wall samples). Memory: the image + depth (+ the EmptySpaceMap when the
+// scene brings none).
 
 #include <cstdint>
 #include <limits>
@@ -38,6 +44,7 @@
 #include "skelnav/core/region.hpp"
 #include "skelnav/core/run_context.hpp"
 #include "skelnav/core/volume.hpp"
+#include "skelnav/render/empty_space.hpp"
 #include "skelnav/render/image.hpp"
 #include "skelnav/render/transfer_function.hpp"
 #include "skelnav/skeleton/skeleton.hpp"
@@ -50,6 +57,10 @@ struct RenderScene {
   const Region& region;                 // navigable region on the scan's grid
   std::span<const float> dfb_mm = {};   // DFB per region voxel (distance/edt_region.hpp); empty: no leaping
   const Skeleton* skeleton = nullptr;   // for overlays; nullptr: none
+  /// What the rays may skip, built once for this scan, region, DFB and transfer function
+  /// (empty_space.hpp) and reused for every frame; nullptr: render_frame builds one per frame
+  /// (one pass over the region's box), pick_point_mm skips nothing.
+  const EmptySpaceMap* empty_space = nullptr;
 };
 
 enum class RenderQuality {
@@ -76,7 +87,7 @@ struct RenderOptions {
   int interactive_downscale = 2;
   TransferFunction transfer = preset_transfer_function(TransferPreset::endoluminal);
   bool shading = true;
-  /// Space leaping inside the region (needs scene.dfb_mm).
+  /// Space leaping inside the region (needs scene.dfb_mm) and transparent-cell skipping.
   bool space_leaping = true;
   /// Safety distance to the wall kept by a leap (mm); 0: 1.5 voxel diagonals (|spacing| * 1.5), the
   /// bound that makes leaping exact: a sample whose trilinear cell touches a non-region voxel
@@ -98,6 +109,7 @@ struct RenderStats {
   int64_t rays = 0;
   int64_t samples = 0;       // trilinear scan samples classified
   int64_t leaps = 0;         // DFB jumps taken
+  int64_t skipped = 0;       // sample positions stepped over in transparent cells
   int64_t terminated = 0;    // rays stopped by early termination
 };
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "skelnav/render/empty_space.hpp"
 #include "skelnav/render/render_frame.hpp"
 
 namespace skelnav::detail {
@@ -38,8 +39,8 @@ bool clip_ray_to_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& h
 struct ScanSampler {
   const float* voxels = nullptr;
   int64_t nx = 0, ny = 0, nz = 0, nxy = 0;
-  double max_x = 0, max_y = 0, max_z = 0;
-  float sample(double x, double y, double z) const;
+  float max_x = 0, max_y = 0, max_z = 0;
+  float sample(float x, float y, float z) const;
 };
 ScanSampler make_sampler(const ScalarVolume& scan);
 
@@ -48,28 +49,40 @@ struct RayResult {
   float depth_mm = 0;                 // hit distance, +inf for none
 };
 
+/// Casts the rays of one frame (ray_caster.cpp). empty_space: what may be skipped (nullptr or
+/// options.space_leaping off: nothing; its transparent cells are used only when they were
+/// built for options.transfer's first opaque HU). Thread safe: cast() is const.
 class RayCaster {
  public:
   RayCaster(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options, int width, int height,
-            double step_factor);
-  RayResult cast(const Vec3& dir_mm, RenderStats& stats) const;
+            double step_factor, const EmptySpaceMap* empty_space);
+  /// The ray from the eye along dir_mm (unit, mm), starting at sample k_start (the samples
+  /// before it known to be transparent, e.g. from bundle_start).
+  RayResult cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_start = 0) const;
+  /// A sample index every ray within `spread` (|dir - axis_dir_mm|, unit vectors) of the axis
+  /// may start from: DFB leaps along the axis, shrunk so that they are safe for all of them.
+  /// 0 without leaping or with the camera outside the scan.
+  int64_t bundle_start(const Vec3& axis_dir_mm, double spread, RenderStats& stats) const;
   const CameraBasis& basis() const { return basis_; }
   double step_mm() const { return step_mm_; }
 
  private:
-  const RenderScene& scene_;
   const RenderOptions& options_;
   CameraBasis basis_;
   IndexTransform xf_;
   ScanSampler sampler_;
-  double step_mm_ = 1, margin_mm_ = 1, max_t_ = 0, shade_reuse_mm_ = 1;
-  bool leaping_ = false;
-  Vec3 box_min_, eye_ijk_, lo_, hi_;
+  double step_mm_ = 1, max_t_ = 0, leap_margin_mm_ = 0;
+  float shade_reuse_mm_ = 1;
+  Vec3 eye_ijk_, lo_, hi_;
   std::vector<std::array<float, 4>> table_;
-  float first_opaque_hu_ = 0;
+  float table_hu_min_ = 0, table_scale_ = 1, first_opaque_hu_ = 0;
+  const EmptySpaceMap* space_ = nullptr;
+  Index3 box_min_{0, 0, 0}, box_dims_{0, 0, 0};
+  bool leaping_ = false, skipping_cells_ = false;
+  std::array<int32_t, 256> leap_steps_{};  // whole steps a leap may take, per leap_quanta value
   PhongMaterial material_;
   static constexpr int kSpecularTable = 1024;
-  std::vector<double> specular_table_;
+  std::vector<float> specular_table_;
 };
 
 /// Draws a 3-D polyline as splatted disks, depth tested against fb.depth_mm; where hidden, it is

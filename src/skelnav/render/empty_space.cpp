@@ -1,0 +1,114 @@
+// Leap grid and transparent cells (see empty_space.hpp).
+
+#include "skelnav/render/empty_space.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/core/parallel.hpp"
+
+namespace skelnav {
+namespace {
+
+constexpr int64_t kVoxelsPerTask = 1 << 16;
+
+void fill_leap_quanta(EmptySpaceMap& map, const Region& region, std::span<const float> dfb_mm, const RunContext& ctx) {
+  const Index3& b = map.brick_dims;
+  map.leap_quanta.assign(static_cast<size_t>(64 * b[0] * b[1] * b[2]), 0);
+  const int64_t n = region.size();
+  const double per_quantum = 1.0 / map.quantum_mm;
+  parallel_for(ctx, 0, (n + kVoxelsPerTask - 1) / kVoxelsPerTask, [&](int64_t task) {
+    const int64_t end = std::min(n, (task + 1) * kVoxelsPerTask);
+    for (int64_t r = task * kVoxelsPerTask; r < end; ++r) {
+      const double quanta = std::floor(std::max(0.0, static_cast<double>(dfb_mm[static_cast<size_t>(r)])) * per_quantum);
+      const Index3 ijk = region.box_ijk_of(r);
+      map.leap_quanta[static_cast<size_t>(64 * map.brick_of(ijk[0], ijk[1], ijk[2]) +
+                                          EmptySpaceMap::in_brick(ijk[0], ijk[1], ijk[2]))] =
+          static_cast<uint8_t>(std::min(255.0, quanta));
+    }
+  });
+}
+
+}  // namespace
+
+void update_transparent_cells(EmptySpaceMap& map, const ScalarVolume& scan, const TransferFunction& transfer,
+                              const RunContext& ctx) {
+  map.first_opaque_hu = transfer.first_opaque_hu;
+  map.transparent_cells.clear();
+  if (!std::isfinite(transfer.first_opaque_hu)) return;
+  const Geometry& g = scan.geometry;
+  const int64_t nx = map.box_dims[0], ny = map.box_dims[1], nz = map.box_dims[2];
+  const int64_t words = (nx + 63) / 64;
+  // A value counts as below only with room for the rounding of a trilinear combination.
+  const float below_hu = transfer.first_opaque_hu - 1e-3f * (1.0f + std::abs(transfer.first_opaque_hu));
+  // Pass 1: bit per box voxel, set when the scan voxel lies below (never for voxels off the scan).
+  std::vector<uint64_t> below(static_cast<size_t>(words * ny * nz), 0);
+  parallel_for(ctx, 0, nz, [&](int64_t k) {
+    const int64_t sk = k + map.box_min_ijk[2];
+    if (sk < 0 || sk >= g.dims[2]) return;
+    for (int64_t j = 0; j < ny; ++j) {
+      const int64_t sj = j + map.box_min_ijk[1];
+      if (sj < 0 || sj >= g.dims[1]) continue;
+      uint64_t* row = &below[static_cast<size_t>((j + ny * k) * words)];
+      const float* voxels = &scan.voxels[static_cast<size_t>(g.linear_index(0, sj, sk))];
+      const int64_t i0 = std::max<int64_t>(0, -map.box_min_ijk[0]);
+      const int64_t i1 = std::min<int64_t>(nx, g.dims[0] - map.box_min_ijk[0]);
+      for (int64_t i = i0; i < i1; ++i)
+        if (voxels[i + map.box_min_ijk[0]] < below_hu) row[i >> 6] |= uint64_t{1} << (i & 63);
+    }
+  });
+  // Pass 2: a cell is transparent when its 8 corners are below: AND of 4 rows, then of x and x + 1.
+  std::vector<uint64_t> cells(below.size(), 0);
+  parallel_for(ctx, 0, nz - 1, [&](int64_t k) {
+    for (int64_t j = 0; j + 1 < ny; ++j) {
+      const uint64_t* r00 = &below[static_cast<size_t>((j + ny * k) * words)];
+      const uint64_t* r10 = r00 + words;
+      const uint64_t* r01 = r00 + ny * words;
+      const uint64_t* r11 = r01 + words;
+      uint64_t* out = &cells[static_cast<size_t>((j + ny * k) * words)];
+      for (int64_t w = 0; w < words; ++w) {
+        const uint64_t here = r00[w] & r10[w] & r01[w] & r11[w];
+        const uint64_t next = w + 1 < words ? r00[w + 1] & r10[w + 1] & r01[w + 1] & r11[w + 1] : 0;
+        out[w] = here & ((here >> 1) | (next << 63));
+      }
+      // The last x layer has no x + 1 corner in the box.
+      out[(nx - 1) >> 6] &= ~(uint64_t{1} << ((nx - 1) & 63));
+    }
+  });
+  // Pass 3: rows of 4 cells (a nibble of a row word) into the bricks' words.
+  const Index3& bd = map.brick_dims;
+  map.transparent_cells.assign(static_cast<size_t>(bd[0] * bd[1] * bd[2]), 0);
+  parallel_for(ctx, 0, bd[2], [&](int64_t bk) {
+    for (int64_t k = 4 * bk; k < std::min(nz, 4 * bk + 4); ++k)
+      for (int64_t j = 0; j < ny; ++j) {
+        const uint64_t* row = &cells[static_cast<size_t>((j + ny * k) * words)];
+        uint64_t* bricks = &map.transparent_cells[static_cast<size_t>(bd[0] * ((j >> 2) + bd[1] * bk))];
+        const int shift = EmptySpaceMap::in_brick(0, j, k);
+        for (int64_t bi = 0; bi < bd[0]; ++bi) {
+          const uint64_t nibble = (row[(4 * bi) >> 6] >> ((4 * bi) & 63)) & 0xF;
+          bricks[bi] |= nibble << shift;
+        }
+      }
+  });
+}
+
+EmptySpaceMap build_empty_space_map(const ScalarVolume& scan, const Region& region, std::span<const float> dfb_mm,
+                                    const TransferFunction& transfer, const RunContext& ctx) {
+  if (!dfb_mm.empty() && static_cast<int64_t>(dfb_mm.size()) != region.size()) {
+    throw InputError("the distance field has " + std::to_string(dfb_mm.size()) + " values but the region has " +
+                     std::to_string(region.size()) + " voxels; compute the DFB of this region");
+  }
+  EmptySpaceMap map;
+  map.box_min_ijk = region.box_min_ijk();
+  map.box_dims = region.box_dims();
+  for (int a = 0; a < 3; ++a) map.brick_dims[a] = (map.box_dims[a] + 3) / 4;
+  if (region.empty()) return map;
+  const Vec3& s = scan.geometry.spacing_mm;
+  map.quantum_mm = 0.25 * std::min({s.x, s.y, s.z});
+  if (!dfb_mm.empty()) fill_leap_quanta(map, region, dfb_mm, ctx);
+  update_transparent_cells(map, scan, transfer, ctx);
+  return map;
+}
+
+}  // namespace skelnav

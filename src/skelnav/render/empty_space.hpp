@@ -1,0 +1,74 @@
+#pragma once
+// What the ray caster may skip without sampling, precomputed once per scene and transfer
+// function and reused for every frame (the viewer and fly-through build it once).
+//
+// Two grids over the region's box (Region::box_min_ijk(), Region::box_dims()):
+//  * leap_quanta, one byte per box voxel: floor(DFB / quantum_mm) of the region voxel (capped
+//    at 255), 0 for box voxels outside the region. The ray caster turns it into a jump along
+//    the ray (DFB minus its safety margin), the paper's distance field put to work. Transfer
+//    function independent.
+//  * transparent_cells, one bit per box cell: cell (i, j, k) spans voxels i..i+1, j..j+1,
+//    k..k+1, and its bit is set when all 8 corner values lie below the transfer function's
+//    first non-transparent HU. A trilinear sample inside such a cell is a convex combination
+//    of its corners, so it is transparent: the ray caster steps over it without sampling, and
+//    the frame is exactly the one it would render without the bits. Cells with a corner on
+//    the box's last layer or outside the scan are never marked.
+//
+// Cost: one pass over the box (bits: one compare per voxel, then 64 cells per word
+// operation); memory: 1 byte + 1 bit per box voxel (rounded up to whole bricks) (the box is the region's bounding box
+// plus padding, so this follows the region's extent, not the scan's). Identical output for
+// any ctx.threads.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "skelnav/core/region.hpp"
+#include "skelnav/core/run_context.hpp"
+#include "skelnav/core/volume.hpp"
+#include "skelnav/render/transfer_function.hpp"
+
+namespace skelnav {
+
+struct EmptySpaceMap {
+  // Both grids are stored in bricks of 4 x 4 x 4 (one cache line of leap bytes, one 64-bit word
+  // of cell bits), bricks x fastest, so the neighbours a ray or its neighbouring rays touch
+  // next are in memory already fetched. brick_dims = ceil(box_dims / 4).
+  Index3 box_min_ijk{0, 0, 0};  // scan index of box voxel (0, 0, 0)
+  Index3 box_dims{0, 0, 0};
+  Index3 brick_dims{0, 0, 0};
+  double quantum_mm = 0;                    // leap_quanta unit: a quarter of the smallest spacing
+  std::vector<uint8_t> leap_quanta;         // 64 per brick; empty: no DFB given (no leaping)
+  float first_opaque_hu = 0;                // the transfer function's, for which the bits hold
+  std::vector<uint64_t> transparent_cells;  // one word per brick; empty: none marked
+
+  /// Position of box voxel or cell (i, j, k) (box coordinates, in range) in the brick layout.
+  int64_t brick_of(int64_t i, int64_t j, int64_t k) const {
+    return (i >> 2) + brick_dims[0] * ((j >> 2) + brick_dims[1] * (k >> 2));
+  }
+  static int in_brick(int64_t i, int64_t j, int64_t k) { return static_cast<int>((i & 3) | (j & 3) << 2 | (k & 3) << 4); }
+  uint8_t leap_at(int64_t i, int64_t j, int64_t k) const {
+    return leap_quanta[static_cast<size_t>(64 * brick_of(i, j, k) + in_brick(i, j, k))];
+  }
+  bool cell_transparent(int64_t i, int64_t j, int64_t k) const {
+    return (transparent_cells[static_cast<size_t>(brick_of(i, j, k))] >> in_brick(i, j, k)) & 1u;
+  }
+
+  bool has_leaps() const { return !leap_quanta.empty(); }
+  bool has_transparent_cells() const { return !transparent_cells.empty(); }
+  /// Bytes held (for memory reports).
+  int64_t memory_bytes() const {
+    return static_cast<int64_t>(leap_quanta.size() + 8 * transparent_cells.size());
+  }
+};
+
+/// Builds both grids (transparent cells only when transfer.first_opaque_hu is finite). dfb_mm: DFB per region voxel (distance/edt_region.hpp), or empty for
+/// no leap grid. Throws InputError when dfb_mm is neither empty nor one value per region voxel.
+EmptySpaceMap build_empty_space_map(const ScalarVolume& scan, const Region& region, std::span<const float> dfb_mm,
+                                    const TransferFunction& transfer, const RunContext& ctx = {});
+
+/// Re-marks the transparent cells for another transfer function (the leap grid is kept).
+void update_transparent_cells(EmptySpaceMap& map, const ScalarVolume& scan, const TransferFunction& transfer,
+                              const RunContext& ctx = {});
+
+}  // namespace skelnav

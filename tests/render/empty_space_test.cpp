@@ -1,0 +1,141 @@
+// EmptySpaceMap against brute force: every transparent-cell bit equals "all 8 corners below the
+// first opaque HU", every leap byte equals floor(DFB / quantum), on random scans whose region box
+// reaches past the scan's border; and a region holding opaque values is still rendered exactly.
+
+#include "skelnav/render/empty_space.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "render_fixtures.hpp"
+#include "skelnav/core/error.hpp"
+#include "skelnav/distance/edt_region.hpp"
+#include "skelnav/render/render_frame.hpp"
+
+namespace skelnav {
+namespace {
+
+struct RandomScene {
+  ScalarVolume scan;
+  Region region;
+  std::vector<float> dfb_mm;
+};
+
+// Air blobs (-1000 HU) in tissue with noise; the region = the air voxels, padded by 2 so the
+// box crosses the scan border where air touches it.
+RandomScene random_scene(unsigned seed, Index3 dims, Vec3 spacing) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> noise(-60.0f, 60.0f);
+  Geometry g;
+  g.dims = dims;
+  g.spacing_mm = spacing;
+  RandomScene s;
+  s.scan = ScalarVolume(g);
+  MaskVolume mask(g, 0);
+  const Vec3 centre{dims[0] * 0.45, dims[1] * 0.55, dims[2] * 0.5};
+  for (int64_t k = 0; k < dims[2]; ++k)
+    for (int64_t j = 0; j < dims[1]; ++j)
+      for (int64_t i = 0; i < dims[0]; ++i) {
+        const Vec3 d = Vec3{static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)} - centre;
+        const bool air = norm(d) < dims[0] * 0.35 + 2.0 * std::sin(0.9 * i + 0.4 * j);
+        s.scan.at(i, j, k) = (air ? -1000.0f : 30.0f) + noise(rng);
+        mask.at(i, j, k) = air;
+      }
+  s.region = Region::from_mask(mask, 2);
+  s.dfb_mm = distance_from_boundary_mm(s.region);
+  return s;
+}
+
+TEST(EmptySpaceMap, CellsAndLeapsMatchBruteForce) {
+  const TransferFunction tf = preset_transfer_function(TransferPreset::endoluminal);
+  ASSERT_TRUE(std::isfinite(tf.first_opaque_hu));
+  for (unsigned seed : {1u, 2u}) {
+    const RandomScene s = random_scene(seed, {37, 29, 23}, {0.8, 0.7, 1.2});
+    const EmptySpaceMap map = build_empty_space_map(s.scan, s.region, s.dfb_mm, tf);
+    const Index3 b = s.region.box_dims(), lo = s.region.box_min_ijk();
+    const Geometry& g = s.scan.geometry;
+    ASSERT_TRUE(map.has_leaps());
+    ASSERT_TRUE(map.has_transparent_cells());
+    int64_t transparent = 0, opaque = 0;
+    for (int64_t k = 0; k < b[2]; ++k)
+      for (int64_t j = 0; j < b[1]; ++j)
+        for (int64_t i = 0; i < b[0]; ++i) {
+          bool below = i + 1 < b[0] && j + 1 < b[1] && k + 1 < b[2];
+          for (int c = 0; c < 8 && below; ++c) {
+            const Index3 v{lo[0] + i + (c & 1), lo[1] + j + ((c >> 1) & 1), lo[2] + k + ((c >> 2) & 1)};
+            below = g.contains(v) && s.scan.at(v) < tf.first_opaque_hu;
+          }
+          ASSERT_EQ(map.cell_transparent(i, j, k), below) << "cell " << i << "," << j << "," << k;
+          (below ? transparent : opaque) += 1;
+          const int64_t r = s.region.region_index_box_ijk(i, j, k);
+          const int expected = r < 0 ? 0 : static_cast<int>(std::min(255.0, std::floor(s.dfb_mm[r] / map.quantum_mm)));
+          ASSERT_EQ(map.leap_at(i, j, k), expected) << "voxel " << i << "," << j << "," << k;
+        }
+    EXPECT_GT(transparent, 100);
+    EXPECT_GT(opaque, 100);
+  }
+}
+
+TEST(EmptySpaceMap, AnotherTransferFunctionRemarksTheCells) {
+  const RandomScene s = random_scene(3, {24, 20, 18}, {1, 1, 1});
+  EmptySpaceMap map = build_empty_space_map(s.scan, s.region, s.dfb_mm, preset_transfer_function(TransferPreset::endoluminal));
+  const std::vector<uint8_t> leaps = map.leap_quanta;
+  const TransferFunction bone = preset_transfer_function(TransferPreset::bone);
+  update_transparent_cells(map, s.scan, bone);
+  EXPECT_EQ(map.first_opaque_hu, bone.first_opaque_hu);
+  EXPECT_EQ(map.leap_quanta, leaps);
+  // Under the bone preset every voxel here (<= 90 HU) is transparent except on the last layers.
+  EXPECT_TRUE(map.cell_transparent(3, 3, 3));
+}
+
+TEST(EmptySpaceMap, WrongDfbSizeIsAnInputError) {
+  const RandomScene s = random_scene(4, {16, 16, 16}, {1, 1, 1});
+  std::vector<float> short_dfb(s.dfb_mm.begin(), s.dfb_mm.end() - 1);
+  EXPECT_THROW(build_empty_space_map(s.scan, s.region, short_dfb, preset_transfer_function(TransferPreset::endoluminal)),
+               InputError);
+}
+
+TEST(EmptySpaceMap, PrebuiltMapGivesTheSameFrameAndOpaqueContentStaysVisible) {
+  auto s = test::make_tube_scene(90, 40, {0.9, 0.9, 1.1}, 12.0);
+  // A block of opaque tissue inside the region (e.g. tagged fluid under a mask): DFB leaping would
+  // fly through it, so the DFB is left out; transparent-cell skipping must still see it.
+  for (int k = 17; k < 23; ++k)
+    for (int j = 17; j < 23; ++j)
+      for (int i = 50; i < 54; ++i) s.scan.at(i, j, k) = 60.0f;
+  CameraPose pose;
+  pose.position_mm = s.axis_point_mm + Vec3{20, 0, 0};
+  pose.view = {1, 0.2, 0.1};
+  pose.up = {0, 0, 1};
+  for (TransferPreset preset : {TransferPreset::biopsy, TransferPreset::bone, TransferPreset::soft, TransferPreset::endoluminal}) {
+    RenderOptions o;
+    o.width = 64;
+    o.height = 48;
+    o.transfer = preset_transfer_function(preset);
+    const EmptySpaceMap map = build_empty_space_map(s.scan, s.region, {}, o.transfer);
+    const FrameBuffers skipped = render_frame_buffers(RenderScene{s.scan, s.region, {}, nullptr, &map}, pose, o);
+    o.space_leaping = false;
+    const FrameBuffers plain = render_frame_buffers(RenderScene{s.scan, s.region, {}}, pose, o);
+    EXPECT_EQ(skipped.image.rgba, plain.image.rgba) << transfer_preset_name(preset);
+    EXPECT_EQ(skipped.depth_mm, plain.depth_mm) << transfer_preset_name(preset);
+  }
+  pose.view = {1, 0, 0};
+  RenderOptions o;
+  o.width = 64;
+  o.height = 48;
+  const EmptySpaceMap map = build_empty_space_map(s.scan, s.region, {}, o.transfer);
+  const FrameBuffers skipped = render_frame_buffers(RenderScene{s.scan, s.region, {}, nullptr, &map}, pose, o);
+  o.space_leaping = false;
+  const FrameBuffers plain = render_frame_buffers(RenderScene{s.scan, s.region, {}}, pose, o);
+  EXPECT_EQ(skipped.image.rgba, plain.image.rgba);
+  EXPECT_EQ(skipped.depth_mm, plain.depth_mm);
+  EXPECT_GT(skipped.stats.skipped, 0);
+  // The block is ~25 mm ahead on the axis: the centre pixel hits it, not the far end cap.
+  const float centre_depth = plain.depth_mm[static_cast<size_t>(24 * 64 + 32)];
+  EXPECT_LT(centre_depth, 30.0f);
+  EXPECT_GT(centre_depth, 15.0f);
+}
+
+}  // namespace
+}  // namespace skelnav
