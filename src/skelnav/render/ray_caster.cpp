@@ -173,9 +173,9 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_star
       // Box coordinates shifted by one so that truncation is floor for positions >= -1.
       const float qx = px - bx0 + 1.0f, qy = py - by0 + 1.0f, qz = pz - bz0 + 1.0f;
       if (leaping_) {
-        // Nearest voxel (truncation rounds for q >= 0.5; below, the index is off the box).
-        const int64_t i = static_cast<int64_t>(qx - 0.5f) - 1, j = static_cast<int64_t>(qy - 0.5f) - 1,
-                      kk = static_cast<int64_t>(qz - 0.5f) - 1;
+        // Nearest voxel (truncation rounds for q >= -0.5; below, the index is off the box).
+        const int64_t i = static_cast<int64_t>(qx + 0.5f) - 1, j = static_cast<int64_t>(qy + 0.5f) - 1,
+                      kk = static_cast<int64_t>(qz + 0.5f) - 1;
         if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
             static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz)) {
           const int32_t n = leap_steps_[space_->leap_at(i, j, kk)];
