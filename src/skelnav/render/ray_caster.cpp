@@ -33,6 +33,26 @@ float ScanSampler::sample(float x, float y, float z) const {
   return c0 + fz * (c1 - c0);
 }
 
+Vec3 ScanSampler::central_gradient(float x, float y, float z) const {
+  if (!(x >= 1 && y >= 1 && z >= 1 && x < max_x - 1 && y < max_y - 1 && z < max_z - 1)) {
+    return {sample(x + 1, y, z) - sample(x - 1, y, z), sample(x, y + 1, z) - sample(x, y - 1, z),
+            sample(x, y, z + 1) - sample(x, y, z - 1)};
+  }
+  // Away from the border the six samples share their cell offsets and weights.
+  const int64_t i = static_cast<int64_t>(x), j = static_cast<int64_t>(y), k = static_cast<int64_t>(z);
+  const float fx = x - static_cast<float>(i), fy = y - static_cast<float>(j), fz = z - static_cast<float>(k);
+  const float* base = voxels + i + nx * j + nxy * k;
+  auto at = [&](const float* p) {
+    const float c00 = p[0] + fx * (p[1] - p[0]);
+    const float c10 = p[nx] + fx * (p[nx + 1] - p[nx]);
+    const float c01 = p[nxy] + fx * (p[nxy + 1] - p[nxy]);
+    const float c11 = p[nxy + nx] + fx * (p[nxy + nx + 1] - p[nxy + nx]);
+    const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+    return c0 + fz * (c1 - c0);
+  };
+  return {at(base + 1) - at(base - 1), at(base + nx) - at(base - nx), at(base + nxy) - at(base - nxy)};
+}
+
 ScanSampler make_sampler(const ScalarVolume& scan) {
   ScanSampler s;
   s.voxels = scan.voxels.data();
@@ -127,6 +147,9 @@ int64_t RayCaster::bundle_start(const Vec3& axis_dir_mm, double spread, RenderSt
   return k;
 }
 
+constexpr int64_t kLeapRecheckSteps = 4;
+constexpr int kRefineEvaluations = 2;
+
 // ---- 4. The ray ----------------------------------------------------------------------------
 
 RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_start) const {
@@ -164,6 +187,7 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_star
   bool prev_transparent = true;  // the sample at k - 1 was empty (or skipped as empty)
   bool prev_known = false;       // prev_hu holds the value at k - 1
   float prev_hu = 0;
+  int64_t next_leap_check = 0;
   auto at = [&](float t) { return sampler_.sample(ex + dx * t, ey + dy * t, ez + dz * t); };
   while (k <= k_end) {
     const float t = static_cast<float>(k) * step + phase;
@@ -172,7 +196,7 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_star
     if (space_) {
       // Box coordinates shifted by one so that truncation is floor for positions >= -1.
       const float qx = px - bx0 + 1.0f, qy = py - by0 + 1.0f, qz = pz - bz0 + 1.0f;
-      if (leaping_) {
+      if (leaping_ && k >= next_leap_check) {
         // Nearest voxel (truncation rounds for q >= -0.5; below, the index is off the box).
         const int64_t i = static_cast<int64_t>(qx + 0.5f) - 1, j = static_cast<int64_t>(qy + 0.5f) - 1,
                       kk = static_cast<int64_t>(qz + 0.5f) - 1;
@@ -187,6 +211,9 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_star
             continue;
           }
         }
+        // Too near the wall to leap: the DFB grows by at most a step per step, so look again
+        // only a few steps on (leaps are optional; this only saves lookups).
+        next_leap_check = k + kLeapRecheckSteps;
       }
       if (skipping_cells_) {
         const int64_t i = static_cast<int64_t>(qx) - 1, j = static_cast<int64_t>(qy) - 1, kk = static_cast<int64_t>(qz) - 1;
@@ -213,11 +240,11 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_star
           hu_a = at(ta);
           ++samples;
         }
-        // Regula falsi with the Illinois correction: three evaluations reach about 1/100 of
-        // a step on the smooth trilinear profile (bisection needs seven).
+        // Regula falsi with the Illinois correction: two evaluations reach about 1/50 of a
+        // step on the smooth trilinear profile (bisection needs six).
         float lo = ta, hi = t, f_lo = hu_a - foh, f_hi = hu - foh;
         int side = 0;
-        for (int it = 0; it < 3; ++it) {
+        for (int it = 0; it < kRefineEvaluations; ++it) {
           const float denom = f_hi - f_lo;
           float mid = denom > 0 ? hi - f_hi * (hi - lo) / denom : 0.5f * (lo + hi);
           mid = std::min(std::max(mid, lo), hi);
@@ -234,7 +261,7 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_star
             side = 1;
           }
         }
-        samples += 3;
+        samples += kRefineEvaluations;
         const float denom = f_hi - f_lo;
         const float crossing = denom > 0 ? hi - f_hi * (hi - lo) / denom : 0.5f * (lo + hi);
         const float t_new = std::min(std::max(crossing, lo), hi) + 0.5f * step;
@@ -261,10 +288,7 @@ RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_star
           // skip it for a sample contributing under 2%: the wall's normal hardly turns within
           // a voxel.)
           shade_t = t;
-          const Vec3 grad_ijk{sampler_.sample(px + 1, py, pz) - sampler_.sample(px - 1, py, pz),
-                              sampler_.sample(px, py + 1, pz) - sampler_.sample(px, py - 1, pz),
-                              sampler_.sample(px, py, pz + 1) - sampler_.sample(px, py, pz - 1)};
-          const Vec3 grad = xf_.gradient_to_mm(grad_ijk);
+          const Vec3 grad = xf_.gradient_to_mm(sampler_.central_gradient(px, py, pz));
           const float gx = static_cast<float>(grad.x), gy = static_cast<float>(grad.y), gz = static_cast<float>(grad.z);
           const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
           lit = material_.ambient + material_.diffuse;
