@@ -23,6 +23,7 @@
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/skeleton_json.hpp"
 #include "skelnav/render/flythrough.hpp"
+#include "skelnav/render/empty_space.hpp"
 #include "skelnav/render/render_frame.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 #include "subcommands.hpp"
@@ -142,7 +143,9 @@ void run_flythrough(const FlythroughOptions& o) {
   const std::vector<CameraFrame> frames = fly_through_frames(loaded.region, dfb, path, direction, o.fps, params);
   say(o.common, "flight path " + std::to_string(static_cast<int>(path.length_mm())) + " mm, " +
                     std::to_string(frames.size()) + " frames (" + std::string(fly_direction_name(direction)) + ")");
-  const RenderScene scene{loaded.scan, loaded.region, dfb, &skeleton};
+  // What the rays may skip, built once for all frames.
+  const EmptySpaceMap empty_space = build_empty_space_map(loaded.scan, loaded.region, dfb, options.transfer, ctx);
+  const RenderScene scene{loaded.scan, loaded.region, dfb, &skeleton, &empty_space};
 
   const auto t0 = std::chrono::steady_clock::now();
   auto render_one = [&](size_t i) {

@@ -61,8 +61,9 @@ Navigator make_navigator(const Scene& scene, const NavigatorSettings& settings, 
     nav.camera.direction = PathDirection::away_from_source;
   }
   nav.transfer = preset_transfer_function(settings.preset);
+  nav.empty_space = build_empty_space_map(scene.scan, scene.region, scene.dfb_mm, nav.transfer, ctx);
   nav.findings.scan = scene.input;
-  nav.overview = make_overview_panel(render_scene(scene), settings.overview_size, settings.overview_size, ctx);
+  nav.overview = make_overview_panel(render_scene(nav), settings.overview_size, settings.overview_size, ctx);
   return nav;
 }
 
@@ -88,7 +89,7 @@ void handle_event(Navigator& nav, const ViewerEvent& e) {
       const CameraPose pose = camera_pose(nav.camera, nav.params);
       const RenderOptions o = frame_options(nav, true);
       const double x_px = (e.x + 1) / 2 * o.width, y_px = (1 - e.y) / 2 * o.height;
-      const auto hit = pick_point_mm(render_scene(scene), pose, o, x_px, y_px);
+      const auto hit = pick_point_mm(render_scene(nav), pose, o, x_px, y_px);
       if (!hit) {
         nav.message = "no wall under the cursor (the ray left the scan)";
         break;
@@ -109,6 +110,7 @@ void handle_event(Navigator& nav, const ViewerEvent& e) {
     case EventType::kPreset:
       nav.transfer = preset_transfer_function(parse_transfer_preset(e.text));
       nav.settings.preset = parse_transfer_preset(e.text);
+      update_transparent_cells(nav.empty_space, nav.scene->scan, nav.transfer);
       nav.dirty = true;
       break;
     case EventType::kJumpToFinding: {
@@ -173,7 +175,7 @@ void render_views(Navigator& nav, bool force_full, const RunContext& ctx) {
   const bool unchanged = nav.frame_pose && same_pose(*nav.frame_pose, pose) && !nav.dirty;
   if (!(unchanged && (nav.times.full_quality || !full))) {
     const auto t0 = std::chrono::steady_clock::now();
-    nav.frame = render_frame_buffers(render_scene(scene), pose, frame_options(nav, full), ctx);
+    nav.frame = render_frame_buffers(render_scene(nav), pose, frame_options(nav, full), ctx);
     nav.times.render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     nav.times.full_quality = full;
     nav.frame_pose = pose;

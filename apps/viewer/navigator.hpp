@@ -21,6 +21,7 @@
 #include "overview.hpp"
 #include "scene.hpp"
 #include "skelnav/camera/camera_model.hpp"
+#include "skelnav/render/empty_space.hpp"
 #include "skelnav/render/render_frame.hpp"
 #include "skelnav/render/transfer_function.hpp"
 #include "slices.hpp"
@@ -56,6 +57,7 @@ struct Navigator {
   Findings findings;
   int measure_a = -1, measure_b = -1;   // finding indices measured against each other
   TransferFunction transfer;
+  EmptySpaceMap empty_space;         // what rays may skip, for `transfer` (kept in step with it)
   // views
   FrameBuffers frame;                // the last endoscopic frame (RGBA + depth)
   std::optional<CameraPose> frame_pose;  // pose of `frame`; nullopt: none yet
@@ -76,8 +78,10 @@ Navigator make_navigator(const Scene& scene, const NavigatorSettings& settings, 
 
 /// The camera world of the scene (references into it).
 inline CameraWorld camera_world(const Scene& scene) { return CameraWorld{scene.region, scene.dfb_mm, scene.path}; }
-inline RenderScene render_scene(const Scene& scene) {
-  return RenderScene{scene.scan, scene.region, scene.dfb_mm, &scene.skeleton};
+/// The render scene with the navigator's empty-space map (built once, not per frame).
+inline RenderScene render_scene(const Navigator& nav) {
+  const Scene& scene = *nav.scene;
+  return RenderScene{scene.scan, scene.region, scene.dfb_mm, &scene.skeleton, &nav.empty_space};
 }
 
 // --- events --------------------------------------------------------------------------

@@ -18,6 +18,20 @@ namespace skelnav::detail {
 // ---- 1. Trilinear sampler ------------------------------------------------------------------
 
 float ScanSampler::sample(float x, float y, float z) const {
+  if (!(x >= 0 && y >= 0 && z >= 0 && x < max_x && y < max_y && z < max_z)) return sample_clamped(x, y, z);
+  // Inside the grid (the usual case): the cell's 8 corners exist, no clamping.
+  const int64_t i = static_cast<int32_t>(x), j = static_cast<int32_t>(y), k = static_cast<int32_t>(z);
+  const float fx = x - static_cast<float>(i), fy = y - static_cast<float>(j), fz = z - static_cast<float>(k);
+  const float* p = voxels + i + nx * j + nxy * k;
+  const float c00 = p[0] + fx * (p[1] - p[0]);
+  const float c10 = p[nx] + fx * (p[nx + 1] - p[nx]);
+  const float c01 = p[nxy] + fx * (p[nxy + 1] - p[nxy]);
+  const float c11 = p[nxy + nx] + fx * (p[nxy + nx + 1] - p[nxy + nx]);
+  const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+  return c0 + fz * (c1 - c0);
+}
+
+float ScanSampler::sample_clamped(float x, float y, float z) const {
   x = std::min(std::max(x, 0.0f), max_x);
   y = std::min(std::max(y, 0.0f), max_y);
   z = std::min(std::max(z, 0.0f), max_z);
@@ -147,7 +161,7 @@ int64_t RayCaster::bundle_start(const Vec3& axis_dir_mm, double spread, RenderSt
   return k;
 }
 
-constexpr int64_t kLeapRecheckSteps = 4;
+constexpr int64_t kLeapRecheckSteps = 2;
 constexpr int kRefineEvaluations = 2;
 
 // ---- 4. The ray ----------------------------------------------------------------------------

@@ -41,6 +41,7 @@ struct ScanSampler {
   int64_t nx = 0, ny = 0, nz = 0, nxy = 0;
   float max_x = 0, max_y = 0, max_z = 0;
   float sample(float x, float y, float z) const;
+  float sample_clamped(float x, float y, float z) const;  // any position; sample() calls it at the border
   /// (sample(x + 1) - sample(x - 1), ... y, ... z): the central-difference gradient in index units, x2.
   Vec3 central_gradient(float x, float y, float z) const;
 };
