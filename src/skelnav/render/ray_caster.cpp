@@ -5,7 +5,8 @@
 //   1. Trilinear sampler
 //   2. Per-frame set-up: opacity-corrected table, leap table, light
 //   3. A bundle of rays: a common start for neighbouring rays
-//   4. The ray: leap, skip transparent cells, sample, refine the surface, shade, composite
+//   4. The ray: leap, skip transparent cells, sample, refine the surface, shade, composite;
+//      several rays marched in turn
 
 #include <algorithm>
 #include <cmath>
@@ -103,6 +104,9 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   table_hu_min_ = tf.hu_min;
   table_scale_ = tf.table_scale;
   first_opaque_hu_ = tf.first_opaque_hu;
+  refine_ = std::isfinite(first_opaque_hu_);
+  hit_alpha_ = static_cast<float>(options.hit_alpha);
+  stop_alpha_ = static_cast<float>(options.early_termination_alpha);
   max_t_ = options.max_distance_mm > 0 ? options.max_distance_mm : std::numeric_limits<double>::infinity();
   lo_ = {-0.5, -0.5, -0.5};
   hi_ = {g.dims[0] - 0.5, g.dims[1] - 0.5, g.dims[2] - 0.5};
@@ -161,185 +165,269 @@ int64_t RayCaster::bundle_start(const Vec3& axis_dir_mm, double spread, RenderSt
   return k;
 }
 
-constexpr int64_t kLeapRecheckSteps = 2;
+constexpr int64_t kLeapRecheckSteps = 4;
 constexpr int kRefineEvaluations = 2;
 
 // ---- 4. The ray ----------------------------------------------------------------------------
+// A ray is a small state (RayMarch) advanced one sample position at a time by step(), so that
+// cast_many() can advance several rays in turn: one ray mostly waits on the memory and float
+// latencies of its own previous step, and the processor overlaps the independent steps of
+// the others. Each ray's arithmetic is the same whichever rays it is marched with.
 
-RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_start) const {
-  RayResult out;
-  out.depth_mm = std::numeric_limits<float>::infinity();
+bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
+  m = RayMarch{};
   const Vec3 d = xf_.vector(dir_mm);  // index units per mm along the ray
   double t0 = 0, t1 = max_t_;
-  ++stats.rays;
-  if (!clip_ray_to_box(eye_ijk_, d, lo_, hi_, t0, t1)) return out;
-  const float ex = static_cast<float>(eye_ijk_.x), ey = static_cast<float>(eye_ijk_.y),
-              ez = static_cast<float>(eye_ijk_.z);
-  const float dx = static_cast<float>(d.x), dy = static_cast<float>(d.y), dz = static_cast<float>(d.z);
-  const float view_x = static_cast<float>(dir_mm.x), view_y = static_cast<float>(dir_mm.y),
-              view_z = static_cast<float>(dir_mm.z);
+  if (!clip_ray_to_box(eye_ijk_, d, lo_, hi_, t0, t1)) return false;
+  m.ex = static_cast<float>(eye_ijk_.x);
+  m.ey = static_cast<float>(eye_ijk_.y);
+  m.ez = static_cast<float>(eye_ijk_.z);
+  m.dx = static_cast<float>(d.x);
+  m.dy = static_cast<float>(d.y);
+  m.dz = static_cast<float>(d.z);
+  m.view_x = static_cast<float>(dir_mm.x);
+  m.view_y = static_cast<float>(dir_mm.y);
+  m.view_z = static_cast<float>(dir_mm.z);
+  m.t0 = static_cast<float>(t0);
+  m.t1 = t1;
+  m.end_t = static_cast<float>(t1);
+  m.k = std::max(k_start, static_cast<int64_t>(std::ceil(t0 / step_mm_)));
+  m.k_end = static_cast<int64_t>(std::floor(t1 / step_mm_));
+  return m.k <= m.k_end;
+}
+
+float RayCaster::sample_at(const RayMarch& m, float t) const {
+  return sampler_.sample(m.ex + m.dx * t, m.ey + m.dy * t, m.ez + m.dz * t);
+}
+
+// One sample position of the ray: a leap, a skipped transparent cell, or a sample (with the
+// surface refinement, shading and compositing it may need). Sets m.done at the end.
+// Samples at t = k * step + phase (k integer): the same positions with or without skipping.
+// phase starts at 0 and is reset at each transparent -> opaque transition (surface
+// refinement), so the samples through a thin wall do not depend on where the fixed grid
+// happens to fall (which would draw wood-grain rings on the wall).
+inline void RayCaster::step(RayMarch& m) const {
+  // Leap and step over transparent cells until a position needs a sample; the loop keeps
+  // its state in locals (registers), as most positions of a ray end here.
   const float step = static_cast<float>(step_mm_);
-  const float end_t = static_cast<float>(t1);
-  const float hit_alpha = static_cast<float>(options_.hit_alpha);
-  const float stop_alpha = static_cast<float>(options_.early_termination_alpha);
-  const bool shading = options_.shading;
-  const float foh = first_opaque_hu_;
-  const bool refine = std::isfinite(foh);
+  int64_t k = m.k, next_leap_check = m.next_leap_check;
+  const int64_t k_end = m.k_end;
+  const float ex = m.ex, ey = m.ey, ez = m.ez, dx = m.dx, dy = m.dy, dz = m.dz, phase = m.phase, end_t = m.end_t;
+  float t = 0, px = 0, py = 0, pz = 0;
+  const uint8_t* leap_quanta = space_ ? space_->leap_quanta.data() : nullptr;
+  const uint64_t* cells = space_ ? space_->transparent_cells.data() : nullptr;
   const int64_t bnx = box_dims_[0], bny = box_dims_[1], bnz = box_dims_[2];
-  const float bx0 = static_cast<float>(box_min_[0]), by0 = static_cast<float>(box_min_[1]),
-              bz0 = static_cast<float>(box_min_[2]);
-  int64_t samples = 0, leaps = 0, skipped = 0;
-  float r = 0, g = 0, b = 0, a = 0;
-  // Samples at t = k * step + phase (k integer): the same positions with or without skipping.
-  // phase starts at 0 and is reset at each transparent -> opaque transition (surface
-  // refinement below), so the samples through a thin wall do not depend on where the fixed
-  // grid happens to fall (which would draw wood-grain rings on the wall).
-  float phase = 0;
-  float shade_t = -std::numeric_limits<float>::infinity(), lit = 1, spec = 0;  // last shading computed
-  int64_t k = std::max(k_start, static_cast<int64_t>(std::ceil(t0 / step_mm_)));
-  int64_t k_end = static_cast<int64_t>(std::floor(t1 / step_mm_));
-  bool prev_transparent = true;  // the sample at k - 1 was empty (or skipped as empty)
-  bool prev_known = false;       // prev_hu holds the value at k - 1
-  float prev_hu = 0;
-  int64_t next_leap_check = 0;
-  auto at = [&](float t) { return sampler_.sample(ex + dx * t, ey + dy * t, ez + dz * t); };
+  const int64_t brx = space_ ? space_->brick_dims[0] : 0, bry = space_ ? space_->brick_dims[1] : 0;
+  const int64_t bx = box_min_[0], by = box_min_[1], bz = box_min_[2];
+  int64_t leaps = 0, skipped = 0;
+  bool sample_here = false;
   while (k <= k_end) {
-    const float t = static_cast<float>(k) * step + phase;
+    t = static_cast<float>(k) * step + phase;
     if (t > end_t) break;
-    const float px = ex + dx * t, py = ey + dy * t, pz = ez + dz * t;
-    if (space_) {
-      // Box coordinates shifted by one so that truncation is floor for positions >= -1.
-      const float qx = px - bx0 + 1.0f, qy = py - by0 + 1.0f, qz = pz - bz0 + 1.0f;
-      if (leaping_ && k >= next_leap_check) {
-        // Nearest voxel (truncation rounds for q >= -0.5; below, the index is off the box).
-        const int64_t i = static_cast<int64_t>(qx + 0.5f) - 1, j = static_cast<int64_t>(qy + 0.5f) - 1,
-                      kk = static_cast<int64_t>(qz + 0.5f) - 1;
-        if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
-            static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz)) {
-          const int32_t n = leap_steps_[space_->leap_at(i, j, kk)];
-          if (n > 0) {
-            k += n;
-            ++leaps;
-            prev_known = false;
-            prev_transparent = true;
-            continue;
-          }
-        }
-        // Too near the wall to leap: the DFB grows by at most a step per step, so look again
-        // only a few steps on (leaps are optional; this only saves lookups).
-        next_leap_check = k + kLeapRecheckSteps;
-      }
-      if (skipping_cells_) {
-        const int64_t i = static_cast<int64_t>(qx) - 1, j = static_cast<int64_t>(qy) - 1, kk = static_cast<int64_t>(qz) - 1;
-        if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
-            static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz) && space_->cell_transparent(i, j, kk)) {
-          ++k;
-          ++skipped;
-          prev_known = false;
-          prev_transparent = true;
+    px = ex + dx * t;
+    py = ey + dy * t;
+    pz = ez + dz * t;
+    if (!space_) {
+      sample_here = true;
+      break;
+    }
+    if (leaping_ && k >= next_leap_check) {
+      // Nearest voxel (box coordinates; positions are >= -0.5, so truncation rounds).
+      const int64_t i = static_cast<int64_t>(px + 0.5f) - bx, j = static_cast<int64_t>(py + 0.5f) - by,
+                    kk = static_cast<int64_t>(pz + 0.5f) - bz;
+      if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
+          static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz)) {
+        const int64_t brick = (i >> 2) + brx * ((j >> 2) + bry * (kk >> 2));
+        const int32_t n = leap_steps_[leap_quanta[64 * brick + EmptySpaceMap::in_brick(i, j, kk)]];
+        if (n > 0) {
+          k += n;
+          ++leaps;
           continue;
         }
       }
+      // Too near the wall to leap: the DFB grows by at most a step per step, so look again
+      // only a few steps on (leaps are optional; this only saves lookups).
+      next_leap_check = k + kLeapRecheckSteps;
     }
-    const float hu = sampler_.sample(px, py, pz);
-    ++samples;
-    if (refine && hu >= foh && prev_transparent && k > 0) {
-      // Entering the opaque range: find the crossing of first_opaque_hu between the previous
-      // sample and this one, and restart the sample grid half a step past it. A previous
-      // position that was leapt or stepped over is known to lie below first_opaque_hu.
-      const float ta = static_cast<float>(k - 1) * step + phase;  // as the sample at k - 1 was placed
-      float hu_a = prev_known ? prev_hu : foh - 1;
-      if (hu_a < foh && ta >= static_cast<float>(t0)) {
-        if (!prev_known) {
-          hu_a = at(ta);
-          ++samples;
-        }
-        // Regula falsi with the Illinois correction: two evaluations reach about 1/50 of a
-        // step on the smooth trilinear profile (bisection needs six).
-        float lo = ta, hi = t, f_lo = hu_a - foh, f_hi = hu - foh;
-        int side = 0;
-        for (int it = 0; it < kRefineEvaluations; ++it) {
-          const float denom = f_hi - f_lo;
-          float mid = denom > 0 ? hi - f_hi * (hi - lo) / denom : 0.5f * (lo + hi);
-          mid = std::min(std::max(mid, lo), hi);
-          const float f_mid = at(mid) - foh;
-          if (f_mid >= 0) {
-            hi = mid;
-            f_hi = f_mid;
-            if (side == -1) f_lo *= 0.5f;
-            side = -1;
-          } else {
-            lo = mid;
-            f_lo = f_mid;
-            if (side == 1) f_hi *= 0.5f;
-            side = 1;
-          }
-        }
-        samples += kRefineEvaluations;
-        const float denom = f_hi - f_lo;
-        const float crossing = denom > 0 ? hi - f_hi * (hi - lo) / denom : 0.5f * (lo + hi);
-        const float t_new = std::min(std::max(crossing, lo), hi) + 0.5f * step;
-        phase = t_new - static_cast<float>(k) * step;
-        k_end = static_cast<int64_t>(std::floor((t1 - phase) / step_mm_));
-        prev_transparent = false;
-        continue;  // sample at k with the new phase (t_new)
+    if (skipping_cells_ && px >= 0 && py >= 0 && pz >= 0) {
+      // The cell the sampler will interpolate in: it truncates the same floats.
+      const int64_t i = static_cast<int64_t>(static_cast<int32_t>(px)) - bx,
+                    j = static_cast<int64_t>(static_cast<int32_t>(py)) - by,
+                    kk = static_cast<int64_t>(static_cast<int32_t>(pz)) - bz;
+      if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
+          static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz) &&
+          ((cells[(i >> 2) + brx * ((j >> 2) + bry * (kk >> 2))] >> EmptySpaceMap::in_brick(i, j, kk)) & 1u)) {
+        ++k;
+        ++skipped;
+        continue;
       }
     }
-    prev_hu = hu;
-    prev_known = true;
-    prev_transparent = true;
-    if (hu >= foh) {
-      float tt = (hu - table_hu_min_) * table_scale_;
-      tt = tt < 0 ? 0 : (tt > TransferFunction::kTableSize - 1 ? TransferFunction::kTableSize - 1 : tt);
-      const auto& e = table_[static_cast<size_t>(tt + 0.5f)];
-      const float alpha = e[3];
-      if (alpha > 0) {
-        prev_transparent = false;
-        float cr = e[0], cg = e[1], cb = e[2];
-        const bool shaded_before = shade_t > -std::numeric_limits<float>::infinity();
-        if (shading && !(shaded_before && (t - shade_t < shade_reuse_mm_ || (1 - a) * alpha < 0.02f))) {
+    sample_here = true;
+    break;
+  }
+  if (leaps + skipped > 0) {
+    m.prev_known = false;
+    m.prev_transparent = true;
+  }
+  m.k = k;
+  m.next_leap_check = next_leap_check;
+  m.leaps += leaps;
+  m.skipped += skipped;
+  if (!sample_here) {
+    m.done = true;
+    return;
+  }
+  const float foh = first_opaque_hu_;
+  const float hu = sampler_.sample(px, py, pz);
+  ++m.samples;
+  if (refine_ && hu >= foh && m.prev_transparent && m.k > 0) {
+    // Entering the opaque range: find the crossing of first_opaque_hu between the previous
+    // sample and this one, and restart the sample grid half a step past it.
+    const float ta = static_cast<float>(m.k - 1) * step + m.phase;  // as the sample at k - 1 was placed
+    // A previous position that was leapt or stepped over lies below first_opaque_hu.
+    float hu_a = m.prev_known ? m.prev_hu : foh - 1;
+    if (hu_a < foh && ta >= m.t0) {
+      if (!m.prev_known) {
+        hu_a = sample_at(m, ta);
+        ++m.samples;
+      }
+      // Regula falsi with the Illinois correction: two evaluations reach about 1/50 of a
+      // step on the smooth trilinear profile (bisection needs six).
+      float lo = ta, hi = t, f_lo = hu_a - foh, f_hi = hu - foh;
+      int side = 0;
+      for (int it = 0; it < kRefineEvaluations; ++it) {
+        const float denom = f_hi - f_lo;
+        float mid = denom > 0 ? hi - f_hi * (hi - lo) / denom : 0.5f * (lo + hi);
+        mid = std::min(std::max(mid, lo), hi);
+        const float f_mid = sample_at(m, mid) - foh;
+        if (f_mid >= 0) {
+          hi = mid;
+          f_hi = f_mid;
+          if (side == -1) f_lo *= 0.5f;
+          side = -1;
+        } else {
+          lo = mid;
+          f_lo = f_mid;
+          if (side == 1) f_hi *= 0.5f;
+          side = 1;
+        }
+      }
+      m.samples += kRefineEvaluations;
+      const float denom = f_hi - f_lo;
+      const float crossing = denom > 0 ? hi - f_hi * (hi - lo) / denom : 0.5f * (lo + hi);
+      const float t_new = std::min(std::max(crossing, lo), hi) + 0.5f * step;
+      m.phase = t_new - static_cast<float>(m.k) * step;
+      m.k_end = static_cast<int64_t>(std::floor((m.t1 - m.phase) / step_mm_));
+      m.prev_transparent = false;
+      return;  // sample at k with the new phase (t_new)
+    }
+  }
+  m.prev_hu = hu;
+  m.prev_known = true;
+  m.prev_transparent = true;
+  if (hu >= foh) {
+    float tt = (hu - table_hu_min_) * table_scale_;
+    tt = tt < 0 ? 0 : (tt > TransferFunction::kTableSize - 1 ? TransferFunction::kTableSize - 1 : tt);
+    const auto& e = table_[static_cast<size_t>(tt + 0.5f)];
+    const float alpha = e[3];
+    if (alpha > 0) {
+      m.prev_transparent = false;
+      float cr = e[0], cg = e[1], cb = e[2];
+      if (options_.shading) {
+        const bool shaded_before = m.shade_t > -std::numeric_limits<float>::infinity();
+        if (!(shaded_before && (t - m.shade_t < shade_reuse_mm_ || (1 - m.a) * alpha < 0.02f))) {
           // (Otherwise reuse the shading computed less than a voxel back along this ray, or
           // skip it for a sample contributing under 2%: the wall's normal hardly turns within
           // a voxel.)
-          shade_t = t;
+          m.shade_t = t;
           const Vec3 grad = xf_.gradient_to_mm(sampler_.central_gradient(px, py, pz));
           const float gx = static_cast<float>(grad.x), gy = static_cast<float>(grad.y), gz = static_cast<float>(grad.z);
           const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
-          lit = material_.ambient + material_.diffuse;
-          spec = 0;
+          m.lit = material_.ambient + material_.diffuse;
+          m.spec = 0;
           if (gn > 1e-6f) {
             // Headlight: the light comes along the view ray.
-            const float ndotl = std::min(1.0f, std::abs(gx * view_x + gy * view_y + gz * view_z) / gn);
-            lit = material_.ambient + material_.diffuse * ndotl;
-            spec = specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5f)];
+            const float ndotl = std::min(1.0f, std::abs(gx * m.view_x + gy * m.view_y + gz * m.view_z) / gn);
+            m.lit = material_.ambient + material_.diffuse * ndotl;
+            m.spec = specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5f)];
           }
         }
-        if (shading) {
-          cr = cr * lit + spec;
-          cg = cg * lit + spec;
-          cb = cb * lit + spec;
-        }
-        const float w = (1 - a) * alpha;
-        r += w * cr;
-        g += w * cg;
-        b += w * cb;
-        a += w;
-        if (a >= hit_alpha && !std::isfinite(out.depth_mm)) out.depth_mm = t;
-        if (a >= stop_alpha) {
-          ++stats.terminated;
-          break;
-        }
+        cr = cr * m.lit + m.spec;
+        cg = cg * m.lit + m.spec;
+        cb = cb * m.lit + m.spec;
+      }
+      const float w = (1 - m.a) * alpha;
+      m.r += w * cr;
+      m.g += w * cg;
+      m.b += w * cb;
+      m.a += w;
+      if (m.a >= hit_alpha_ && !std::isfinite(m.depth_mm)) m.depth_mm = t;
+      if (m.a >= stop_alpha_) {
+        m.terminated = true;
+        m.done = true;
+        return;
       }
     }
-    ++k;
   }
-  stats.samples += samples;
-  stats.leaps += leaps;
-  stats.skipped += skipped;
-  out.r = r;
-  out.g = g;
-  out.b = b;
-  out.a = a;
+  ++m.k;
+}
+
+void RayCaster::finish(const RayMarch& m, RayResult& out, RenderStats& stats) const {
+  out.r = m.r;
+  out.g = m.g;
+  out.b = m.b;
+  out.a = m.a;
+  out.depth_mm = m.depth_mm;
+  stats.samples += m.samples;
+  stats.leaps += m.leaps;
+  stats.skipped += m.skipped;
+  stats.terminated += m.terminated ? 1 : 0;
+}
+
+void RayCaster::cast_many(std::span<const Vec3> dirs_mm, int64_t k_start, std::span<RayResult> out,
+                          RenderStats& stats) const {
+  constexpr int kLanes = 4;
+  RayMarch lane[kLanes];
+  int ray_of[kLanes];
+  size_t next = 0;
+  int active = 0;
+  // Fills lane l with the next ray that has anything to march (rays that miss the scan are done at once).
+  auto fill = [&](int l) {
+    while (next < dirs_mm.size()) {
+      const size_t r = next++;
+      ++stats.rays;
+      if (begin(lane[l], dirs_mm[r], k_start)) {
+        ray_of[l] = static_cast<int>(r);
+        return true;
+      }
+      finish(lane[l], out[r], stats);
+    }
+    return false;
+  };
+  for (int l = 0; l < kLanes; ++l) {
+    if (fill(l)) {
+      ++active;
+    } else {
+      ray_of[l] = -1;
+    }
+  }
+  while (active > 0) {
+    for (int l = 0; l < kLanes; ++l) {
+      if (ray_of[l] < 0) continue;
+      step(lane[l]);
+      if (!lane[l].done) continue;
+      finish(lane[l], out[static_cast<size_t>(ray_of[l])], stats);
+      if (!fill(l)) {
+        ray_of[l] = -1;
+        --active;
+      }
+    }
+  }
+}
+
+RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_start) const {
+  RayResult out;
+  cast_many({&dir_mm, 1}, k_start, {&out, 1}, stats);
   return out;
 }
 

@@ -175,10 +175,16 @@ FrameBuffers cast_frame(const RenderScene& scene, const CameraPose& pose, const 
         for (int y = by; y < by1; ++y)
           for (int x = bx; x < bx1; ++x) spread = std::max(spread, norm(caster.basis().ray(x + 0.5, y + 0.5) - axis));
         const int64_t k_start = caster.bundle_start(axis, spread * (1 + 1e-6), st);
+        Vec3 dirs[kBundle * kBundle];
+        detail::RayResult results[kBundle * kBundle];
+        size_t n = 0;
+        for (int y = by; y < by1; ++y)
+          for (int x = bx; x < bx1; ++x) dirs[n++] = caster.basis().ray(x + 0.5, y + 0.5);
+        caster.cast_many({dirs, n}, k_start, {results, n}, st);
+        n = 0;
         for (int y = by; y < by1; ++y)
           for (int x = bx; x < bx1; ++x) {
-            const Vec3 dir = caster.basis().ray(x + 0.5, y + 0.5);
-            const detail::RayResult res = caster.cast(dir, st, k_start);
+            const detail::RayResult& res = results[n++];
             const double rest = 1 - res.a;
             const size_t pix = static_cast<size_t>(x) + static_cast<size_t>(width) * static_cast<size_t>(y);
             uint8_t* q = &fb.image.rgba[4 * pix];

@@ -3,6 +3,8 @@
 // Not part of the public interface.
 
 #include <array>
+#include <limits>
+#include <span>
 #include <optional>
 #include <vector>
 
@@ -52,6 +54,25 @@ struct RayResult {
   float depth_mm = 0;                 // hit distance, +inf for none
 };
 
+/// One ray between two of its sample positions (ray_caster.cpp).
+struct RayMarch {
+  float ex = 0, ey = 0, ez = 0;              // eye (scan index)
+  float dx = 0, dy = 0, dz = 0;              // direction (index units per mm)
+  float view_x = 0, view_y = 0, view_z = 0;  // direction (unit, mm): the headlight
+  float t0 = 0, end_t = 0;                   // ray segment inside the scan (mm)
+  double t1 = 0;
+  int64_t k = 0, k_end = 0, next_leap_check = 0;  // sample index: t = k * step + phase
+  float phase = 0;
+  float shade_t = -std::numeric_limits<float>::infinity(), lit = 1, spec = 0;  // last shading computed
+  float prev_hu = 0;
+  bool prev_transparent = true;  // the sample at k - 1 was empty (or skipped as empty)
+  bool prev_known = false;       // prev_hu holds the value at k - 1
+  bool done = false, terminated = false;
+  float r = 0, g = 0, b = 0, a = 0;  // premultiplied colour and opacity so far
+  float depth_mm = std::numeric_limits<float>::infinity();
+  int64_t samples = 0, leaps = 0, skipped = 0;
+};
+
 /// Casts the rays of one frame (ray_caster.cpp). empty_space: what may be skipped (nullptr or
 /// options.space_leaping off: nothing; its transparent cells are used only when they were
 /// built for options.transfer's first opaque HU). Thread safe: cast() is const.
@@ -62,6 +83,8 @@ class RayCaster {
   /// The ray from the eye along dir_mm (unit, mm), starting at sample k_start (the samples
   /// before it known to be transparent, e.g. from bundle_start).
   RayResult cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_start = 0) const;
+  /// cast() for every direction (out[i] for dirs_mm[i]), several rays in flight at a time.
+  void cast_many(std::span<const Vec3> dirs_mm, int64_t k_start, std::span<RayResult> out, RenderStats& stats) const;
   /// A sample index every ray within `spread` (|dir - axis_dir_mm|, unit vectors) of the axis
   /// may start from: DFB leaps along the axis, shrunk so that they are safe for all of them.
   /// 0 without leaping or with the camera outside the scan.
@@ -70,6 +93,11 @@ class RayCaster {
   double step_mm() const { return step_mm_; }
 
  private:
+  bool begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const;  // false: nothing to march
+  void step(RayMarch& m) const;
+  void finish(const RayMarch& m, RayResult& out, RenderStats& stats) const;
+  float sample_at(const RayMarch& m, float t) const;
+
   const RenderOptions& options_;
   CameraBasis basis_;
   IndexTransform xf_;
@@ -78,7 +106,8 @@ class RayCaster {
   float shade_reuse_mm_ = 1;
   Vec3 eye_ijk_, lo_, hi_;
   std::vector<std::array<float, 4>> table_;
-  float table_hu_min_ = 0, table_scale_ = 1, first_opaque_hu_ = 0;
+  float table_hu_min_ = 0, table_scale_ = 1, first_opaque_hu_ = 0, hit_alpha_ = 0.5f, stop_alpha_ = 0.98f;
+  bool refine_ = false;
   const EmptySpaceMap* space_ = nullptr;
   Index3 box_min_{0, 0, 0}, box_dims_{0, 0, 0};
   bool leaping_ = false, skipping_cells_ = false;
