@@ -191,6 +191,7 @@ TEST(RenderFrame, InteractiveQualityIsCheaperAndClose) {
   const auto s = test::make_tube_scene(96, 40, {1, 1, 1}, 12.0);
   const RenderScene scene{s.scan, s.region, s.dfb_mm};
   RenderOptions full = small_options(64, 64), fast = full;
+  full.adaptive_refinement = false;
   fast.quality = RenderQuality::interactive;
   const auto a = render_frame_buffers(scene, axis_pose(s, 10.0), full);
   const auto b = render_frame_buffers(scene, axis_pose(s, 10.0), fast);
@@ -199,6 +200,44 @@ TEST(RenderFrame, InteractiveQualityIsCheaperAndClose) {
   double diff = 0;
   for (size_t i = 0; i < a.image.rgba.size(); ++i) diff += std::abs(a.image.rgba[i] - b.image.rgba[i]);
   EXPECT_LT(diff / a.image.rgba.size(), 12.0);
+}
+
+TEST(RenderFrame, AdaptiveRefinementTracesFewerRaysAndStaysClose) {
+  // A tube with rings of tissue (folds) so that the frame has edges to keep.
+  auto s = test::make_tube_scene(120, 44, {0.8, 0.8, 1.0}, 14.0);
+  const Geometry& g = s.scan.geometry;
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 30; i < g.dims[0] - 4; i += 18) {
+        const double dy = (j - 21.5) * 0.8, dz = (k - 21.5) * 1.0;
+        if (dy * dy + dz * dz > 9.0 * 9.0) s.scan.at(i, j, k) = s.scan.at(i + 1, j, k) = 40.0f;
+      }
+  const RenderScene scene{s.scan, s.region, s.dfb_mm, &s.skeleton};
+  for (double fov : {70.0, 110.0}) {
+    RenderOptions o = small_options(160, 120);
+    const CameraPose pose = axis_pose(s, 6.0, fov);
+    const FrameBuffers adaptive = render_frame_buffers(scene, pose, o);
+    o.adaptive_refinement = false;
+    const FrameBuffers every = render_frame_buffers(scene, pose, o);
+    EXPECT_GT(adaptive.stats.interpolated, 0);
+    EXPECT_LT(adaptive.stats.rays * 10, every.stats.rays * 8) << "fov " << fov;
+    double sum = 0;
+    int64_t far_off = 0;
+    for (size_t i = 0; i < every.image.rgba.size(); i += 4) {
+      int worst = 0;
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(adaptive.image.rgba[i + c] - every.image.rgba[i + c]));
+      sum += worst;
+      far_off += worst > 24;
+    }
+    const double pixels = static_cast<double>(every.image.rgba.size() / 4);
+    EXPECT_LT(sum / pixels, 1.0) << "mean worst-channel difference, fov " << fov;
+    EXPECT_LT(far_off, pixels * 0.005) << "fov " << fov;
+    // The depth that hides overlays agrees where the wall is continuous.
+    int64_t depth_off = 0;
+    for (size_t i = 0; i < every.depth_mm.size(); ++i)
+      depth_off += std::abs(adaptive.depth_mm[i] - every.depth_mm[i]) > 0.05f * every.depth_mm[i];
+    EXPECT_LT(depth_off, pixels * 0.005) << "fov " << fov;
+  }
 }
 
 TEST(Overview, ShowsTheRegionTheSkeletonAndTheCamera) {

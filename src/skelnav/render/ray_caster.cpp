@@ -384,7 +384,7 @@ void RayCaster::finish(const RayMarch& m, RayResult& out, RenderStats& stats) co
   stats.terminated += m.terminated ? 1 : 0;
 }
 
-void RayCaster::cast_many(std::span<const Vec3> dirs_mm, int64_t k_start, std::span<RayResult> out,
+void RayCaster::cast_many(std::span<const Vec3> dirs_mm, std::span<const int64_t> k_starts, std::span<RayResult> out,
                           RenderStats& stats) const {
   constexpr int kLanes = 4;
   RayMarch lane[kLanes];
@@ -396,7 +396,7 @@ void RayCaster::cast_many(std::span<const Vec3> dirs_mm, int64_t k_start, std::s
     while (next < dirs_mm.size()) {
       const size_t r = next++;
       ++stats.rays;
-      if (begin(lane[l], dirs_mm[r], k_start)) {
+      if (begin(lane[l], dirs_mm[r], k_starts[r])) {
         ray_of[l] = static_cast<int>(r);
         return true;
       }
@@ -427,7 +427,7 @@ void RayCaster::cast_many(std::span<const Vec3> dirs_mm, int64_t k_start, std::s
 
 RayResult RayCaster::cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_start) const {
   RayResult out;
-  cast_many({&dir_mm, 1}, k_start, {&out, 1}, stats);
+  cast_many({&dir_mm, 1}, {&k_start, 1}, {&out, 1}, stats);
   return out;
 }
 

@@ -27,7 +27,7 @@
 // Depth: for every pixel, the distance along the ray (mm) where the accumulated opacity first
 // reaches hit_alpha (infinity if never): used to hide overlays behind the wall and to pick.
 //
-// Threads: 16 x 16 pixel tiles in parallel (parallel_for; neighbouring rays share cache
+// Threads: 32 x 32 pixel tiles in parallel (parallel_for; neighbouring rays share cache
 // lines); every pixel depends only on its own ray, so the output is identical for any
 // ctx.threads. Cost: O(pixels * samples per ray); with leaping a ray in the lumen costs
 // O(log(distance) + wall samples). Memory: the image + depth (+ the EmptySpaceMap when the
@@ -84,6 +84,12 @@ struct RenderOptions {
   /// Ray sample spacing (mm); 0: half the smallest voxel spacing.
   double sample_step_mm = 0;
   RenderQuality quality = RenderQuality::full;
+  /// Full quality: trace every second pixel (in x and y) and fill a pixel between traced ones
+  /// from them where they agree (colours within 8 levels per channel, depths within 4%; else it
+  /// is traced too). Smooth wall costs about a third of the rays; silhouettes, fold edges and
+  /// highlights are traced. The frame is still identical for any thread count. false: trace
+  /// every pixel (interactive quality always does).
+  bool adaptive_refinement = true;
   int interactive_downscale = 2;
   TransferFunction transfer = preset_transfer_function(TransferPreset::endoluminal);
   bool shading = true;
@@ -110,6 +116,7 @@ struct RenderStats {
   int64_t samples = 0;       // trilinear scan samples classified
   int64_t leaps = 0;         // DFB jumps taken
   int64_t skipped = 0;       // sample positions stepped over in transparent cells
+  int64_t interpolated = 0;  // pixels filled from traced neighbours (adaptive_refinement)
   int64_t terminated = 0;    // rays stopped by early termination
 };
 

@@ -83,8 +83,9 @@ class RayCaster {
   /// The ray from the eye along dir_mm (unit, mm), starting at sample k_start (the samples
   /// before it known to be transparent, e.g. from bundle_start).
   RayResult cast(const Vec3& dir_mm, RenderStats& stats, int64_t k_start = 0) const;
-  /// cast() for every direction (out[i] for dirs_mm[i]), several rays in flight at a time.
-  void cast_many(std::span<const Vec3> dirs_mm, int64_t k_start, std::span<RayResult> out, RenderStats& stats) const;
+  /// cast() for every direction (out[i] for dirs_mm[i], from k_starts[i]), several rays in flight at a time.
+  void cast_many(std::span<const Vec3> dirs_mm, std::span<const int64_t> k_starts, std::span<RayResult> out,
+                 RenderStats& stats) const;
   /// A sample index every ray within `spread` (|dir - axis_dir_mm|, unit vectors) of the axis
   /// may start from: DFB leaps along the axis, shrunk so that they are safe for all of them.
   /// 0 without leaping or with the camera outside the scan.
