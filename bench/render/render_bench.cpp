@@ -5,8 +5,9 @@
 //   skelnav-render-bench --scene colon [--scale 1] | --scene chest --data DICOM_DIR
 //       --out DIR [--sizes 512,256] [--runs 9] [--threads 2]
 // Writes DIR/SCENE.mha (the scan cropped to the region's box + 8 voxels; identity direction),
-// DIR/SCENE.json (camera, transfer function, sample step, our timings) and prints one line per
-// size: "ours SCENE SIZE median_ms fps". Never asserts a time.
+// DIR/SCENE.json (camera, transfer function, sample step, our timings, how far the adaptive
+// full-quality frame is from tracing every pixel) and prints one line per size and mode:
+// "ours SCENE SIZE MODE wall_ms wall_fps cpu_ms cpu_fps". Never asserts a time.
 
 #include <algorithm>
 #include <chrono>
@@ -199,9 +200,14 @@ int main(int argc, char** argv) try {
   doc["empty_space_map"] = {{"build_ms", space_ms}, {"bytes", space.memory_bytes()}};
   nlohmann::json timings = nlohmann::json::array();
   for (int size : args.sizes) {
+    Image adaptive_frame, every_pixel_frame;
     o.width = o.height = size;
-    for (RenderQuality q : {RenderQuality::full, RenderQuality::interactive}) {
-      o.quality = q;
+    // full: the default full quality (adaptive refinement); every_pixel: full quality with a
+    // ray for every pixel (what VTK does); interactive: half resolution, twice the step.
+    for (const char* mode : {"full", "every_pixel", "interactive"}) {
+      const std::string m = mode;
+      o.quality = m == "interactive" ? RenderQuality::interactive : RenderQuality::full;
+      o.adaptive_refinement = m == "full";
       render_frame(scene, pose, o, ctx);  // warm-up
       std::vector<double> ms, cpu;
       RenderStats stats;
@@ -212,19 +218,37 @@ int main(int argc, char** argv) try {
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         cpu.push_back(process_cpu_ms() - c0);
         stats = fb.stats;
-        if (r == 0 && q == RenderQuality::full) {
-          write_png(fb.image, std::filesystem::path(args.out) / (args.scene + "_ours_" + std::to_string(size) + ".png"));
+        if (r == 0 && m != "interactive") {
+          (m == "full" ? adaptive_frame : every_pixel_frame) = fb.image;
+          write_png(fb.image, std::filesystem::path(args.out) /
+                                  (args.scene + "_ours_" + m + "_" + std::to_string(size) + ".png"));
         }
       }
       const double med = median(ms), med_cpu = median(cpu);
-      const char* qn = q == RenderQuality::full ? "full" : "interactive";
-      // Columns: ours SCENE SIZE QUALITY wall_ms wall_fps cpu_ms cpu_fps(= threads * 1000 / cpu_ms)
-      std::printf("ours %s %d %s %.2f %.1f %.2f %.1f\n", args.scene.c_str(), size, qn, med, 1000.0 / med, med_cpu,
+      // Columns: ours SCENE SIZE MODE wall_ms wall_fps cpu_ms cpu_fps(= threads * 1000 / cpu_ms)
+      std::printf("ours %s %d %s %.2f %.1f %.2f %.1f\n", args.scene.c_str(), size, mode, med, 1000.0 / med, med_cpu,
                   args.threads * 1000.0 / med_cpu);
-      timings.push_back({{"size", size}, {"quality", qn}, {"median_ms", med}, {"fps", 1000.0 / med},
+      std::fflush(stdout);
+      timings.push_back({{"size", size}, {"quality", m}, {"median_ms", med}, {"fps", 1000.0 / med},
+                         {"min_ms", *std::min_element(ms.begin(), ms.end())},
                          {"median_cpu_ms", med_cpu}, {"cpu_fps", args.threads * 1000.0 / med_cpu}, {"runs", args.runs},
-                         {"samples", stats.samples}, {"leaps", stats.leaps}, {"skipped", stats.skipped}, {"rays", stats.rays}});
+                         {"samples", stats.samples}, {"leaps", stats.leaps}, {"skipped", stats.skipped},
+                         {"interpolated", stats.interpolated}, {"rays", stats.rays}});
     }
+    // The adaptive frame against the one with a ray per pixel: mean and worst channel differences.
+    double sum = 0;
+    int64_t over16 = 0;
+    int worst = 0;
+    for (size_t i = 0; i < adaptive_frame.rgba.size(); i += 4) {
+      int w = 0;
+      for (int c = 0; c < 3; ++c) w = std::max(w, std::abs(adaptive_frame.rgba[i + c] - every_pixel_frame.rgba[i + c]));
+      sum += w;
+      over16 += w > 16;
+      worst = std::max(worst, w);
+    }
+    const double pixels = static_cast<double>(adaptive_frame.rgba.size() / 4);
+    doc["adaptive_vs_every_pixel"][std::to_string(size)] = {
+        {"mean_levels", sum / pixels}, {"max_levels", worst}, {"pixels_over_16_levels", over16}, {"pixels", pixels}};
   }
   doc["ours"] = timings;
   std::ofstream(std::filesystem::path(args.out) / (args.scene + ".json")) << doc.dump(2) << "\n";

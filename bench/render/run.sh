@@ -49,6 +49,9 @@ CPU=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
 echo "## Endoluminal volume rendering (bench/render)"
 echo
 echo "Camera inside the lumen, 90 degree field of view, endoluminal transfer function, Phong headlight,"
+echo "DFB leaping and transparent-cell skipping from an EmptySpaceMap built once per scene (not timed; its build"
+echo "time is in SCENE.json), \"full\" = the default full quality (adaptive refinement), \"a ray per pixel\" = the"
+echo "same with adaptive_refinement off (what VTK computes),"
 echo "sample step = half the smallest voxel spacing, $THREADS threads, medians of $RUNS runs (VTK: $VTK_RUNS) after a"
 echo "warm-up. VTK = vtkFixedPointVolumeRayCastMapper (python3-vtk9, off-screen) on the same cropped volume,"
 echo "camera, size, sample distance and transfer function. CPU: $CPU ($(nproc) cores visible;"
@@ -58,24 +61,35 @@ echo "Command: \`bench/render/run.sh BUILD_DIR\`."
 echo
 for scene in colon chest; do
   [ -f "$WORK/$scene.json" ] || continue
-  DESC=$(/usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('%s, volume %dx%dx%d, %d region voxels, camera at DFS %.0f mm' % (d['description'], *d['dims'], d['region_voxels'], d['camera']['dfs_mm']))" "$WORK/$scene.json")
+  DESC=$(/usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('%s, volume %dx%dx%d, %d region voxels, camera at DFS %.0f mm; empty-space map %.0f ms, %.1f MB' % (d['description'], *d['dims'], d['region_voxels'], d['camera']['dfs_mm'], d['empty_space_map']['build_ms'], d['empty_space_map']['bytes'] / 1e6))" "$WORK/$scene.json")
   echo "**$scene**: $DESC"
   echo
-  echo "| size | ours full fps (wall / CPU-based) | ours interactive fps (wall / CPU) | VTK fps (wall / CPU) | ours / VTK (wall, CPU) |"
-  echo "|---|---|---|---|---|"
+  echo "| size | ours full (adaptive) fps, wall / CPU-based | ours, a ray per pixel | ours interactive | VTK fps (wall / CPU) | ours full / VTK (wall, CPU) | a ray per pixel / VTK (wall, CPU) |"
+  echo "|---|---|---|---|---|---|---|"
   for size in 512 256; do
     col() { awk -v w="$1" -v s=$scene -v z=$size -v q="$2" -v c="$3" '$1==w && $2==s && $3==z && $4==q {print $c}' "$WORK/results.txt"; }
     OF=$(col ours full 6); OFC=$(col ours full 8)
+    OE=$(col ours every_pixel 6); OEC=$(col ours every_pixel 8)
     OI=$(col ours interactive 6); OIC=$(col ours interactive 8)
     VF=$(col vtk full 6); VFC=$(col vtk full 8)
     if [ -n "$VF" ] && [ -n "$OF" ]; then
       RATIO=$(awk -v a="$OF" -v b="$VF" -v ac="$OFC" -v bc="$VFC" 'BEGIN { printf "%.1fx, %.1fx", a / b, ac / bc }')
+      RATIO_E=$(awk -v a="$OE" -v b="$VF" -v ac="$OEC" -v bc="$VFC" 'BEGIN { printf "%.1fx, %.1fx", a / b, ac / bc }')
       VCOL="$VF / $VFC"
     else
-      VCOL="n/a"; RATIO="n/a"
+      VCOL="n/a"; RATIO="n/a"; RATIO_E="n/a"
     fi
-    echo "| ${size}x${size} | ${OF:-n/a} / ${OFC:-n/a} | ${OI:-n/a} / ${OIC:-n/a} | $VCOL | $RATIO |"
+    echo "| ${size}x${size} | ${OF:-n/a} / ${OFC:-n/a} | ${OE:-n/a} / ${OEC:-n/a} | ${OI:-n/a} / ${OIC:-n/a} | $VCOL | $RATIO | $RATIO_E |"
   done
+  echo
+  /usr/bin/python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+for size, e in sorted(d.get('adaptive_vs_every_pixel', {}).items(), key=lambda kv: -int(kv[0])):
+    rays = [t for t in d['ours'] if t['size'] == int(size) and t['quality'] == 'full'][0]['rays']
+    print('Adaptive refinement at %sx%s: %.0f%% of the rays traced; against a ray per pixel the frame differs by %.2f levels on average (worst channel), %d pixels by more than 16 levels, at most %d.' % (size, size, 100.0 * rays / e['pixels'], e['mean_levels'], e['pixels_over_16_levels'], e['max_levels']))
+    print()
+" "$WORK/$scene.json"
   echo
 done
 [ "$HAVE_CHEST" = 1 ] || echo "(chest CT not found under $DATA: airway scene skipped)"

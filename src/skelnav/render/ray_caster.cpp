@@ -255,11 +255,29 @@ inline void RayCaster::step(RayMarch& m) const {
                     j = static_cast<int64_t>(static_cast<int32_t>(py)) - by,
                     kk = static_cast<int64_t>(static_cast<int32_t>(pz)) - bz;
       if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
-          static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz) &&
-          ((cells[(i >> 2) + brx * ((j >> 2) + bry * (kk >> 2))] >> EmptySpaceMap::in_brick(i, j, kk)) & 1u)) {
-        ++k;
-        ++skipped;
-        continue;
+          static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz)) {
+        const uint64_t word = cells[(i >> 2) + brx * ((j >> 2) + bry * (kk >> 2))];
+        if (word == ~uint64_t{0}) {
+          // The whole 4 x 4 x 4 brick is transparent (e.g. lung air outside an airway): the ray
+          // stays in it (a box) until it first crosses a face; jump to two steps short of that.
+          const float face_x = static_cast<float>(bx + (i & ~int64_t{3})) + (dx > 0 ? 4.0f : 0.0f);
+          const float face_y = static_cast<float>(by + (j & ~int64_t{3})) + (dy > 0 ? 4.0f : 0.0f);
+          const float face_z = static_cast<float>(bz + (kk & ~int64_t{3})) + (dz > 0 ? 4.0f : 0.0f);
+          float exit_t = end_t;
+          if (dx != 0) exit_t = std::min(exit_t, t + (face_x - px) / dx);
+          if (dy != 0) exit_t = std::min(exit_t, t + (face_y - py) / dy);
+          if (dz != 0) exit_t = std::min(exit_t, t + (face_z - pz) / dz);
+          const int64_t k_exit = static_cast<int64_t>((exit_t - phase) / step) - 1;
+          const int64_t n = std::max<int64_t>(1, k_exit - k);
+          k += n;
+          skipped += n;
+          continue;
+        }
+        if ((word >> EmptySpaceMap::in_brick(i, j, kk)) & 1u) {
+          ++k;
+          ++skipped;
+          continue;
+        }
       }
     }
     sample_here = true;
