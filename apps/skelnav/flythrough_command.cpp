@@ -1,6 +1,6 @@
 // skelnav flythrough INPUT [region options] [--skeleton S.skel.json] -o movie.mp4|FRAMES_DIR
 //   [--direction antegrade|retrograde|both] [--fps N] [--size WxH] [--fov DEG] [--speed MM_S]
-//   [--preset P] [--quality full|interactive] [--no-overlay] [--no-caption]
+//   [--preset P] [--quality full|every-pixel|interactive] [--no-overlay] [--no-caption]
 // An automatic fly-through (the camera model's §3.2 mode along the main centerline), every
 // frame volume rendered (§4) with the centerline and the DFS drawn in. MP4 (H.264) by piping
 // raw frames to Debian's ffmpeg when it is installed; otherwise (or for a folder) PNG frames
@@ -128,6 +128,7 @@ void run_flythrough(const FlythroughOptions& o) {
   options.height = height;
   options.transfer = preset_transfer_function(parse_transfer_preset(o.preset));
   options.quality = o.quality == "interactive" ? RenderQuality::interactive : RenderQuality::full;
+  options.adaptive_refinement = o.quality != "every-pixel";
   options.draw_overlays = !o.no_overlay;
   CameraParams params;
   params.fov_deg = o.fov_deg;
@@ -213,8 +214,9 @@ void add_flythrough_command(CLI::App& app) {
   sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default 90)")->check(CLI::Range(1.0, 120.0));
   sub->add_option("--speed", o->speed_mm_s, "Flight speed in mm/s (default 20)")->check(CLI::PositiveNumber);
   sub->add_option("--preset", o->preset, "Transfer function")->check(CLI::IsMember({"endoluminal", "biopsy", "bone", "soft"}));
-  sub->add_option("--quality", o->quality, "full, or interactive (half resolution, upscaled)")
-      ->check(CLI::IsMember({"full", "interactive"}));
+  sub->add_option("--quality", o->quality, "full (adaptive refinement: rays where the picture has detail), every-pixel (a ray per pixel), "
+                  "or interactive (half resolution, upscaled)")
+      ->check(CLI::IsMember({"full", "every-pixel", "interactive"}));
   sub->add_flag("--no-overlay", o->no_overlay, "No centerline and no caption");
   sub->add_flag("--no-caption", o->no_caption, "No DFS text");
   add_common_options(*sub, o->common);

@@ -1,6 +1,6 @@
 // skelnav render INPUT [region options] (--pose POSE.json [--frame N] | --at-dfs MM [--skeleton S.skel.json])
 //   -o frame.png [--preset endoluminal|biopsy|bone|soft] [--size WxH] [--fov DEG] [--step MM]
-//   [--quality full|interactive] [--direction antegrade|retrograde] [--no-overlay] [--no-caption]
+//   [--quality full|every-pixel|interactive] [--direction antegrade|retrograde] [--no-overlay] [--no-caption]
 //   [--overview overview.png]
 // One endoluminal frame (paper §4) from a camera pose, with the centerline drawn in (Fig. 6)
 // and the DFS as text; optionally the outside view with the camera marked.
@@ -114,6 +114,7 @@ void run_render(const RenderCommandOptions& o) {
   options.transfer = preset_transfer_function(parse_transfer_preset(o.preset));
   options.sample_step_mm = o.step_mm;
   options.quality = o.quality == "interactive" ? RenderQuality::interactive : RenderQuality::full;
+  options.adaptive_refinement = o.quality != "every-pixel";
   options.draw_overlays = !o.no_overlay;
   const FlyDirection direction = parse_fly_direction(o.direction);
   if (direction == FlyDirection::both) throw InputError("--direction for one frame is antegrade or retrograde");
@@ -173,8 +174,9 @@ void add_render_command(CLI::App& app) {
   sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default: the pose's, else 90)")
       ->check(CLI::Range(1.0, 120.0));
   sub->add_option("--step", o->step_mm, "Ray sample step (mm; default half the smallest spacing)")->check(CLI::PositiveNumber);
-  sub->add_option("--quality", o->quality, "full, or interactive (half resolution, upscaled)")
-      ->check(CLI::IsMember({"full", "interactive"}));
+  sub->add_option("--quality", o->quality, "full (adaptive refinement: rays where the picture has detail), every-pixel (a ray per pixel), "
+                  "or interactive (half resolution, upscaled)")
+      ->check(CLI::IsMember({"full", "every-pixel", "interactive"}));
   sub->add_option("--direction", o->direction, "With --at-dfs: look antegrade (away from the source) or retrograde")
       ->check(CLI::IsMember({"antegrade", "retrograde"}));
   sub->add_flag("--no-overlay", o->no_overlay, "No centerline and no caption");

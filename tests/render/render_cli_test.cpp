@@ -67,6 +67,15 @@ TEST(RenderCli, GoodPoseWritesAFrameAndBadPosesExitWithStatus2) {
   EXPECT_EQ(frame.width, 48);
   EXPECT_EQ(frame.height, 32);
   EXPECT_TRUE(fs::exists(dir / "overview.png"));
+  // A ray per pixel: the same picture up to the adaptive refinement's small differences.
+  r = testing::run_cli(join({"render", base, "--pose", (dir / "good.json").string(), "--quality every-pixel", "-o",
+                             (dir / "every.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const Image every = read_png(dir / "every.png");
+  ASSERT_EQ(every.rgba.size(), frame.rgba.size());
+  double diff = 0;
+  for (size_t i = 0; i < every.rgba.size(); ++i) diff += std::abs(every.rgba[i] - frame.rgba[i]);
+  EXPECT_LT(diff / every.rgba.size(), 2.0);
   // The same output again without --force: refused before any work.
   r = testing::run_cli(join({"render", base, "--pose", (dir / "good.json").string(), "-o", (dir / "frame.png").string()}));
   EXPECT_EQ(r.exit_status, 2) << r.output;
