@@ -404,7 +404,7 @@ void RayCaster::finish(const RayMarch& m, RayResult& out, RenderStats& stats) co
 
 void RayCaster::cast_many(std::span<const Vec3> dirs_mm, std::span<const int64_t> k_starts, std::span<RayResult> out,
                           RenderStats& stats) const {
-  constexpr int kLanes = 4;
+  constexpr int kLanes = 2;
   RayMarch lane[kLanes];
   int ray_of[kLanes];
   size_t next = 0;
