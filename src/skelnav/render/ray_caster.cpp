@@ -1,6 +1,6 @@
 // One endoluminal ray (see render_frame.hpp for the contract, empty_space.hpp for what may be
-// skipped). The inner loop works in float: index coordinates stay below 2^15, where float
-// keeps 1e-3 voxel, and positions are computed from the same formula with or without
+// skipped). The inner loop works in float: scan indices stay far below 2^24 (a 1024-voxel
+// axis keeps 1e-4 voxel), and positions are computed from the same formula with or without
 // skipping, so skipping never moves a sample.
 //   1. Trilinear sampler
 //   2. Per-frame set-up: opacity-corrected table, leap table, light
