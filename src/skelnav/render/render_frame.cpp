@@ -343,8 +343,11 @@ FrameBuffers cast_frame(const RenderScene& scene, const CameraPose& pose, const 
   std::vector<RenderStats> tile_stats(static_cast<size_t>(tiles_x) * tiles_y);
   parallel_for(ctx, 0, static_cast<int64_t>(tile_stats.size()), [&](int64_t tile) {
     TileRenderer tiles(caster, options, width, height, adaptive);
-    tiles.render(static_cast<int>(tile % tiles_x) * kTile, static_cast<int>(tile / tiles_x) * kTile, fb,
-                 tile_stats[static_cast<size_t>(tile)]);
+    // Counted locally: neighbouring tiles' counters share cache lines, and two threads
+    // bumping them per ray would slow each other down.
+    RenderStats counts;
+    tiles.render(static_cast<int>(tile % tiles_x) * kTile, static_cast<int>(tile / tiles_x) * kTile, fb, counts);
+    tile_stats[static_cast<size_t>(tile)] = counts;
   });
   for (const RenderStats& st : tile_stats) {
     fb.stats.rays += st.rays;
