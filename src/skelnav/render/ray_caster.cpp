@@ -18,18 +18,27 @@ namespace skelnav::detail {
 
 // ---- 1. Trilinear sampler ------------------------------------------------------------------
 
+namespace {
+
+// Trilinear interpolation in the cell whose first corner is p; di, dj, dk: the offsets to the
+// next voxel along x, y, z (0 on the border, where the grid is clamped).
+inline float trilinear(const float* p, int64_t di, int64_t dj, int64_t dk, float fx, float fy, float fz) {
+  const float c00 = p[0] + fx * (p[di] - p[0]);
+  const float c10 = p[dj] + fx * (p[dj + di] - p[dj]);
+  const float c01 = p[dk] + fx * (p[dk + di] - p[dk]);
+  const float c11 = p[dk + dj] + fx * (p[dk + dj + di] - p[dk + dj]);
+  const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+  return c0 + fz * (c1 - c0);
+}
+
+}  // namespace
+
 float ScanSampler::sample(float x, float y, float z) const {
   if (!(x >= 0 && y >= 0 && z >= 0 && x < max_x && y < max_y && z < max_z)) return sample_clamped(x, y, z);
   // Inside the grid (the usual case): the cell's 8 corners exist, no clamping.
   const int64_t i = static_cast<int32_t>(x), j = static_cast<int32_t>(y), k = static_cast<int32_t>(z);
-  const float fx = x - static_cast<float>(i), fy = y - static_cast<float>(j), fz = z - static_cast<float>(k);
-  const float* p = voxels + i + nx * j + nxy * k;
-  const float c00 = p[0] + fx * (p[1] - p[0]);
-  const float c10 = p[nx] + fx * (p[nx + 1] - p[nx]);
-  const float c01 = p[nxy] + fx * (p[nxy + 1] - p[nxy]);
-  const float c11 = p[nxy + nx] + fx * (p[nxy + nx + 1] - p[nxy + nx]);
-  const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-  return c0 + fz * (c1 - c0);
+  return trilinear(voxels + i + nx * j + nxy * k, 1, nx, nxy, x - static_cast<float>(i), y - static_cast<float>(j),
+                   z - static_cast<float>(k));
 }
 
 float ScanSampler::sample_clamped(float x, float y, float z) const {
@@ -37,15 +46,9 @@ float ScanSampler::sample_clamped(float x, float y, float z) const {
   y = std::min(std::max(y, 0.0f), max_y);
   z = std::min(std::max(z, 0.0f), max_z);
   const int64_t i = static_cast<int64_t>(x), j = static_cast<int64_t>(y), k = static_cast<int64_t>(z);
-  const float fx = x - static_cast<float>(i), fy = y - static_cast<float>(j), fz = z - static_cast<float>(k);
   const int64_t di = i + 1 < nx ? 1 : 0, dj = j + 1 < ny ? nx : 0, dk = k + 1 < nz ? nxy : 0;
-  const float* p = voxels + i + nx * j + nxy * k;
-  const float c00 = p[0] + fx * (p[di] - p[0]);
-  const float c10 = p[dj] + fx * (p[dj + di] - p[dj]);
-  const float c01 = p[dk] + fx * (p[dk + di] - p[dk]);
-  const float c11 = p[dk + dj] + fx * (p[dk + dj + di] - p[dk + dj]);
-  const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-  return c0 + fz * (c1 - c0);
+  return trilinear(voxels + i + nx * j + nxy * k, di, dj, dk, x - static_cast<float>(i), y - static_cast<float>(j),
+                   z - static_cast<float>(k));
 }
 
 Vec3 ScanSampler::central_gradient(float x, float y, float z) const {
@@ -57,14 +60,7 @@ Vec3 ScanSampler::central_gradient(float x, float y, float z) const {
   const int64_t i = static_cast<int64_t>(x), j = static_cast<int64_t>(y), k = static_cast<int64_t>(z);
   const float fx = x - static_cast<float>(i), fy = y - static_cast<float>(j), fz = z - static_cast<float>(k);
   const float* base = voxels + i + nx * j + nxy * k;
-  auto at = [&](const float* p) {
-    const float c00 = p[0] + fx * (p[1] - p[0]);
-    const float c10 = p[nx] + fx * (p[nx + 1] - p[nx]);
-    const float c01 = p[nxy] + fx * (p[nxy + 1] - p[nxy]);
-    const float c11 = p[nxy + nx] + fx * (p[nxy + nx + 1] - p[nxy + nx]);
-    const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-    return c0 + fz * (c1 - c0);
-  };
+  auto at = [&](const float* p) { return trilinear(p, 1, nx, nxy, fx, fy, fz); };
   return {at(base + 1) - at(base - 1), at(base + nx) - at(base - nx), at(base + nxy) - at(base - nxy)};
 }
 

@@ -31,7 +31,7 @@
 // traced, the pixels between are filled from them where they agree, else traced.
 //
 // Threads: 32 x 32 pixel tiles in parallel (parallel_for); 4 x 4 bundles of rays share their
-// first leaps, and four rays are marched in turn. Every pixel depends only on rays of its own
+// first leaps, and two rays are marched in turn. Every pixel depends only on rays of its own
 // tile (and fixed neighbours), never on scheduling, so the output is identical for any
 // ctx.threads. Cost: O(pixels * samples per ray); with leaping a ray in the lumen costs
 // O(log(distance) + wall samples). Memory: the image + depth (+ the EmptySpaceMap when the
