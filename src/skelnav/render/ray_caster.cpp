@@ -210,10 +210,7 @@ inline void RayCaster::step(RayMarch& m) const {
   const int64_t k_end = m.k_end;
   const float ex = m.ex, ey = m.ey, ez = m.ez, dx = m.dx, dy = m.dy, dz = m.dz, phase = m.phase, end_t = m.end_t;
   float t = 0, px = 0, py = 0, pz = 0;
-  const uint8_t* leap_quanta = space_ ? space_->leap_quanta.data() : nullptr;
-  const uint64_t* cells = space_ ? space_->transparent_cells.data() : nullptr;
   const int64_t bnx = box_dims_[0], bny = box_dims_[1], bnz = box_dims_[2];
-  const int64_t brx = space_ ? space_->brick_dims[0] : 0, bry = space_ ? space_->brick_dims[1] : 0;
   const int64_t bx = box_min_[0], by = box_min_[1], bz = box_min_[2];
   int64_t leaps = 0, skipped = 0;
   bool sample_here = false;
@@ -233,8 +230,7 @@ inline void RayCaster::step(RayMarch& m) const {
                     kk = static_cast<int64_t>(pz + 0.5f) - bz;
       if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
           static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz)) {
-        const int64_t brick = (i >> 2) + brx * ((j >> 2) + bry * (kk >> 2));
-        const int32_t n = leap_steps_[leap_quanta[64 * brick + EmptySpaceMap::in_brick(i, j, kk)]];
+        const int32_t n = leap_steps_[space_->leap_at(i, j, kk)];
         if (n > 0) {
           k += n;
           ++leaps;
@@ -252,7 +248,7 @@ inline void RayCaster::step(RayMarch& m) const {
                     kk = static_cast<int64_t>(static_cast<int32_t>(pz)) - bz;
       if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
           static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz)) {
-        const uint64_t word = cells[(i >> 2) + brx * ((j >> 2) + bry * (kk >> 2))];
+        const uint64_t word = space_->transparent_cells[static_cast<size_t>(space_->brick_of(i, j, kk))];
         if (word == ~uint64_t{0}) {
           // The whole 4 x 4 x 4 brick is transparent (e.g. lung air outside an airway): the ray
           // stays in it (a box) until it first crosses a face; jump to two steps short of that.

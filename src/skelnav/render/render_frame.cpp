@@ -250,7 +250,6 @@ class TileRenderer {
   }
 
  private:
-
   // Bundles of kBundle x kBundle pixels (one more row and column, for the next tile's corners)
   // share their first DFB leaps.
   void compute_bundle_starts(RenderStats& st) {
