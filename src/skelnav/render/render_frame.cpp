@@ -167,7 +167,8 @@ struct Pixel {
 // colours differ by at most kColourTolerance levels per channel and their depths by at most
 // kDepthTolerance of the nearer (or all rays miss). Smooth wall passes; silhouettes, fold
 // edges, highlights and the depth jumps that hide overlays are traced. (On the colon phantom
-// at 512 x 512: 43% of the rays, mean difference from tracing every pixel 0.24 levels.)
+// at 512 x 512: 43% of the rays, mean worst-channel difference from tracing every pixel
+// 0.43 levels; bench/render/run.sh.)
 constexpr int kColourTolerance = 8;
 constexpr float kDepthTolerance = 0.04f;
 

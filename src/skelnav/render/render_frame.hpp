@@ -90,9 +90,10 @@ struct RenderOptions {
   RenderQuality quality = RenderQuality::full;
   /// Full quality: trace every second pixel (in x and y) and fill a pixel between traced ones
   /// from them where they agree (colours within 8 levels per channel, depths within 4%; else it
-  /// is traced too). On the phantom colon and the chest-CT airway 34-43% of the rays are traced; silhouettes, fold edges and
-  /// highlights are traced. The frame is still identical for any thread count. false: trace
-  /// every pixel (interactive quality always does).
+  /// is traced too). On the colon phantom and the chest-CT airway 34-43% of the rays are
+  /// traced (bench/render); silhouettes, fold edges and highlights are traced. The frame is
+  /// still identical for any thread count. false: trace every pixel (interactive quality always
+  /// does).
   bool adaptive_refinement = true;
   int interactive_downscale = 2;
   TransferFunction transfer = preset_transfer_function(TransferPreset::endoluminal);
