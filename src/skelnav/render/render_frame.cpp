@@ -20,6 +20,7 @@
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/parallel.hpp"
 #include "skelnav/render/render_internal.hpp"
+#include "skelnav/render/tile_renderer.hpp"
 
 namespace skelnav {
 namespace {
@@ -152,186 +153,6 @@ bool clip_ray_to_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& h
 
 namespace {
 
-uint8_t to_byte(double v) { return static_cast<uint8_t>(std::clamp(v * 255.0 + 0.5, 0.0, 255.0)); }
-
-constexpr int kTile = 32;   // pixels per tile side: the unit of work of a thread
-constexpr int kBundle = 4;  // pixels per bundle side: rays that share their first leaps
-
-// A traced or interpolated pixel: composed colour and depth.
-struct Pixel {
-  uint8_t rgb[3] = {0, 0, 0};
-  float depth_mm = std::numeric_limits<float>::infinity();
-};
-
-// Adaptive refinement: traced pixels stand for the one between them when, pairwise, their
-// colours differ by at most kColourTolerance levels per channel and their depths by at most
-// kDepthTolerance of the nearer (or all rays miss). Smooth wall passes; silhouettes, fold
-// edges, highlights and the depth jumps that hide overlays are traced. (On the colon phantom
-// at 512 x 512: 43% of the rays, mean worst-channel difference from tracing every pixel
-// 0.43 levels; bench/render/run.sh.)
-constexpr int kColourTolerance = 8;
-constexpr float kDepthTolerance = 0.04f;
-
-bool similar(const Pixel& p, const Pixel& q) {
-  for (int c = 0; c < 3; ++c)
-    if (std::abs(static_cast<int>(p.rgb[c]) - static_cast<int>(q.rgb[c])) > kColourTolerance) return false;
-  const bool pf = std::isfinite(p.depth_mm), qf = std::isfinite(q.depth_mm);
-  if (pf != qf) return false;
-  return !pf || std::abs(p.depth_mm - q.depth_mm) <= kDepthTolerance * std::min(p.depth_mm, q.depth_mm);
-}
-
-Pixel average(std::initializer_list<const Pixel*> ps) {
-  Pixel out;
-  int sum[3] = {0, 0, 0};
-  float depth = 0;
-  for (const Pixel* p : ps) {
-    for (int c = 0; c < 3; ++c) sum[c] += p->rgb[c];
-    depth += p->depth_mm;
-  }
-  const int n = static_cast<int>(ps.size());
-  for (int c = 0; c < 3; ++c) out.rgb[c] = static_cast<uint8_t>((sum[c] + n / 2) / n);
-  out.depth_mm = depth / static_cast<float>(n);  // +inf when they all miss
-  return out;
-}
-
-// One tile of a frame: bundle starts, then either every pixel traced, or (adaptive) every
-// second pixel traced and the ones between filled in or traced where their neighbours differ.
-class TileRenderer {
- public:
-  TileRenderer(const detail::RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive)
-      : caster_(caster), width_(width), height_(height), adaptive_(adaptive),
-        bg_{options.background.r / 255.0, options.background.g / 255.0, options.background.b / 255.0} {}
-
-  void render(int x0, int y0, FrameBuffers& fb, RenderStats& st) {
-    x0_ = x0;
-    y0_ = y0;
-    x1_ = std::min(width_, x0 + kTile);
-    y1_ = std::min(height_, y0 + kTile);
-    compute_bundle_starts(st);
-    if (!adaptive_) {
-      for (int y = y0_; y < y1_; ++y)
-        for (int x = x0_; x < x1_; ++x) request(x, y);
-      trace(st);
-      for (const auto& [x, y, pixel] : traced_) write(fb, x, y, pixel);
-      return;
-    }
-    // Corners: every second pixel, plus the tile's last row/column and the next tile's first
-    // (so every pixel of this tile lies between traced corners).
-    xs_.clear();
-    ys_.clear();
-    const int x_last = std::min(x0_ + kTile, width_ - 1), y_last = std::min(y0_ + kTile, height_ - 1);
-    for (int x = x0_; x <= x_last; x += 2) xs_.push_back(x);
-    if (xs_.back() != x_last) xs_.push_back(x_last);
-    for (int y = y0_; y <= y_last; y += 2) ys_.push_back(y);
-    if (ys_.back() != y_last) ys_.push_back(y_last);
-    const int nx = static_cast<int>(xs_.size()), ny = static_cast<int>(ys_.size());
-    for (int b = 0; b < ny; ++b)
-      for (int a = 0; a < nx; ++a) request(xs_[a], ys_[b]);
-    trace(st);
-    corners_.assign(static_cast<size_t>(nx) * ny, Pixel{});
-    for (size_t i = 0; i < traced_.size(); ++i) corners_[i] = std::get<2>(traced_[i]);
-    auto corner = [&](int a, int b) -> const Pixel& { return corners_[static_cast<size_t>(a + nx * b)]; };
-    // Pixels between corners: interpolated when the corners agree, else traced.
-    fills_.clear();
-    for (int b = 0; b < ny; ++b)
-      for (int a = 0; a < nx; ++a) {
-        const int x = xs_[a], y = ys_[b];
-        if (x >= x1_ || y >= y1_) continue;  // the next tile's
-        write(fb, x, y, corner(a, b));
-        const bool right = a + 1 < nx && xs_[a + 1] == x + 2, down = b + 1 < ny && ys_[b + 1] == y + 2;
-        if (right) fill_or_trace(x + 1, y, {&corner(a, b), &corner(a + 1, b)});
-        if (down) fill_or_trace(x, y + 1, {&corner(a, b), &corner(a, b + 1)});
-        if (right && down)
-          fill_or_trace(x + 1, y + 1, {&corner(a, b), &corner(a + 1, b), &corner(a, b + 1), &corner(a + 1, b + 1)});
-      }
-    trace(st);
-    for (const auto& [x, y, pixel] : fills_) write(fb, x, y, pixel);
-    for (const auto& [x, y, pixel] : traced_) write(fb, x, y, pixel);
-    st.interpolated += static_cast<int64_t>(fills_.size());
-  }
-
- private:
-  // Bundles of kBundle x kBundle pixels (one more row and column, for the next tile's corners)
-  // share their first DFB leaps.
-  void compute_bundle_starts(RenderStats& st) {
-    for (int by = 0; by < kTile / kBundle; ++by)
-      for (int bx = 0; bx < kTile / kBundle; ++bx) {
-        const int px0 = x0_ + bx * kBundle, py0 = y0_ + by * kBundle;
-        int64_t& k = bundle_start_[by][bx];
-        k = 0;
-        if (px0 >= width_ || py0 >= height_) continue;
-        const int px1 = std::min(width_ - 1, px0 + kBundle), py1 = std::min(height_ - 1, py0 + kBundle);
-        const Vec3 axis = caster_.basis().ray(0.5 * (px0 + px1 + 1), 0.5 * (py0 + py1 + 1));
-        double spread = 0;
-        for (int y = py0; y <= py1; ++y)
-          for (int x = px0; x <= px1; ++x) spread = std::max(spread, norm(caster_.basis().ray(x + 0.5, y + 0.5) - axis));
-        k = caster_.bundle_start(axis, spread * (1 + 1e-6), st);
-      }
-  }
-
-  void request(int x, int y) {
-    const int bx = std::min((x - x0_) / kBundle, kTile / kBundle - 1), by = std::min((y - y0_) / kBundle, kTile / kBundle - 1);
-    pending_.push_back({x, y});
-    dirs_.push_back(caster_.basis().ray(x + 0.5, y + 0.5));
-    starts_.push_back(bundle_start_[by][bx]);
-  }
-
-  void fill_or_trace(int x, int y, std::initializer_list<const Pixel*> around) {
-    bool agree = true;
-    for (const Pixel* p : around)
-      for (const Pixel* q : around) agree = agree && (p == q || similar(*p, *q));
-    if (agree) {
-      fills_.push_back({x, y, average(around)});
-    } else {
-      request(x, y);
-    }
-  }
-
-  // Traces the requested pixels (into traced_, in request order) and clears the requests.
-  void trace(RenderStats& st) {
-    results_.resize(dirs_.size());
-    caster_.cast_many(dirs_, starts_, results_, st);
-    traced_.clear();
-    for (size_t i = 0; i < results_.size(); ++i) {
-      const detail::RayResult& res = results_[i];
-      const double rest = 1 - res.a;
-      Pixel p;
-      p.rgb[0] = to_byte(res.r + rest * bg_[0]);
-      p.rgb[1] = to_byte(res.g + rest * bg_[1]);
-      p.rgb[2] = to_byte(res.b + rest * bg_[2]);
-      p.depth_mm = res.depth_mm;
-      traced_.push_back({pending_[i].first, pending_[i].second, p});
-    }
-    pending_.clear();
-    dirs_.clear();
-    starts_.clear();
-  }
-
-  void write(FrameBuffers& fb, int x, int y, const Pixel& p) const {
-    const size_t pix = static_cast<size_t>(x) + static_cast<size_t>(width_) * static_cast<size_t>(y);
-    uint8_t* q = &fb.image.rgba[4 * pix];
-    q[0] = p.rgb[0];
-    q[1] = p.rgb[1];
-    q[2] = p.rgb[2];
-    q[3] = 255;
-    fb.depth_mm[pix] = p.depth_mm;
-  }
-
-  const detail::RayCaster& caster_;
-  int width_, height_;
-  bool adaptive_;
-  double bg_[3];
-  int x0_ = 0, y0_ = 0, x1_ = 0, y1_ = 0;
-  int64_t bundle_start_[kTile / kBundle][kTile / kBundle] = {};
-  std::vector<int> xs_, ys_;
-  std::vector<Pixel> corners_;
-  std::vector<std::pair<int, int>> pending_;
-  std::vector<Vec3> dirs_;
-  std::vector<int64_t> starts_;
-  std::vector<detail::RayResult> results_;
-  std::vector<std::tuple<int, int, Pixel>> traced_, fills_;
-};
-
 FrameBuffers cast_frame(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options, int width,
                         int height, double step_factor, bool adaptive, const EmptySpaceMap* empty_space,
                         const RunContext& ctx) {
@@ -339,14 +160,14 @@ FrameBuffers cast_frame(const RenderScene& scene, const CameraPose& pose, const 
   FrameBuffers fb;
   fb.image = Image(width, height, options.background);
   fb.depth_mm.assign(static_cast<size_t>(width) * height, std::numeric_limits<float>::infinity());
-  const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
+  const int tiles_x = (width + detail::kTile - 1) / detail::kTile, tiles_y = (height + detail::kTile - 1) / detail::kTile;
   std::vector<RenderStats> tile_stats(static_cast<size_t>(tiles_x) * tiles_y);
   parallel_for(ctx, 0, static_cast<int64_t>(tile_stats.size()), [&](int64_t tile) {
-    TileRenderer tiles(caster, options, width, height, adaptive);
+    detail::TileRenderer tiles(caster, options, width, height, adaptive);
     // Counted locally: neighbouring tiles' counters share cache lines, and two threads
     // bumping them per ray would slow each other down.
     RenderStats counts;
-    tiles.render(static_cast<int>(tile % tiles_x) * kTile, static_cast<int>(tile / tiles_x) * kTile, fb, counts);
+    tiles.render(static_cast<int>(tile % tiles_x) * detail::kTile, static_cast<int>(tile / tiles_x) * detail::kTile, fb, counts);
     tile_stats[static_cast<size_t>(tile)] = counts;
   });
   for (const RenderStats& st : tile_stats) {

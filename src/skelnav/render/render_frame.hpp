@@ -27,8 +27,10 @@
 // Depth: for every pixel, the distance along the ray (mm) where the accumulated opacity first
 // reaches hit_alpha (infinity if never): used to hide overlays behind the wall and to pick.
 //
-// Full quality refines adaptively (RenderOptions::adaptive_refinement): every second pixel is
-// traced, the pixels between are filled from them where they agree, else traced.
+// Full quality refines adaptively (RenderOptions::adaptive_refinement, tile_renderer.cpp):
+// every 4th pixel is traced; a 4 x 4 cell whose corners and centre agree is filled
+// bilinearly, the others are refined to every second pixel, and a pixel between those is
+// filled from them where they agree, else traced.
 //
 // Threads: 32 x 32 pixel tiles in parallel (parallel_for); 4 x 4 bundles of rays share their
 // first leaps, and two rays are marched in turn. Every pixel depends only on rays of its own

@@ -1,0 +1,260 @@
+// One tile of a frame (see tile_renderer.hpp). With adaptive refinement (Levoy's image-space
+// refinement, in two levels) a ray is traced only where the traced rays around a pixel do not
+// predict it:
+//   1. a coarse grid, every 4th pixel in x and y, is traced;
+//   2. a 4 x 4 cell whose corners agree has its centre traced; when the centre is what the
+//      corners predict, the cell is smooth and all its pixels are filled bilinearly;
+//   3. every other cell is refined: every second pixel is traced, and a pixel between them
+//      is filled with their mean where they agree and traced where they do not.
+// "Agree": colours within kColourTolerance levels per channel and depths within
+// kDepthTolerance of the nearer (or all rays miss). Smooth wall passes; silhouettes, fold
+// edges, highlights and the depth jumps that hide overlays are traced.
+// Every decision uses rays of this tile's store only (its pixels and one more row and column,
+// shared with the next tile), never of other tiles: the frame does not depend on scheduling.
+
+#include "skelnav/render/tile_renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+namespace skelnav::detail {
+namespace {
+
+constexpr int kCoarse = 4;  // coarse grid spacing (pixels)
+constexpr int kColourTolerance = 8;
+constexpr float kDepthTolerance = 0.04f;
+// A smooth cell's centre lies within this many levels (per channel) and this fraction of the
+// depth of its corners' mean: the corners predict its pixels.
+constexpr float kCentreColourTolerance = 4.0f;
+constexpr float kCentreDepthTolerance = 0.02f;
+
+uint8_t to_byte(double v) { return static_cast<uint8_t>(std::clamp(v * 255.0 + 0.5, 0.0, 255.0)); }
+
+bool similar(const TilePixel& p, const TilePixel& q) {
+  for (int c = 0; c < 3; ++c)
+    if (std::abs(static_cast<int>(p.rgb[c]) - static_cast<int>(q.rgb[c])) > kColourTolerance) return false;
+  const bool pf = std::isfinite(p.depth_mm), qf = std::isfinite(q.depth_mm);
+  if (pf != qf) return false;
+  return !pf || std::abs(p.depth_mm - q.depth_mm) <= kDepthTolerance * std::min(p.depth_mm, q.depth_mm);
+}
+
+// The traced points a cell is refined on: its corners and, for a side longer than 2, the
+// point 2 pixels in.
+std::vector<int> fine_points(int lo, int hi) {
+  if (hi - lo > 2) return {lo, lo + 2, hi};
+  return {lo, hi};
+}
+
+}  // namespace
+
+TileRenderer::TileRenderer(const RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive)
+    : caster_(caster), width_(width), height_(height), adaptive_(adaptive),
+      bg_{options.background.r / 255.0, options.background.g / 255.0, options.background.b / 255.0} {}
+
+void TileRenderer::render(int x0, int y0, FrameBuffers& fb, RenderStats& st) {
+  x0_ = x0;
+  y0_ = y0;
+  w_ = std::min(kTile, width_ - x0);
+  h_ = std::min(kTile, height_ - y0);
+  last_x_ = std::min(kTile, width_ - 1 - x0);
+  last_y_ = std::min(kTile, height_ - 1 - y0);
+  state_.fill(State::unknown);
+  compute_bundle_starts(st);
+  // A tile one pixel wide or high has no cells to refine.
+  if (!adaptive_ || last_x_ == 0 || last_y_ == 0) {
+    render_every_pixel(st);
+  } else {
+    render_adaptive(st);
+  }
+  for (int ly = 0; ly < h_; ++ly)
+    for (int lx = 0; lx < w_; ++lx) {
+      const TilePixel& p = at(lx, ly);
+      const size_t pix = static_cast<size_t>(x0_ + lx) + static_cast<size_t>(width_) * static_cast<size_t>(y0_ + ly);
+      uint8_t* q = &fb.image.rgba[4 * pix];
+      q[0] = p.rgb[0];
+      q[1] = p.rgb[1];
+      q[2] = p.rgb[2];
+      q[3] = 255;
+      fb.depth_mm[pix] = p.depth_mm;
+      const State s = state(lx, ly);
+      st.interpolated += (s == State::filled || s == State::filled_coarse) ? 1 : 0;
+    }
+}
+
+void TileRenderer::render_every_pixel(RenderStats& st) {
+  for (int ly = 0; ly < h_; ++ly)
+    for (int lx = 0; lx < w_; ++lx) request(lx, ly);
+  trace(st);
+}
+
+void TileRenderer::render_adaptive(RenderStats& st) {
+  // 1. The coarse grid, and the tile's last column and row.
+  std::vector<int> cx, cy;
+  for (int x = 0; x <= last_x_; x += kCoarse) cx.push_back(x);
+  if (cx.back() != last_x_) cx.push_back(last_x_);
+  for (int y = 0; y <= last_y_; y += kCoarse) cy.push_back(y);
+  if (cy.back() != last_y_) cy.push_back(last_y_);
+  for (const int y : cy)
+    for (const int x : cx) request(x, y);
+  trace(st);
+  cells_.clear();
+  for (size_t j = 0; j + 1 < cy.size(); ++j)
+    for (size_t i = 0; i + 1 < cx.size(); ++i) cells_.push_back({cx[i], cy[j], cx[i + 1], cy[j + 1], false});
+
+  // 2. The centres of full-size cells whose corners agree.
+  auto corners_agree = [&](const Cell& c) {
+    const TilePixel* k[4] = {&at(c.x0, c.y0), &at(c.x1, c.y0), &at(c.x0, c.y1), &at(c.x1, c.y1)};
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        if (!similar(*k[a], *k[b])) return false;
+    return true;
+  };
+  for (const Cell& c : cells_)
+    if (c.x1 - c.x0 == kCoarse && c.y1 - c.y0 == kCoarse && corners_agree(c)) request(c.x0 + 2, c.y0 + 2);
+  trace(st);
+
+  // 3. Smooth cells are filled; the others get their fine grid traced.
+  for (Cell& c : cells_) c.coarse_fill = try_coarse_fill(c);
+  for (const Cell& c : cells_) {
+    if (c.coarse_fill) continue;
+    for (const int y : fine_points(c.y0, c.y1))
+      for (const int x : fine_points(c.x0, c.x1))
+        if (state(x, y) != State::traced && state(x, y) != State::requested) request(x, y);
+  }
+  trace(st);
+
+  // 4. The pixels between the fine grid of the refined cells.
+  for (const Cell& c : cells_)
+    if (!c.coarse_fill) refine_fine(c);
+  trace(st);
+}
+
+bool TileRenderer::try_coarse_fill(const Cell& c) {
+  const int mx = c.x0 + 2, my = c.y0 + 2;
+  if (c.x1 - c.x0 != kCoarse || c.y1 - c.y0 != kCoarse || !traced(mx, my)) return false;
+  const TilePixel* k[4] = {&at(c.x0, c.y0), &at(c.x1, c.y0), &at(c.x0, c.y1), &at(c.x1, c.y1)};
+  const TilePixel& centre = at(mx, my);
+  for (const TilePixel* p : k)
+    if (!similar(centre, *p)) return false;
+  for (int ch = 0; ch < 3; ++ch) {
+    const float mean = 0.25f * static_cast<float>(k[0]->rgb[ch] + k[1]->rgb[ch] + k[2]->rgb[ch] + k[3]->rgb[ch]);
+    if (std::abs(static_cast<float>(centre.rgb[ch]) - mean) > kCentreColourTolerance) return false;
+  }
+  const bool finite = std::isfinite(centre.depth_mm);  // similar(): all four alike
+  if (finite) {
+    const float mean = 0.25f * (k[0]->depth_mm + k[1]->depth_mm + k[2]->depth_mm + k[3]->depth_mm);
+    if (std::abs(centre.depth_mm - mean) > kCentreDepthTolerance * mean) return false;
+  }
+  // Bilinear from the corners in integer weights (u, v in quarters); the centre stays traced.
+  for (int v = 0; v <= kCoarse; ++v)
+    for (int u = 0; u <= kCoarse; ++u) {
+      const int lx = c.x0 + u, ly = c.y0 + v;
+      if (traced(lx, ly)) continue;
+      const int w00 = (kCoarse - u) * (kCoarse - v), w10 = u * (kCoarse - v), w01 = (kCoarse - u) * v, w11 = u * v;
+      constexpr int kSum = kCoarse * kCoarse;
+      TilePixel& p = at(lx, ly);
+      for (int ch = 0; ch < 3; ++ch)
+        p.rgb[ch] = static_cast<uint8_t>(
+            (w00 * k[0]->rgb[ch] + w10 * k[1]->rgb[ch] + w01 * k[2]->rgb[ch] + w11 * k[3]->rgb[ch] + kSum / 2) / kSum);
+      p.depth_mm = finite ? (static_cast<float>(w00) * k[0]->depth_mm + static_cast<float>(w10) * k[1]->depth_mm +
+                             static_cast<float>(w01) * k[2]->depth_mm + static_cast<float>(w11) * k[3]->depth_mm) /
+                                static_cast<float>(kSum)
+                          : std::numeric_limits<float>::infinity();
+      state(lx, ly) = State::filled_coarse;
+    }
+  return true;
+}
+
+void TileRenderer::refine_fine(const Cell& c) {
+  const std::vector<int> xs = fine_points(c.x0, c.x1), ys = fine_points(c.y0, c.y1);
+  for (size_t j = 0; j + 1 < ys.size(); ++j)
+    for (size_t i = 0; i + 1 < xs.size(); ++i) {
+      const int a0 = xs[i], a1 = xs[i + 1], b0 = ys[j], b1 = ys[j + 1];
+      const bool wide = a1 - a0 == 2, tall = b1 - b0 == 2;
+      if (wide) {
+        fill_or_request(a0 + 1, b0, {{a0, b0}, {a1, b0}});
+        fill_or_request(a0 + 1, b1, {{a0, b1}, {a1, b1}});
+      }
+      if (tall) {
+        fill_or_request(a0, b0 + 1, {{a0, b0}, {a0, b1}});
+        fill_or_request(a1, b0 + 1, {{a1, b0}, {a1, b1}});
+      }
+      if (wide && tall) fill_or_request(a0 + 1, b0 + 1, {{a0, b0}, {a1, b0}, {a0, b1}, {a1, b1}});
+    }
+}
+
+// A pixel between traced ones: their mean where they agree pairwise, else traced. Decided once
+// (a pixel on an edge is seen from both sides); overrides a neighbouring smooth cell's fill.
+void TileRenderer::fill_or_request(int lx, int ly, std::initializer_list<std::pair<int, int>> around) {
+  if (lx >= w_ || ly >= h_) return;  // the next tile's pixel
+  const State s = state(lx, ly);
+  if (s == State::traced || s == State::requested || s == State::filled) return;
+  bool agree = true;
+  for (const auto& [ax, ay] : around)
+    for (const auto& [bx, by] : around)
+      agree = agree && ((ax == bx && ay == by) || similar(at(ax, ay), at(bx, by)));
+  if (!agree) {
+    request(lx, ly);
+    return;
+  }
+  int sum[3] = {0, 0, 0};
+  float depth = 0;
+  for (const auto& [ax, ay] : around) {
+    const TilePixel& p = at(ax, ay);
+    for (int ch = 0; ch < 3; ++ch) sum[ch] += p.rgb[ch];
+    depth += p.depth_mm;
+  }
+  const int n = static_cast<int>(around.size());
+  TilePixel& out = at(lx, ly);
+  for (int ch = 0; ch < 3; ++ch) out.rgb[ch] = static_cast<uint8_t>((sum[ch] + n / 2) / n);
+  out.depth_mm = depth / static_cast<float>(n);  // +inf when they all miss
+  state(lx, ly) = State::filled;
+}
+
+// Bundles of kBundle x kBundle pixels (one more row and column, for the next tile's corners)
+// share their first DFB leaps.
+void TileRenderer::compute_bundle_starts(RenderStats& st) {
+  for (int by = 0; by < kTile / kBundle; ++by)
+    for (int bx = 0; bx < kTile / kBundle; ++bx) {
+      const int px0 = x0_ + bx * kBundle, py0 = y0_ + by * kBundle;
+      int64_t& k = bundle_start_[by][bx];
+      k = 0;
+      if (px0 >= width_ || py0 >= height_) continue;
+      const int px1 = std::min(width_ - 1, px0 + kBundle), py1 = std::min(height_ - 1, py0 + kBundle);
+      const Vec3 axis = caster_.basis().ray(0.5 * (px0 + px1 + 1), 0.5 * (py0 + py1 + 1));
+      double spread = 0;
+      for (int y = py0; y <= py1; ++y)
+        for (int x = px0; x <= px1; ++x) spread = std::max(spread, norm(caster_.basis().ray(x + 0.5, y + 0.5) - axis));
+      k = caster_.bundle_start(axis, spread * (1 + 1e-6), st);
+    }
+}
+
+void TileRenderer::request(int lx, int ly) {
+  const int bx = std::min(lx / kBundle, kTile / kBundle - 1), by = std::min(ly / kBundle, kTile / kBundle - 1);
+  state(lx, ly) = State::requested;
+  pending_.push_back({lx, ly});
+  dirs_.push_back(caster_.basis().ray(x0_ + lx + 0.5, y0_ + ly + 0.5));
+  starts_.push_back(bundle_start_[by][bx]);
+}
+
+void TileRenderer::trace(RenderStats& st) {
+  results_.resize(dirs_.size());
+  caster_.cast_many(dirs_, starts_, results_, st);
+  for (size_t i = 0; i < results_.size(); ++i) {
+    const RayResult& res = results_[i];
+    const double rest = 1 - res.a;
+    const auto [lx, ly] = pending_[i];
+    TilePixel& p = at(lx, ly);
+    p.rgb[0] = to_byte(res.r + rest * bg_[0]);
+    p.rgb[1] = to_byte(res.g + rest * bg_[1]);
+    p.rgb[2] = to_byte(res.b + rest * bg_[2]);
+    p.depth_mm = res.depth_mm;
+    state(lx, ly) = State::traced;
+  }
+  pending_.clear();
+  dirs_.clear();
+  starts_.clear();
+}
+
+}  // namespace skelnav::detail

@@ -1,0 +1,72 @@
+#pragma once
+// One 32 x 32 tile of a frame: which pixels are traced and which are filled from traced
+// neighbours (adaptive refinement). Internal to render_frame.cpp; not part of the public
+// interface.
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include "skelnav/render/render_internal.hpp"
+
+namespace skelnav::detail {
+
+constexpr int kTile = 32;   // pixels per tile side: the unit of work of a thread
+constexpr int kBundle = 4;  // pixels per bundle side: rays that share their first leaps
+
+/// A traced or interpolated pixel: composed colour and depth.
+struct TilePixel {
+  uint8_t rgb[3] = {0, 0, 0};
+  float depth_mm = std::numeric_limits<float>::infinity();
+};
+
+/// Renders tiles of one frame: bundle starts, then either every pixel traced, or (adaptive)
+/// a coarse grid traced and refined where it does not predict the pixels between (see
+/// tile_renderer.cpp). One per thread; render() may be called for any number of tiles.
+class TileRenderer {
+ public:
+  TileRenderer(const RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive);
+  /// The tile whose first pixel is (x0, y0): writes its pixels into fb, counts into st.
+  void render(int x0, int y0, FrameBuffers& fb, RenderStats& st);
+
+ private:
+  // What the tile store knows of a pixel (local coordinates 0..kTile: one more row and
+  // column than the tile, shared with the next tile, so every pixel lies between corners).
+  enum class State : uint8_t { unknown, requested, traced, filled_coarse, filled };
+  struct Cell {
+    int x0, y0, x1, y1;  // local corners (traced)
+    bool coarse_fill;    // filled from its corners and centre
+  };
+
+  void render_every_pixel(RenderStats& st);
+  void render_adaptive(RenderStats& st);
+  void compute_bundle_starts(RenderStats& st);
+  void request(int lx, int ly);
+  void trace(RenderStats& st);  // traces the requested pixels into the store
+  bool try_coarse_fill(const Cell& c);
+  void refine_fine(const Cell& c);
+  void fill_or_request(int lx, int ly, std::initializer_list<std::pair<int, int>> around);
+
+  TilePixel& at(int lx, int ly) { return store_[static_cast<size_t>(lx + (kTile + 1) * ly)]; }
+  State& state(int lx, int ly) { return state_[static_cast<size_t>(lx + (kTile + 1) * ly)]; }
+  bool traced(int lx, int ly) { return state(lx, ly) == State::traced; }
+
+  const RayCaster& caster_;
+  int width_, height_;
+  bool adaptive_;
+  double bg_[3];
+  int x0_ = 0, y0_ = 0, w_ = 0, h_ = 0;   // tile origin; pixels of this tile (<= kTile)
+  int last_x_ = 0, last_y_ = 0;          // last local column / row known (<= kTile)
+  int64_t bundle_start_[kTile / kBundle][kTile / kBundle] = {};
+  std::array<TilePixel, (kTile + 1) * (kTile + 1)> store_{};
+  std::array<State, (kTile + 1) * (kTile + 1)> state_{};
+  std::vector<Cell> cells_;
+  std::vector<std::pair<int, int>> pending_;
+  std::vector<Vec3> dirs_;
+  std::vector<int64_t> starts_;
+  std::vector<RayResult> results_;
+};
+
+}  // namespace skelnav::detail
