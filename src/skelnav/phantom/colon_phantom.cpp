@@ -153,7 +153,7 @@ Phantom make_colon_phantom(const ColonPhantomOptions& o, const RunContext& ctx) 
   ph.truth.curves.push_back(std::move(a.curve));
   detail::fill_truth_ends(ph.truth);
 
-  const float h = static_cast<float>(0.5 * (g.spacing_mm.x + g.spacing_mm.y + g.spacing_mm.z) / 3);
+  const float h = detail::partial_volume_half_width_mm(g);
   const float wall = static_cast<float>(o.wall_mm);
   ph.ct = ScalarVolume(g, std::numeric_limits<float>::infinity());
   detail::rasterize_tubes(ph.truth.curves, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data(), ctx);

@@ -126,6 +126,15 @@ void finish_volume(Phantom& phantom, double noise_hu, uint32_t seed,
 /// Fills truth tips/source/end from curves: tips = last point of each curve.
 void fill_truth_ends(PhantomTruth& truth);
 
+/// Half-width (mm) of the partial-volume blend at every phantom surface: one mean voxel
+/// spacing, so the HU changes from one tissue to the next over two voxels (10-90% over about
+/// 1.1 voxels), as across an edge of a reconstructed clinical CT. (A one-voxel blend is sharper
+/// than a scanner delivers: its trilinear iso-surfaces are terraced, which draws rings on a
+/// volume-rendered wall.)
+inline float partial_volume_half_width_mm(const Geometry& g) {
+  return static_cast<float>((g.spacing_mm.x + g.spacing_mm.y + g.spacing_mm.z) / 3);
+}
+
 /// The partial-volume blend across a surface: 0 well inside (sd <= -h), 1 well outside.
 inline float smooth_step(float sd, float h) {
   const float t = (sd + h) / (2 * h);

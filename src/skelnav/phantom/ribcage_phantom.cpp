@@ -152,7 +152,7 @@ Phantom make_ribcage_phantom(const RibcagePhantomOptions& o, const RunContext& c
   for (PhantomCurve& rib : L.ribs) ph.truth.curves.push_back(std::move(rib));
   detail::fill_truth_ends(ph.truth);
 
-  const float h = static_cast<float>(0.5 * (g.spacing_mm.x + g.spacing_mm.y + g.spacing_mm.z) / 3);
+  const float h = detail::partial_volume_half_width_mm(g);
   ph.ct = ScalarVolume(g, std::numeric_limits<float>::infinity());
   detail::rasterize_tubes(ph.truth.curves, 2.0 * h, g, ph.ct.voxels.data(), ctx);
 

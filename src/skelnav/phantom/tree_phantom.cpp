@@ -183,7 +183,7 @@ Phantom make_tree_phantom(const TreePhantomOptions& o, const RunContext& ctx) {
   ph.scale = o.scale;
   ph.truth = decompose(segs);
 
-  const float h = static_cast<float>(0.5 * (g.spacing_mm.x + g.spacing_mm.y + g.spacing_mm.z) / 3);
+  const float h = detail::partial_volume_half_width_mm(g);
   const float wall = static_cast<float>(o.wall_mm);
   ph.ct = ScalarVolume(g, std::numeric_limits<float>::infinity());
   detail::rasterize_tubes(ph.truth.curves, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data(), ctx);
