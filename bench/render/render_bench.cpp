@@ -3,8 +3,9 @@
 // comparison (bench/render/vtk_raycast.py) renders, so both run on the same scene.
 //
 //   skelnav-render-bench --scene colon [--scale 1] | --scene chest --data DICOM_DIR
-//       --out DIR [--sizes 512,256] [--runs 9] [--threads 2]
-// Writes DIR/SCENE.mha (the scan cropped to the region's box + 8 voxels; identity direction),
+//       --out DIR [--sizes 512,256] [--runs 9] [--threads 2] [--crop-margin 8]
+// Writes DIR/SCENE.mha (the scan cropped to the region's box + 8 voxels, or --crop-margin;
+// identity direction),
 // DIR/SCENE.json (camera, transfer function, sample step, our timings, how far the adaptive
 // full-quality frame is from tracing every pixel) and prints one line per size and mode:
 // "ours SCENE SIZE MODE wall_ms wall_fps cpu_ms cpu_fps". Never asserts a time.
@@ -44,6 +45,7 @@ struct Args {
   int runs = 9;
   int threads = 2;
   double at_fraction = 0.4;  // camera at this fraction of the centerline's DFS range
+  int crop_margin = 8;       // voxels of scan kept around the region's box (large: the whole scan)
 };
 
 Args parse(int argc, char** argv) {
@@ -61,6 +63,7 @@ Args parse(int argc, char** argv) {
     else if (k == "--runs") a.runs = std::stoi(next());
     else if (k == "--threads") a.threads = std::stoi(next());
     else if (k == "--at") a.at_fraction = std::stod(next());
+    else if (k == "--crop-margin") a.crop_margin = std::stoi(next());
     else if (k == "--sizes") {
       a.sizes.clear();
       std::stringstream ss(next());
@@ -149,7 +152,7 @@ int main(int argc, char** argv) try {
   for (int i = 0; i < 9; ++i)
     if (std::abs(scan.geometry.direction[i] - identity[i]) > 1e-6)
       throw InputError("the benchmark needs an axis-aligned scan (identity direction) to match VTK's image data");
-  Cropped c = crop_to_region(scan, region, 8);
+  Cropped c = crop_to_region(scan, region, args.crop_margin);
   scan = ScalarVolume();
   const std::vector<float> dfb = distance_from_boundary_mm(c.region, ctx);
   const Skeleton skeleton = skeletonize(c.region, dfb, {}, ctx);

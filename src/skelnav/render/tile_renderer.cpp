@@ -1,11 +1,11 @@
 // One tile of a frame (see tile_renderer.hpp). With adaptive refinement (Levoy's image-space
-// refinement, in two levels) a ray is traced only where the traced rays around a pixel do not
-// predict it:
-//   1. a coarse grid, every 4th pixel in x and y, is traced;
-//   2. a 4 x 4 cell whose corners agree has its centre traced; when the centre is what the
-//      corners predict, the cell is smooth and all its pixels are filled bilinearly;
-//   3. every other cell is refined: every second pixel is traced, and a pixel between them
-//      is filled with their mean where they agree and traced where they do not.
+// refinement) a ray is traced only where the traced rays around a pixel do not predict it:
+//   1. a coarse grid, every 8th pixel in x and y, is traced;
+//   2. a cell whose corners agree has its centre traced; when the centre is what the corners
+//      predict, the cell is smooth and all its pixels are filled bilinearly; every other cell
+//      is split in four (its edge midpoints and centre traced), from side 8 to 4 to 2;
+//   3. in the cells of side 2 left, a pixel between traced ones is filled with their mean
+//      where they agree and traced where they do not.
 // "Agree": colours within kColourTolerance levels per channel and depths within
 // kDepthTolerance of the nearer (or all rays miss). Smooth wall passes; silhouettes, fold
 // edges, highlights and the depth jumps that hide overlays are traced.
@@ -21,7 +21,7 @@
 namespace skelnav::detail {
 namespace {
 
-constexpr int kCoarse = 4;  // coarse grid spacing (pixels)
+constexpr int kCoarse = 8;  // coarse grid spacing (pixels): cells of 8, 4, then 2
 constexpr int kColourTolerance = 8;
 constexpr float kDepthTolerance = 0.04f;
 // A smooth cell's centre lies within this many levels (per channel) and this fraction of the
@@ -39,10 +39,10 @@ bool similar(const TilePixel& p, const TilePixel& q) {
   return !pf || std::abs(p.depth_mm - q.depth_mm) <= kDepthTolerance * std::min(p.depth_mm, q.depth_mm);
 }
 
-// The traced points a cell is refined on: its corners and, for a side longer than 2, the
-// point 2 pixels in.
-std::vector<int> fine_points(int lo, int hi) {
-  if (hi - lo > 2) return {lo, lo + 2, hi};
+// Where a cell side [lo, hi] splits into sides of at most `half`: its ends and, when longer,
+// the point `half` in.
+std::vector<int> split_points(int lo, int hi, int half) {
+  if (hi - lo > half) return {lo, lo + half, hi};
   return {lo, hi};
 }
 
@@ -78,7 +78,7 @@ void TileRenderer::render(int x0, int y0, FrameBuffers& fb, RenderStats& st) {
       q[3] = 255;
       fb.depth_mm[pix] = p.depth_mm;
       const State s = state(lx, ly);
-      st.interpolated += (s == State::filled || s == State::filled_coarse) ? 1 : 0;
+      st.interpolated += (s == State::filled || s == State::filled_cell) ? 1 : 0;
     }
 }
 
@@ -89,7 +89,7 @@ void TileRenderer::render_every_pixel(RenderStats& st) {
 }
 
 void TileRenderer::render_adaptive(RenderStats& st) {
-  // 1. The coarse grid, and the tile's last column and row.
+  // The coarse grid, and the tile's last column and row.
   std::vector<int> cx, cy;
   for (int x = 0; x <= last_x_; x += kCoarse) cx.push_back(x);
   if (cx.back() != last_x_) cx.push_back(last_x_);
@@ -100,9 +100,8 @@ void TileRenderer::render_adaptive(RenderStats& st) {
   trace(st);
   cells_.clear();
   for (size_t j = 0; j + 1 < cy.size(); ++j)
-    for (size_t i = 0; i + 1 < cx.size(); ++i) cells_.push_back({cx[i], cy[j], cx[i + 1], cy[j + 1], false});
+    for (size_t i = 0; i + 1 < cx.size(); ++i) cells_.push_back({cx[i], cy[j], cx[i + 1], cy[j + 1]});
 
-  // 2. The centres of full-size cells whose corners agree.
   auto corners_agree = [&](const Cell& c) {
     const TilePixel* k[4] = {&at(c.x0, c.y0), &at(c.x1, c.y0), &at(c.x0, c.y1), &at(c.x1, c.y1)};
     for (int a = 0; a < 4; ++a)
@@ -110,29 +109,33 @@ void TileRenderer::render_adaptive(RenderStats& st) {
         if (!similar(*k[a], *k[b])) return false;
     return true;
   };
-  for (const Cell& c : cells_)
-    if (c.x1 - c.x0 == kCoarse && c.y1 - c.y0 == kCoarse && corners_agree(c)) request(c.x0 + 2, c.y0 + 2);
-  trace(st);
-
-  // 3. Smooth cells are filled; the others get their fine grid traced.
-  for (Cell& c : cells_) c.coarse_fill = try_coarse_fill(c);
-  for (const Cell& c : cells_) {
-    if (c.coarse_fill) continue;
-    for (const int y : fine_points(c.y0, c.y1))
-      for (const int x : fine_points(c.x0, c.x1))
-        if (state(x, y) != State::traced && state(x, y) != State::requested) request(x, y);
+  // Cells of side `size` whose corners agree have their centre traced; those the centre
+  // confirms are filled, the others split in four, down to cells of side 2.
+  for (int size = kCoarse; size > 2; size /= 2) {
+    for (const Cell& c : cells_)
+      if (c.x1 - c.x0 == size && c.y1 - c.y0 == size && corners_agree(c)) request(c.x0 + size / 2, c.y0 + size / 2);
+    trace(st);
+    split_.clear();
+    for (const Cell& c : cells_) {
+      if (try_fill(c, size)) continue;
+      const std::vector<int> xs = split_points(c.x0, c.x1, size / 2), ys = split_points(c.y0, c.y1, size / 2);
+      for (const int y : ys)
+        for (const int x : xs)
+          if (state(x, y) != State::traced && state(x, y) != State::requested) request(x, y);
+      for (size_t j = 0; j + 1 < ys.size(); ++j)
+        for (size_t i = 0; i + 1 < xs.size(); ++i) split_.push_back({xs[i], ys[j], xs[i + 1], ys[j + 1]});
+    }
+    trace(st);
+    cells_.swap(split_);
   }
-  trace(st);
-
-  // 4. The pixels between the fine grid of the refined cells.
-  for (const Cell& c : cells_)
-    if (!c.coarse_fill) refine_fine(c);
+  // Cells of side 2 or less: the pixels between their corners.
+  for (const Cell& c : cells_) fill_between_corners(c);
   trace(st);
 }
 
-bool TileRenderer::try_coarse_fill(const Cell& c) {
-  const int mx = c.x0 + 2, my = c.y0 + 2;
-  if (c.x1 - c.x0 != kCoarse || c.y1 - c.y0 != kCoarse || !traced(mx, my)) return false;
+bool TileRenderer::try_fill(const Cell& c, int size) {
+  const int mx = c.x0 + size / 2, my = c.y0 + size / 2;
+  if (c.x1 - c.x0 != size || c.y1 - c.y0 != size || !traced(mx, my)) return false;
   const TilePixel* k[4] = {&at(c.x0, c.y0), &at(c.x1, c.y0), &at(c.x0, c.y1), &at(c.x1, c.y1)};
   const TilePixel& centre = at(mx, my);
   for (const TilePixel* p : k)
@@ -146,42 +149,38 @@ bool TileRenderer::try_coarse_fill(const Cell& c) {
     const float mean = 0.25f * (k[0]->depth_mm + k[1]->depth_mm + k[2]->depth_mm + k[3]->depth_mm);
     if (std::abs(centre.depth_mm - mean) > kCentreDepthTolerance * mean) return false;
   }
-  // Bilinear from the corners in integer weights (u, v in quarters); the centre stays traced.
-  for (int v = 0; v <= kCoarse; ++v)
-    for (int u = 0; u <= kCoarse; ++u) {
+  // Bilinear from the corners in integer weights (u, v in 1/size steps); traced pixels stay.
+  const int sum = size * size;
+  for (int v = 0; v <= size; ++v)
+    for (int u = 0; u <= size; ++u) {
       const int lx = c.x0 + u, ly = c.y0 + v;
       if (traced(lx, ly)) continue;
-      const int w00 = (kCoarse - u) * (kCoarse - v), w10 = u * (kCoarse - v), w01 = (kCoarse - u) * v, w11 = u * v;
-      constexpr int kSum = kCoarse * kCoarse;
+      const int w00 = (size - u) * (size - v), w10 = u * (size - v), w01 = (size - u) * v, w11 = u * v;
       TilePixel& p = at(lx, ly);
       for (int ch = 0; ch < 3; ++ch)
         p.rgb[ch] = static_cast<uint8_t>(
-            (w00 * k[0]->rgb[ch] + w10 * k[1]->rgb[ch] + w01 * k[2]->rgb[ch] + w11 * k[3]->rgb[ch] + kSum / 2) / kSum);
+            (w00 * k[0]->rgb[ch] + w10 * k[1]->rgb[ch] + w01 * k[2]->rgb[ch] + w11 * k[3]->rgb[ch] + sum / 2) / sum);
       p.depth_mm = finite ? (static_cast<float>(w00) * k[0]->depth_mm + static_cast<float>(w10) * k[1]->depth_mm +
                              static_cast<float>(w01) * k[2]->depth_mm + static_cast<float>(w11) * k[3]->depth_mm) /
-                                static_cast<float>(kSum)
+                                static_cast<float>(sum)
                           : std::numeric_limits<float>::infinity();
-      state(lx, ly) = State::filled_coarse;
+      state(lx, ly) = State::filled_cell;
     }
   return true;
 }
 
-void TileRenderer::refine_fine(const Cell& c) {
-  const std::vector<int> xs = fine_points(c.x0, c.x1), ys = fine_points(c.y0, c.y1);
-  for (size_t j = 0; j + 1 < ys.size(); ++j)
-    for (size_t i = 0; i + 1 < xs.size(); ++i) {
-      const int a0 = xs[i], a1 = xs[i + 1], b0 = ys[j], b1 = ys[j + 1];
-      const bool wide = a1 - a0 == 2, tall = b1 - b0 == 2;
-      if (wide) {
-        fill_or_request(a0 + 1, b0, {{a0, b0}, {a1, b0}});
-        fill_or_request(a0 + 1, b1, {{a0, b1}, {a1, b1}});
-      }
-      if (tall) {
-        fill_or_request(a0, b0 + 1, {{a0, b0}, {a0, b1}});
-        fill_or_request(a1, b0 + 1, {{a1, b0}, {a1, b1}});
-      }
-      if (wide && tall) fill_or_request(a0 + 1, b0 + 1, {{a0, b0}, {a1, b0}, {a0, b1}, {a1, b1}});
-    }
+void TileRenderer::fill_between_corners(const Cell& c) {
+  const int a0 = c.x0, a1 = c.x1, b0 = c.y0, b1 = c.y1;
+  const bool wide = a1 - a0 == 2, tall = b1 - b0 == 2;
+  if (wide) {
+    fill_or_request(a0 + 1, b0, {{a0, b0}, {a1, b0}});
+    fill_or_request(a0 + 1, b1, {{a0, b1}, {a1, b1}});
+  }
+  if (tall) {
+    fill_or_request(a0, b0 + 1, {{a0, b0}, {a0, b1}});
+    fill_or_request(a1, b0 + 1, {{a1, b0}, {a1, b1}});
+  }
+  if (wide && tall) fill_or_request(a0 + 1, b0 + 1, {{a0, b0}, {a1, b0}, {a0, b1}, {a1, b1}});
 }
 
 // A pixel between traced ones: their mean where they agree pairwise, else traced. Decided once

@@ -34,10 +34,9 @@ class TileRenderer {
  private:
   // What the tile store knows of a pixel (local coordinates 0..kTile: one more row and
   // column than the tile, shared with the next tile, so every pixel lies between corners).
-  enum class State : uint8_t { unknown, requested, traced, filled_coarse, filled };
+  enum class State : uint8_t { unknown, requested, traced, filled_cell, filled };
   struct Cell {
     int x0, y0, x1, y1;  // local corners (traced)
-    bool coarse_fill;    // filled from its corners and centre
   };
 
   void render_every_pixel(RenderStats& st);
@@ -45,8 +44,8 @@ class TileRenderer {
   void compute_bundle_starts(RenderStats& st);
   void request(int lx, int ly);
   void trace(RenderStats& st);  // traces the requested pixels into the store
-  bool try_coarse_fill(const Cell& c);
-  void refine_fine(const Cell& c);
+  bool try_fill(const Cell& c, int size);  // fills a smooth cell of side `size`; false if it is not
+  void fill_between_corners(const Cell& c);  // a cell of side <= 2
   void fill_or_request(int lx, int ly, std::initializer_list<std::pair<int, int>> around);
 
   TilePixel& at(int lx, int ly) { return store_[static_cast<size_t>(lx + (kTile + 1) * ly)]; }
@@ -62,7 +61,7 @@ class TileRenderer {
   int64_t bundle_start_[kTile / kBundle][kTile / kBundle] = {};
   std::array<TilePixel, (kTile + 1) * (kTile + 1)> store_{};
   std::array<State, (kTile + 1) * (kTile + 1)> state_{};
-  std::vector<Cell> cells_;
+  std::vector<Cell> cells_, split_;
   std::vector<std::pair<int, int>> pending_;
   std::vector<Vec3> dirs_;
   std::vector<int64_t> starts_;
