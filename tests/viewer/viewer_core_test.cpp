@@ -285,6 +285,11 @@ TEST_F(NavigatorOnColon, StartAtTheSourceFliesAwayFromIt) {
 
 TEST_F(NavigatorOnColon, MarksPickTheWallAndRenderTheViews) {
   Navigator nav = make_navigator(*scene_, small());
+  // A quarter along the flight path, in open lumen. (The start is the path's end voxel, which at
+  // this coarse scale lies within the partial-volume ramp the endoluminal preset shows opaque.)
+  const CameraWorld world = camera_world(*scene_);
+  const double arc = 0.25 * scene_->path.length_mm();
+  nav.camera = camera_state_at(world, nav.params, scene_->path.point_at(arc), scene_->path.tangent_at(arc));
   render_views(nav, true);
   EXPECT_EQ(nav.frame.image.width, 96);
   EXPECT_TRUE(nav.times.full_quality);
