@@ -1,7 +1,7 @@
 // The endoluminal ray caster (see render_frame.hpp for the contract).
 //   1. Validation
 //   2. Frame set-up: camera basis, physical <-> index transforms
-//   4. Frames, interactive quality, pick
+//   4. Frames (in tiles, tile_renderer.cpp), interactive quality, pick
 //   5. Skeleton overlay
 // (3., the ray itself, is ray_caster.cpp.)
 
@@ -12,9 +12,7 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
-#include <sstream>
 #include <string>
-#include <tuple>
 #include <utility>
 
 #include "skelnav/core/error.hpp"
