@@ -240,6 +240,32 @@ TEST(RenderFrame, AdaptiveRefinementTracesFewerRaysAndStaysClose) {
   }
 }
 
+TEST(RenderFrame, AdaptiveRefinementCoversEveryPixelOfAnySize) {
+  // Sizes that leave partial tiles and cells (and tiles one pixel wide or high): every pixel
+  // must come from this frame's rays (a pixel left out would keep another tile's value or the
+  // background), close to tracing it, and with the depth of the wall.
+  const auto s = test::make_tube_scene(96, 40, {1, 1, 1}, 12.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm};
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{97, 61}, {33, 33}, {1, 40}, {40, 1}, {9, 8}, {2, 2}}) {
+    RenderOptions o = small_options(w, h);
+    o.background = {0, 0, 255, 255};  // nothing in the tube is blue
+    const CameraPose pose = axis_pose(s, 10.0, 100.0);
+    const FrameBuffers adaptive = render_frame_buffers(scene, pose, o);
+    o.adaptive_refinement = false;
+    const FrameBuffers every = render_frame_buffers(scene, pose, o);
+    int worst = 0;
+    for (size_t p = 0; p < every.depth_mm.size(); ++p) {
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::abs(adaptive.image.rgba[4 * p + c] - every.image.rgba[4 * p + c]));
+      ASSERT_TRUE(std::isfinite(every.depth_mm[p]));  // the camera looks at the tube's wall everywhere
+      ASSERT_NEAR(adaptive.depth_mm[p], every.depth_mm[p], 0.05f * every.depth_mm[p]) << w << "x" << h << " pixel " << p;
+    }
+    EXPECT_LE(worst, 24) << w << "x" << h;
+    // Every pixel traced or filled (the row and column two tiles share are traced by both).
+    EXPECT_GE(adaptive.stats.rays + adaptive.stats.interpolated, every.stats.rays) << w << "x" << h;
+  }
+}
+
 TEST(Overview, ShowsTheRegionTheSkeletonAndTheCamera) {
   const auto s = test::make_tube_scene(60, 30, {1, 1, 1}, 9.0);
   const RenderScene scene{s.scan, s.region, s.dfb_mm, &s.skeleton};
