@@ -5,10 +5,11 @@
 //   skelnav-render-bench --scene colon [--scale 1] | --scene chest --data DICOM_DIR
 //       --out DIR [--sizes 512,256] [--runs 9] [--threads 2] [--crop-margin 8]
 // Writes DIR/SCENE.mha (the scan cropped to the region's box + 8 voxels, or --crop-margin;
-// identity direction),
-// DIR/SCENE.json (camera, transfer function, sample step, our timings, how far the adaptive
-// full-quality frame is from tracing every pixel) and prints one line per size and mode:
-// "ours SCENE SIZE MODE wall_ms wall_fps cpu_ms cpu_fps". Never asserts a time.
+// identity direction), DIR/SCENE.json (camera, transfer function, sample step, our timings,
+// how far the adaptive full-quality frame is from tracing every pixel, and how far the frame
+// with a ray per pixel is from one rendered without any leaping or skipping) and prints one
+// line per size and mode: "ours SCENE SIZE MODE wall_ms wall_fps cpu_ms cpu_fps". Never
+// asserts a time.
 
 #include <algorithm>
 #include <chrono>
@@ -74,6 +75,24 @@ Args parse(int argc, char** argv) {
     }
   }
   return a;
+}
+
+// Mean and worst channel differences between two frames of the same size.
+nlohmann::json frame_difference(const Image& a, const Image& b) {
+  double sum = 0;
+  int64_t over16 = 0, differing = 0;
+  int worst = 0;
+  for (size_t i = 0; i < a.rgba.size(); i += 4) {
+    int w = 0;
+    for (int c = 0; c < 3; ++c) w = std::max(w, std::abs(a.rgba[i + c] - b.rgba[i + c]));
+    sum += w;
+    over16 += w > 16;
+    differing += w > 0;
+    worst = std::max(worst, w);
+  }
+  const double pixels = static_cast<double>(a.rgba.size() / 4);
+  return {{"mean_levels", sum / pixels}, {"max_levels", worst}, {"pixels_over_16_levels", over16},
+          {"pixels_differing", differing}, {"pixels", pixels}};
 }
 
 // The scan cropped to the region's box grown by `margin` voxels (clamped to the scan), with the
@@ -238,20 +257,16 @@ int main(int argc, char** argv) try {
                          {"samples", stats.samples}, {"leaps", stats.leaps}, {"skipped", stats.skipped},
                          {"interpolated", stats.interpolated}, {"rays", stats.rays}});
     }
-    // The adaptive frame against the one with a ray per pixel: mean and worst channel differences.
-    double sum = 0;
-    int64_t over16 = 0;
-    int worst = 0;
-    for (size_t i = 0; i < adaptive_frame.rgba.size(); i += 4) {
-      int w = 0;
-      for (int c = 0; c < 3; ++c) w = std::max(w, std::abs(adaptive_frame.rgba[i + c] - every_pixel_frame.rgba[i + c]));
-      sum += w;
-      over16 += w > 16;
-      worst = std::max(worst, w);
-    }
-    const double pixels = static_cast<double>(adaptive_frame.rgba.size() / 4);
-    doc["adaptive_vs_every_pixel"][std::to_string(size)] = {
-        {"mean_levels", sum / pixels}, {"max_levels", worst}, {"pixels_over_16_levels", over16}, {"pixels", pixels}};
+    doc["adaptive_vs_every_pixel"][std::to_string(size)] = frame_difference(adaptive_frame, every_pixel_frame);
+    // A ray per pixel without any skipping (no DFB leaps, no transparent cells): how far
+    // leaping and skipping are from exact on this scene (exact when the region's own voxels are
+    // transparent; docs/rendering.md). Rendered once, not timed.
+    RenderOptions no_skipping = o;
+    no_skipping.quality = RenderQuality::full;
+    no_skipping.adaptive_refinement = false;
+    no_skipping.space_leaping = false;
+    doc["skipping_vs_none"][std::to_string(size)] =
+        frame_difference(every_pixel_frame, render_frame(scene, pose, no_skipping, ctx));
   }
   doc["ours"] = timings;
   std::ofstream(std::filesystem::path(args.out) / (args.scene + ".json")) << doc.dump(2) << "\n";

@@ -89,6 +89,10 @@ for size, e in sorted(d.get('adaptive_vs_every_pixel', {}).items(), key=lambda k
     rays = [t for t in d['ours'] if t['size'] == int(size) and t['quality'] == 'full'][0]['rays']
     print('Adaptive refinement at %sx%s: %.0f%% of the rays traced; against a ray per pixel the frame differs by %.2f levels on average (worst channel), %d pixels by more than 16 levels, at most %d.' % (size, size, 100.0 * rays / e['pixels'], e['mean_levels'], e['pixels_over_16_levels'], e['max_levels']))
     print()
+    x = d.get('skipping_vs_none', {}).get(size)
+    if x:
+        print('Leaping and skipping at %sx%s (a ray per pixel): %d pixels differ from a frame rendered without any skipping, at most %d levels.' % (size, size, x['pixels_differing'], x['max_levels']))
+        print()
 " "$WORK/$scene.json"
   echo
 done
