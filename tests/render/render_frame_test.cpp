@@ -1,11 +1,13 @@
 // The ray caster against analytic truth on a straight tube: wall depth, leaping exactness,
-// thread independence, overlay occlusion, pick, pose validation, interactive quality.
+// thread independence, overlay occlusion, pick, pose validation, interactive quality, adaptive
+// refinement, shading of noisy translucent tissue.
 
 #include "skelnav/render/render_frame.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "render_fixtures.hpp"
 #include "skelnav/core/error.hpp"
@@ -264,6 +266,40 @@ TEST(RenderFrame, AdaptiveRefinementCoversEveryPixelOfAnySize) {
     // Every pixel traced or filled (the row and column two tiles share are traced by both).
     EXPECT_GE(adaptive.stats.rays + adaptive.stats.interpolated, every.stats.rays) << w << "x" << h;
   }
+}
+
+// Mean absolute difference between horizontally neighbouring pixels (worst channel): how
+// speckled a frame is.
+double roughness(const Image& im) {
+  double sum = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x + 1 < im.width; ++x) {
+      const size_t p = 4 * (static_cast<size_t>(x) + static_cast<size_t>(im.width) * y);
+      int worst = 0;
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(im.rgba[p + c] - im.rgba[p + 4 + c]));
+      sum += worst;
+    }
+  return sum / (static_cast<double>(im.width - 1) * im.height);
+}
+
+TEST(RenderFrame, NoisyTranslucentTissueIsNotSpeckledByItsShading) {
+  // The tube in tissue of -600 HU with noise (sigma 80 HU) whose peaks reach the biopsy
+  // preset's translucent wall band: the noise's gradients are not surfaces, so shading must
+  // not turn them into flakes; the frame is about as smooth as without shading. (Carrying a
+  // noisy normal on along the ray, the shading this replaced, made it 1.7x rougher.)
+  auto s = test::make_tube_scene(96, 40, {1, 1, 1}, 8.0);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.0f, 80.0f);
+  for (float& v : s.scan.voxels)
+    if (v > -500) v = -600.0f + noise(rng);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm};
+  RenderOptions o = small_options(96, 96);
+  o.transfer = preset_transfer_function(TransferPreset::biopsy);
+  const CameraPose pose = axis_pose(s, 10.0, 90.0);
+  const Image shaded = render_frame(scene, pose, o);
+  o.shading = false;
+  const Image flat = render_frame(scene, pose, o);
+  EXPECT_LT(roughness(shaded), 1.25 * roughness(flat) + 1.0) << "flat " << roughness(flat);
 }
 
 TEST(Overview, ShowsTheRegionTheSkeletonAndTheCamera) {

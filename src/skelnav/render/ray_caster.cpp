@@ -126,6 +126,8 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   }
   // Light and material; specular * (n.l)^shininess tabulated over n.l in [0, 1].
   material_ = tf.material;
+  // (0: every sample with a gradient is a full surface.)
+  inverse_surface_gradient_ = material_.surface_gradient_hu_mm > 0 ? 1.0f / material_.surface_gradient_hu_mm : 1e30f;
   specular_table_.resize(kSpecularTable);
   for (int i = 0; i < kSpecularTable; ++i)
     specular_table_[static_cast<size_t>(i)] = static_cast<float>(
@@ -345,21 +347,25 @@ inline void RayCaster::step(RayMarch& m) const {
       float cr = e[0], cg = e[1], cb = e[2];
       if (options_.shading) {
         const bool shaded_before = m.shade_t > -std::numeric_limits<float>::infinity();
-        if (!(shaded_before && (t - m.shade_t < shade_reuse_mm_ || (1 - m.a) * alpha < 0.02f))) {
-          // (Otherwise reuse the shading computed less than a voxel back along this ray, or
-          // skip it for a sample contributing under 2%: the wall's normal hardly turns within
-          // a voxel.)
+        if (!(shaded_before && t - m.shade_t < shade_reuse_mm_)) {
+          // (Otherwise reuse the shading computed less than a voxel back along this ray: the
+          // wall's normal hardly turns within a voxel.)
           m.shade_t = t;
-          const Vec3 grad = xf_.gradient_to_mm(sampler_.central_gradient(px, py, pz));
+          const Vec3 grad = xf_.gradient_to_mm(sampler_.central_gradient(px, py, pz));  // 2x HU/mm
           const float gx = static_cast<float>(grad.x), gy = static_cast<float>(grad.y), gz = static_cast<float>(grad.z);
           const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
-          m.lit = material_.ambient + material_.diffuse;
+          // Shaded in proportion to how much of a surface the sample is on: fully at an
+          // interface, hardly in homogeneous tissue, whose gradient is noise and whose random
+          // normals would otherwise speckle a translucent view.
+          const float surface = std::min(1.0f, 0.5f * gn * inverse_surface_gradient_);
+          const float unshaded = material_.ambient + material_.diffuse;
+          m.lit = unshaded;
           m.spec = 0;
-          if (gn > 1e-6f) {
+          if (surface > 0) {
             // Headlight: the light comes along the view ray.
             const float ndotl = std::min(1.0f, std::abs(gx * m.view_x + gy * m.view_y + gz * m.view_z) / gn);
-            m.lit = material_.ambient + material_.diffuse * ndotl;
-            m.spec = specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5f)];
+            m.lit = unshaded + surface * (material_.ambient + material_.diffuse * ndotl - unshaded);
+            m.spec = surface * specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5f)];
           }
         }
         cr = cr * m.lit + m.spec;

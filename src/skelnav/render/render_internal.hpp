@@ -114,6 +114,7 @@ class RayCaster {
   bool leaping_ = false, skipping_cells_ = false;
   std::array<int32_t, 256> leap_steps_{};  // whole steps a leap may take, per leap_quanta value
   PhongMaterial material_;
+  float inverse_surface_gradient_ = 0;  // 1 / material_.surface_gradient_hu_mm
   static constexpr int kSpecularTable = 1024;
   std::vector<float> specular_table_;
 };

@@ -89,9 +89,9 @@ TransferFunction preset_transfer_function(TransferPreset preset) {
       // more opaque: what lies behind the wall shows through (electronic biopsy).
       return make_transfer_function({{-1024, 0.0f, 0.0f, 0.0f, 0.0f},
                                      {-650, 0.95f, 0.70f, 0.62f, 0.0f},
-                                     {-450, 0.95f, 0.70f, 0.62f, 0.06f},
-                                     {-200, 0.95f, 0.85f, 0.55f, 0.01f},
-                                     {40, 0.85f, 0.30f, 0.28f, 0.015f},
+                                     {-450, 0.95f, 0.70f, 0.62f, 0.15f},
+                                     {-200, 0.95f, 0.85f, 0.55f, 0.005f},
+                                     {40, 0.85f, 0.30f, 0.28f, 0.01f},
                                      {150, 0.95f, 0.20f, 0.15f, 0.25f},
                                      {400, 1.00f, 0.95f, 0.85f, 0.6f},
                                      {3000, 1.00f, 1.00f, 1.00f, 0.9f}},

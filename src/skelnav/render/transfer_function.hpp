@@ -23,12 +23,16 @@ struct TransferPoint {
   float opacity = 0;
 };
 
-/// Phong material (headlight): colour = tf_colour * (ambient + diffuse * |n.l|) + specular * (n.h)^shininess.
+/// Phong material (headlight): colour = tf_colour * (ambient + diffuse * |n.l|) + specular * (n.h)^shininess
+/// at a surface, weighted by s = min(1, |gradient| / surface_gradient_hu_mm) against the unshaded
+/// tf_colour * (ambient + diffuse): tissue interfaces (hundreds of HU per mm) are fully shaded,
+/// homogeneous tissue, whose gradient is noise (a few tens of HU per mm), hardly at all.
 struct PhongMaterial {
   float ambient = 0.25f;
   float diffuse = 0.75f;
   float specular = 0.25f;
   float shininess = 24.0f;
+  float surface_gradient_hu_mm = 100.0f;  // 0: shade every sample fully
 };
 
 enum class TransferPreset { endoluminal, biopsy, bone, soft };
