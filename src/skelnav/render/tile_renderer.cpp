@@ -222,9 +222,12 @@ void TileRenderer::compute_bundle_starts(RenderStats& st) {
       if (px0 >= width_ || py0 >= height_) continue;
       const int px1 = std::min(width_ - 1, px0 + kBundle), py1 = std::min(height_ - 1, py0 + kBundle);
       const Vec3 axis = caster_.basis().ray(0.5 * (px0 + px1 + 1), 0.5 * (py0 + py1 + 1));
+      // The ray farthest from the axis is a corner's: the directions within an angle of the
+      // axis meet the image plane in an ellipse (convex), so the pixel centres' rectangle
+      // lies inside it when its corners do.
       double spread = 0;
-      for (int y = py0; y <= py1; ++y)
-        for (int x = px0; x <= px1; ++x) spread = std::max(spread, norm(caster_.basis().ray(x + 0.5, y + 0.5) - axis));
+      for (const int y : {py0, py1})
+        for (const int x : {px0, px1}) spread = std::max(spread, norm(caster_.basis().ray(x + 0.5, y + 0.5) - axis));
       k = caster_.bundle_start(axis, spread * (1 + 1e-6), st);
     }
 }
