@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <cstdio>
 #include <cstring>
@@ -93,6 +94,23 @@ nlohmann::json frame_difference(const Image& a, const Image& b) {
   const double pixels = static_cast<double>(a.rgba.size() / 4);
   return {{"mean_levels", sum / pixels}, {"max_levels", worst}, {"pixels_over_16_levels", over16},
           {"pixels_differing", differing}, {"pixels", pixels}};
+}
+
+// Relative first-hit depth differences |a - b| / b over the pixels where both hit (the depth
+// buffer hides overlays behind the wall and answers picks), and the pixels where only one hits.
+nlohmann::json depth_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  std::vector<double> relative;
+  int64_t hit_mismatch = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const bool fa = std::isfinite(a[i]), fb = std::isfinite(b[i]);
+    if (fa != fb) ++hit_mismatch;
+    if (fa && fb && b[i] > 0) relative.push_back(std::abs(a[i] - b[i]) / b[i]);
+  }
+  if (relative.empty()) return {{"pixels_compared", 0}, {"pixels_hit_mismatch", hit_mismatch}};
+  std::sort(relative.begin(), relative.end());
+  const auto quantile = [&](double q) { return relative[static_cast<size_t>(q * static_cast<double>(relative.size() - 1))]; };
+  return {{"pixels_compared", relative.size()}, {"median_relative", quantile(0.5)}, {"p99_relative", quantile(0.99)},
+          {"max_relative", relative.back()}, {"pixels_hit_mismatch", hit_mismatch}};
 }
 
 // The scan cropped to the region's box grown by `margin` voxels (clamped to the scan), with the
@@ -223,6 +241,7 @@ int main(int argc, char** argv) try {
   nlohmann::json timings = nlohmann::json::array();
   for (int size : args.sizes) {
     Image adaptive_frame, every_pixel_frame;
+    std::vector<float> adaptive_depth, every_pixel_depth;
     o.width = o.height = size;
     // full: the default full quality (adaptive refinement); every_pixel: full quality with a
     // ray for every pixel (what VTK does); interactive: half resolution, twice the step.
@@ -242,6 +261,7 @@ int main(int argc, char** argv) try {
         stats = fb.stats;
         if (r == 0 && m != "interactive") {
           (m == "full" ? adaptive_frame : every_pixel_frame) = fb.image;
+          (m == "full" ? adaptive_depth : every_pixel_depth) = fb.depth_mm;
           write_png(fb.image, std::filesystem::path(args.out) /
                                   (args.scene + "_ours_" + m + "_" + std::to_string(size) + ".png"));
         }
@@ -258,6 +278,7 @@ int main(int argc, char** argv) try {
                          {"interpolated", stats.interpolated}, {"rays", stats.rays}});
     }
     doc["adaptive_vs_every_pixel"][std::to_string(size)] = frame_difference(adaptive_frame, every_pixel_frame);
+    doc["adaptive_vs_every_pixel"][std::to_string(size)]["depth"] = depth_difference(adaptive_depth, every_pixel_depth);
     // A ray per pixel without any skipping (no DFB leaps, no transparent cells): how far
     // leaping and skipping are from exact on this scene (exact when the region's own voxels are
     // transparent; docs/rendering.md). Rendered once, not timed.

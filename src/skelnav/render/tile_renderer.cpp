@@ -23,9 +23,12 @@ namespace {
 
 constexpr int kCoarse = 8;  // coarse grid spacing (pixels): cells of 8, 4, then 2
 constexpr int kColourTolerance = 8;
-constexpr float kDepthTolerance = 0.04f;
-// A smooth cell's centre lies within this many levels (per channel) and this fraction of the
-// depth of its corners' mean: the corners predict its pixels.
+// A silhouette (a fold in front of the wall beyond) is a depth jump of tens of per cent; a
+// wall seen at a slant changes depth smoothly, by more than 4% across a cell of 8 pixels.
+constexpr float kDepthTolerance = 0.10f;
+// A smooth cell's centre lies within this many levels (per channel) of its corners' mean
+// colour, and within this fraction of their mean inverse depth (inverse depth is bilinear
+// over the screen on a plane): the corners predict its pixels.
 constexpr float kCentreColourTolerance = 4.0f;
 constexpr float kCentreDepthTolerance = 0.02f;
 
@@ -146,10 +149,11 @@ bool TileRenderer::try_fill(const Cell& c, int size) {
   }
   const bool finite = std::isfinite(centre.depth_mm);  // similar(): all four alike
   if (finite) {
-    const float mean = 0.25f * (k[0]->depth_mm + k[1]->depth_mm + k[2]->depth_mm + k[3]->depth_mm);
-    if (std::abs(centre.depth_mm - mean) > kCentreDepthTolerance * mean) return false;
+    const float mean = 0.25f * (1 / k[0]->depth_mm + 1 / k[1]->depth_mm + 1 / k[2]->depth_mm + 1 / k[3]->depth_mm);
+    if (std::abs(1 / centre.depth_mm - mean) > kCentreDepthTolerance * mean) return false;
   }
-  // Bilinear from the corners in integer weights (u, v in 1/size steps); traced pixels stay.
+  // Bilinear from the corners in integer weights (u, v in 1/size steps), depth through its
+  // inverse; traced pixels stay.
   const int sum = size * size;
   for (int v = 0; v <= size; ++v)
     for (int u = 0; u <= size; ++u) {
@@ -160,10 +164,10 @@ bool TileRenderer::try_fill(const Cell& c, int size) {
       for (int ch = 0; ch < 3; ++ch)
         p.rgb[ch] = static_cast<uint8_t>(
             (w00 * k[0]->rgb[ch] + w10 * k[1]->rgb[ch] + w01 * k[2]->rgb[ch] + w11 * k[3]->rgb[ch] + sum / 2) / sum);
-      p.depth_mm = finite ? (static_cast<float>(w00) * k[0]->depth_mm + static_cast<float>(w10) * k[1]->depth_mm +
-                             static_cast<float>(w01) * k[2]->depth_mm + static_cast<float>(w11) * k[3]->depth_mm) /
-                                static_cast<float>(sum)
-                          : std::numeric_limits<float>::infinity();
+      const float inverse_depth = (static_cast<float>(w00) / k[0]->depth_mm + static_cast<float>(w10) / k[1]->depth_mm +
+                                   static_cast<float>(w01) / k[2]->depth_mm + static_cast<float>(w11) / k[3]->depth_mm) /
+                                  static_cast<float>(sum);
+      p.depth_mm = finite ? 1 / inverse_depth : std::numeric_limits<float>::infinity();
       state(lx, ly) = State::filled_cell;
     }
   return true;
