@@ -90,11 +90,12 @@ struct RenderOptions {
   /// Ray sample spacing (mm); 0: half the smallest voxel spacing.
   double sample_step_mm = 0;
   RenderQuality quality = RenderQuality::full;
-  /// Full quality: trace every second pixel (in x and y) and fill a pixel between traced ones
-  /// from them where they agree (colours within 8 levels per channel, depths within 4%; else it
-  /// is traced too). On the colon phantom and the chest-CT airway 34-43% of the rays are
-  /// traced (bench/render); silhouettes, fold edges and highlights are traced. The frame is
-  /// still identical for any thread count. false: trace every pixel (interactive quality always
+  /// Full quality: Levoy's adaptive refinement (tile_renderer.cpp): trace every 8th pixel in x
+  /// and y, fill a cell bilinearly where its corners and centre agree (colours within a few
+  /// levels, depths within 10%, the centre as the corners predict), else split it, down to
+  /// 2 pixels. On the colon phantom and the chest-CT airway 17-26% of the rays are traced
+  /// (bench/render); silhouettes, fold edges and highlights are traced. The frame is still
+  /// identical for any thread count. false: trace every pixel (interactive quality always
   /// does).
   bool adaptive_refinement = true;
   int interactive_downscale = 2;
