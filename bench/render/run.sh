@@ -88,6 +88,9 @@ d = json.load(open(sys.argv[1]))
 for size, e in sorted(d.get('adaptive_vs_every_pixel', {}).items(), key=lambda kv: -int(kv[0])):
     rays = [t for t in d['ours'] if t['size'] == int(size) and t['quality'] == 'full'][0]['rays']
     print('Adaptive refinement at %sx%s: %.0f%% of the rays traced; against a ray per pixel the frame differs by %.2f levels on average (worst channel), %d pixels by more than 16 levels, at most %d.' % (size, size, 100.0 * rays / e['pixels'], e['mean_levels'], e['pixels_over_16_levels'], e['max_levels']))
+    z = e.get('depth')
+    if z and z.get('pixels_compared'):
+        print('Its depth buffer differs by %.2f%% at the median pixel, %.2f%% at the 99th percentile, at most %.1f%%; %d pixels hit where the other misses.' % (100 * z['median_relative'], 100 * z['p99_relative'], 100 * z['max_relative'], z['pixels_hit_mismatch']))
     print()
     x = d.get('skipping_vs_none', {}).get(size)
     if x:

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -266,6 +267,56 @@ TEST(RenderFrame, AdaptiveRefinementCoversEveryPixelOfAnySize) {
     // Every pixel traced or filled (the row and column two tiles share are traced by both).
     EXPECT_GE(adaptive.stats.rays + adaptive.stats.interpolated, every.stats.rays) << w << "x" << h;
   }
+}
+
+TEST(RenderFrame, AdaptiveRefinementFillsAWallSeenAtASlantWithItsDepth) {
+  // Air before a plane wall that the camera sees at a slant (the wall's normal 45 degrees off
+  // the view: the depth triples across the frame). The HU rises linearly across the wall over 2 mm, which trilinear interpolation
+  // reproduces exactly, so the -650 HU surface is the plane itself. Depth along a plane changes
+  // strongly but smoothly over the frame; its inverse is linear in the screen, so the
+  // refinement must fill most of the frame, with the depth of a ray per pixel.
+  Geometry g;
+  g.dims = {128, 96, 64};
+  g.spacing_mm = {1, 1, 1};
+  ScalarVolume scan(g, 0.0f);
+  const Vec3 normal = normalized(Vec3{1, 1, 0});
+  const Vec3 on_plane{50, 48, 32};
+  MaskVolume air(g, 0);
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i) {
+        const double beyond_mm = dot(Vec3{static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)} - on_plane, normal);
+        const double hu = -1000.0 + 1040.0 * std::clamp(0.5 + beyond_mm / 2.0, 0.0, 1.0);
+        scan.at(i, j, k) = static_cast<float>(hu);
+        air.at(i, j, k) = hu < -900 ? 1 : 0;
+      }
+  const Region region = Region::from_mask(air);
+  const std::vector<float> dfb = distance_from_boundary_mm(region);
+  const RenderScene scene{scan, region, dfb};
+  CameraPose pose;
+  pose.position_mm = {10, 70, 32};
+  pose.view = {1, 0, 0};
+  pose.up = {0, 0, 1};
+  pose.fov_deg = 50;
+  RenderOptions o = small_options(128, 128);
+  const FrameBuffers adaptive = render_frame_buffers(scene, pose, o);
+  o.adaptive_refinement = false;
+  const FrameBuffers every = render_frame_buffers(scene, pose, o);
+  ASSERT_EQ(every.stats.rays, 128 * 128);
+  // A ray's depth is that of the sample where its opacity passes hit_alpha, so it lies on the
+  // sample grid: a filled pixel may differ from a traced one by up to a step (0.5 mm here).
+  float worst_depth_mm = 0;
+  int worst_colour = 0;
+  for (size_t p = 0; p < every.depth_mm.size(); ++p) {
+    ASSERT_TRUE(std::isfinite(every.depth_mm[p]));  // the wall fills the view
+    worst_depth_mm = std::max(worst_depth_mm, std::abs(adaptive.depth_mm[p] - every.depth_mm[p]));
+    for (int c = 0; c < 3; ++c)
+      worst_colour = std::max(worst_colour, std::abs(adaptive.image.rgba[4 * p + c] - every.image.rgba[4 * p + c]));
+  }
+  EXPECT_LT(worst_depth_mm, 0.6f);
+  EXPECT_LE(worst_colour, 8);
+  // (10.6% traced; 20.6% when depths had to agree within 4% and were predicted linearly.)
+  EXPECT_LT(adaptive.stats.rays * 100, every.stats.rays * 15) << "traced " << adaptive.stats.rays;
 }
 
 // Mean absolute difference between horizontally neighbouring pixels (worst channel): how
