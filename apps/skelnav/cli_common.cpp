@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,9 +12,22 @@
 
 namespace skelnav::cli {
 
+const CLI::Validator& non_negative() {
+  static const CLI::Validator check(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0') return "'" + text + "' is not a number";
+        if (!(value >= 0)) return text + " is negative; give 0 or more";
+        return {};
+      },
+      "NUMBER >= 0", "non-negative");
+  return check;
+}
+
 void add_common_options(CLI::App& sub, CommonOptions& options) {
   sub.add_option("--threads", options.threads, "Worker threads (0: all cores); results do not depend on it")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   sub.add_flag("-q,--quiet", options.quiet, "No progress and no summary");
   sub.add_flag("-f,--force", options.force, "Overwrite existing output files");
 }

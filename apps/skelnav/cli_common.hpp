@@ -19,12 +19,21 @@ struct CommonOptions {
 
 void add_common_options(CLI::App& sub, CommonOptions& options);
 
+/// Check for options that take a number >= 0. (CLI::NonNegativeNumber's message on a negative
+/// double spells out the largest double as the allowed range.)
+const CLI::Validator& non_negative();
+
 /// Threads from the options; progress drawn on stderr when it is a terminal and not --quiet.
 RunContext make_run_context(const CommonOptions& options);
 
 /// Throws InputError when an output exists (without --force) or its folder does not.
 /// Empty paths are skipped. Call before any work, so bad outputs fail fast.
 void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options);
+
+/// Help of --max-distance for the commands that render frames (render, flythrough).
+inline constexpr const char* kMaxDistanceHelp =
+    "Rays stop this far from the camera (mm; 0: at the scan's edge). Speeds up translucent presets "
+    "(biopsy, soft), whose rays otherwise cross the whole body";
 
 /// Parses "X,Y,Z" (three numbers); throws InputError naming `option` otherwise.
 Vec3 parse_triple(const std::string& text, const std::string& option);

@@ -138,10 +138,10 @@ void add_coverage_command(CLI::App& app) {
   sub->add_option("--fps", o->fps, "Frames per second of the fly-through sampled (default 10)")->check(CLI::Range(0.5, 240.0));
   sub->add_option("--speed", o->speed_mm_s, "Flight speed in mm/s (default 20)")->check(CLI::PositiveNumber);
   sub->add_option("--min-patch", o->min_patch_mm2, "Report missed patches of at least this area (mm^2; default 25)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   sub->add_option("--depth-size", o->depth_size, "Depth-map resolution per frame (default 256)")->check(CLI::Range(16, 2048));
   sub->add_option("--max-distance", o->max_distance_mm, "Count only wall within this distance of the camera (mm; 0: any)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   sub->add_option("-o,--output", o->output, "Report (*.json)");
   add_common_options(*sub, o->common);
   sub->callback([o]() { run_coverage(*o); });

@@ -1,6 +1,6 @@
 // skelnav flythrough INPUT [region options] [--skeleton S.skel.json] -o movie.mp4|FRAMES_DIR
 //   [--direction antegrade|retrograde|both] [--fps N] [--size WxH] [--fov DEG] [--speed MM_S]
-//   [--preset P] [--quality full|every-pixel|interactive] [--no-overlay] [--no-caption]
+//   [--preset P] [--quality full|every-pixel|interactive] [--max-distance MM] [--no-overlay] [--no-caption]
 // An automatic fly-through (the camera model's §3.2 mode along the main centerline), every
 // frame volume rendered (§4) with the centerline and the DFS drawn in. MP4 (H.264) by piping
 // raw frames to Debian's ffmpeg when it is installed; otherwise (or for a folder) PNG frames
@@ -45,6 +45,7 @@ struct FlythroughOptions {
   double speed_mm_s = 0;
   std::string preset = "endoluminal";
   std::string quality = "full";
+  double max_distance_mm = 0;
   bool no_overlay = false;
   bool no_caption = false;
   CommonOptions common;
@@ -129,6 +130,7 @@ void run_flythrough(const FlythroughOptions& o) {
   options.transfer = preset_transfer_function(parse_transfer_preset(o.preset));
   options.quality = o.quality == "interactive" ? RenderQuality::interactive : RenderQuality::full;
   options.adaptive_refinement = o.quality != "every-pixel";
+  options.max_distance_mm = o.max_distance_mm;
   options.draw_overlays = !o.no_overlay;
   CameraParams params;
   params.fov_deg = o.fov_deg;
@@ -217,6 +219,7 @@ void add_flythrough_command(CLI::App& app) {
   sub->add_option("--quality", o->quality, "full (adaptive refinement: rays where the picture has detail), every-pixel (a ray per pixel), "
                   "or interactive (half resolution, upscaled)")
       ->check(CLI::IsMember({"full", "every-pixel", "interactive"}));
+  sub->add_option("--max-distance", o->max_distance_mm, kMaxDistanceHelp)->check(non_negative());
   sub->add_flag("--no-overlay", o->no_overlay, "No centerline and no caption");
   sub->add_flag("--no-caption", o->no_caption, "No DFS text");
   add_common_options(*sub, o->common);

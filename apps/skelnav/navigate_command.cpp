@@ -146,7 +146,7 @@ void add_navigate_command(CLI::App& app) {
   sub->add_option("--skeleton", o->skeleton, "Skeleton (*.skel.json from `skelnav skeleton` on the same region)")
       ->required();
   sub->add_option("--path", o->path_id, "Id of the skeleton path to fly along (0: the main centerline)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   sub->add_option("--script", o->script, "Input script (JSON timeline of events; docs/camera.md)");
   sub->add_flag("--auto", o->automatic, "A pure automatic fly-through from one end of the path to the other");
   sub->add_option("--direction", o->direction, "Fly toward the source or away from it")

@@ -1,5 +1,5 @@
 // skelnav render INPUT [region options] (--pose POSE.json [--frame N] | --at-dfs MM [--skeleton S.skel.json])
-//   -o frame.png [--preset endoluminal|biopsy|bone|soft] [--size WxH] [--fov DEG] [--step MM]
+//   -o frame.png [--preset endoluminal|biopsy|bone|soft] [--size WxH] [--fov DEG] [--step MM] [--max-distance MM]
 //   [--quality full|every-pixel|interactive] [--direction antegrade|retrograde] [--no-overlay] [--no-caption]
 //   [--overview overview.png]
 // One endoluminal frame (paper §4) from a camera pose, with the centerline drawn in (Fig. 6)
@@ -43,6 +43,7 @@ struct RenderCommandOptions {
   std::string size = "512x512";
   double fov_deg = 0;
   double step_mm = 0;
+  double max_distance_mm = 0;
   std::string quality = "full";
   std::string direction = "antegrade";
   bool no_overlay = false;
@@ -113,6 +114,7 @@ void run_render(const RenderCommandOptions& o) {
   options.height = height;
   options.transfer = preset_transfer_function(parse_transfer_preset(o.preset));
   options.sample_step_mm = o.step_mm;
+  options.max_distance_mm = o.max_distance_mm;
   options.quality = o.quality == "interactive" ? RenderQuality::interactive : RenderQuality::full;
   options.adaptive_refinement = o.quality != "every-pixel";
   options.draw_overlays = !o.no_overlay;
@@ -164,7 +166,7 @@ void add_render_command(CLI::App& app) {
   sub->add_option("input", o->input, "Scan: NIfTI/NRRD/MHA file or DICOM folder")->required();
   add_region_options(*sub, o->region);
   sub->add_option("--pose", o->pose, "Camera pose JSON (position_mm, view, up, fov_deg) or a `navigate` poses file");
-  sub->add_option("--frame", o->frame, "Frame of a poses file (default 0)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--frame", o->frame, "Frame of a poses file (default 0)")->check(non_negative());
   sub->add_option("--at-dfs", o->at_dfs_mm, "Place the camera on the centerline at this distance from the source (mm)");
   sub->add_option("--skeleton", o->skeleton, "Skeleton (*.skel.json); computed from the region when absent");
   sub->add_option("-o,--output", o->output, "Frame (*.png)")->required();
@@ -174,6 +176,7 @@ void add_render_command(CLI::App& app) {
   sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default: the pose's, else 90)")
       ->check(CLI::Range(1.0, 120.0));
   sub->add_option("--step", o->step_mm, "Ray sample step (mm; default half the smallest spacing)")->check(CLI::PositiveNumber);
+  sub->add_option("--max-distance", o->max_distance_mm, kMaxDistanceHelp)->check(non_negative());
   sub->add_option("--quality", o->quality, "full (adaptive refinement: rays where the picture has detail), every-pixel (a ray per pixel), "
                   "or interactive (half resolution, upscaled)")
       ->check(CLI::IsMember({"full", "every-pixel", "interactive"}));

@@ -222,12 +222,12 @@ void add_skeleton_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--min-branch-length", o->min_branch_length_mm,
                   "Keep a branch when dfs(T) - dfs(B) exceeds this (mm); 0: twice the radius where it attaches")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative())
       ->capture_default_str();
   sub->add_option("--tip-clearance", o->tip_clearance_ratio,
                   "A branch tip must lie farther than this many local radii from every path already found (0: the "
                   "paper's pure length test)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative())
       ->capture_default_str();
   sub->add_option("--levels", o->levels, "Branch levels: 0 centerline only, 1 first-level skeleton (paper), 2+ recursive")
       ->check(CLI::Range(0, 16))

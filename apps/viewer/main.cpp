@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   app.add_option("--fov", o.navigator.fov_deg, "Endoscope's vertical field of view (deg)")->check(CLI::Range(10.0, 120.0));
   app.add_option("--findings", o.findings_in, "Findings JSON to load at start");
   app.add_option("--script", o.script_path, "Headless: replay input events from this JSON (docs/viewer.md)");
-  app.add_option("--frames", o.frames, "Headless: frames to run, then exit")->check(CLI::NonNegativeNumber);
+  app.add_option("--frames", o.frames, "Headless: frames to run, then exit")->check(cli::non_negative());
   app.add_option("--fps", o.fps, "Headless: frame rate of the script (frame step 1/fps s)")->check(CLI::PositiveNumber);
   app.add_option("--screenshot", o.screenshot_path, "Headless: write the window as PNG after the last frame");
   app.add_option("--state-out", o.state_path, "Headless: write the camera state JSON after the last frame");

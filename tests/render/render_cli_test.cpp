@@ -1,5 +1,6 @@
 // `skelnav render` / `coverage` on a small tube written to disk: a good pose gives a PNG, bad
-// poses (NaN, outside the volume, zero view) are clear errors with exit status 2 and no output.
+// poses (NaN, outside the volume, zero view) and a negative --max-distance are clear errors
+// with exit status 2 and no output; --max-distance ends the rays.
 
 #include <gtest/gtest.h>
 
@@ -99,6 +100,32 @@ TEST(RenderCli, GoodPoseWritesAFrameAndBadPosesExitWithStatus2) {
                                    (dir / "o2.png").string()}))
                 .output.find("outside the scan"),
             std::string::npos);
+}
+
+TEST(RenderCli, MaxDistanceEndsTheRaysAndANegativeOneIsRefused) {
+  // On the tube's axis, 4 mm from the end cap, looking at it: the nearest wall is 4 mm away
+  // (the cap), the tube's side farther than 8 mm for every pixel of a 30 degree view.
+  const fs::path dir = testing::scratch_dir();
+  const Files f = write_tube(dir);
+  const std::string base = join({f.scan.string(), "--mask", f.mask.string(), "--size 32x32 --fov 30 -q --no-overlay"});
+  write_pose(dir / "pose.json", vec(f.axis_mm + Vec3{41, 0, 0}), "[1, 0, 0]");
+  const std::string pose = join({"--pose", (dir / "pose.json").string()});
+  auto r = testing::run_cli(join({"render", base, pose, "-o", (dir / "all.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  r = testing::run_cli(join({"render", base, pose, "--max-distance 2", "-o", (dir / "near.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const Image all = read_png(dir / "all.png"), near = read_png(dir / "near.png");
+  int64_t background_all = 0, background_near = 0;
+  for (size_t i = 0; i < all.rgba.size(); i += 4) {
+    background_all += all.rgba[i] == 0 && all.rgba[i + 1] == 0 && all.rgba[i + 2] == 0;
+    background_near += near.rgba[i] == 0 && near.rgba[i + 1] == 0 && near.rgba[i + 2] == 0;
+  }
+  EXPECT_EQ(background_all, 0);          // the cap fills the view
+  EXPECT_EQ(background_near, 32 * 32);   // nothing within 2 mm: the black background
+  r = testing::run_cli(join({"render", base, pose, "--max-distance -1", "-o", (dir / "bad.png").string()}));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("--max-distance: -1 is negative"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.png"));
 }
 
 TEST(RenderCli, CoverageReportOnATube) {
