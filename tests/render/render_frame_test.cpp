@@ -319,6 +319,48 @@ TEST(RenderFrame, AdaptiveRefinementFillsAWallSeenAtASlantWithItsDepth) {
   EXPECT_LT(adaptive.stats.rays * 100, every.stats.rays * 15) << "traced " << adaptive.stats.rays;
 }
 
+TEST(RenderFrame, AdaptiveRefinementKeepsAPolypSmallerThanItsCells) {
+  // A small tissue sphere (1.5 mm radius, like a polyp on the tip of a fold) 30 mm ahead of the
+  // camera, about 6 pixels across, seen against the tube's end cap 43 mm away and centred
+  // between the refinement's coarse rays (pixel 68, 60; the grid is every 8th pixel): the four
+  // corners of its cell all see the cap and agree (unshaded, so that the headlight's highlight
+  // does not split the cell anyway). The cell's centre ray is the probe that finds it; the
+  // sphere must cover its pixels as with a ray per pixel.
+  auto s = test::make_tube_scene(60, 30, {1, 1, 1}, 12.0);
+  const Geometry& g = s.scan.geometry;
+  const CameraPose pose = axis_pose(s, 15.0, 90.0);
+  const Vec3 polyp_mm = pose.position_mm + Vec3{30, -1.875, 1.875};  // screen right is -y, up +z
+  MaskVolume air = s.region.to_scan_mask();
+  ScalarVolume scan = s.scan;
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i)
+        if (norm(g.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)}) - polyp_mm) <= 1.5) {
+          scan.at(i, j, k) = 40.0f;
+          air.at(i, j, k) = 0;
+        }
+  const Region region = Region::from_mask(air);
+  const std::vector<float> dfb = distance_from_boundary_mm(region);
+  const RenderScene with_polyp{scan, region, dfb};
+  const RenderScene without{s.scan, s.region, s.dfb_mm};
+  RenderOptions o = small_options(128, 128);
+  o.shading = false;
+  o.adaptive_refinement = false;
+  const FrameBuffers wall = render_frame_buffers(without, pose, o);
+  const FrameBuffers every = render_frame_buffers(with_polyp, pose, o);
+  o.adaptive_refinement = true;
+  const FrameBuffers adaptive = render_frame_buffers(with_polyp, pose, o);
+  // Polyp pixels: with a ray per pixel, nearer than the wall behind them by over 1 mm.
+  int64_t polyp = 0, kept = 0;
+  for (size_t p = 0; p < wall.depth_mm.size(); ++p) {
+    if (!(every.depth_mm[p] < wall.depth_mm[p] - 1)) continue;
+    ++polyp;
+    kept += adaptive.depth_mm[p] < wall.depth_mm[p] - 1;
+  }
+  ASSERT_GT(polyp, 15);  // the polyp is in view
+  EXPECT_GE(kept * 10, polyp * 9) << kept << " of " << polyp;
+}
+
 // Mean absolute difference between horizontally neighbouring pixels (worst channel): how
 // speckled a frame is.
 double roughness(const Image& im) {

@@ -87,6 +87,8 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   const double min_spacing = std::min({g.spacing_mm.x, g.spacing_mm.y, g.spacing_mm.z});
   step_mm_ = (options.sample_step_mm > 0 ? options.sample_step_mm : 0.5 * min_spacing) * step_factor;
   shade_reuse_mm_ = static_cast<float>(min_spacing);
+  // Two voxel diagonals: a neighbour's first contribution may be a trilinear cell deeper.
+  neighbour_margin_mm_ = 2.0 * norm(g.spacing_mm);
   eye_ijk_ = xf_.point(basis_.eye_mm);
   // Opacity corrected for the step: alpha = 1 - (1 - opacity)^(step / unit distance).
   const TransferFunction& tf = options.transfer;
@@ -161,6 +163,12 @@ int64_t RayCaster::bundle_start(const Vec3& axis_dir_mm, double spread, RenderSt
   }
   stats.leaps += leaps;
   return k;
+}
+
+int64_t RayCaster::start_near(float nearest_first_mm) const {
+  const double t = static_cast<double>(nearest_first_mm) - neighbour_margin_mm_;
+  if (!(t > 0)) return 0;
+  return static_cast<int64_t>(t / step_mm_);
 }
 
 constexpr int64_t kLeapRecheckSteps = 4;
@@ -377,6 +385,7 @@ inline void RayCaster::step(RayMarch& m) const {
       m.g += w * cg;
       m.b += w * cb;
       m.a += w;
+      if (!std::isfinite(m.first_contribution_mm)) m.first_contribution_mm = t;
       if (m.a >= hit_alpha_ && !std::isfinite(m.depth_mm)) m.depth_mm = t;
       if (m.a >= stop_alpha_) {
         m.terminated = true;
@@ -394,6 +403,7 @@ void RayCaster::finish(const RayMarch& m, RayResult& out, RenderStats& stats) co
   out.b = m.b;
   out.a = m.a;
   out.depth_mm = m.depth_mm;
+  out.first_contribution_mm = m.first_contribution_mm;
   stats.samples += m.samples;
   stats.leaps += m.leaps;
   stats.skipped += m.skipped;

@@ -52,6 +52,7 @@ ScanSampler make_sampler(const ScalarVolume& scan);
 struct RayResult {
   double r = 0, g = 0, b = 0, a = 0;  // premultiplied colour and opacity
   float depth_mm = 0;                 // hit distance, +inf for none
+  float first_contribution_mm = 0;    // distance of the first sample with any opacity, +inf for none
 };
 
 /// One ray between two of its sample positions (ray_caster.cpp).
@@ -70,6 +71,7 @@ struct RayMarch {
   bool done = false, terminated = false;
   float r = 0, g = 0, b = 0, a = 0;  // premultiplied colour and opacity so far
   float depth_mm = std::numeric_limits<float>::infinity();
+  float first_contribution_mm = std::numeric_limits<float>::infinity();
   int64_t samples = 0, leaps = 0, skipped = 0;
 };
 
@@ -90,6 +92,10 @@ class RayCaster {
   /// may start from: DFB leaps along the axis, shrunk so that they are safe for all of them.
   /// 0 without leaping or with the camera outside the scan.
   int64_t bundle_start(const Vec3& axis_dir_mm, double spread, RenderStats& stats) const;
+  /// A sample index for a ray between traced neighbours whose first contributions lie at
+  /// `nearest_first_mm` or beyond: that distance less a margin (adaptive refinement only; it
+  /// assumes, as filling does, that nothing lies nearer between neighbouring rays).
+  int64_t start_near(float nearest_first_mm) const;
   const CameraBasis& basis() const { return basis_; }
   double step_mm() const { return step_mm_; }
 
@@ -103,7 +109,7 @@ class RayCaster {
   CameraBasis basis_;
   IndexTransform xf_;
   ScanSampler sampler_;
-  double step_mm_ = 1, max_t_ = 0, leap_margin_mm_ = 0;
+  double step_mm_ = 1, max_t_ = 0, leap_margin_mm_ = 0, neighbour_margin_mm_ = 0;
   float shade_reuse_mm_ = 1;
   Vec3 eye_ijk_, lo_, hi_;
   std::vector<std::array<float, 4>> table_;

@@ -198,7 +198,13 @@ void TileRenderer::fill_or_request(int lx, int ly, std::initializer_list<std::pa
     for (const auto& [bx, by] : around)
       agree = agree && ((ax == bx && ay == by) || similar(at(ax, ay), at(bx, by)));
   if (!agree) {
-    request(lx, ly);
+    // Traced from a little before the nearest of its neighbours' first contributions: one
+    // pixel from traced rays, nothing can lie nearer unless it is under a pixel wide. (Cells
+    // of 8 and 4 are not started so: their centres are the probes that find small features,
+    // e.g. a polyp between the corners.)
+    float first = std::numeric_limits<float>::infinity();
+    for (const auto& [ax, ay] : around) first = std::min(first, at(ax, ay).first_contribution_mm);
+    request(lx, ly, first);
     return;
   }
   int sum[3] = {0, 0, 0};
@@ -236,12 +242,14 @@ void TileRenderer::compute_bundle_starts(RenderStats& st) {
     }
 }
 
-void TileRenderer::request(int lx, int ly) {
+void TileRenderer::request(int lx, int ly, float neighbours_first_mm) {
   const int bx = std::min(lx / kBundle, kTile / kBundle - 1), by = std::min(ly / kBundle, kTile / kBundle - 1);
   state(lx, ly) = State::requested;
   pending_.push_back({lx, ly});
   dirs_.push_back(caster_.basis().ray(x0_ + lx + 0.5, y0_ + ly + 0.5));
-  starts_.push_back(bundle_start_[by][bx]);
+  int64_t start = bundle_start_[by][bx];
+  if (std::isfinite(neighbours_first_mm)) start = std::max(start, caster_.start_near(neighbours_first_mm));
+  starts_.push_back(start);
 }
 
 void TileRenderer::trace(RenderStats& st) {
@@ -256,6 +264,7 @@ void TileRenderer::trace(RenderStats& st) {
     p.rgb[1] = to_byte(res.g + rest * bg_[1]);
     p.rgb[2] = to_byte(res.b + rest * bg_[2]);
     p.depth_mm = res.depth_mm;
+    p.first_contribution_mm = res.first_contribution_mm;
     state(lx, ly) = State::traced;
   }
   pending_.clear();

@@ -20,6 +20,7 @@ constexpr int kBundle = 4;  // pixels per bundle side: rays that share their fir
 struct TilePixel {
   uint8_t rgb[3] = {0, 0, 0};
   float depth_mm = std::numeric_limits<float>::infinity();
+  float first_contribution_mm = std::numeric_limits<float>::infinity();  // traced pixels
 };
 
 /// Renders tiles of one frame: bundle starts, then either every pixel traced, or (adaptive)
@@ -42,7 +43,9 @@ class TileRenderer {
   void render_every_pixel(RenderStats& st);
   void render_adaptive(RenderStats& st);
   void compute_bundle_starts(RenderStats& st);
-  void request(int lx, int ly);
+  /// Queues a ray; neighbours_first_mm: the nearest first contribution of the traced rays
+  /// around it (+inf: none known, start at the bundle's start).
+  void request(int lx, int ly, float neighbours_first_mm = std::numeric_limits<float>::infinity());
   void trace(RenderStats& st);  // traces the requested pixels into the store
   bool try_fill(const Cell& c, int size);  // fills a smooth cell of side `size`; false if it is not
   void fill_between_corners(const Cell& c);  // a cell of side <= 2
