@@ -5,7 +5,8 @@
 //      predict, the cell is smooth and all its pixels are filled bilinearly; every other cell
 //      is split in four (its edge midpoints and centre traced), from side 8 to 4 to 2;
 //   3. in the cells of side 2 left, a pixel between traced ones is filled with their mean
-//      where they agree and traced where they do not.
+//      where they agree and traced where they do not (from a little before their nearest
+//      first contribution).
 // "Agree": colours within kColourTolerance levels per channel and depths within
 // kDepthTolerance of the nearer (or all rays miss). Smooth wall passes; silhouettes, fold
 // edges, highlights and the depth jumps that hide overlays are traced.
