@@ -275,6 +275,15 @@ void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vect
     e.text = kPresetNames[preset];
     events.push_back(e);
   }
+  // How far rays reach (0: the whole scan): translucent presets are much faster with a limit.
+  float ray_length = static_cast<float>(nav.settings.ray_length_mm);
+  ImGui::SetNextItemWidth(140);
+  if (ImGui::SliderFloat("ray length (mm, 0: all)", &ray_length, 0.0f, 300.0f, "%.0f")) {
+    ViewerEvent e;
+    e.type = EventType::kRayLength;
+    e.x = std::max(0.0f, ray_length);
+    events.push_back(e);
+  }
   if (ImGui::Button(nav.camera.mode == CameraMode::automatic ? "manual (space)" : "automatic (space)")) {
     ViewerEvent e;
     e.type = EventType::kKeyDown;

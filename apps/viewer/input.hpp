@@ -29,6 +29,7 @@ enum class EventType {
   kJumpToFinding, // index = finding number (0-based)
   kOverviewPick,  // x, y: normalised position in the overview panel (as the view)
   kWindowLevel,   // x = window, y = level (HU)
+  kRayLength,     // x = how far rays reach from the camera (mm; 0: unlimited)
 };
 
 struct ViewerEvent {

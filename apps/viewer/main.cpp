@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(64, 4096));
   app.add_option("--preset", preset, "Transfer function: endoluminal | biopsy | bone | soft");
   app.add_option("--fov", o.navigator.fov_deg, "Endoscope's vertical field of view (deg)")->check(CLI::Range(10.0, 120.0));
+  app.add_option("--max-distance", o.navigator.ray_length_mm, cli::kMaxDistanceHelp)->check(cli::non_negative());
   app.add_option("--findings", o.findings_in, "Findings JSON to load at start");
   app.add_option("--script", o.script_path, "Headless: replay input events from this JSON (docs/viewer.md)");
   app.add_option("--frames", o.frames, "Headless: frames to run, then exit")->check(cli::non_negative());

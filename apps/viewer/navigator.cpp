@@ -18,6 +18,7 @@ RenderOptions frame_options(const Navigator& nav, bool full) {
   o.quality = full ? RenderQuality::full : RenderQuality::interactive;
   o.interactive_downscale = nav.settings.interactive_downscale;
   o.transfer = nav.transfer;
+  o.max_distance_mm = nav.settings.ray_length_mm;
   o.draw_overlays = nav.settings.overlays;
   return o;
 }
@@ -139,6 +140,11 @@ void handle_event(Navigator& nav, const ViewerEvent& e) {
     }
     case EventType::kWindowLevel:
       nav.settings.window_level = {e.x, e.y};
+      break;
+    case EventType::kRayLength:
+      if (!(e.x >= 0)) throw InputError("ray length " + std::to_string(e.x) + " mm: give 0 (unlimited) or more");
+      nav.settings.ray_length_mm = e.x;
+      nav.dirty = true;
       break;
     default:
       apply_input_event(nav.input, e, nav.camera.mode == CameraMode::automatic);

@@ -35,6 +35,7 @@ struct NavigatorSettings {
   int overview_size = 320;           // overview panel (square, pixels)
   double fov_deg = 90;               // endoscope's vertical field of view
   TransferPreset preset = TransferPreset::endoluminal;
+  double ray_length_mm = 0;          // rays end this far from the camera; 0: at the scan's edge
   WindowLevel window_level;          // slices
   bool overlays = true;              // centerline/branches in the endoscopic view
   /// Start at the source S looking along the path, automatic direction away from the source;
@@ -91,7 +92,8 @@ inline RenderScene render_scene(const Navigator& nav) {
 /// function (InputError for an unknown name); kJumpToFinding moves the camera to the
 /// flight-path sample nearest the finding, looking at it; kOverviewPick moves the camera to
 /// the picked skeleton point (x, y normalised over the overview panel, y up), looking along
-/// the path; kWindowLevel sets the slices' window (x) and level (y).
+/// the path; kWindowLevel sets the slices' window (x) and level (y); kRayLength the rays'
+/// length (x, mm; 0: unlimited; negative: an InputError).
 void handle_event(Navigator& nav, const ViewerEvent& event);
 
 /// Moves the camera to a point of the skeleton (path index, point index), looking along the

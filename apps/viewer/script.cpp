@@ -31,9 +31,10 @@ EventType parse_type(const std::string& t, const std::string& where) {
   if (t == "jump") return EventType::kJumpToFinding;
   if (t == "overview_pick") return EventType::kOverviewPick;
   if (t == "window_level") return EventType::kWindowLevel;
+  if (t == "ray_length") return EventType::kRayLength;
   throw InputError(where + ": unknown event type \"" + t +
                    "\" (known: mouse_move, mouse_down, mouse_up, double_click, key_down, key_up, mark, preset, "
-                   "jump, overview_pick, window_level)");
+                   "jump, overview_pick, window_level, ray_length)");
 }
 
 MouseButton parse_button(const std::string& b, const std::string& where) {
@@ -104,6 +105,11 @@ InputScript parse_input_script(const std::string& text, const std::string& where
           throw InputError(at + ": a window_level event needs \"window\" and \"level\" (HU)");
         ev.x = e["window"].get<double>();
         ev.y = e["level"].get<double>();
+      }
+      if (ev.type == EventType::kRayLength) {
+        if (!e.contains("mm") || !(e["mm"].get<double>() >= 0))
+          throw InputError(at + ": a ray_length event needs \"mm\" >= 0 (0: unlimited)");
+        ev.x = e["mm"].get<double>();
       }
       script.events.push_back(std::move(se));
     } catch (const nlohmann::json::exception& ex) {

@@ -5,9 +5,9 @@
 //    "events": [{"frame": 0, "type": "mouse_down", "button": "left", "x": 0.2, "y": 0},
 //               {"frame": 45, "type": "mouse_up", "button": "left"}, ...]}
 // (a bare array of events is accepted too). Types: mouse_move, mouse_down, mouse_up,
-// double_click, key_down, key_up, mark, preset, jump, overview_pick, window_level; fields
-// as input.hpp's ViewerEvent ("button": left|middle|right, "key", "name", "index",
-// "x"/"y", "inside", and "window"/"level" for window_level). Events of frame f are applied,
+// double_click, key_down, key_up, mark, preset, jump, overview_pick, window_level,
+// ray_length; fields as input.hpp's ViewerEvent ("button": left|middle|right, "key", "name",
+// "index", "x"/"y", "inside", "window"/"level" for window_level, "mm" for ray_length). Events of frame f are applied,
 // in file order, before the camera advances in frame f (frames count from 0).
 
 #include <filesystem>

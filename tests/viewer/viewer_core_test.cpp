@@ -156,8 +156,9 @@ TEST(Script, ParsesTimelineInFrameOrder) {
                {"frame": 0, "type": "mouse_down", "button": "left", "x": 0.5, "y": -0.25},
                {"frame": 5, "type": "key_down", "key": "Space"},
                {"frame": 7, "type": "preset", "name": "biopsy"},
-               {"frame": 8, "type": "window_level", "window": 400, "level": 40}]})");
-  ASSERT_EQ(s.events.size(), 5u);
+               {"frame": 8, "type": "window_level", "window": 400, "level": 40},
+               {"frame": 9, "type": "ray_length", "mm": 60}]})");
+  ASSERT_EQ(s.events.size(), 6u);
   EXPECT_EQ(*s.fps, 25);
   EXPECT_EQ(s.events[0].frame, 0);
   EXPECT_EQ(s.events[0].event.x, 0.5);
@@ -166,6 +167,8 @@ TEST(Script, ParsesTimelineInFrameOrder) {
   EXPECT_EQ(f5[0].type, EventType::kMouseUp);  // file order kept within a frame
   EXPECT_EQ(f5[1].key, "space");
   EXPECT_EQ(s.events[4].event.x, 400);
+  EXPECT_EQ(s.events[5].event.type, EventType::kRayLength);
+  EXPECT_EQ(s.events[5].event.x, 60);
   EXPECT_EQ(parse_input_script(R"([{"type": "double_click"}])").events.size(), 1u);
 }
 
@@ -185,6 +188,8 @@ TEST(Script, BadScriptsSayWhatIsWrong) {
   EXPECT_NE(message(R"([{"type": "mouse_up", "frame": -1}])").find("frame"), std::string::npos);
   EXPECT_NE(message(R"([{"type": "preset"}])").find("needs \"name\""), std::string::npos);
   EXPECT_NE(message(R"([{"type": "preset", "name": "xray"}])").find("event 0"), std::string::npos);
+  EXPECT_NE(message(R"([{"type": "ray_length", "mm": -5}])").find("needs \"mm\" >= 0"), std::string::npos);
+  EXPECT_NE(message(R"([{"type": "ray_length"}])").find("needs \"mm\""), std::string::npos);
   EXPECT_NE(message(R"({"events": 3})").find("array"), std::string::npos);
   EXPECT_THROW(read_input_script("/nonexistent/script.json"), InputError);
 }
@@ -311,6 +316,23 @@ TEST_F(NavigatorOnColon, MarksPickTheWallAndRenderTheViews) {
     EXPECT_LT(dfb, 2.5 * scene_->scan.geometry.spacing_mm.z) << f.name;
     EXPECT_GE(f.dfs_mm, 0);
   }
+  // A ray length shorter than the nearest wall: no ray reaches the wall (only the centerline
+  // overlay is left); back to unlimited, the frame returns. A negative length is an InputError.
+  const Image unlimited = nav.frame.image;
+  ViewerEvent ray_length;
+  ray_length.type = EventType::kRayLength;
+  ray_length.x = 0.5;
+  handle_event(nav, ray_length);
+  render_views(nav, true);
+  int64_t hits = 0;
+  for (const float d : nav.frame.depth_mm) hits += std::isfinite(d);
+  EXPECT_EQ(hits, 0);
+  ray_length.x = 0;
+  handle_event(nav, ray_length);
+  render_views(nav, true);
+  EXPECT_EQ(nav.frame.image.rgba, unlimited.rgba);
+  ray_length.x = -1;
+  EXPECT_THROW(handle_event(nav, ray_length), InputError);
   // The picked point projects back onto the clicked pixel of the frame (same pose, same size).
   const CameraPose pose = camera_pose(nav.camera, nav.params);
   const auto back = project_point(pose, 96, 96, nav.findings.marks[1].xyz_mm);
