@@ -269,21 +269,26 @@ void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vect
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   int preset = static_cast<int>(nav.settings.preset);
   ImGui::SetNextItemWidth(140);
-  if (ImGui::Combo("transfer function", &preset, kPresetNames, 4)) {
+  if (ImGui::Combo("##transfer function", &preset, kPresetNames, 4)) {
     ViewerEvent e;
     e.type = EventType::kPreset;
     e.text = kPresetNames[preset];
     events.push_back(e);
   }
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("transfer function");
   // How far rays reach (0: the whole scan): translucent presets are much faster with a limit.
+  // On the preset's line, so that the findings list keeps its room.
+  ImGui::SameLine();
   float ray_length = static_cast<float>(nav.settings.ray_length_mm);
-  ImGui::SetNextItemWidth(140);
-  if (ImGui::SliderFloat("ray length (mm, 0: all)", &ray_length, 0.0f, 300.0f, "%.0f")) {
+  ImGui::SetNextItemWidth(170);
+  if (ImGui::SliderFloat("##ray length", &ray_length, 0.0f, 300.0f,
+                         ray_length > 0 ? "rays reach %.0f mm" : "rays reach all")) {
     ViewerEvent e;
     e.type = EventType::kRayLength;
     e.x = std::max(0.0f, ray_length);
     events.push_back(e);
   }
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("how far rays reach from the camera (0: the whole scan)");
   if (ImGui::Button(nav.camera.mode == CameraMode::automatic ? "manual (space)" : "automatic (space)")) {
     ViewerEvent e;
     e.type = EventType::kKeyDown;
