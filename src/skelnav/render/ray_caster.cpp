@@ -172,7 +172,9 @@ int64_t RayCaster::start_near(float nearest_first_mm) const {
 }
 
 constexpr int64_t kLeapRecheckSteps = 4;
-constexpr int kRefineEvaluations = 2;
+// One Illinois step places the crossing within 2% of a step at the 99th percentile (two: 1%;
+// none, the secant through the two samples: 11%), measured by bench/render/refinement_error.py.
+constexpr int kRefineEvaluations = 1;
 
 // ---- 4. The ray ----------------------------------------------------------------------------
 // A ray is a small state (RayMarch) advanced one sample position at a time by step(), so that
@@ -311,8 +313,7 @@ inline void RayCaster::step(RayMarch& m) const {
         hu_a = sample_at(m, ta);
         ++m.samples;
       }
-      // Regula falsi with the Illinois correction: two evaluations reach about 1/50 of a
-      // step on the smooth trilinear profile (bisection needs six).
+      // Regula falsi with the Illinois correction (kRefineEvaluations above).
       float lo = ta, hi = t, f_lo = hu_a - foh, f_hi = hu - foh;
       int side = 0;
       for (int it = 0; it < kRefineEvaluations; ++it) {
