@@ -74,7 +74,7 @@ def main():
         def f(t):
             return trilinear(voxels, o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t) - FIRST_OPAQUE_HU
 
-        t, before = rng.uniform(0, STEP), None
+        t = rng.uniform(0, STEP)
         before = f(t)
         while t < 40:
             after = f(t + STEP)

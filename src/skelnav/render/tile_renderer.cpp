@@ -107,7 +107,7 @@ void TileRenderer::render_adaptive(RenderStats& st) {
     for (size_t i = 0; i + 1 < cx.size(); ++i) cells_.push_back({cx[i], cy[j], cx[i + 1], cy[j + 1]});
 
   auto corners_agree = [&](const Cell& c) {
-    const TilePixel* k[4] = {&at(c.x0, c.y0), &at(c.x1, c.y0), &at(c.x0, c.y1), &at(c.x1, c.y1)};
+    const auto k = corners(c);
     for (int a = 0; a < 4; ++a)
       for (int b = a + 1; b < 4; ++b)
         if (!similar(*k[a], *k[b])) return false;
@@ -140,7 +140,7 @@ void TileRenderer::render_adaptive(RenderStats& st) {
 bool TileRenderer::try_fill(const Cell& c, int size) {
   const int mx = c.x0 + size / 2, my = c.y0 + size / 2;
   if (c.x1 - c.x0 != size || c.y1 - c.y0 != size || !traced(mx, my)) return false;
-  const TilePixel* k[4] = {&at(c.x0, c.y0), &at(c.x1, c.y0), &at(c.x0, c.y1), &at(c.x1, c.y1)};
+  const auto k = corners(c);
   const TilePixel& centre = at(mx, my);
   for (const TilePixel* p : k)
     if (!similar(centre, *p)) return false;

@@ -54,6 +54,9 @@ class TileRenderer {
   TilePixel& at(int lx, int ly) { return store_[static_cast<size_t>(lx + (kTile + 1) * ly)]; }
   State& state(int lx, int ly) { return state_[static_cast<size_t>(lx + (kTile + 1) * ly)]; }
   bool traced(int lx, int ly) { return state(lx, ly) == State::traced; }
+  std::array<const TilePixel*, 4> corners(const Cell& c) {
+    return {&at(c.x0, c.y0), &at(c.x1, c.y0), &at(c.x0, c.y1), &at(c.x1, c.y1)};
+  }
 
   const RayCaster& caster_;
   int width_, height_;
