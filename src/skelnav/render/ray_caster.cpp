@@ -33,12 +33,16 @@ inline float trilinear(const float* p, int64_t di, int64_t dj, int64_t dk, float
 
 }  // namespace
 
-float ScanSampler::sample(float x, float y, float z) const {
-  if (!(x >= 0 && y >= 0 && z >= 0 && x < max_x && y < max_y && z < max_z)) return sample_clamped(x, y, z);
-  // Inside the grid (the usual case): the cell's 8 corners exist, no clamping.
+inline float ScanSampler::sample_inside(float x, float y, float z) const {
   const int64_t i = static_cast<int32_t>(x), j = static_cast<int32_t>(y), k = static_cast<int32_t>(z);
   return trilinear(voxels + i + nx * j + nxy * k, 1, nx, nxy, x - static_cast<float>(i), y - static_cast<float>(j),
                    z - static_cast<float>(k));
+}
+
+float ScanSampler::sample(float x, float y, float z) const {
+  if (!(x >= 0 && y >= 0 && z >= 0 && x < max_x && y < max_y && z < max_z)) return sample_clamped(x, y, z);
+  // Inside the grid (the usual case): the cell's 8 corners exist, no clamping.
+  return sample_inside(x, y, z);
 }
 
 float ScanSampler::sample_clamped(float x, float y, float z) const {
@@ -51,17 +55,21 @@ float ScanSampler::sample_clamped(float x, float y, float z) const {
                    z - static_cast<float>(k));
 }
 
-Vec3 ScanSampler::central_gradient(float x, float y, float z) const {
-  if (!(x >= 1 && y >= 1 && z >= 1 && x < max_x - 1 && y < max_y - 1 && z < max_z - 1)) {
-    return {sample(x + 1, y, z) - sample(x - 1, y, z), sample(x, y + 1, z) - sample(x, y - 1, z),
-            sample(x, y, z + 1) - sample(x, y, z - 1)};
-  }
-  // Away from the border the six samples share their cell offsets and weights.
+inline Vec3 ScanSampler::central_gradient_inside(float x, float y, float z) const {
+  // The six samples share their cell offsets and weights.
   const int64_t i = static_cast<int64_t>(x), j = static_cast<int64_t>(y), k = static_cast<int64_t>(z);
   const float fx = x - static_cast<float>(i), fy = y - static_cast<float>(j), fz = z - static_cast<float>(k);
   const float* base = voxels + i + nx * j + nxy * k;
   auto at = [&](const float* p) { return trilinear(p, 1, nx, nxy, fx, fy, fz); };
   return {at(base + 1) - at(base - 1), at(base + nx) - at(base - nx), at(base + nxy) - at(base - nxy)};
+}
+
+Vec3 ScanSampler::central_gradient(float x, float y, float z) const {
+  if (!(x >= 1 && y >= 1 && z >= 1 && x < max_x - 1 && y < max_y - 1 && z < max_z - 1)) {
+    return {sample(x + 1, y, z) - sample(x - 1, y, z), sample(x, y + 1, z) - sample(x, y - 1, z),
+            sample(x, y, z + 1) - sample(x, y, z - 1)};
+  }
+  return central_gradient_inside(x, y, z);
 }
 
 ScanSampler make_sampler(const ScalarVolume& scan) {
@@ -108,6 +116,11 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   max_t_ = options.max_distance_mm > 0 ? options.max_distance_mm : std::numeric_limits<double>::infinity();
   lo_ = {-0.5, -0.5, -0.5};
   hi_ = {g.dims[0] - 0.5, g.dims[1] - 0.5, g.dims[2] - 0.5};
+  // The boxes where step() needs no index test, shrunk by a hundredth of a voxel: far more than
+  // the float rounding of a position, so a position computed inside them is inside for sure.
+  constexpr double kSafety = 0.01;
+  inside_lo_ = {1 + kSafety, 1 + kSafety, 1 + kSafety};
+  inside_hi_ = {g.dims[0] - 2 - kSafety, g.dims[1] - 2 - kSafety, g.dims[2] - 2 - kSafety};
   // What may be skipped. A leap from a sample whose nearest voxel has DFB d may go d minus
   // 1.5 voxel diagonals (half a diagonal to that voxel, one for the trilinear cell at the
   // far end), plus a hair for float rounding, rounded down to whole steps.
@@ -125,6 +138,11 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
       leaping_ = leap_steps_[255] > 0;
     }
     skipping_cells_ = space_->has_transparent_cells() && space_->first_opaque_hu == tf.first_opaque_hu;
+    // A position's cell (truncation) and nearest voxel (truncation of + 0.5) both in the box.
+    for (int a = 0; a < 3; ++a) {
+      box_lo_[a] = static_cast<double>(std::max<int64_t>(box_min_[a], 0)) + kSafety;
+      box_hi_[a] = static_cast<double>(box_min_[a] + box_dims_[a]) - 0.5 - kSafety;
+    }
   }
   // Light and material; specular * (n.l)^shininess tabulated over n.l in [0, 1].
   material_ = tf.material;
@@ -177,10 +195,13 @@ constexpr int64_t kLeapRecheckSteps = 4;
 constexpr int kRefineEvaluations = 1;
 
 // ---- 4. The ray ----------------------------------------------------------------------------
-// A ray is a small state (RayMarch) advanced one sample position at a time by step(), so that
-// cast_many() can advance several rays in turn: one ray mostly waits on the memory and float
-// latencies of its own previous step, and the processor overlaps the independent steps of
-// the others. Each ray's arithmetic is the same whichever rays it is marched with.
+// A ray is a small state (RayMarch) advanced by step() to its next sample that composites, so
+// that cast_many() can advance several rays in turn: one ray mostly waits on the memory and
+// float latencies of its own previous step, and the processor overlaps the independent steps
+// of the others. Each ray's arithmetic is the same whichever rays it is marched with.
+// Transparent samples do not end a step: switching rays after each of them cost more than
+// the overlap gained (about 6% of a frame). Positions where no index can leave the grids
+// (RayMarch::inside_lo.., box_lo..) are not tested.
 
 bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
   m = RayMarch{};
@@ -201,6 +222,16 @@ bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
   m.end_t = static_cast<float>(t1);
   m.k = std::max(k_start, static_cast<int64_t>(std::ceil(t0 / step_mm_)));
   m.k_end = static_cast<int64_t>(std::floor(t1 / step_mm_));
+  double a0 = t0, a1 = t1;
+  if (clip_ray_to_box(eye_ijk_, d, inside_lo_, inside_hi_, a0, a1)) {
+    m.inside_lo = static_cast<float>(a0);
+    m.inside_hi = static_cast<float>(a1);
+  }
+  double b0 = t0, b1 = t1;
+  if (space_ && clip_ray_to_box(eye_ijk_, d, box_lo_, box_hi_, b0, b1)) {
+    m.box_lo = static_cast<float>(b0);
+    m.box_hi = static_cast<float>(b1);
+  }
   return m.k <= m.k_end;
 }
 
@@ -208,19 +239,21 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
   return sampler_.sample(m.ex + m.dx * t, m.ey + m.dy * t, m.ez + m.dz * t);
 }
 
-// One sample position of the ray: a leap, a skipped transparent cell, or a sample (with the
-// surface refinement, shading and compositing it may need). Sets m.done at the end.
 // Samples at t = k * step + phase (k integer): the same positions with or without skipping.
 // phase starts at 0 and is reset at each transparent -> opaque transition (surface
 // refinement), so the samples through a thin wall do not depend on where the fixed grid
 // happens to fall (which would draw wood-grain rings on the wall).
-inline void RayCaster::step(RayMarch& m) const {
+
+// Leaps and steps over transparent cells from m.k to the next position that needs a sample
+// (m.k, at p). False at the ray's end (m.done set).
+inline bool RayCaster::next_sample_position(RayMarch& m, SamplePosition& p) const {
   // Leap and step over transparent cells until a position needs a sample; the loop keeps
   // its state in locals (registers), as most positions of a ray end here.
   const float step = static_cast<float>(step_mm_);
   int64_t k = m.k, next_leap_check = m.next_leap_check;
   const int64_t k_end = m.k_end;
   const float ex = m.ex, ey = m.ey, ez = m.ez, dx = m.dx, dy = m.dy, dz = m.dz, phase = m.phase, end_t = m.end_t;
+  const float box_lo = m.box_lo, box_hi = m.box_hi;
   float t = 0, px = 0, py = 0, pz = 0;
   const int64_t bnx = box_dims_[0], bny = box_dims_[1], bnz = box_dims_[2];
   const int64_t bx = box_min_[0], by = box_min_[1], bz = box_min_[2];
@@ -236,12 +269,15 @@ inline void RayCaster::step(RayMarch& m) const {
       sample_here = true;
       break;
     }
+    // (in_box: the indices below are in the box without testing them.)
+    const bool in_box = t >= box_lo && t <= box_hi;
     if (leaping_ && k >= next_leap_check) {
       // Nearest voxel (box coordinates; positions are >= -0.5, so truncation rounds).
       const int64_t i = static_cast<int64_t>(px + 0.5f) - bx, j = static_cast<int64_t>(py + 0.5f) - by,
                     kk = static_cast<int64_t>(pz + 0.5f) - bz;
-      if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
-          static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz)) {
+      if (in_box || (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) &&
+                     static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
+                     static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz))) {
         const int32_t n = leap_steps_[space_->leap_at(i, j, kk)];
         if (n > 0) {
           k += n;
@@ -253,13 +289,14 @@ inline void RayCaster::step(RayMarch& m) const {
       // only a few steps on (leaps are optional; this only saves lookups).
       next_leap_check = k + kLeapRecheckSteps;
     }
-    if (skipping_cells_ && px >= 0 && py >= 0 && pz >= 0) {
+    if (skipping_cells_ && (in_box || (px >= 0 && py >= 0 && pz >= 0))) {
       // The cell the sampler will interpolate in: it truncates the same floats.
       const int64_t i = static_cast<int64_t>(static_cast<int32_t>(px)) - bx,
                     j = static_cast<int64_t>(static_cast<int32_t>(py)) - by,
                     kk = static_cast<int64_t>(static_cast<int32_t>(pz)) - bz;
-      if (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) && static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
-          static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz)) {
+      if (in_box || (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) &&
+                     static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
+                     static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz))) {
         const uint64_t word = space_->transparent_cells[static_cast<size_t>(space_->brick_of(i, j, kk))];
         if (word == ~uint64_t{0}) {
           // The whole 4 x 4 x 4 brick is transparent (e.g. lung air outside an airway): the ray
@@ -297,10 +334,20 @@ inline void RayCaster::step(RayMarch& m) const {
   m.skipped += skipped;
   if (!sample_here) {
     m.done = true;
-    return;
+    return false;
   }
+  p = {t, px, py, pz};
+  return true;
+}
+
+// The sample at m.k (position p), with the surface refinement, shading and compositing it may
+// need. True when it ends the step: it refined the surface, composited, or ended the ray.
+inline bool RayCaster::take_sample(RayMarch& m, const SamplePosition& p) const {
+  const float step = static_cast<float>(step_mm_);
+  const float t = p.t, px = p.x, py = p.y, pz = p.z;
   const float foh = first_opaque_hu_;
-  const float hu = sampler_.sample(px, py, pz);
+  const bool inside = t >= m.inside_lo && t <= m.inside_hi;
+  const float hu = inside ? sampler_.sample_inside(px, py, pz) : sampler_.sample(px, py, pz);
   ++m.samples;
   if (refine_ && hu >= foh && m.prev_transparent && m.k > 0) {
     // Entering the opaque range: find the crossing of first_opaque_hu between the previous
@@ -340,7 +387,7 @@ inline void RayCaster::step(RayMarch& m) const {
       m.phase = t_new - static_cast<float>(m.k) * step;
       m.k_end = static_cast<int64_t>(std::floor((m.t1 - m.phase) / step_mm_));
       m.prev_transparent = false;
-      return;  // sample at k with the new phase (t_new)
+      return true;  // sample at k with the new phase (t_new)
     }
   }
   m.prev_hu = hu;
@@ -360,7 +407,9 @@ inline void RayCaster::step(RayMarch& m) const {
           // (Otherwise reuse the shading computed less than a voxel back along this ray: the
           // wall's normal hardly turns within a voxel.)
           m.shade_t = t;
-          const Vec3 grad = xf_.gradient_to_mm(sampler_.central_gradient(px, py, pz));  // 2x HU/mm
+          const Vec3 grad_ijk =
+              inside ? sampler_.central_gradient_inside(px, py, pz) : sampler_.central_gradient(px, py, pz);
+          const Vec3 grad = xf_.gradient_to_mm(grad_ijk);  // 2x HU/mm
           const float gx = static_cast<float>(grad.x), gy = static_cast<float>(grad.y), gz = static_cast<float>(grad.z);
           const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
           // Shaded in proportion to how much of a surface the sample is on: fully at an
@@ -391,11 +440,22 @@ inline void RayCaster::step(RayMarch& m) const {
       if (m.a >= stop_alpha_) {
         m.terminated = true;
         m.done = true;
-        return;
+        return true;
       }
+      ++m.k;
+      return true;
     }
   }
   ++m.k;
+  return false;
+}
+
+// One step of the ray: up to its next sample that refines the surface or composites (the
+// transparent samples before it do not end the step), or to its end (m.done set).
+inline void RayCaster::step(RayMarch& m) const {
+  SamplePosition p;
+  while (next_sample_position(m, p) && !take_sample(m, p)) {
+  }
 }
 
 void RayCaster::finish(const RayMarch& m, RayResult& out, RenderStats& stats) const {

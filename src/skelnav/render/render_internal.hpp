@@ -44,8 +44,11 @@ struct ScanSampler {
   float max_x = 0, max_y = 0, max_z = 0;
   float sample(float x, float y, float z) const;
   float sample_clamped(float x, float y, float z) const;  // any position; sample() calls it at the border
+  /// sample() where 1 <= x, y, z < max - 1 is known (no test, no clamping; the same value).
+  float sample_inside(float x, float y, float z) const;
   /// (sample(x + 1) - sample(x - 1), ... y, ... z): the central-difference gradient in index units, x2.
   Vec3 central_gradient(float x, float y, float z) const;
+  Vec3 central_gradient_inside(float x, float y, float z) const;  // as sample_inside()
 };
 ScanSampler make_sampler(const ScalarVolume& scan);
 
@@ -62,6 +65,10 @@ struct RayMarch {
   float view_x = 0, view_y = 0, view_z = 0;  // direction (unit, mm): the headlight
   float t0 = 0, end_t = 0;                   // ray segment inside the scan (mm)
   double t1 = 0;
+  // Where no index test is needed (mm along the ray; empty when lo > hi): positions inside
+  // the scan at least a voxel from its border (sampler and gradient), and positions whose
+  // cell and nearest voxel lie in the empty-space map's box (leaps and skips).
+  float inside_lo = 1, inside_hi = 0, box_lo = 1, box_hi = 0;
   int64_t k = 0, k_end = 0, next_leap_check = 0;  // sample index: t = k * step + phase
   float phase = 0;
   float shade_t = -std::numeric_limits<float>::infinity(), lit = 1, spec = 0;  // last shading computed
@@ -101,6 +108,11 @@ class RayCaster {
 
  private:
   bool begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const;  // false: nothing to march
+  struct SamplePosition {
+    float t, x, y, z;  // mm along the ray; scan index
+  };
+  bool next_sample_position(RayMarch& m, SamplePosition& p) const;
+  bool take_sample(RayMarch& m, const SamplePosition& p) const;
   void step(RayMarch& m) const;
   void finish(const RayMarch& m, RayResult& out, RenderStats& stats) const;
   float sample_at(const RayMarch& m, float t) const;
@@ -112,6 +124,7 @@ class RayCaster {
   double step_mm_ = 1, max_t_ = 0, leap_margin_mm_ = 0, neighbour_margin_mm_ = 0;
   float shade_reuse_mm_ = 1;
   Vec3 eye_ijk_, lo_, hi_;
+  Vec3 inside_lo_, inside_hi_, box_lo_, box_hi_;  // the boxes of RayMarch::inside_lo.., box_lo.. (scan index)
   std::vector<std::array<float, 4>> table_;
   float table_hu_min_ = 0, table_scale_ = 1, first_opaque_hu_ = 0, hit_alpha_ = 0.5f, stop_alpha_ = 0.98f;
   bool refine_ = false;
