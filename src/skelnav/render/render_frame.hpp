@@ -28,11 +28,11 @@
 // reaches hit_alpha (infinity if never): used to hide overlays behind the wall and to pick.
 //
 // Full quality refines adaptively (RenderOptions::adaptive_refinement, tile_renderer.cpp):
-// every 4th pixel is traced; a 4 x 4 cell whose corners and centre agree is filled
-// bilinearly, the others are refined to every second pixel, and a pixel between those is
-// filled from them where they agree, else traced.
+// every 8th pixel is traced; an 8 x 8 cell whose corners and centre agree is filled
+// bilinearly, the others are split (4 x 4, then 2 x 2), and a pixel between the rays of a
+// 2 x 2 cell is filled from them where they agree, else traced.
 //
-// Threads: 32 x 32 pixel tiles in parallel (parallel_for); 4 x 4 bundles of rays share their
+// Threads: 64 x 64 pixel tiles in parallel (parallel_for); 4 x 4 bundles of rays share their
 // first leaps, and two rays are marched in turn. Every pixel depends only on rays of its own
 // tile (and fixed neighbours), never on scheduling, so the output is identical for any
 // ctx.threads. Cost: O(pixels * samples per ray); with leaping a ray in the lumen costs

@@ -1,5 +1,5 @@
 #pragma once
-// One 32 x 32 tile of a frame: which pixels are traced and which are filled from traced
+// One 64 x 64 tile of a frame: which pixels are traced and which are filled from traced
 // neighbours (adaptive refinement). Internal to render_frame.cpp; not part of the public
 // interface.
 
@@ -13,7 +13,7 @@
 
 namespace skelnav::detail {
 
-constexpr int kTile = 32;   // pixels per tile side: the unit of work of a thread
+constexpr int kTile = 64;   // pixels per tile side: the unit of work of a thread
 constexpr int kBundle = 4;  // pixels per bundle side: rays that share their first leaps
 
 /// A traced or interpolated pixel: composed colour and depth.
