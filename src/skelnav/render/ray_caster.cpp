@@ -269,8 +269,7 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
 // Leaps and steps over transparent cells from m.k to the next position that needs a sample
 // (m.k, at p). False at the ray's end (m.done set).
 inline bool RayCaster::next_sample_position(RayMarch& m, SamplePosition& p) const {
-  // Leap and step over transparent cells until a position needs a sample; the loop keeps
-  // its state in locals (registers), as most positions of a ray end here.
+  // The loop keeps its state in locals (registers): most positions of a ray end here.
   const float step = static_cast<float>(step_mm_);
   int64_t k = m.k, next_leap_check = m.next_leap_check;
   const int64_t k_end = m.k_end;

@@ -44,11 +44,12 @@ struct ScanSampler {
   float max_x = 0, max_y = 0, max_z = 0;
   float sample(float x, float y, float z) const;
   float sample_clamped(float x, float y, float z) const;  // any position; sample() calls it at the border
-  /// sample() where 1 <= x, y, z < max - 1 is known (no test, no clamping; the same value).
+  /// sample() where 0 <= x < max_x (and y, z) is known: no test, no clamping, the same value.
   float sample_inside(float x, float y, float z) const;
   /// (sample(x + 1) - sample(x - 1), ... y, ... z): the central-difference gradient in index units, x2.
   Vec3 central_gradient(float x, float y, float z) const;
-  Vec3 central_gradient_inside(float x, float y, float z) const;  // as sample_inside()
+  /// central_gradient() where 1 <= x < max_x - 1 (and y, z) is known.
+  Vec3 central_gradient_inside(float x, float y, float z) const;
 };
 ScanSampler make_sampler(const ScalarVolume& scan);
 
