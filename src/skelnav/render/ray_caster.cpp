@@ -203,25 +203,6 @@ constexpr int kRefineEvaluations = 1;
 // the overlap gained (about 6% of a frame). Positions where no index can leave the grids
 // (RayMarch::inside_lo.., box_lo..) are not tested.
 
-namespace {
-
-// clip_ray_to_box() with the reciprocal of d given (three multiplications instead of divisions).
-inline bool clip_with_inverse(const Vec3& o, const Vec3& d, const Vec3& inverse_d, const Vec3& lo, const Vec3& hi,
-                              double& t0, double& t1) {
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(d[a]) < 1e-300) {
-      if (o[a] < lo[a] || o[a] > hi[a]) return false;
-      continue;
-    }
-    const double ta = (lo[a] - o[a]) * inverse_d[a], tb = (hi[a] - o[a]) * inverse_d[a];
-    t0 = std::max(t0, std::min(ta, tb));
-    t1 = std::min(t1, std::max(ta, tb));
-  }
-  return t0 <= t1;
-}
-
-}  // namespace
-
 bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
   m = RayMarch{};
   const Vec3 d = xf_.vector(dir_mm);  // index units per mm along the ray
@@ -241,16 +222,14 @@ bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
   m.end_t = static_cast<float>(t1);
   m.k = std::max(k_start, static_cast<int64_t>(std::ceil(t0 / step_mm_)));
   m.k_end = static_cast<int64_t>(std::floor(t1 / step_mm_));
-  // The ranges without index tests; multiplying by 1 / d rounds differently from dividing, by
-  // far less than their margin (kSafety).
-  const Vec3 inverse{1 / d.x, 1 / d.y, 1 / d.z};
+  // The ranges without index tests.
   double a0 = t0, a1 = t1;
-  if (clip_with_inverse(eye_ijk_, d, inverse, inside_lo_, inside_hi_, a0, a1)) {
+  if (clip_ray_to_box(eye_ijk_, d, inside_lo_, inside_hi_, a0, a1)) {
     m.inside_lo = static_cast<float>(a0);
     m.inside_hi = static_cast<float>(a1);
   }
   double b0 = t0, b1 = t1;
-  if (space_ && clip_with_inverse(eye_ijk_, d, inverse, box_lo_, box_hi_, b0, b1)) {
+  if (space_ && clip_ray_to_box(eye_ijk_, d, box_lo_, box_hi_, b0, b1)) {
     m.box_lo = static_cast<float>(b0);
     m.box_hi = static_cast<float>(b1);
   }
