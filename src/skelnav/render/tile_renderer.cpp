@@ -16,6 +16,7 @@
 #include "skelnav/render/tile_renderer.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 
@@ -23,6 +24,7 @@ namespace skelnav::detail {
 namespace {
 
 constexpr int kCoarse = 8;  // coarse grid spacing (pixels): cells of 8, 4, then 2
+static_assert(std::has_single_bit(static_cast<unsigned>(kCoarse)), "cells are halved down to 2");
 constexpr int kColourTolerance = 8;
 // A silhouette (a fold in front of the wall beyond) is a depth jump of tens of per cent; a
 // wall seen at a slant changes depth smoothly, by more than 4% across a cell of 8 pixels.
@@ -64,7 +66,8 @@ void TileRenderer::render(int x0, int y0, FrameBuffers& fb, RenderStats& st) {
   last_x_ = std::min(kTile, width_ - 1 - x0);
   last_y_ = std::min(kTile, height_ - 1 - y0);
   state_.fill(State::unknown);
-  compute_bundle_starts(st);
+  for (auto& row : bundle_start_) row.fill(kUnknownStart);
+  stats_ = &st;
   // A tile one pixel wide or high has no cells to refine.
   if (!adaptive_ || last_x_ == 0 || last_y_ == 0) {
     render_every_pixel(st);
@@ -153,9 +156,15 @@ bool TileRenderer::try_fill(const Cell& c, int size) {
     const float mean = 0.25f * (1 / k[0]->depth_mm + 1 / k[1]->depth_mm + 1 / k[2]->depth_mm + 1 / k[3]->depth_mm);
     if (std::abs(1 / centre.depth_mm - mean) > kCentreDepthTolerance * mean) return false;
   }
-  // Bilinear from the corners in integer weights (u, v in 1/size steps), depth through its
-  // inverse; traced pixels stay.
-  const int sum = size * size;
+  // Bilinear from the corners in integer weights (u, v in 1/size steps; size * size is a power
+  // of two, so the rounding division is a shift), depth through its inverse; traced pixels stay.
+  const int sum = size * size, shift = std::countr_zero(static_cast<unsigned>(sum));
+  const float inverse_sum = 1.0f / static_cast<float>(sum);
+  const float inverse[4] = {1 / k[0]->depth_mm, 1 / k[1]->depth_mm, 1 / k[2]->depth_mm, 1 / k[3]->depth_mm};
+  // (Copied: the pixels written below are bytes, which may alias the corners for the compiler.)
+  int rgb[4][3];
+  for (int a = 0; a < 4; ++a)
+    for (int ch = 0; ch < 3; ++ch) rgb[a][ch] = k[a]->rgb[ch];
   for (int v = 0; v <= size; ++v)
     for (int u = 0; u <= size; ++u) {
       const int lx = c.x0 + u, ly = c.y0 + v;
@@ -164,10 +173,10 @@ bool TileRenderer::try_fill(const Cell& c, int size) {
       TilePixel& p = at(lx, ly);
       for (int ch = 0; ch < 3; ++ch)
         p.rgb[ch] = static_cast<uint8_t>(
-            (w00 * k[0]->rgb[ch] + w10 * k[1]->rgb[ch] + w01 * k[2]->rgb[ch] + w11 * k[3]->rgb[ch] + sum / 2) / sum);
-      const float inverse_depth = (static_cast<float>(w00) / k[0]->depth_mm + static_cast<float>(w10) / k[1]->depth_mm +
-                                   static_cast<float>(w01) / k[2]->depth_mm + static_cast<float>(w11) / k[3]->depth_mm) /
-                                  static_cast<float>(sum);
+            (w00 * rgb[0][ch] + w10 * rgb[1][ch] + w01 * rgb[2][ch] + w11 * rgb[3][ch] + sum / 2) >> shift);
+      const float inverse_depth = (static_cast<float>(w00) * inverse[0] + static_cast<float>(w10) * inverse[1] +
+                                   static_cast<float>(w01) * inverse[2] + static_cast<float>(w11) * inverse[3]) *
+                                  inverse_sum;
       p.depth_mm = finite ? 1 / inverse_depth : std::numeric_limits<float>::infinity();
       state(lx, ly) = State::filled_cell;
     }
@@ -195,9 +204,8 @@ void TileRenderer::fill_or_request(int lx, int ly, std::initializer_list<std::pa
   const State s = state(lx, ly);
   if (s == State::traced || s == State::requested || s == State::filled) return;
   bool agree = true;
-  for (const auto& [ax, ay] : around)
-    for (const auto& [bx, by] : around)
-      agree = agree && ((ax == bx && ay == by) || similar(at(ax, ay), at(bx, by)));
+  for (auto a = around.begin(); agree && a != around.end(); ++a)
+    for (auto b = a + 1; agree && b != around.end(); ++b) agree = similar(at(a->first, a->second), at(b->first, b->second));
   if (!agree) {
     // Traced from a little before the nearest of its neighbours' first contributions: one
     // pixel from traced rays, nothing can lie nearer unless it is under a pixel wide. (Cells
@@ -223,24 +231,23 @@ void TileRenderer::fill_or_request(int lx, int ly, std::initializer_list<std::pa
 }
 
 // Bundles of kBundle x kBundle pixels (one more row and column, for the next tile's corners)
-// share their first DFB leaps.
-void TileRenderer::compute_bundle_starts(RenderStats& st) {
-  for (int by = 0; by < kTile / kBundle; ++by)
-    for (int bx = 0; bx < kTile / kBundle; ++bx) {
-      const int px0 = x0_ + bx * kBundle, py0 = y0_ + by * kBundle;
-      int64_t& k = bundle_start_[by][bx];
-      k = 0;
-      if (px0 >= width_ || py0 >= height_) continue;
-      const int px1 = std::min(width_ - 1, px0 + kBundle), py1 = std::min(height_ - 1, py0 + kBundle);
-      const Vec3 axis = caster_.basis().ray(0.5 * (px0 + px1 + 1), 0.5 * (py0 + py1 + 1));
-      // The ray farthest from the axis is a corner's: the directions within an angle of the
-      // axis meet the image plane in an ellipse (convex), so the pixel centres' rectangle
-      // lies inside it when its corners do.
-      double spread = 0;
-      for (const int y : {py0, py1})
-        for (const int x : {px0, px1}) spread = std::max(spread, norm(caster_.basis().ray(x + 0.5, y + 0.5) - axis));
-      k = caster_.bundle_start(axis, spread * (1 + 1e-6), st);
-    }
+// share their first DFB leaps. A bundle's start is computed when its first ray is requested:
+// with refinement, many bundles of a smooth wall have none.
+int64_t TileRenderer::bundle_start(int bx, int by) {
+  int64_t& k = bundle_start_[by][bx];
+  if (k != kUnknownStart) return k;
+  k = 0;
+  const int px0 = x0_ + bx * kBundle, py0 = y0_ + by * kBundle;
+  const int px1 = std::min(width_ - 1, px0 + kBundle), py1 = std::min(height_ - 1, py0 + kBundle);
+  const Vec3 axis = caster_.basis().ray(0.5 * (px0 + px1 + 1), 0.5 * (py0 + py1 + 1));
+  // The ray farthest from the axis is a corner's: the directions within an angle of the
+  // axis meet the image plane in an ellipse (convex), so the pixel centres' rectangle
+  // lies inside it when its corners do.
+  double spread = 0;
+  for (const int y : {py0, py1})
+    for (const int x : {px0, px1}) spread = std::max(spread, norm(caster_.basis().ray(x + 0.5, y + 0.5) - axis));
+  k = caster_.bundle_start(axis, spread * (1 + 1e-6), *stats_);
+  return k;
 }
 
 void TileRenderer::request(int lx, int ly, float neighbours_first_mm) {
@@ -248,7 +255,7 @@ void TileRenderer::request(int lx, int ly, float neighbours_first_mm) {
   state(lx, ly) = State::requested;
   pending_.push_back({lx, ly});
   dirs_.push_back(caster_.basis().ray(x0_ + lx + 0.5, y0_ + ly + 0.5));
-  int64_t start = bundle_start_[by][bx];
+  int64_t start = bundle_start(bx, by);
   if (std::isfinite(neighbours_first_mm)) start = std::max(start, caster_.start_near(neighbours_first_mm));
   starts_.push_back(start);
 }

@@ -42,7 +42,7 @@ class TileRenderer {
 
   void render_every_pixel(RenderStats& st);
   void render_adaptive(RenderStats& st);
-  void compute_bundle_starts(RenderStats& st);
+  int64_t bundle_start(int bx, int by);  // the first sample of bundle (bx, by)'s rays
   /// Queues a ray; neighbours_first_mm: the nearest first contribution of the traced rays
   /// around it (+inf: none known, start at the bundle's start).
   void request(int lx, int ly, float neighbours_first_mm = std::numeric_limits<float>::infinity());
@@ -64,7 +64,9 @@ class TileRenderer {
   double bg_[3];
   int x0_ = 0, y0_ = 0, w_ = 0, h_ = 0;   // tile origin; pixels of this tile (<= kTile)
   int last_x_ = 0, last_y_ = 0;          // last local column / row known (<= kTile)
-  int64_t bundle_start_[kTile / kBundle][kTile / kBundle] = {};
+  static constexpr int64_t kUnknownStart = -1;  // a bundle start not computed yet
+  std::array<std::array<int64_t, kTile / kBundle>, kTile / kBundle> bundle_start_{};
+  RenderStats* stats_ = nullptr;  // the tile's counters (render())
   std::array<TilePixel, (kTile + 1) * (kTile + 1)> store_{};
   std::array<State, (kTile + 1) * (kTile + 1)> state_{};
   std::vector<Cell> cells_, split_;
