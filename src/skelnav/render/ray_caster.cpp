@@ -156,23 +156,24 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
 
 // ---- 3. A bundle of rays ------------------------------------------------------------------
 
-// Leaps along the bundle's axis ray a from sample k on. Every ray r of the bundle is within
+// Leaps along the bundle's axis ray a from sample k_from on. Every ray r of the bundle is within
 // spread * t of a at distance t (|r - a| <= spread for unit directions), so from an axis point
 // p(t) whose nearest voxel v has DFB at least D, a leap of L keeps every r(t') for t' in
 // [t, t + L] within (t + L) * spread + L + 0.5 diagonal of v, and its trilinear cell within
 // one diagonal more: all region voxels when (t + L) * spread + L <= D - margin.
-int64_t RayCaster::bundle_start(const Vec3& axis_dir_mm, double spread, RenderStats& stats) const {
+int64_t RayCaster::bundle_start(const Vec3& axis_dir_mm, double spread, int64_t k_from, RenderStats& stats) const {
   if (!leaping_) return 0;
   const Vec3 d = xf_.vector(axis_dir_mm);
   double t0 = 0, t1 = max_t_;
   if (!clip_ray_to_box(eye_ijk_, d, lo_, hi_, t0, t1) || t0 > 0) return 0;  // only from a camera inside the scan
-  int64_t k = 0, leaps = 0;
+  int64_t k = k_from, leaps = 0;
   while (true) {
     const double t = static_cast<double>(k) * step_mm_;
-    const Vec3 q = eye_ijk_ + d * t - to_vec3(box_min_);
-    const int64_t i = static_cast<int64_t>(std::floor(q.x + 0.5)), j = static_cast<int64_t>(std::floor(q.y + 0.5)),
-                  kk = static_cast<int64_t>(std::floor(q.z + 0.5));
-    if (i < 0 || j < 0 || kk < 0 || i >= box_dims_[0] || j >= box_dims_[1] || kk >= box_dims_[2]) break;
+    // The nearest voxel (box coordinates); rounding by truncation once it is known not to be below the box.
+    const Vec3 q = eye_ijk_ + d * t - to_vec3(box_min_) + Vec3{0.5, 0.5, 0.5};
+    if (!(q.x >= 0 && q.y >= 0 && q.z >= 0)) break;
+    const int64_t i = static_cast<int64_t>(q.x), j = static_cast<int64_t>(q.y), kk = static_cast<int64_t>(q.z);
+    if (i >= box_dims_[0] || j >= box_dims_[1] || kk >= box_dims_[2]) break;
     const double dfb_lower_mm = space_->leap_at(i, j, kk) * space_->quantum_mm;
     const double leap_mm = (dfb_lower_mm - leap_margin_mm_ - t * spread) / (1 + spread);
     if (leap_mm < step_mm_) break;

@@ -97,9 +97,10 @@ class RayCaster {
   void cast_many(std::span<const Vec3> dirs_mm, std::span<const int64_t> k_starts, std::span<RayResult> out,
                  RenderStats& stats) const;
   /// A sample index every ray within `spread` (|dir - axis_dir_mm|, unit vectors) of the axis
-  /// may start from: DFB leaps along the axis, shrunk so that they are safe for all of them.
+  /// may start from: DFB leaps along the axis from sample k_from (already safe for all of
+  /// them, e.g. a larger bundle's start), shrunk so that they are safe for all of them.
   /// 0 without leaping or with the camera outside the scan.
-  int64_t bundle_start(const Vec3& axis_dir_mm, double spread, RenderStats& stats) const;
+  int64_t bundle_start(const Vec3& axis_dir_mm, double spread, int64_t k_from, RenderStats& stats) const;
   /// A sample index for a ray between traced neighbours whose first contributions lie at
   /// `nearest_first_mm` or beyond: that distance less a margin (adaptive refinement only; it
   /// assumes, as filling does, that nothing lies nearer between neighbouring rays).

@@ -67,6 +67,7 @@ void TileRenderer::render(int x0, int y0, FrameBuffers& fb, RenderStats& st) {
   last_y_ = std::min(kTile, height_ - 1 - y0);
   state_.fill(State::unknown);
   for (auto& row : bundle_start_) row.fill(kUnknownStart);
+  for (auto& row : group_start_) row.fill(kUnknownStart);
   stats_ = &st;
   // A tile one pixel wide or high has no cells to refine.
   if (!adaptive_ || last_x_ == 0 || last_y_ == 0) {
@@ -205,7 +206,8 @@ void TileRenderer::fill_or_request(int lx, int ly, std::initializer_list<std::pa
   if (s == State::traced || s == State::requested || s == State::filled) return;
   bool agree = true;
   for (auto a = around.begin(); agree && a != around.end(); ++a)
-    for (auto b = a + 1; agree && b != around.end(); ++b) agree = similar(at(a->first, a->second), at(b->first, b->second));
+    for (auto b = a + 1; agree && b != around.end(); ++b)
+      agree = similar(at(a->first, a->second), at(b->first, b->second));
   if (!agree) {
     // Traced from a little before the nearest of its neighbours' first contributions: one
     // pixel from traced rays, nothing can lie nearer unless it is under a pixel wide. (Cells
@@ -231,14 +233,23 @@ void TileRenderer::fill_or_request(int lx, int ly, std::initializer_list<std::pa
 }
 
 // Bundles of kBundle x kBundle pixels (one more row and column, for the next tile's corners)
-// share their first DFB leaps. A bundle's start is computed when its first ray is requested:
-// with refinement, many bundles of a smooth wall have none.
+// share their first DFB leaps, and groups of kGroup x kGroup bundles share theirs before that
+// (the group's start is safe for each of its bundles' rays, which lie within its cone). A
+// start is computed when the first ray that needs it is requested: with refinement, many
+// bundles of a smooth wall have none.
 int64_t TileRenderer::bundle_start(int bx, int by) {
   int64_t& k = bundle_start_[by][bx];
   if (k != kUnknownStart) return k;
-  k = 0;
-  const int px0 = x0_ + bx * kBundle, py0 = y0_ + by * kBundle;
-  const int px1 = std::min(width_ - 1, px0 + kBundle), py1 = std::min(height_ - 1, py0 + kBundle);
+  const int gx = bx / kGroup, gy = by / kGroup;
+  int64_t& group = group_start_[gy][gx];
+  constexpr int kGroupPixels = kGroup * kBundle;
+  if (group == kUnknownStart) group = start_of_pixels(x0_ + gx * kGroupPixels, y0_ + gy * kGroupPixels, kGroupPixels, 0);
+  k = start_of_pixels(x0_ + bx * kBundle, y0_ + by * kBundle, kBundle, group);
+  return k;
+}
+
+int64_t TileRenderer::start_of_pixels(int px0, int py0, int side, int64_t k_from) {
+  const int px1 = std::min(width_ - 1, px0 + side), py1 = std::min(height_ - 1, py0 + side);
   const Vec3 axis = caster_.basis().ray(0.5 * (px0 + px1 + 1), 0.5 * (py0 + py1 + 1));
   // The ray farthest from the axis is a corner's: the directions within an angle of the
   // axis meet the image plane in an ellipse (convex), so the pixel centres' rectangle
@@ -246,8 +257,7 @@ int64_t TileRenderer::bundle_start(int bx, int by) {
   double spread = 0;
   for (const int y : {py0, py1})
     for (const int x : {px0, px1}) spread = std::max(spread, norm(caster_.basis().ray(x + 0.5, y + 0.5) - axis));
-  k = caster_.bundle_start(axis, spread * (1 + 1e-6), *stats_);
-  return k;
+  return caster_.bundle_start(axis, spread * (1 + 1e-6), k_from, *stats_);
 }
 
 void TileRenderer::request(int lx, int ly, float neighbours_first_mm) {

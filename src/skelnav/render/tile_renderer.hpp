@@ -15,6 +15,7 @@ namespace skelnav::detail {
 
 constexpr int kTile = 64;   // pixels per tile side: the unit of work of a thread
 constexpr int kBundle = 4;  // pixels per bundle side: rays that share their first leaps
+constexpr int kGroup = 4;   // bundles per group side: bundles that share their first leaps
 
 /// A traced or interpolated pixel: composed colour and depth.
 struct TilePixel {
@@ -43,6 +44,9 @@ class TileRenderer {
   void render_every_pixel(RenderStats& st);
   void render_adaptive(RenderStats& st);
   int64_t bundle_start(int bx, int by);  // the first sample of bundle (bx, by)'s rays
+  /// The first sample of the rays through pixels [px0, px0 + side]^2 (clipped to the frame),
+  /// leaping from k_from (safe for all of them).
+  int64_t start_of_pixels(int px0, int py0, int side, int64_t k_from);
   /// Queues a ray; neighbours_first_mm: the nearest first contribution of the traced rays
   /// around it (+inf: none known, start at the bundle's start).
   void request(int lx, int ly, float neighbours_first_mm = std::numeric_limits<float>::infinity());
@@ -66,6 +70,7 @@ class TileRenderer {
   int last_x_ = 0, last_y_ = 0;          // last local column / row known (<= kTile)
   static constexpr int64_t kUnknownStart = -1;  // a bundle start not computed yet
   std::array<std::array<int64_t, kTile / kBundle>, kTile / kBundle> bundle_start_{};
+  std::array<std::array<int64_t, kTile / kBundle / kGroup>, kTile / kBundle / kGroup> group_start_{};
   RenderStats* stats_ = nullptr;  // the tile's counters (render())
   std::array<TilePixel, (kTile + 1) * (kTile + 1)> store_{};
   std::array<State, (kTile + 1) * (kTile + 1)> state_{};
