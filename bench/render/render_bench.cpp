@@ -248,7 +248,7 @@ int main(int argc, char** argv) try {
     for (const char* mode : {"full", "every_pixel", "interactive"}) {
       const std::string m = mode;
       o.quality = m == "interactive" ? RenderQuality::interactive : RenderQuality::full;
-      o.adaptive_refinement = m == "full";
+      o.adaptive_refinement = m != "every_pixel";
       render_frame(scene, pose, o, ctx);  // warm-up
       std::vector<double> ms, cpu;
       RenderStats stats;
@@ -259,9 +259,11 @@ int main(int argc, char** argv) try {
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         cpu.push_back(process_cpu_ms() - c0);
         stats = fb.stats;
-        if (r == 0 && m != "interactive") {
-          (m == "full" ? adaptive_frame : every_pixel_frame) = fb.image;
-          (m == "full" ? adaptive_depth : every_pixel_depth) = fb.depth_mm;
+        if (r == 0) {
+          if (m != "interactive") {
+            (m == "full" ? adaptive_frame : every_pixel_frame) = fb.image;
+            (m == "full" ? adaptive_depth : every_pixel_depth) = fb.depth_mm;
+          }
           write_png(fb.image, std::filesystem::path(args.out) /
                                   (args.scene + "_ours_" + m + "_" + std::to_string(size) + ".png"));
         }

@@ -195,7 +195,7 @@ FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& po
   if (options.quality == RenderQuality::interactive && options.interactive_downscale > 1) {
     const int ds = options.interactive_downscale;
     const int w = std::max(1, (options.width + ds - 1) / ds), h = std::max(1, (options.height + ds - 1) / ds);
-    FrameBuffers low = cast_frame(scene, pose, options, w, h, 2.0, false, space, ctx);
+    FrameBuffers low = cast_frame(scene, pose, options, w, h, 2.0, options.adaptive_refinement, space, ctx);
     fb.image = resize_bilinear(low.image, options.width, options.height);
     fb.depth_mm.resize(static_cast<size_t>(options.width) * options.height);
     for (int y = 0; y < options.height; ++y)

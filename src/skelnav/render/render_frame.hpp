@@ -69,9 +69,10 @@ struct RenderScene {
   const EmptySpaceMap* empty_space = nullptr;
 };
 
+/// Both qualities refine adaptively unless RenderOptions::adaptive_refinement is false.
 enum class RenderQuality {
-  interactive,  // render at 1/interactive_downscale resolution, 2x the step; bilinear upscale
-  full,         // every pixel, the full step
+  interactive,  // 1/interactive_downscale of the resolution, twice the step, upscaled bilinearly
+  full,         // the full resolution and step
 };
 
 struct OverlayOptions {
@@ -95,8 +96,8 @@ struct RenderOptions {
   /// levels, depths within 10%, the centre as the corners predict), else split it, down to
   /// 2 pixels. On the colon phantom and the chest-CT airway 17-26% of the rays are traced
   /// (bench/render); silhouettes, fold edges and highlights are traced. The frame is still
-  /// identical for any thread count. false: trace every pixel (interactive quality always
-  /// does).
+  /// identical for any thread count. false: trace every pixel. Interactive quality refines
+  /// its smaller frame the same way.
   bool adaptive_refinement = true;
   int interactive_downscale = 2;
   TransferFunction transfer = preset_transfer_function(TransferPreset::endoluminal);
