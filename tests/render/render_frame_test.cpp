@@ -1,6 +1,6 @@
 // The ray caster against analytic truth on a straight tube: wall depth, leaping exactness,
 // thread independence, overlay occlusion, pick, pose validation, interactive quality, adaptive
-// refinement, shading of noisy translucent tissue.
+// refinement, shading of noisy translucent tissue, scans whose index axes are permuted and flipped.
 
 #include "skelnav/render/render_frame.hpp"
 
@@ -83,6 +83,79 @@ TEST(RenderFrame, SpaceLeapingDoesNotChangeThePixels) {
       EXPECT_EQ(both.stats.samples, cells.stats.samples) << "the same positions are sampled";
       EXPECT_LT(both.stats.leaps + both.stats.skipped, cells.stats.skipped) << "a leap replaces many steps";
     }
+  }
+}
+
+// The same tissue stored with its index axes permuted and one flipped (a direction matrix that
+// is not the identity, as many scans have) and seen from the same pose gives the same frame:
+// the caster must map the pose through the scan's geometry, not assume its axes.
+TEST(RenderFrame, AFrameDoesNotDependOnHowTheScanAxesAreStored) {
+  auto s = test::make_tube_scene(60, 36, {0.8, 0.9, 1.2}, 10.0);
+  const Geometry& g = s.scan.geometry;
+  // Nothing symmetric: the tissue's HU (and so its colour) changes along x and y, and a
+  // tissue bump sits on one side of the tube ahead of the camera.
+  const Vec3 bump_mm = s.axis_point_mm + Vec3{30.0, 6.0, 3.0};
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i) {
+        float& hu = s.scan.at(i, j, k);
+        const Vec3 p = g.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
+        if (norm(p - bump_mm) < 5.0) hu = 40.0f;
+        if (hu > -500) hu = static_cast<float>(-300 + 6 * i + 4 * j);
+      }
+  // The same voxels stored with index (i', j', k') = (j, nx - 1 - i, k): axis i' runs along +y,
+  // j' along -x.
+  Geometry r;
+  r.dims = {g.dims[1], g.dims[0], g.dims[2]};
+  r.spacing_mm = {g.spacing_mm.y, g.spacing_mm.x, g.spacing_mm.z};
+  r.origin_mm = g.origin_mm + Vec3{g.spacing_mm.x * static_cast<double>(g.dims[0] - 1), 0, 0};
+  r.direction = {0, -1, 0, 1, 0, 0, 0, 0, 1};
+  ScalarVolume scan(r, 0.0f);
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i) scan.at(j, g.dims[0] - 1 - i, k) = s.scan.at(i, j, k);
+  const Vec3 a = g.index_to_mm({3, 5, 7}), b = r.index_to_mm({5, static_cast<double>(g.dims[0] - 1 - 3), 7});
+  ASSERT_NEAR(norm(a - b), 0.0, 1e-9) << "the permuted grid holds the same voxel centres";
+  // Region = the air, in each grid.
+  auto air_region = [](const ScalarVolume& v) {
+    MaskVolume mask(v.geometry, 0);
+    for (size_t i = 0; i < v.voxels.size(); ++i) mask.voxels[i] = v.voxels[i] < -500 ? 1 : 0;
+    return Region::from_mask(mask);
+  };
+  const Region region_a = air_region(s.scan), region_b = air_region(scan);
+  const std::vector<float> dfb_a = distance_from_boundary_mm(region_a), dfb_b = distance_from_boundary_mm(region_b);
+  const RenderScene stored_as_is{s.scan, region_a, dfb_a}, permuted{scan, region_b, dfb_b};
+
+  CameraPose pose;
+  pose.position_mm = s.axis_point_mm + Vec3{9.0, 2.0, -1.5};
+  pose.view = {1.0, 0.35, 0.2};
+  pose.up = {0, 0, 1};
+  pose.fov_deg = 100;
+  for (bool adaptive : {false, true}) {
+    RenderOptions o = small_options(72, 56);
+    o.adaptive_refinement = adaptive;
+    const FrameBuffers x = render_frame_buffers(stored_as_is, pose, o), y = render_frame_buffers(permuted, pose, o);
+    // Only float rounding differs (the interpolation runs along other axes), so the colours
+    // agree to a level or two; a refinement decision it flips may move a pixel further.
+    double sum = 0;
+    int far = 0, hit_mismatch = 0;
+    for (size_t i = 0; i < x.image.rgba.size(); ++i) {
+      const int d = std::abs(x.image.rgba[i] - y.image.rgba[i]);
+      sum += d;
+      far += d > 2 ? 1 : 0;
+    }
+    for (size_t i = 0; i < x.depth_mm.size(); ++i) {
+      if (std::isfinite(x.depth_mm[i]) != std::isfinite(y.depth_mm[i])) {
+        ++hit_mismatch;
+      } else if (std::isfinite(x.depth_mm[i])) {
+        EXPECT_NEAR(x.depth_mm[i], y.depth_mm[i], 0.01 * x.depth_mm[i]) << "pixel " << i;
+      }
+    }
+    EXPECT_LT(sum / static_cast<double>(x.image.rgba.size()), 0.1) << "adaptive " << adaptive;
+    EXPECT_LE(far, adaptive ? 20 : 4) << "adaptive " << adaptive;
+    EXPECT_EQ(hit_mismatch, 0);
+    EXPECT_GT(x.stats.leaps, 0);
+    EXPECT_GT(y.stats.leaps, 0);
   }
 }
 
