@@ -75,19 +75,26 @@ void TileRenderer::render(int x0, int y0, FrameBuffers& fb, RenderStats& st) {
   } else {
     render_adaptive(st);
   }
-  for (int ly = 0; ly < h_; ++ly)
-    for (int lx = 0; lx < w_; ++lx) {
-      const TilePixel& p = at(lx, ly);
-      const size_t pix = static_cast<size_t>(x0_ + lx) + static_cast<size_t>(width_) * static_cast<size_t>(y0_ + ly);
-      uint8_t* q = &fb.image.rgba[4 * pix];
-      q[0] = p.rgb[0];
-      q[1] = p.rgb[1];
-      q[2] = p.rgb[2];
+  // Copied out row by row, through locals: the bytes written may alias anything for the
+  // compiler, which would otherwise reload every member after each of them.
+  const int w = w_, h = h_;
+  int64_t interpolated = 0;
+  for (int ly = 0; ly < h; ++ly) {
+    const size_t row = static_cast<size_t>(x0_) + static_cast<size_t>(width_) * static_cast<size_t>(y0_ + ly);
+    uint8_t* q = &fb.image.rgba[4 * row];
+    float* depth = &fb.depth_mm[row];
+    const TilePixel* p = &at(0, ly);
+    const State* s = &state(0, ly);
+    for (int lx = 0; lx < w; ++lx, q += 4) {
+      q[0] = p[lx].rgb[0];
+      q[1] = p[lx].rgb[1];
+      q[2] = p[lx].rgb[2];
       q[3] = 255;
-      fb.depth_mm[pix] = p.depth_mm;
-      const State s = state(lx, ly);
-      st.interpolated += (s == State::filled || s == State::filled_cell) ? 1 : 0;
+      depth[lx] = p[lx].depth_mm;
+      interpolated += (s[lx] == State::filled || s[lx] == State::filled_cell) ? 1 : 0;
     }
+  }
+  st.interpolated += interpolated;
 }
 
 void TileRenderer::render_every_pixel(RenderStats& st) {
@@ -166,21 +173,31 @@ bool TileRenderer::try_fill(const Cell& c, int size) {
   int rgb[4][3];
   for (int a = 0; a < 4; ++a)
     for (int ch = 0; ch < 3; ++ch) rgb[a][ch] = k[a]->rgb[ch];
-  for (int v = 0; v <= size; ++v)
-    for (int u = 0; u <= size; ++u) {
-      const int lx = c.x0 + u, ly = c.y0 + v;
-      if (traced(lx, ly)) continue;
-      const int w00 = (size - u) * (size - v), w10 = u * (size - v), w01 = (size - u) * v, w11 = u * v;
-      TilePixel& p = at(lx, ly);
-      for (int ch = 0; ch < 3; ++ch)
-        p.rgb[ch] = static_cast<uint8_t>(
-            (w00 * rgb[0][ch] + w10 * rgb[1][ch] + w01 * rgb[2][ch] + w11 * rgb[3][ch] + sum / 2) >> shift);
-      const float inverse_depth = (static_cast<float>(w00) * inverse[0] + static_cast<float>(w10) * inverse[1] +
-                                   static_cast<float>(w01) * inverse[2] + static_cast<float>(w11) * inverse[3]) *
-                                  inverse_sum;
-      p.depth_mm = finite ? 1 / inverse_depth : std::numeric_limits<float>::infinity();
-      state(lx, ly) = State::filled_cell;
+  const int x0 = c.x0, y0 = c.y0;
+  for (int v = 0; v <= size; ++v) {
+    // Along a row the colour numerators grow by the same amount per pixel:
+    // w00 c0 + w10 c1 + w01 c2 + w11 c3 = size ((size - v) c0 + v c2) + u ((size - v)(c1 - c0) + v (c3 - c2)).
+    int numerator[3], per_pixel[3];
+    for (int ch = 0; ch < 3; ++ch) {
+      numerator[ch] = size * ((size - v) * rgb[0][ch] + v * rgb[2][ch]) + sum / 2;
+      per_pixel[ch] = (size - v) * (rgb[1][ch] - rgb[0][ch]) + v * (rgb[3][ch] - rgb[2][ch]);
     }
+    TilePixel* row = &at(x0, y0 + v);
+    State* row_state = &state(x0, y0 + v);
+    for (int u = 0; u <= size; ++u) {
+      if (row_state[u] != State::traced) {
+        TilePixel& p = row[u];
+        for (int ch = 0; ch < 3; ++ch) p.rgb[ch] = static_cast<uint8_t>(numerator[ch] >> shift);
+        const int w00 = (size - u) * (size - v), w10 = u * (size - v), w01 = (size - u) * v, w11 = u * v;
+        const float inverse_depth = (static_cast<float>(w00) * inverse[0] + static_cast<float>(w10) * inverse[1] +
+                                     static_cast<float>(w01) * inverse[2] + static_cast<float>(w11) * inverse[3]) *
+                                    inverse_sum;
+        p.depth_mm = finite ? 1 / inverse_depth : std::numeric_limits<float>::infinity();
+        row_state[u] = State::filled_cell;
+      }
+      for (int ch = 0; ch < 3; ++ch) numerator[ch] += per_pixel[ch];
+    }
+  }
   return true;
 }
 
