@@ -260,7 +260,8 @@ int64_t TileRenderer::bundle_start(int bx, int by) {
   const int gx = bx / kGroup, gy = by / kGroup;
   int64_t& group = group_start_[gy][gx];
   constexpr int kGroupPixels = kGroup * kBundle;
-  if (group == kUnknownStart) group = start_of_pixels(x0_ + gx * kGroupPixels, y0_ + gy * kGroupPixels, kGroupPixels, 0);
+  if (group == kUnknownStart)
+    group = start_of_pixels(x0_ + gx * kGroupPixels, y0_ + gy * kGroupPixels, kGroupPixels, 0);
   k = start_of_pixels(x0_ + bx * kBundle, y0_ + by * kBundle, kBundle, group);
   return k;
 }
