@@ -1,6 +1,6 @@
 // skelnav flythrough INPUT [region options] [--skeleton S.skel.json] -o movie.mp4|FRAMES_DIR
 //   [--direction antegrade|retrograde|both] [--fps N] [--size WxH] [--fov DEG] [--speed MM_S]
-//   [--preset P] [--quality full|every-pixel|interactive] [--max-distance MM] [--no-overlay] [--no-caption]
+//   [--preset P | --transfer TF.json] [--quality full|every-pixel|interactive] [--max-distance MM] [--no-overlay] [--no-caption]
 // An automatic fly-through (the camera model's §3.2 mode along the main centerline), every
 // frame volume rendered (§4) with the centerline and the DFS drawn in. MP4 (H.264) by piping
 // raw frames to Debian's ffmpeg when it is installed; otherwise (or for a folder) PNG frames
@@ -27,6 +27,7 @@
 #include "skelnav/render/render_frame.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 #include "subcommands.hpp"
+#include "transfer_options.hpp"
 
 namespace skelnav::cli {
 namespace {
@@ -43,7 +44,7 @@ struct FlythroughOptions {
   std::string size = "512x512";
   double fov_deg = 90;
   double speed_mm_s = 0;
-  std::string preset = "endoluminal";
+  TransferOptions transfer;
   std::string quality = "full";
   double max_distance_mm = 0;
   bool no_overlay = false;
@@ -127,7 +128,7 @@ void run_flythrough(const FlythroughOptions& o) {
   RenderOptions options;
   options.width = width;
   options.height = height;
-  options.transfer = preset_transfer_function(parse_transfer_preset(o.preset));
+  options.transfer = chosen_transfer_function(o.transfer);
   options.quality = o.quality == "interactive" ? RenderQuality::interactive : RenderQuality::full;
   options.adaptive_refinement = o.quality != "every-pixel";
   options.max_distance_mm = o.max_distance_mm;
@@ -215,7 +216,7 @@ void add_flythrough_command(CLI::App& app) {
   sub->add_option("--size", o->size, "Frame size WIDTHxHEIGHT (default 512x512)");
   sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default 90)")->check(CLI::Range(1.0, 120.0));
   sub->add_option("--speed", o->speed_mm_s, "Flight speed in mm/s (default 20)")->check(CLI::PositiveNumber);
-  sub->add_option("--preset", o->preset, "Transfer function")->check(CLI::IsMember({"endoluminal", "biopsy", "bone", "soft"}));
+  add_transfer_options(*sub, o->transfer);
   sub->add_option("--quality", o->quality, "full (adaptive refinement: rays where the picture has detail), every-pixel (a ray per pixel), "
                   "or interactive (half resolution, upscaled)")
       ->check(CLI::IsMember({"full", "every-pixel", "interactive"}));

@@ -21,6 +21,7 @@ constexpr AddCommand kCommands[] = {
     skelnav::cli::add_render_command,
     skelnav::cli::add_flythrough_command,
     skelnav::cli::add_coverage_command,
+    skelnav::cli::add_transfer_command,
     skelnav::cli::add_phantom_command,
 };
 

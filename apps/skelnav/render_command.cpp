@@ -1,5 +1,5 @@
 // skelnav render INPUT [region options] (--pose POSE.json [--frame N] | --at-dfs MM [--skeleton S.skel.json])
-//   -o frame.png [--preset endoluminal|biopsy|bone|soft] [--size WxH] [--fov DEG] [--step MM] [--max-distance MM]
+//   -o frame.png [--preset endoluminal|biopsy|bone|soft | --transfer TF.json] [--size WxH] [--fov DEG] [--step MM] [--max-distance MM]
 //   [--quality full|every-pixel|interactive] [--direction antegrade|retrograde] [--no-overlay] [--no-caption]
 //   [--overview overview.png]
 // One endoluminal frame (paper §4) from a camera pose, with the centerline drawn in (Fig. 6)
@@ -26,6 +26,7 @@
 #include "skelnav/render/render_frame.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 #include "subcommands.hpp"
+#include "transfer_options.hpp"
 
 namespace skelnav::cli {
 namespace {
@@ -39,7 +40,7 @@ struct RenderCommandOptions {
   std::string skeleton;
   std::string output;
   std::string overview;
-  std::string preset = "endoluminal";
+  TransferOptions transfer;
   std::string size = "512x512";
   double fov_deg = 0;
   double step_mm = 0;
@@ -112,7 +113,7 @@ void run_render(const RenderCommandOptions& o) {
   RenderOptions options;
   options.width = width;
   options.height = height;
-  options.transfer = preset_transfer_function(parse_transfer_preset(o.preset));
+  options.transfer = chosen_transfer_function(o.transfer);
   options.sample_step_mm = o.step_mm;
   options.max_distance_mm = o.max_distance_mm;
   options.quality = o.quality == "interactive" ? RenderQuality::interactive : RenderQuality::full;
@@ -146,7 +147,7 @@ void run_render(const RenderCommandOptions& o) {
   const FrameBuffers fb = render_frame_buffers(scene, *pose, options, ctx);
   write_png(fb.image, o.output);
   say(o.common, "wrote " + o.output + " (" + std::to_string(width) + "x" + std::to_string(height) + ", " +
-                    std::string(transfer_preset_name(parse_transfer_preset(o.preset))) + ", " +
+                    o.transfer.name() + ", " +
                     std::to_string(fb.stats.samples) + " samples, " + std::to_string(fb.stats.leaps) + " leaps)");
   if (!o.overview.empty()) {
     OverviewOptions ov;
@@ -171,7 +172,7 @@ void add_render_command(CLI::App& app) {
   sub->add_option("--skeleton", o->skeleton, "Skeleton (*.skel.json); computed from the region when absent");
   sub->add_option("-o,--output", o->output, "Frame (*.png)")->required();
   sub->add_option("--overview", o->overview, "Also write the outside view with the camera marked (*.png)");
-  sub->add_option("--preset", o->preset, "Transfer function")->check(CLI::IsMember({"endoluminal", "biopsy", "bone", "soft"}));
+  add_transfer_options(*sub, o->transfer);
   sub->add_option("--size", o->size, "Frame size WIDTHxHEIGHT (default 512x512)");
   sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default: the pose's, else 90)")
       ->check(CLI::Range(1.0, 120.0));

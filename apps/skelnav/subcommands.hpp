@@ -15,6 +15,7 @@ void add_navigate_command(CLI::App& app);  // navigate_command.cpp
 void add_render_command(CLI::App& app);      // render_command.cpp
 void add_flythrough_command(CLI::App& app);  // flythrough_command.cpp
 void add_coverage_command(CLI::App& app);    // coverage_command.cpp
+void add_transfer_command(CLI::App& app);    // transfer_command.cpp
 void add_phantom_command(CLI::App& app);   // phantom_command.cpp
 
 }  // namespace skelnav::cli

@@ -129,7 +129,8 @@ void log(const ViewerOptions& o, const std::string& line) {
 
 // --- panels ----------------------------------------------------------------------------
 
-const char* kPresetNames[] = {"endoluminal", "biopsy", "bone", "soft"};
+// The presets, then the --transfer file's function when there is one.
+const char* kPresetNames[] = {"endoluminal", "biopsy", "bone", "soft", "file"};
 
 void view_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vector<ViewerEvent>& events) {
   ImGui::SetNextWindowPos(pos);
@@ -267,9 +268,9 @@ void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vect
   ImGui::SetNextWindowSize(size);
   ImGui::Begin("Navigation and findings", nullptr,
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
-  int preset = static_cast<int>(nav.settings.preset);
+  int preset = nav.transfer_from_file ? 4 : static_cast<int>(nav.settings.preset);
   ImGui::SetNextItemWidth(140);
-  if (ImGui::Combo("##transfer function", &preset, kPresetNames, 4)) {
+  if (ImGui::Combo("##transfer function", &preset, kPresetNames, nav.settings.file_transfer ? 5 : 4)) {
     ViewerEvent e;
     e.type = EventType::kPreset;
     e.text = kPresetNames[preset];

@@ -25,7 +25,7 @@ enum class EventType {
   kKeyDown,       // key: "w", "a", "s", "d", "q", "e", "x", "up", "down", "left", "right",
   kKeyUp,         //      "pageup", "pagedown", "space", "r"
   kMark,          // mark the wall point seen at view position (x, y); text = name (optional)
-  kPreset,        // text = transfer-function preset name
+  kPreset,        // text = transfer-function preset name, or "file" (the --transfer file's)
   kJumpToFinding, // index = finding number (0-based)
   kOverviewPick,  // x, y: normalised position in the overview panel (as the view)
   kWindowLevel,   // x = window, y = level (HU)

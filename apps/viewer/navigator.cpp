@@ -61,7 +61,8 @@ Navigator make_navigator(const Scene& scene, const NavigatorSettings& settings, 
     nav.camera = camera_state_at(camera_world(scene), nav.params, path.points_mm.back(), view);
     nav.camera.direction = PathDirection::away_from_source;
   }
-  nav.transfer = preset_transfer_function(settings.preset);
+  nav.transfer_from_file = settings.file_transfer.has_value();
+  nav.transfer = nav.transfer_from_file ? *settings.file_transfer : preset_transfer_function(settings.preset);
   nav.empty_space = build_empty_space_map(scene.scan, scene.region, scene.dfb_mm, nav.transfer, ctx);
   nav.findings.scan = scene.input;
   nav.overview = make_overview_panel(render_scene(nav), settings.overview_size, settings.overview_size, ctx);
@@ -109,8 +110,16 @@ void handle_event(Navigator& nav, const ViewerEvent& e) {
       break;
     }
     case EventType::kPreset:
-      nav.transfer = preset_transfer_function(parse_transfer_preset(e.text));
-      nav.settings.preset = parse_transfer_preset(e.text);
+      if (e.text == "file") {
+        if (!nav.settings.file_transfer)
+          throw InputError("preset \"file\" needs a transfer function file; start skelnav-view with --transfer FILE.json");
+        nav.transfer = *nav.settings.file_transfer;
+        nav.transfer_from_file = true;
+      } else {
+        nav.transfer = preset_transfer_function(parse_transfer_preset(e.text));
+        nav.settings.preset = parse_transfer_preset(e.text);
+        nav.transfer_from_file = false;
+      }
       update_transparent_cells(nav.empty_space, nav.scene->scan, nav.transfer);
       nav.dirty = true;
       break;
@@ -235,7 +244,7 @@ std::string navigator_state_json(const Navigator& nav) {
   j["dfb_mm"] = camera_dfb_mm(nav.camera, world);
   j["dfs_mm"] = camera_dfs_mm(nav.camera, world);
   j["speed_mm_s"] = camera_speed_mm_s(nav);
-  j["preset"] = std::string(transfer_preset_name(nav.settings.preset));
+  j["preset"] = nav.transfer_from_file ? std::string("file") : std::string(transfer_preset_name(nav.settings.preset));
   j["findings"] = nav.findings.marks.size();
   return j.dump(2) + "\n";
 }

@@ -35,6 +35,9 @@ struct NavigatorSettings {
   int overview_size = 320;           // overview panel (square, pixels)
   double fov_deg = 90;               // endoscope's vertical field of view
   TransferPreset preset = TransferPreset::endoluminal;
+  /// A transfer-function file's function (--transfer): in use from the start, until a preset is
+  /// chosen, and again when the preset kFileTransfer is chosen.
+  std::optional<TransferFunction> file_transfer;
   double ray_length_mm = 0;          // rays end this far from the camera; 0: at the scan's edge
   WindowLevel window_level;          // slices
   bool overlays = true;              // centerline/branches in the endoscopic view
@@ -58,6 +61,7 @@ struct Navigator {
   Findings findings;
   int measure_a = -1, measure_b = -1;   // finding indices measured against each other
   TransferFunction transfer;
+  bool transfer_from_file = false;   // `transfer` is settings.file_transfer, not the preset's
   EmptySpaceMap empty_space;         // what rays may skip, for `transfer` (kept in step with it)
   // views
   FrameBuffers frame;                // the last endoscopic frame (RGBA + depth)
@@ -89,7 +93,7 @@ inline RenderScene render_scene(const Navigator& nav) {
 /// Mouse and keys go to the input state (input.hpp); kMark picks the wall at the view
 /// position (first opaque hit of the ray, render_frame.hpp pick_point_mm) and adds a
 /// finding with the DFS of the nearest flight-path sample; kPreset switches the transfer
-/// function (InputError for an unknown name); kJumpToFinding moves the camera to the
+/// function (InputError for an unknown name, or "file" without a --transfer file); kJumpToFinding moves the camera to the
 /// flight-path sample nearest the finding, looking at it; kOverviewPick moves the camera to
 /// the picked skeleton point (x, y normalised over the overview panel, y up), looking along
 /// the path; kWindowLevel sets the slices' window (x) and level (y); kRayLength the rays'

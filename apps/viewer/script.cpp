@@ -90,7 +90,7 @@ InputScript parse_input_script(const std::string& text, const std::string& where
       }
       ev.text = e.value("name", "");
       if (ev.type == EventType::kPreset && ev.text.empty()) throw InputError(at + ": a preset event needs \"name\"");
-      if (ev.type == EventType::kPreset) {
+      if (ev.type == EventType::kPreset && ev.text != "file") {  // "file": the --transfer file's function
         try {
           parse_transfer_preset(ev.text);
         } catch (const InputError& bad) {

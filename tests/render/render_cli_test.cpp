@@ -1,6 +1,7 @@
 // `skelnav render` / `coverage` on a small tube written to disk: a good pose gives a PNG, bad
 // poses (NaN, outside the volume, zero view) and a negative --max-distance are clear errors
-// with exit status 2 and no output; --max-distance ends the rays.
+// with exit status 2 and no output; --max-distance ends the rays; a transfer-function file
+// written from a preset renders the preset's frame.
 
 #include <gtest/gtest.h>
 
@@ -126,6 +127,34 @@ TEST(RenderCli, MaxDistanceEndsTheRaysAndANegativeOneIsRefused) {
   EXPECT_EQ(r.exit_status, 2) << r.output;
   EXPECT_NE(r.output.find("--max-distance: -1 is negative"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "bad.png"));
+}
+
+TEST(RenderCli, ATransferFileWrittenFromAPresetRendersAsThePresetAndBadOnesExitWithStatus2) {
+  const fs::path dir = testing::scratch_dir();
+  const Files f = write_tube(dir);
+  const std::string base = join({f.scan.string(), "--mask", f.mask.string(), "--size 32x32 -q --no-overlay"});
+  write_pose(dir / "pose.json", vec(f.axis_mm + Vec3{10, 0, 0}), "[1, 0, 0]");
+  const std::string pose = join({"--pose", (dir / "pose.json").string()});
+  const fs::path tf = dir / "biopsy.tf.json";
+  auto r = testing::run_cli(join({"transfer biopsy -q -o", tf.string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  r = testing::run_cli(join({"transfer biopsy -q -o", tf.string()}));
+  EXPECT_EQ(r.exit_status, 2) << "an existing file is not overwritten without --force: " << r.output;
+  r = testing::run_cli(join({"render", base, pose, "--preset biopsy -o", (dir / "preset.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  r = testing::run_cli(join({"render", base, pose, "--transfer", tf.string(), "-o", (dir / "file.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(read_png(dir / "file.png").rgba, read_png(dir / "preset.png").rgba);
+  // Both at once, or a broken file: status 2, a message, no frame.
+  r = testing::run_cli(join({"render", base, pose, "--preset bone --transfer", tf.string(), "-o", (dir / "both.png").string()}));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "both.png"));
+  std::ofstream(dir / "broken.tf.json") << R"({"format": "skelnav-transfer-function", "version": 1, "points": [{"value": 0}]})";
+  r = testing::run_cli(join({"render", base, pose, "--transfer", (dir / "broken.tf.json").string(), "-o",
+                             (dir / "broken.png").string()}));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("broken.tf.json is not a valid transfer function"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "broken.png"));
 }
 
 TEST(RenderCli, CoverageReportOnATube) {

@@ -7,6 +7,7 @@
 #include "skelnav/core/region.hpp"
 #include "skelnav/core/volume.hpp"
 #include "skelnav/distance/edt_region.hpp"
+#include "skelnav/render/render_frame.hpp"
 #include "skelnav/skeleton/skeleton.hpp"
 
 namespace skelnav::test {
@@ -56,6 +57,32 @@ inline TubeScene make_tube_scene(int nx, int n, Vec3 spacing, double radius_mm, 
   }
   s.skeleton.paths.push_back(path);
   return s;
+}
+
+/// A pixel whose ray, from a camera on the tube's axis looking along +x, meets the tube's side
+/// wall: at the analytic distance R / sin(angle to the axis). The opacity threshold sits about
+/// half a voxel inside the air/tissue edge, so allow a voxel measured across the wall (the
+/// distance along the ray stretches by 1 / sin).
+struct SideWallPixel {
+  size_t index;  // x + width * y
+  double expected_mm, tolerance_mm;
+};
+
+/// Every third pixel in x and y of a width x height frame from `pose` whose ray meets the side
+/// wall within max_along_mm along the axis (before the far cap).
+inline std::vector<SideWallPixel> side_wall_pixels(const TubeScene& s, const CameraPose& pose, int width, int height,
+                                                   double max_along_mm = 60) {
+  std::vector<SideWallPixel> out;
+  for (int y = 0; y < height; y += 3)
+    for (int x = 0; x < width; x += 3) {
+      const Vec3 dir = pixel_ray_direction(pose, width, height, x + 0.5, y + 0.5);
+      const double sin_angle = std::sqrt(dir.y * dir.y + dir.z * dir.z);
+      const double expected = s.radius_mm / sin_angle;
+      if (expected * dir.x > max_along_mm) continue;
+      out.push_back({static_cast<size_t>(x) + static_cast<size_t>(width) * static_cast<size_t>(y), expected,
+                     1.5 / sin_angle});
+    }
+  return out;
 }
 
 }  // namespace skelnav::test

@@ -39,22 +39,12 @@ TEST(RenderFrame, WallDepthMatchesTheAnalyticTube) {
   const CameraPose pose = axis_pose(s, 10.0);
   RenderOptions o = small_options();
   const FrameBuffers fb = render_frame_buffers(scene, pose, o);
-  // Off-axis pixels see the wall at distance R / sin(angle to the axis) (while that is before the cap).
-  int checked = 0;
-  for (int y = 0; y < o.height; y += 3)
-    for (int x = 0; x < o.width; x += 3) {
-      const Vec3 dir = pixel_ray_direction(pose, o.width, o.height, x + 0.5, y + 0.5);
-      const double sin_angle = std::sqrt(dir.y * dir.y + dir.z * dir.z);
-      const double expected = s.radius_mm / sin_angle;
-      if (expected * dir.x > 60) continue;  // would reach the far cap
-      const float depth = fb.depth_mm[static_cast<size_t>(x + o.width * y)];
-      ASSERT_TRUE(std::isfinite(depth)) << x << "," << y;
-      // The opacity threshold sits about half a voxel inside the air/tissue edge; allow a voxel
-      // measured across the wall (the distance along the ray stretches by 1 / sin).
-      EXPECT_NEAR(depth, expected, 1.5 / sin_angle) << x << "," << y;
-      ++checked;
-    }
-  EXPECT_GT(checked, 200);
+  const auto wall = test::side_wall_pixels(s, pose, o.width, o.height);
+  for (const auto& p : wall) {
+    ASSERT_TRUE(std::isfinite(fb.depth_mm[p.index])) << "pixel " << p.index;
+    EXPECT_NEAR(fb.depth_mm[p.index], p.expected_mm, p.tolerance_mm) << "pixel " << p.index;
+  }
+  EXPECT_GT(wall.size(), 200u);
   EXPECT_GT(fb.stats.leaps, 0);
 }
 

@@ -375,6 +375,31 @@ TEST_F(NavigatorOnColon, OverviewPickMovesTheCameraToThatSkeletonPoint) {
   EXPECT_EQ(nav.camera.mode, CameraMode::manual);
 }
 
+TEST_F(NavigatorOnColon, ATransferFileIsUsedFromTheStartAndStaysInTheMenu) {
+  NavigatorSettings settings = small();
+  EXPECT_THROW(
+      {
+        Navigator plain = make_navigator(*scene_, settings);
+        handle_event(plain, ViewerEvent{EventType::kPreset, MouseButton::kLeft, 0, 0, true, "", "file", -1});
+      },
+      InputError)
+      << "\"file\" without a --transfer file";
+  // A function unlike every preset: one opaque step at 0 HU, green.
+  settings.file_transfer = make_transfer_function({{-1024, 0, 0, 0, 0}, {-1, 0, 1, 0, 0}, {0, 0, 1, 0, 1}, {3000, 0, 1, 0, 1}});
+  Navigator nav = make_navigator(*scene_, settings);
+  EXPECT_TRUE(nav.transfer_from_file);
+  EXPECT_EQ(nav.transfer.table, settings.file_transfer->table);
+  EXPECT_NE(navigator_state_json(nav).find("\"preset\": \"file\""), std::string::npos);
+  handle_event(nav, ViewerEvent{EventType::kPreset, MouseButton::kLeft, 0, 0, true, "", "bone", -1});
+  EXPECT_FALSE(nav.transfer_from_file);
+  EXPECT_EQ(nav.transfer.table, preset_transfer_function(TransferPreset::bone).table);
+  EXPECT_EQ(nav.empty_space.first_opaque_hu, nav.transfer.first_opaque_hu) << "the skip map follows the function";
+  handle_event(nav, ViewerEvent{EventType::kPreset, MouseButton::kLeft, 0, 0, true, "", "file", -1});
+  EXPECT_TRUE(nav.transfer_from_file);
+  EXPECT_EQ(nav.transfer.table, settings.file_transfer->table);
+  EXPECT_EQ(nav.empty_space.first_opaque_hu, nav.transfer.first_opaque_hu);
+}
+
 TEST_F(NavigatorOnColon, StateJsonAndStatus) {
   Navigator nav = make_navigator(*scene_, small());
   const std::string s = status_line(nav);
