@@ -120,7 +120,12 @@ void handle_event(Navigator& nav, const ViewerEvent& e) {
         nav.settings.preset = parse_transfer_preset(e.text);
         nav.transfer_from_file = false;
       }
-      update_transparent_cells(nav.empty_space, nav.scene->scan, nav.transfer);
+      // The cells follow the function; so must the leaps when it shows voxels of the region.
+      if (nav.empty_space.has_leaps() && !nav.empty_space.leaps_exact_for(nav.transfer)) {
+        nav.empty_space = build_empty_space_map(nav.scene->scan, nav.scene->region, nav.scene->dfb_mm, nav.transfer);
+      } else {
+        update_transparent_cells(nav.empty_space, nav.scene->scan, nav.transfer);
+      }
       nav.dirty = true;
       break;
     case EventType::kJumpToFinding: {

@@ -282,8 +282,8 @@ int main(int argc, char** argv) try {
     doc["adaptive_vs_every_pixel"][std::to_string(size)] = frame_difference(adaptive_frame, every_pixel_frame);
     doc["adaptive_vs_every_pixel"][std::to_string(size)]["depth"] = depth_difference(adaptive_depth, every_pixel_depth);
     // A ray per pixel without any skipping (no DFB leaps, no transparent cells): how far
-    // leaping and skipping are from exact on this scene (exact when the region's own voxels are
-    // transparent; docs/rendering.md). Rendered once, not timed.
+    // leaping and skipping are from exact on this scene (exact by construction, docs/rendering.md;
+    // this checks it). Rendered once, not timed.
     RenderOptions no_skipping = o;
     no_skipping.quality = RenderQuality::full;
     no_skipping.adaptive_refinement = false;

@@ -137,5 +137,46 @@ TEST(EmptySpaceMap, PrebuiltMapGivesTheSameFrameAndOpaqueContentStaysVisible) {
   EXPECT_GT(centre_depth, 15.0f);
 }
 
+TEST(EmptySpaceMap, LeapsStayExactWhenTheFunctionShowsVoxelsOfTheRegion) {
+  // The same opaque block inside the region, now with the DFB given: the leaps must come from
+  // the region's transparent part, or they would fly through the block.
+  auto s = test::make_tube_scene(90, 40, {0.9, 0.9, 1.1}, 12.0);
+  for (int k = 17; k < 23; ++k)
+    for (int j = 17; j < 23; ++j)
+      for (int i = 50; i < 54; ++i) s.scan.at(i, j, k) = 60.0f;
+  CameraPose pose;
+  pose.position_mm = s.axis_point_mm + Vec3{8, 0, 0};
+  pose.view = {1, 0, 0};
+  pose.up = {0, 0, 1};
+  for (TransferPreset preset : {TransferPreset::endoluminal, TransferPreset::biopsy, TransferPreset::bone}) {
+    RenderOptions o;
+    o.width = 64;
+    o.height = 48;
+    o.adaptive_refinement = false;
+    o.transfer = preset_transfer_function(preset);
+    const EmptySpaceMap map = build_empty_space_map(s.scan, s.region, s.dfb_mm, o.transfer);
+    ASSERT_TRUE(map.leaps_exact_for(o.transfer)) << transfer_preset_name(preset);
+    const FrameBuffers leaping = render_frame_buffers(RenderScene{s.scan, s.region, s.dfb_mm, nullptr, &map}, pose, o);
+    o.space_leaping = false;
+    const FrameBuffers plain = render_frame_buffers(RenderScene{s.scan, s.region, s.dfb_mm}, pose, o);
+    EXPECT_EQ(leaping.image.rgba, plain.image.rgba) << transfer_preset_name(preset);
+    EXPECT_EQ(leaping.depth_mm, plain.depth_mm) << transfer_preset_name(preset);
+    EXPECT_GT(leaping.stats.leaps, 0) << "the clear part of the lumen is still leapt";
+  }
+  // A map built for bone (the block, 60 HU, transparent under it) is not exact for endoluminal.
+  const EmptySpaceMap bone_map =
+      build_empty_space_map(s.scan, s.region, s.dfb_mm, preset_transfer_function(TransferPreset::bone));
+  EXPECT_TRUE(bone_map.leaps_exact_for(preset_transfer_function(TransferPreset::bone)));
+  EXPECT_FALSE(bone_map.leaps_exact_for(preset_transfer_function(TransferPreset::endoluminal)));
+  // Rendered with it anyway, the caster leaps no more and the frame stays exact.
+  RenderOptions o;
+  o.width = 64;
+  o.height = 48;
+  const FrameBuffers with_bone_map = render_frame_buffers(RenderScene{s.scan, s.region, s.dfb_mm, nullptr, &bone_map}, pose, o);
+  o.space_leaping = false;
+  EXPECT_EQ(with_bone_map.image.rgba, render_frame_buffers(RenderScene{s.scan, s.region, s.dfb_mm}, pose, o).image.rgba);
+  EXPECT_EQ(with_bone_map.stats.leaps, 0);
+}
+
 }  // namespace
 }  // namespace skelnav

@@ -7,6 +7,7 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/parallel.hpp"
+#include "skelnav/distance/edt_region.hpp"
 
 namespace skelnav {
 namespace {
@@ -30,6 +31,37 @@ void fill_leap_quanta(EmptySpaceMap& map, const Region& region, std::span<const 
   });
 }
 
+float scan_value_of(const ScalarVolume& scan, const Region& region, int64_t r) {
+  const Index3 b = region.box_ijk_of(r), m = region.box_min_ijk();
+  return scan.at(b[0] + m[0], b[1] + m[1], b[2] + m[2]);
+}
+
+// The leap grid from the region's DFB when `transfer` leaves every region voxel transparent,
+// else from the DFB of the region's transparent part (the voxels below its first opaque value).
+void fill_exact_leaps(EmptySpaceMap& map, const ScalarVolume& scan, const Region& region, std::span<const float> dfb_mm,
+                      const TransferFunction& transfer, const RunContext& ctx) {
+  float region_max = -std::numeric_limits<float>::infinity();
+  for (int64_t r = 0; r < region.size(); ++r) region_max = std::max(region_max, scan_value_of(scan, region, r));
+  const float below_hu = EmptySpaceMap::transparent_below(transfer.first_opaque_hu);
+  if (region_max < below_hu) {
+    fill_leap_quanta(map, region, dfb_mm, ctx);
+    map.leap_region_max_hu = region_max;
+    return;
+  }
+  std::vector<int64_t> clear_box_indices;
+  float clear_max = -std::numeric_limits<float>::infinity();
+  for (int64_t r = 0; r < region.size(); ++r) {
+    const float v = scan_value_of(scan, region, r);
+    if (!(v < below_hu)) continue;
+    clear_box_indices.push_back(region.box_index_of(r));
+    clear_max = std::max(clear_max, v);
+  }
+  const Region clear = Region::from_box_indices(scan.geometry, region.box_min_ijk(), region.box_dims(),
+                                                std::move(clear_box_indices));
+  fill_leap_quanta(map, clear, distance_from_boundary_mm(clear, ctx), ctx);
+  map.leap_region_max_hu = clear_max;
+}
+
 }  // namespace
 
 void update_transparent_cells(EmptySpaceMap& map, const ScalarVolume& scan, const TransferFunction& transfer,
@@ -41,7 +73,7 @@ void update_transparent_cells(EmptySpaceMap& map, const ScalarVolume& scan, cons
   const int64_t nx = map.box_dims[0], ny = map.box_dims[1], nz = map.box_dims[2];
   const int64_t words = (nx + 63) / 64;
   // A value counts as below only with room for the rounding of a trilinear combination.
-  const float below_hu = transfer.first_opaque_hu - 1e-3f * (1.0f + std::abs(transfer.first_opaque_hu));
+  const float below_hu = EmptySpaceMap::transparent_below(transfer.first_opaque_hu);
   // Pass 1: bit per box voxel, set when the scan voxel lies below (never for voxels off the scan).
   std::vector<uint64_t> below(static_cast<size_t>(words * ny * nz), 0);
   parallel_for(ctx, 0, nz, [&](int64_t k) {
@@ -106,7 +138,7 @@ EmptySpaceMap build_empty_space_map(const ScalarVolume& scan, const Region& regi
   if (region.empty()) return map;
   const Vec3& s = scan.geometry.spacing_mm;
   map.quantum_mm = 0.25 * std::min({s.x, s.y, s.z});
-  if (!dfb_mm.empty()) fill_leap_quanta(map, region, dfb_mm, ctx);
+  if (!dfb_mm.empty()) fill_exact_leaps(map, scan, region, dfb_mm, transfer, ctx);
   update_transparent_cells(map, scan, transfer, ctx);
   return map;
 }

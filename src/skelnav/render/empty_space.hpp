@@ -5,8 +5,11 @@
 // Two grids over the region's box (Region::box_min_ijk(), Region::box_dims()):
 //  * leap_quanta, one byte per box voxel: floor(DFB / quantum_mm) of the region voxel (capped
 //    at 255), 0 for box voxels outside the region. The ray caster turns it into a jump along
-//    the ray (DFB minus its safety margin), the paper's distance field put to work. Transfer
-//    function independent.
+//    the ray (DFB minus its safety margin), the paper's distance field put to work. A leap
+//    crosses only cells of region voxels, so it is exact while the transfer function leaves
+//    them all transparent (leap_region_max_hu). When some region voxels are not (a mask that
+//    takes in partial-volume wall, tagged fluid), the leaps are built from the DFB of the
+//    region's transparent part instead: exact again, a little shorter near those voxels.
 //  * transparent_cells, one bit per box cell: cell (i, j, k) spans voxels i..i+1, j..j+1,
 //    k..k+1, and its bit is set when all 8 corner values lie below the transfer function's
 //    first non-transparent HU. A trilinear sample inside such a cell is a convex combination
@@ -19,7 +22,9 @@
 // plus padding, so this follows the region's extent, not the scan's). Identical output for
 // any ctx.threads.
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -41,6 +46,9 @@ struct EmptySpaceMap {
   std::vector<uint8_t> leap_quanta;         // 64 per brick; empty: no DFB given (no leaping)
   float first_opaque_hu = 0;                // the transfer function's, for which the bits hold
   std::vector<uint64_t> transparent_cells;  // one word per brick; empty: none marked
+  /// The largest scan value of the voxels whose cells leaps may cross (-inf: no leaps). Leaps
+  /// are exact for a transfer function that is transparent up to above it (leaps_exact_for).
+  float leap_region_max_hu = -std::numeric_limits<float>::infinity();
 
   /// Position of box voxel or cell (i, j, k) (box coordinates, in range) in the brick layout.
   int64_t brick_of(int64_t i, int64_t j, int64_t k) const {
@@ -55,6 +63,18 @@ struct EmptySpaceMap {
   }
 
   bool has_leaps() const { return !leap_quanta.empty(); }
+  /// The leaps skip nothing `transfer` would show: every voxel they may cross lies below its
+  /// first non-transparent value.
+  bool leaps_exact_for(const TransferFunction& transfer) const {
+    return has_leaps() && leap_region_max_hu < transparent_below(transfer.first_opaque_hu);
+  }
+  /// Values below this are transparent for a function whose first non-transparent value is
+  /// first_opaque_hu, with room for the rounding of a trilinear combination (+inf for a function
+  /// transparent everywhere, -inf for one opaque everywhere).
+  static float transparent_below(float first_opaque_hu) {
+    if (!std::isfinite(first_opaque_hu)) return first_opaque_hu;
+    return first_opaque_hu - 1e-3f * (1.0f + std::abs(first_opaque_hu));
+  }
   bool has_transparent_cells() const { return !transparent_cells.empty(); }
   /// Bytes held (for memory reports).
   int64_t memory_bytes() const {
@@ -63,7 +83,8 @@ struct EmptySpaceMap {
 };
 
 /// Builds both grids (transparent cells only when transfer.first_opaque_hu is finite). dfb_mm: DFB per region voxel (distance/edt_region.hpp), or empty for
-/// no leap grid. Throws InputError when dfb_mm is neither empty nor one value per region voxel.
+/// no leap grid. When `transfer` shows some region voxels, the leaps come from the DFB of the
+/// region's transparent part (computed here, an extra pass over the region). Throws InputError when dfb_mm is neither empty nor one value per region voxel.
 EmptySpaceMap build_empty_space_map(const ScalarVolume& scan, const Region& region, std::span<const float> dfb_mm,
                                     const TransferFunction& transfer, const RunContext& ctx = {});
 

@@ -128,7 +128,7 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
     space_ = empty_space;
     box_min_ = space_->box_min_ijk;
     box_dims_ = space_->box_dims;
-    if (space_->has_leaps()) {
+    if (space_->leaps_exact_for(tf)) {
       leap_margin_mm_ = (options.leap_margin_mm > 0 ? options.leap_margin_mm : 1.5 * norm(g.spacing_mm)) +
                         1e-3 * min_spacing;
       for (int q = 0; q < 256; ++q) {

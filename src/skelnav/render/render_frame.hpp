@@ -17,8 +17,8 @@
 // are exactly those the ray would take without leaping); within the margin of the wall it
 // steps on. The default margin (1.5 voxel diagonals) makes this exact as long as the
 // region's voxels are transparent under the transfer function (air lumen with the
-// endoluminal/biopsy presets); a region holding opaque values (e.g. tagged fluid inside a
-// mask) would be seen through — pass an empty dfb_mm to disable leaping.
+// endoluminal/biopsy presets); when some are not (e.g. tagged fluid inside a mask), the
+// EmptySpaceMap leaps by the DFB of the region's transparent part instead, exact again.
 // Empty-space skipping: a sample position whose trilinear cell has all 8 corners below the
 // transfer function's first non-transparent HU is stepped over without sampling (exact for
 // any transfer function). Both come from an EmptySpaceMap (empty_space.hpp), built once per
