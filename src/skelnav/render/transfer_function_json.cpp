@@ -1,6 +1,8 @@
 #include "skelnav/render/transfer_function_json.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -53,6 +55,18 @@ PhongMaterial material_from(const json& m) {
   return out;
 }
 
+// The shortest decimal that reads back as the same float (0.22, not 0.2199999988079071): the
+// file is meant to be edited by hand.
+double tidy(float v) {
+  char text[32];
+  for (int digits = 6; digits < 9; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, static_cast<double>(v));
+    if (std::strtof(text, nullptr) == v) return std::strtod(text, nullptr);
+  }
+  std::snprintf(text, sizeof text, "%.9g", static_cast<double>(v));
+  return std::strtod(text, nullptr);
+}
+
 }  // namespace
 
 TransferFunction read_transfer_function_json(const std::filesystem::path& path) {
@@ -80,20 +94,21 @@ TransferFunction read_transfer_function_json(const std::filesystem::path& path) 
 }
 
 void write_transfer_function_json(const TransferFunction& tf, const std::filesystem::path& path) {
-  json points = json::array();
+  // Written in the order of the format's description (transfer_function_json.hpp).
+  nlohmann::ordered_json points = nlohmann::ordered_json::array();
   for (const TransferPoint& p : tf.points)
-    points.push_back({{"value", p.hu}, {"rgb", {p.r, p.g, p.b}}, {"opacity", p.opacity}});
+    points.push_back({{"value", tidy(p.hu)}, {"rgb", {tidy(p.r), tidy(p.g), tidy(p.b)}}, {"opacity", tidy(p.opacity)}});
   const PhongMaterial& m = tf.material;
-  const json doc = {{"format", kFormat},
-                    {"version", 1},
-                    {"points", points},
-                    {"material",
-                     {{"ambient", m.ambient},
-                      {"diffuse", m.diffuse},
-                      {"specular", m.specular},
-                      {"shininess", m.shininess},
-                      {"surface_gradient_per_mm", m.surface_gradient_hu_mm}}},
-                    {"unit_distance_mm", tf.unit_distance_mm}};
+  const nlohmann::ordered_json doc = {{"format", kFormat},
+                                      {"version", 1},
+                                      {"points", points},
+                                      {"material",
+                                       {{"ambient", tidy(m.ambient)},
+                                        {"diffuse", tidy(m.diffuse)},
+                                        {"specular", tidy(m.specular)},
+                                        {"shininess", tidy(m.shininess)},
+                                        {"surface_gradient_per_mm", tidy(m.surface_gradient_hu_mm)}}},
+                                      {"unit_distance_mm", tidy(tf.unit_distance_mm)}};
   write_file_atomically(path, [&](const std::filesystem::path& temporary) {
     std::ofstream out(temporary);
     out << doc.dump(2) << "\n";
