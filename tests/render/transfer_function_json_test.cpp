@@ -55,6 +55,8 @@ TEST(TransferFunctionJson, MalformedFilesNameTheFileAndTheFault) {
       {"{not json", "not valid JSON"},
       {R"({"format": "skelnav-skeleton", "version": 1, "points": []})", "not a skelnav transfer function"},
       {R"({"format": "skelnav-transfer-function", "version": 7, "points": []})", "version 7"},
+      {R"({"format": 3, "version": 1, "points": []})", "not a skelnav transfer function"},
+      {R"({"format": "skelnav-transfer-function", "version": "1", "points": []})", "version \"1\""},
       {head + R"("points": []})", "non-empty array"},
       {head + R"("points": [{"value": 0, "rgb": [1, 1], "opacity": 1}]})", "array of 3 numbers"},
       {head + R"("points": [{"rgb": [1, 1, 1], "opacity": 1}]})", "has no \"value\""},

@@ -75,9 +75,9 @@ TransferFunction read_transfer_function_json(const std::filesystem::path& path) 
   const json doc = json::parse(in, nullptr, /*allow_exceptions=*/false);
   const std::string hint = "; write one to start from with `skelnav transfer endoluminal -o FILE.tf.json`";
   if (doc.is_discarded()) throw InputError(path.string() + " is not valid JSON" + hint);
-  if (!doc.is_object() || doc.value("format", "") != kFormat)
+  if (!doc.is_object() || !doc.contains("format") || doc["format"] != kFormat)
     throw InputError(path.string() + " is not a skelnav transfer function (\"format\" is not \"" + kFormat + "\")" + hint);
-  if (doc.value("version", 0) != 1)
+  if (!doc.contains("version") || doc["version"] != 1)
     throw InputError(path.string() + " has transfer function format version " + doc.value("version", json(0)).dump() +
                      "; this skelnav reads version 1");
   try {
@@ -89,6 +89,8 @@ TransferFunction read_transfer_function_json(const std::filesystem::path& path) 
     const float unit_distance_mm = doc.contains("unit_distance_mm") ? number(doc, "unit_distance_mm", "the file") : 1.0f;
     return make_transfer_function(std::move(points), material, unit_distance_mm);
   } catch (const InputError& e) {
+    throw InputError(path.string() + " is not a valid transfer function: " + e.what());
+  } catch (const json::exception& e) {
     throw InputError(path.string() + " is not a valid transfer function: " + e.what());
   }
 }
