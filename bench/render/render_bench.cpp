@@ -3,13 +3,14 @@
 // comparison (bench/render/vtk_raycast.py) renders, so both run on the same scene.
 //
 //   skelnav-render-bench --scene colon [--scale 1] | --scene chest --data DICOM_DIR
-//       --out DIR [--sizes 512,256] [--runs 9] [--threads 2] [--crop-margin 8]
+//       --out DIR [--sizes 512,256] [--runs 9] [--threads 2] [--crop-margin 8] [--full-only]
 // Writes DIR/SCENE.mha (the scan cropped to the region's box + 8 voxels, or --crop-margin;
 // identity direction), DIR/SCENE.json (camera, transfer function, sample step, our timings,
 // how far the adaptive full-quality frame is from tracing every pixel, and how far the frame
 // with a ray per pixel is from one rendered without any leaping or skipping) and prints one
 // line per size and mode: "ours SCENE SIZE MODE wall_ms wall_fps cpu_ms cpu_fps". Never
-// asserts a time.
+// asserts a time. --full-only times the default full quality alone (no ray-per-pixel and
+// interactive frames, no comparisons): for side-by-side runs of two builds and for profilers.
 
 #include <algorithm>
 #include <chrono>
@@ -48,6 +49,7 @@ struct Args {
   int threads = 2;
   double at_fraction = 0.4;  // camera at this fraction of the centerline's DFS range
   int crop_margin = 8;       // voxels of scan kept around the region's box (large: the whole scan)
+  bool full_only = false;    // only the default full quality, no comparisons
 };
 
 Args parse(int argc, char** argv) {
@@ -66,6 +68,7 @@ Args parse(int argc, char** argv) {
     else if (k == "--threads") a.threads = std::stoi(next());
     else if (k == "--at") a.at_fraction = std::stod(next());
     else if (k == "--crop-margin") a.crop_margin = std::stoi(next());
+    else if (k == "--full-only") a.full_only = true;
     else if (k == "--sizes") {
       a.sizes.clear();
       std::stringstream ss(next());
@@ -247,6 +250,7 @@ int main(int argc, char** argv) try {
     // ray for every pixel (what VTK does); interactive: half resolution, twice the step.
     for (const char* mode : {"full", "every_pixel", "interactive"}) {
       const std::string m = mode;
+      if (args.full_only && m != "full") continue;
       o.quality = m == "interactive" ? RenderQuality::interactive : RenderQuality::full;
       o.adaptive_refinement = m != "every_pixel";
       render_frame(scene, pose, o, ctx);  // warm-up
@@ -279,6 +283,7 @@ int main(int argc, char** argv) try {
                          {"samples", stats.samples}, {"leaps", stats.leaps}, {"skipped", stats.skipped},
                          {"interpolated", stats.interpolated}, {"rays", stats.rays}});
     }
+    if (args.full_only) continue;
     doc["adaptive_vs_every_pixel"][std::to_string(size)] = frame_difference(adaptive_frame, every_pixel_frame);
     doc["adaptive_vs_every_pixel"][std::to_string(size)]["depth"] = depth_difference(adaptive_depth, every_pixel_depth);
     // A ray per pixel without any skipping (no DFB leaps, no transparent cells): how far

@@ -97,13 +97,20 @@ TEST(EmptySpaceMap, WrongDfbSizeIsAnInputError) {
                InputError);
 }
 
-TEST(EmptySpaceMap, PrebuiltMapGivesTheSameFrameAndOpaqueContentStaysVisible) {
+// A tube with a block of opaque tissue (60 HU) inside its region, 45-49 mm along the axis
+// (e.g. tagged fluid under a mask).
+test::TubeScene tube_with_opaque_block() {
   auto s = test::make_tube_scene(90, 40, {0.9, 0.9, 1.1}, 12.0);
-  // A block of opaque tissue inside the region (e.g. tagged fluid under a mask): DFB leaping would
-  // fly through it, so the DFB is left out; transparent-cell skipping must still see it.
   for (int k = 17; k < 23; ++k)
     for (int j = 17; j < 23; ++j)
       for (int i = 50; i < 54; ++i) s.scan.at(i, j, k) = 60.0f;
+  return s;
+}
+
+TEST(EmptySpaceMap, PrebuiltMapGivesTheSameFrameAndOpaqueContentStaysVisible) {
+  // DFB leaping would fly through the block, so the DFB is left out; transparent-cell skipping
+  // must still see it.
+  const auto s = tube_with_opaque_block();
   CameraPose pose;
   pose.position_mm = s.axis_point_mm + Vec3{20, 0, 0};
   pose.view = {1, 0.2, 0.1};
@@ -140,10 +147,7 @@ TEST(EmptySpaceMap, PrebuiltMapGivesTheSameFrameAndOpaqueContentStaysVisible) {
 TEST(EmptySpaceMap, LeapsStayExactWhenTheFunctionShowsVoxelsOfTheRegion) {
   // The same opaque block inside the region, now with the DFB given: the leaps must come from
   // the region's transparent part, or they would fly through the block.
-  auto s = test::make_tube_scene(90, 40, {0.9, 0.9, 1.1}, 12.0);
-  for (int k = 17; k < 23; ++k)
-    for (int j = 17; j < 23; ++j)
-      for (int i = 50; i < 54; ++i) s.scan.at(i, j, k) = 60.0f;
+  const auto s = tube_with_opaque_block();
   CameraPose pose;
   pose.position_mm = s.axis_point_mm + Vec3{8, 0, 0};
   pose.view = {1, 0, 0};
