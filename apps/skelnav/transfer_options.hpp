@@ -1,5 +1,5 @@
 #pragma once
-// --preset and --transfer of the commands that render (render, flythrough): a named preset or a
+// --preset and --transfer of the programs that render (render, flythrough, skelnav-view): a named preset or a
 // transfer-function file (skelnav/render/transfer_function_json.hpp), not both.
 
 #include <CLI/CLI.hpp>

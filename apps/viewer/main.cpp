@@ -9,6 +9,7 @@
 #include "app.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/render/transfer_function_json.hpp"
+#include "skelnav/transfer_options.hpp"  // apps/skelnav: --preset, --transfer
 
 namespace {
 
@@ -38,16 +39,12 @@ int main(int argc, char** argv) {
   std::string start = "end";
   app.add_option("--start", start, "Where the camera starts: end (the far end E, flying toward the source) | source")
       ->check(CLI::IsMember({"end", "source"}));
-  std::string size = "1280x800", preset = "endoluminal";
+  std::string size = "1280x800";
   app.add_option("--size", size, "Window size WIDTHxHEIGHT");
   app.add_option("--render-size", o.max_render_size, "Larger side of the full-quality endoscopic frame (pixels)")
       ->check(CLI::Range(64, 4096));
-  std::string transfer_file;
-  CLI::Option* preset_option = app.add_option("--preset", preset, "Transfer function: endoluminal | biopsy | bone | soft");
-  app.add_option("--transfer", transfer_file,
-                 "Transfer function file (*.json) instead of a preset (`skelnav transfer PRESET -o F.json` writes one); "
-                 "the presets stay in the menu, with \"file\" for it")
-      ->excludes(preset_option);
+  cli::TransferOptions transfer;  // with a file, the menu keeps the presets and adds "file"
+  cli::add_transfer_options(app, transfer);
   app.add_option("--fov", o.navigator.fov_deg, "Endoscope's vertical field of view (deg)")->check(CLI::Range(10.0, 120.0));
   app.add_option("--max-distance", o.navigator.ray_length_mm, cli::kMaxDistanceHelp)->check(cli::non_negative());
   app.add_option("--findings", o.findings_in, "Findings JSON to load at start");
@@ -63,8 +60,8 @@ int main(int argc, char** argv) {
     const auto [w, h] = parse_size(size, "--size");
     o.window_width = w;
     o.window_height = h;
-    o.navigator.preset = parse_transfer_preset(preset);
-    if (!transfer_file.empty()) o.navigator.file_transfer = read_transfer_function_json(transfer_file);
+    o.navigator.preset = parse_transfer_preset(transfer.preset);
+    if (!transfer.file.empty()) o.navigator.file_transfer = read_transfer_function_json(transfer.file);
     o.navigator.start_at_source = start == "source";
     o.scene.source_side = source_side == "lowest"    ? SourceSide::kLowestSlice
                           : source_side == "highest" ? SourceSide::kHighestSlice
