@@ -21,4 +21,7 @@ if(TARGET tests_render)
   target_compile_definitions(tests_render PRIVATE SKELNAV_RENDER_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/render/data")
 endif()
 skelnav_test_suite(cli DEPS skelnav_io nlohmann_json::nlohmann_json)
-skelnav_test_suite(viewer DEPS skelnav_viewer_testing skelnav_phantom skelnav_io)
+# The navigator's tests need the navigator (-DSKELNAV_BUILD_VIEWER=OFF builds without both).
+if(TARGET skelnav_viewer_testing)
+  skelnav_test_suite(viewer DEPS skelnav_viewer_testing skelnav_phantom skelnav_io)
+endif()
