@@ -280,7 +280,7 @@ int main(int argc, char** argv) try {
       timings.push_back({{"size", size}, {"quality", m}, {"median_ms", med}, {"fps", 1000.0 / med},
                          {"min_ms", *std::min_element(ms.begin(), ms.end())},
                          {"median_cpu_ms", med_cpu}, {"cpu_fps", args.threads * 1000.0 / med_cpu}, {"runs", args.runs},
-                         {"samples", stats.samples}, {"leaps", stats.leaps}, {"skipped", stats.skipped},
+                         {"samples", stats.samples}, {"leaps", stats.leaps}, {"skipped", stats.skipped}, {"bundle_steps", stats.bundle_steps},
                          {"interpolated", stats.interpolated}, {"rays", stats.rays}});
     }
     if (args.full_only) continue;

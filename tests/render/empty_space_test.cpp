@@ -1,5 +1,6 @@
 // EmptySpaceMap against brute force: every transparent-cell bit equals "all 8 corners below the
-// first opaque HU", every leap byte equals floor(DFB / quantum), on random scans whose region box
+// first opaque HU", every neighbourhood bit "the cell and its 26 neighbours transparent", every
+// leap byte equals floor(DFB / quantum), on random scans whose region box
 // reaches past the scan's border; and a region holding opaque values is still rendered exactly.
 
 #include "skelnav/render/empty_space.hpp"
@@ -75,6 +76,20 @@ TEST(EmptySpaceMap, CellsAndLeapsMatchBruteForce) {
         }
     EXPECT_GT(transparent, 100);
     EXPECT_GT(opaque, 100);
+    // A neighbourhood: the cell and its 26 neighbours, all inside the box, transparent.
+    int64_t neighbourhoods = 0;
+    for (int64_t k = 0; k < b[2]; ++k)
+      for (int64_t j = 0; j < b[1]; ++j)
+        for (int64_t i = 0; i < b[0]; ++i) {
+          bool all = true;
+          for (int64_t n = 0; n < 27 && all; ++n) {
+            const int64_t x = i + n % 3 - 1, y = j + (n / 3) % 3 - 1, z = k + n / 9 - 1;
+            all = x >= 0 && y >= 0 && z >= 0 && x < b[0] && y < b[1] && z < b[2] && map.cell_transparent(x, y, z);
+          }
+          ASSERT_EQ(map.neighbourhood_transparent(i, j, k), all) << "cell " << i << "," << j << "," << k;
+          neighbourhoods += all ? 1 : 0;
+        }
+    EXPECT_GT(neighbourhoods, 100);
   }
 }
 

@@ -68,6 +68,10 @@ TEST(RenderFrame, SpaceLeapingDoesNotChangeThePixels) {
       EXPECT_GT(both.stats.leaps, 0);
       EXPECT_GT(cells.stats.skipped, 0);
       EXPECT_EQ(cells.stats.leaps, 0) << "no DFB, no leaps";
+      // Bundles of rays step over the transparent shell inside the wall together, with or without leaps.
+      EXPECT_GT(both.stats.bundle_steps, 0);
+      EXPECT_GT(cells.stats.bundle_steps, 0);
+      EXPECT_EQ(none.stats.bundle_steps, 0);
       // Both ways of skipping leave only the samples near the wall.
       EXPECT_LT(both.stats.samples * 2, none.stats.samples) << "skipping should save most samples in the lumen";
       EXPECT_EQ(both.stats.samples, cells.stats.samples) << "the same positions are sampled";

@@ -62,12 +62,34 @@ void fill_exact_leaps(EmptySpaceMap& map, const ScalarVolume& scan, const Region
   map.leap_region_max_hu = clear_max;
 }
 
+// Rows of bits along x (one per box cell, (nx + 63) / 64 words per row) into the bricks' words:
+// rows of 4 cells (a nibble of a row word) at a time.
+std::vector<uint64_t> rows_to_bricks(const std::vector<uint64_t>& rows, const EmptySpaceMap& map, const RunContext& ctx) {
+  const Index3& bd = map.brick_dims;
+  const int64_t ny = map.box_dims[1], nz = map.box_dims[2], words = (map.box_dims[0] + 63) / 64;
+  std::vector<uint64_t> bricks(static_cast<size_t>(bd[0] * bd[1] * bd[2]), 0);
+  parallel_for(ctx, 0, bd[2], [&](int64_t bk) {
+    for (int64_t k = 4 * bk; k < std::min(nz, 4 * bk + 4); ++k)
+      for (int64_t j = 0; j < ny; ++j) {
+        const uint64_t* row = &rows[static_cast<size_t>((j + ny * k) * words)];
+        uint64_t* out = &bricks[static_cast<size_t>(bd[0] * ((j >> 2) + bd[1] * bk))];
+        const int shift = EmptySpaceMap::in_brick(0, j, k);
+        for (int64_t bi = 0; bi < bd[0]; ++bi) {
+          const uint64_t nibble = (row[(4 * bi) >> 6] >> ((4 * bi) & 63)) & 0xF;
+          out[bi] |= nibble << shift;
+        }
+      }
+  });
+  return bricks;
+}
+
 }  // namespace
 
 void update_transparent_cells(EmptySpaceMap& map, const ScalarVolume& scan, const TransferFunction& transfer,
                               const RunContext& ctx) {
   map.first_opaque_hu = transfer.first_opaque_hu;
   map.transparent_cells.clear();
+  map.transparent_neighbourhoods.clear();
   if (!std::isfinite(transfer.first_opaque_hu)) return;
   const Geometry& g = scan.geometry;
   const int64_t nx = map.box_dims[0], ny = map.box_dims[1], nz = map.box_dims[2];
@@ -108,21 +130,33 @@ void update_transparent_cells(EmptySpaceMap& map, const ScalarVolume& scan, cons
       out[(nx - 1) >> 6] &= ~(uint64_t{1} << ((nx - 1) & 63));
     }
   });
-  // Pass 3: rows of 4 cells (a nibble of a row word) into the bricks' words.
-  const Index3& bd = map.brick_dims;
-  map.transparent_cells.assign(static_cast<size_t>(bd[0] * bd[1] * bd[2]), 0);
-  parallel_for(ctx, 0, bd[2], [&](int64_t bk) {
-    for (int64_t k = 4 * bk; k < std::min(nz, 4 * bk + 4); ++k)
-      for (int64_t j = 0; j < ny; ++j) {
-        const uint64_t* row = &cells[static_cast<size_t>((j + ny * k) * words)];
-        uint64_t* bricks = &map.transparent_cells[static_cast<size_t>(bd[0] * ((j >> 2) + bd[1] * bk))];
-        const int shift = EmptySpaceMap::in_brick(0, j, k);
-        for (int64_t bi = 0; bi < bd[0]; ++bi) {
-          const uint64_t nibble = (row[(4 * bi) >> 6] >> ((4 * bi) & 63)) & 0xF;
-          bricks[bi] |= nibble << shift;
-        }
+  map.transparent_cells = rows_to_bricks(cells, map, ctx);
+  // Pass 3: a neighbourhood is transparent when its cell and the 26 around it are (3 x 3 x 3
+  // erosion: along x by shifts, then the AND of the 3 x 3 rows around).
+  std::vector<uint64_t> eroded_x(cells.size(), 0);
+  parallel_for(ctx, 0, nz, [&](int64_t k) {
+    for (int64_t j = 0; j < ny; ++j) {
+      const uint64_t* c = &cells[static_cast<size_t>((j + ny * k) * words)];
+      uint64_t* out = &eroded_x[static_cast<size_t>((j + ny * k) * words)];
+      for (int64_t w = 0; w < words; ++w) {
+        const uint64_t before = w > 0 ? c[w - 1] >> 63 : 0, after = w + 1 < words ? c[w + 1] << 63 : 0;
+        out[w] = c[w] & ((c[w] << 1) | before) & ((c[w] >> 1) | after);
       }
+    }
   });
+  std::vector<uint64_t> neighbourhoods(cells.size(), 0);
+  parallel_for(ctx, 1, nz - 1, [&](int64_t k) {
+    for (int64_t j = 1; j + 1 < ny; ++j) {
+      uint64_t* out = &neighbourhoods[static_cast<size_t>((j + ny * k) * words)];
+      for (int64_t w = 0; w < words; ++w) {
+        uint64_t all = ~uint64_t{0};
+        for (int64_t dk = -1; dk <= 1; ++dk)
+          for (int64_t dj = -1; dj <= 1; ++dj) all &= eroded_x[static_cast<size_t>((j + dj + ny * (k + dk)) * words + w)];
+        out[w] = all;
+      }
+    }
+  });
+  map.transparent_neighbourhoods = rows_to_bricks(neighbourhoods, map, ctx);
 }
 
 EmptySpaceMap build_empty_space_map(const ScalarVolume& scan, const Region& region, std::span<const float> dfb_mm,

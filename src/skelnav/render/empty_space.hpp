@@ -2,7 +2,7 @@
 // What the ray caster may skip without sampling, precomputed once per scene and transfer
 // function and reused for every frame (the viewer and fly-through build it once).
 //
-// Two grids over the region's box (Region::box_min_ijk(), Region::box_dims()):
+// Three grids over the region's box (Region::box_min_ijk(), Region::box_dims()):
 //  * leap_quanta, one byte per box voxel: floor(DFB / quantum_mm) of the region voxel (capped
 //    at 255), 0 for box voxels outside the region. The ray caster turns it into a jump along
 //    the ray (DFB minus its safety margin), the paper's distance field put to work. A leap
@@ -16,9 +16,12 @@
 //    of its corners, so it is transparent: the ray caster steps over it without sampling, and
 //    the frame is exactly the one it would render without the bits. Cells with a corner on
 //    the box's last layer or outside the scan are never marked.
+//  * transparent_neighbourhoods, one bit per box cell: set when the cell and its 26 neighbours
+//    are transparent cells. Rays that lie within a cell of each other (a bundle of neighbouring
+//    rays, not far from the eye) step over such a position together.
 //
 // Cost: one pass over the box (bits: one compare per voxel, then 64 cells per word
-// operation); memory: 1 byte + 1 bit per box voxel (rounded up to whole bricks) (the box is the region's bounding box
+// operation); memory: 1 byte + 2 bits per box voxel (rounded up to whole bricks) (the box is the region's bounding box
 // plus padding, so this follows the region's extent, not the scan's). Identical output for
 // any ctx.threads.
 
@@ -46,6 +49,7 @@ struct EmptySpaceMap {
   std::vector<uint8_t> leap_quanta;         // 64 per brick; empty: no DFB given (no leaping)
   float first_opaque_hu = 0;                // the transfer function's, for which the bits hold
   std::vector<uint64_t> transparent_cells;  // one word per brick; empty: none marked
+  std::vector<uint64_t> transparent_neighbourhoods;  // one word per brick; empty with transparent_cells
   /// The largest scan value of the voxels whose cells leaps may cross (-inf: no leaps). Leaps
   /// are exact for a transfer function that is transparent up to above it (leaps_exact_for).
   float leap_region_max_hu = -std::numeric_limits<float>::infinity();
@@ -75,20 +79,23 @@ struct EmptySpaceMap {
     if (!std::isfinite(first_opaque_hu)) return first_opaque_hu;
     return first_opaque_hu - 1e-3f * (1.0f + std::abs(first_opaque_hu));
   }
+  bool neighbourhood_transparent(int64_t i, int64_t j, int64_t k) const {
+    return (transparent_neighbourhoods[static_cast<size_t>(brick_of(i, j, k))] >> in_brick(i, j, k)) & 1u;
+  }
   bool has_transparent_cells() const { return !transparent_cells.empty(); }
   /// Bytes held (for memory reports).
   int64_t memory_bytes() const {
-    return static_cast<int64_t>(leap_quanta.size() + 8 * transparent_cells.size());
+    return static_cast<int64_t>(leap_quanta.size() + 8 * (transparent_cells.size() + transparent_neighbourhoods.size()));
   }
 };
 
-/// Builds both grids (transparent cells only when transfer.first_opaque_hu is finite). dfb_mm: DFB per region voxel (distance/edt_region.hpp), or empty for
+/// Builds the grids (transparent cells and neighbourhoods only when transfer.first_opaque_hu is finite). dfb_mm: DFB per region voxel (distance/edt_region.hpp), or empty for
 /// no leap grid. When `transfer` shows some region voxels, the leaps come from the DFB of the
 /// region's transparent part (computed here, an extra pass over the region). Throws InputError when dfb_mm is neither empty nor one value per region voxel.
 EmptySpaceMap build_empty_space_map(const ScalarVolume& scan, const Region& region, std::span<const float> dfb_mm,
                                     const TransferFunction& transfer, const RunContext& ctx = {});
 
-/// Re-marks the transparent cells for another transfer function (the leap grid is kept).
+/// Re-marks the transparent cells and neighbourhoods for another transfer function (the leap grid is kept).
 void update_transparent_cells(EmptySpaceMap& map, const ScalarVolume& scan, const TransferFunction& transfer,
                               const RunContext& ctx = {});
 

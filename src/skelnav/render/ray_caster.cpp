@@ -138,6 +138,11 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
       leaping_ = leap_steps_[255] > 0;
     }
     skipping_cells_ = space_->has_transparent_cells() && space_->first_opaque_hu == tf.first_opaque_hu;
+    stepping_bundles_ = skipping_cells_ && !space_->transparent_neighbourhoods.empty();
+    for (int a = 0; a < 3; ++a) {
+      const double* row = &xf_.mm_to_ijk[static_cast<size_t>(3 * a)];
+      max_index_per_mm_ = std::max(max_index_per_mm_, std::sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]));
+    }
     // A position's cell (truncation) and nearest voxel (truncation of + 0.5) both in the box.
     for (int a = 0; a < 3; ++a) {
       box_lo_[a] = static_cast<double>(std::max<int64_t>(box_min_[a], 0)) + kSafety;
@@ -156,31 +161,60 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
 
 // ---- 3. A bundle of rays ------------------------------------------------------------------
 
+// Near the wall no leap is possible; the DFB grows by at most a step per step, so it is looked
+// up again only every few steps (leaps are optional; this only saves lookups).
+constexpr int64_t kLeapRecheckSteps = 4;
+
 // Leaps along the bundle's axis ray a from sample k_from on. Every ray r of the bundle is within
 // spread * t of a at distance t (|r - a| <= spread for unit directions), so from an axis point
 // p(t) whose nearest voxel v has DFB at least D, a leap of L keeps every r(t') for t' in
 // [t, t + L] within (t + L) * spread + L + 0.5 diagonal of v, and its trilinear cell within
 // one diagonal more: all region voxels when (t + L) * spread + L <= D - margin.
+//
+// Between leaps, and past the last, the bundle steps on over positions where all its rays lie
+// in transparent cells: each ray is within spread * t mm of the axis point, so while that is
+// under a cell (kBundleReach, in index units along every axis) its cell is the axis's or one of
+// its 26 neighbours, which EmptySpaceMap::transparent_neighbourhoods tells at once. Each ray
+// would have stepped over those positions itself; the bundle does it once for all of them.
+constexpr double kBundleReach = 0.99;  // of a cell: room for the float rounding of the rays' positions
+
 int64_t RayCaster::bundle_start(const Vec3& axis_dir_mm, double spread, int64_t k_from, RenderStats& stats) const {
-  if (!leaping_) return 0;
+  if (!leaping_ && !stepping_bundles_) return 0;
   const Vec3 d = xf_.vector(axis_dir_mm);
   double t0 = 0, t1 = max_t_;
   if (!clip_ray_to_box(eye_ijk_, d, lo_, hi_, t0, t1) || t0 > 0) return 0;  // only from a camera inside the scan
-  int64_t k = k_from, leaps = 0;
+  const double reach_t = !stepping_bundles_ ? 0
+                         : spread > 0       ? kBundleReach / (spread * max_index_per_mm_)
+                                            : std::numeric_limits<double>::infinity();
+  const Vec3 e = eye_ijk_ - to_vec3(box_min_);  // box coordinates
+  int64_t k = k_from, leaps = 0, steps = 0, next_leap_check = leaping_ ? k_from : std::numeric_limits<int64_t>::max();
   while (true) {
     const double t = static_cast<double>(k) * step_mm_;
-    // The nearest voxel (box coordinates); rounding by truncation once it is known not to be below the box.
-    const Vec3 q = eye_ijk_ + d * t - to_vec3(box_min_) + Vec3{0.5, 0.5, 0.5};
-    if (!(q.x >= 0 && q.y >= 0 && q.z >= 0)) break;
-    const int64_t i = static_cast<int64_t>(q.x), j = static_cast<int64_t>(q.y), kk = static_cast<int64_t>(q.z);
+    const Vec3 p = e + d * t;
+    if (!(p.x >= -0.5 && p.y >= -0.5 && p.z >= -0.5)) break;
+    if (k >= next_leap_check) {
+      // The nearest voxel; rounding by truncation, as it is known not to be below the box.
+      const int64_t i = static_cast<int64_t>(p.x + 0.5), j = static_cast<int64_t>(p.y + 0.5),
+                    kk = static_cast<int64_t>(p.z + 0.5);
+      if (i >= box_dims_[0] || j >= box_dims_[1] || kk >= box_dims_[2]) break;
+      const double dfb_lower_mm = space_->leap_at(i, j, kk) * space_->quantum_mm;
+      const double leap_mm = (dfb_lower_mm - leap_margin_mm_ - t * spread) / (1 + spread);
+      if (leap_mm >= step_mm_) {
+        k += static_cast<int64_t>(leap_mm / step_mm_);
+        ++leaps;
+        continue;
+      }
+      next_leap_check = k + kLeapRecheckSteps;
+    }
+    if (!(t < reach_t && p.x >= 0 && p.y >= 0 && p.z >= 0)) break;
+    const int64_t i = static_cast<int64_t>(p.x), j = static_cast<int64_t>(p.y), kk = static_cast<int64_t>(p.z);
     if (i >= box_dims_[0] || j >= box_dims_[1] || kk >= box_dims_[2]) break;
-    const double dfb_lower_mm = space_->leap_at(i, j, kk) * space_->quantum_mm;
-    const double leap_mm = (dfb_lower_mm - leap_margin_mm_ - t * spread) / (1 + spread);
-    if (leap_mm < step_mm_) break;
-    k += static_cast<int64_t>(leap_mm / step_mm_);
-    ++leaps;
+    if (!space_->neighbourhood_transparent(i, j, kk)) break;
+    ++k;
+    ++steps;
   }
   stats.leaps += leaps;
+  stats.bundle_steps += steps;
   return k;
 }
 
@@ -190,7 +224,6 @@ int64_t RayCaster::start_near(float nearest_first_mm) const {
   return static_cast<int64_t>(t / step_mm_);
 }
 
-constexpr int64_t kLeapRecheckSteps = 4;
 // One Illinois step places the crossing within 2% of a step at the 99th percentile (two: 1%;
 // none, the secant through the two samples: 11%), measured by bench/render/refinement_error.py.
 constexpr int kRefineEvaluations = 1;

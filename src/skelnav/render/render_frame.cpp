@@ -173,6 +173,7 @@ FrameBuffers cast_frame(const RenderScene& scene, const CameraPose& pose, const 
     fb.stats.samples += st.samples;
     fb.stats.leaps += st.leaps;
     fb.stats.skipped += st.skipped;
+    fb.stats.bundle_steps += st.bundle_steps;
     fb.stats.interpolated += st.interpolated;
     fb.stats.terminated += st.terminated;
   }

@@ -125,6 +125,7 @@ struct RenderStats {
   int64_t samples = 0;       // trilinear scan samples classified
   int64_t leaps = 0;         // DFB jumps taken
   int64_t skipped = 0;       // sample positions stepped over in transparent cells
+  int64_t bundle_steps = 0;  // sample positions a bundle of rays stepped over at once, each ray's cell transparent
   int64_t interpolated = 0;  // pixels filled from traced neighbours (adaptive_refinement)
   int64_t terminated = 0;    // rays stopped by early termination
 };
