@@ -56,12 +56,19 @@ float ScanSampler::sample_clamped(float x, float y, float z) const {
 }
 
 inline Vec3 ScanSampler::central_gradient_inside(float x, float y, float z) const {
-  // The six samples share their cell offsets and weights.
+  // The six samples share their cell and weights, so each difference of two of them is one
+  // trilinear interpolation of the corners' differences: 32 voxels read instead of 48.
   const int64_t i = static_cast<int64_t>(x), j = static_cast<int64_t>(y), k = static_cast<int64_t>(z);
   const float fx = x - static_cast<float>(i), fy = y - static_cast<float>(j), fz = z - static_cast<float>(k);
   const float* base = voxels + i + nx * j + nxy * k;
-  auto at = [&](const float* p) { return trilinear(p, 1, nx, nxy, fx, fy, fz); };
-  return {at(base + 1) - at(base - 1), at(base + nx) - at(base - nx), at(base + nxy) - at(base - nxy)};
+  auto difference = [&](int64_t along) {
+    auto d = [&](int64_t corner) { return base[corner + along] - base[corner - along]; };
+    const float c00 = d(0) + fx * (d(1) - d(0)), c10 = d(nx) + fx * (d(nx + 1) - d(nx));
+    const float c01 = d(nxy) + fx * (d(nxy + 1) - d(nxy)), c11 = d(nxy + nx) + fx * (d(nxy + nx + 1) - d(nxy + nx));
+    const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+    return c0 + fz * (c1 - c0);
+  };
+  return {difference(1), difference(nx), difference(nxy)};
 }
 
 Vec3 ScanSampler::central_gradient(float x, float y, float z) const {
