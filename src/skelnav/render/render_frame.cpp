@@ -101,12 +101,6 @@ CameraBasis make_camera_basis(const CameraPose& pose, int width, int height) {
   return b;
 }
 
-Vec3 CameraBasis::ray(double x_px, double y_px) const {
-  const double sx = (2.0 * x_px / width - 1.0) * tan_half_h;
-  const double sy = (2.0 * y_px / height - 1.0) * tan_half_v;
-  return normalized(view + right * sx + down * sy);
-}
-
 IndexTransform make_index_transform(const Geometry& g) {
   IndexTransform t;
   // ijk = S^-1 R^T (x - o); gradient_mm = R S^-1 gradient_ijk.
@@ -119,31 +113,6 @@ IndexTransform make_index_transform(const Geometry& g) {
   return t;
 }
 
-Vec3 IndexTransform::point(const Vec3& x_mm) const { return vector(x_mm - origin_mm); }
-Vec3 IndexTransform::vector(const Vec3& d) const {
-  return {mm_to_ijk[0] * d.x + mm_to_ijk[1] * d.y + mm_to_ijk[2] * d.z,
-          mm_to_ijk[3] * d.x + mm_to_ijk[4] * d.y + mm_to_ijk[5] * d.z,
-          mm_to_ijk[6] * d.x + mm_to_ijk[7] * d.y + mm_to_ijk[8] * d.z};
-}
-Vec3 IndexTransform::gradient_to_mm(const Vec3& g) const {
-  return {grad_ijk_to_mm[0] * g.x + grad_ijk_to_mm[1] * g.y + grad_ijk_to_mm[2] * g.z,
-          grad_ijk_to_mm[3] * g.x + grad_ijk_to_mm[4] * g.y + grad_ijk_to_mm[5] * g.z,
-          grad_ijk_to_mm[6] * g.x + grad_ijk_to_mm[7] * g.y + grad_ijk_to_mm[8] * g.z};
-}
-
-bool clip_ray_to_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t0, double& t1) {
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(d[a]) < 1e-300) {
-      if (o[a] < lo[a] || o[a] > hi[a]) return false;
-      continue;
-    }
-    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  return t0 <= t1;
-}
 
 }  // namespace detail
 

@@ -2,7 +2,9 @@
 // Internals of the ray caster shared by render_frame.cpp, overview.cpp and coverage.cpp.
 // Not part of the public interface.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <span>
 #include <optional>
@@ -18,7 +20,11 @@ struct CameraBasis {
   Vec3 eye_mm, view, right, down;
   double tan_half_v = 1, tan_half_h = 1;
   int width = 1, height = 1;
-  Vec3 ray(double x_px, double y_px) const;
+  Vec3 ray(double x_px, double y_px) const {  // unit, mm (inline: one per traced pixel)
+    const double sx = (2.0 * x_px / width - 1.0) * tan_half_h;
+    const double sy = (2.0 * y_px / height - 1.0) * tan_half_v;
+    return normalized(view + right * sx + down * sy);
+  }
   std::optional<ProjectedPoint> project(const Vec3& xyz_mm) const;
 };
 CameraBasis make_camera_basis(const CameraPose& pose, int width, int height);
@@ -28,14 +34,36 @@ struct IndexTransform {
   std::array<double, 9> mm_to_ijk{};
   std::array<double, 9> grad_ijk_to_mm{};
   Vec3 origin_mm;
-  Vec3 point(const Vec3& x_mm) const;
-  Vec3 vector(const Vec3& d_mm) const;
-  Vec3 gradient_to_mm(const Vec3& g_ijk) const;
+  // (Inline: used per ray and per shaded sample.)
+  Vec3 point(const Vec3& x_mm) const { return vector(x_mm - origin_mm); }
+  Vec3 vector(const Vec3& d) const {
+    return {mm_to_ijk[0] * d.x + mm_to_ijk[1] * d.y + mm_to_ijk[2] * d.z,
+            mm_to_ijk[3] * d.x + mm_to_ijk[4] * d.y + mm_to_ijk[5] * d.z,
+            mm_to_ijk[6] * d.x + mm_to_ijk[7] * d.y + mm_to_ijk[8] * d.z};
+  }
+  Vec3 gradient_to_mm(const Vec3& g) const {
+    return {grad_ijk_to_mm[0] * g.x + grad_ijk_to_mm[1] * g.y + grad_ijk_to_mm[2] * g.z,
+            grad_ijk_to_mm[3] * g.x + grad_ijk_to_mm[4] * g.y + grad_ijk_to_mm[5] * g.z,
+            grad_ijk_to_mm[6] * g.x + grad_ijk_to_mm[7] * g.y + grad_ijk_to_mm[8] * g.z};
+  }
 };
 IndexTransform make_index_transform(const Geometry& g);
 
-/// Slab clipping of o + t d to [lo, hi]; narrows [t0, t1]; false when empty.
-bool clip_ray_to_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t0, double& t1);
+/// Slab clipping of o + t d to [lo, hi]; narrows [t0, t1]; false when empty. (Inline: every ray
+/// is clipped to three boxes.)
+inline bool clip_ray_to_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t0, double& t1) {
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-300) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return false;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
 
 /// Trilinear sampling of a float volume at a continuous index, clamped to the grid.
 struct ScanSampler {
