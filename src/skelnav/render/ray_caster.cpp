@@ -169,8 +169,12 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
 // ---- 3. A bundle of rays ------------------------------------------------------------------
 
 // Near the wall no leap is possible; the DFB grows by at most a step per step, so it is looked
-// up again only every few steps (leaps are optional; this only saves lookups).
+// up again only every few steps (leaps are optional; this only saves lookups). A ray looks less
+// often than a bundle: it starts where its bundle could neither leap nor step on, near the wall,
+// where a leap is rarely found (every 16 instead of 4: 2.7% and 1.5% fewer instructions for the
+// benchmark's airway and colon frames, the same frames).
 constexpr int64_t kLeapRecheckSteps = 4;
+constexpr int64_t kRayLeapRecheckSteps = 16;
 
 // Leaps along the bundle's axis ray a from sample k_from on. Every ray r of the bundle is within
 // spread * t of a at distance t (|r - a| <= spread for unit directions), so from an axis point
@@ -326,9 +330,8 @@ inline bool RayCaster::next_sample_position(RayMarch& m, SamplePosition& p) cons
           continue;
         }
       }
-      // Too near the wall to leap: the DFB grows by at most a step per step, so look again
-      // only a few steps on (leaps are optional; this only saves lookups).
-      next_leap_check = k + kLeapRecheckSteps;
+      // Too near the wall to leap: look again a few steps on (kRayLeapRecheckSteps).
+      next_leap_check = k + kRayLeapRecheckSteps;
     }
     if (skipping_cells_ && (in_box || (px >= 0 && py >= 0 && pz >= 0))) {
       // The cell the sampler will interpolate in: it truncates the same floats.
