@@ -282,7 +282,8 @@ bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
 }
 
 float RayCaster::sample_at(const RayMarch& m, float t) const {
-  return sampler_.sample(m.ex + m.dx * t, m.ey + m.dy * t, m.ez + m.dz * t);
+  const float x = m.ex + m.dx * t, y = m.ey + m.dy * t, z = m.ez + m.dz * t;
+  return t >= m.inside_lo && t <= m.inside_hi ? sampler_.sample_inside(x, y, z) : sampler_.sample(x, y, z);
 }
 
 // Samples at t = k * step + phase (k integer): the same positions with or without skipping.

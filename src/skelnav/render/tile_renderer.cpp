@@ -47,9 +47,17 @@ bool similar(const TilePixel& p, const TilePixel& q) {
 
 // Where a cell side [lo, hi] splits into sides of at most `half`: its ends and, when longer,
 // the point `half` in.
-std::vector<int> split_points(int lo, int hi, int half) {
-  if (hi - lo > half) return {lo, lo + half, hi};
-  return {lo, hi};
+struct SplitPoints {
+  int at[3];
+  int count;
+  const int* begin() const { return at; }
+  const int* end() const { return at + count; }
+  size_t size() const { return static_cast<size_t>(count); }
+  int operator[](size_t i) const { return at[i]; }
+};
+SplitPoints split_points(int lo, int hi, int half) {
+  if (hi - lo > half) return {{lo, lo + half, hi}, 3};
+  return {{lo, hi, hi}, 2};
 }
 
 }  // namespace
@@ -133,7 +141,7 @@ void TileRenderer::render_adaptive(RenderStats& st) {
     split_.clear();
     for (const Cell& c : cells_) {
       if (try_fill(c, size)) continue;
-      const std::vector<int> xs = split_points(c.x0, c.x1, size / 2), ys = split_points(c.y0, c.y1, size / 2);
+      const SplitPoints xs = split_points(c.x0, c.x1, size / 2), ys = split_points(c.y0, c.y1, size / 2);
       for (const int y : ys)
         for (const int x : xs)
           if (state(x, y) != State::traced && state(x, y) != State::requested) request(x, y);
@@ -242,9 +250,10 @@ void TileRenderer::fill_or_request(int lx, int ly, std::initializer_list<std::pa
     for (int ch = 0; ch < 3; ++ch) sum[ch] += p.rgb[ch];
     depth += p.depth_mm;
   }
-  const int n = static_cast<int>(around.size());
+  const int n = static_cast<int>(around.size());  // 2 or 4: the rounded mean by a shift
+  const int shift = n == 4 ? 2 : 1;
   TilePixel& out = at(lx, ly);
-  for (int ch = 0; ch < 3; ++ch) out.rgb[ch] = static_cast<uint8_t>((sum[ch] + n / 2) / n);
+  for (int ch = 0; ch < 3; ++ch) out.rgb[ch] = static_cast<uint8_t>((sum[ch] + n / 2) >> shift);
   out.depth_mm = depth / static_cast<float>(n);  // +inf when they all miss
   state(lx, ly) = State::filled;
 }
