@@ -68,15 +68,45 @@ TEST(RenderFrame, SpaceLeapingDoesNotChangeThePixels) {
       EXPECT_GT(both.stats.leaps, 0);
       EXPECT_GT(cells.stats.skipped, 0);
       EXPECT_EQ(cells.stats.leaps, 0) << "no DFB, no leaps";
-      // Bundles of rays step over the transparent shell inside the wall together, with or without leaps.
-      EXPECT_GT(both.stats.bundle_steps, 0);
-      EXPECT_GT(cells.stats.bundle_steps, 0);
       EXPECT_EQ(none.stats.bundle_steps, 0);
       // Both ways of skipping leave only the samples near the wall.
       EXPECT_LT(both.stats.samples * 2, none.stats.samples) << "skipping should save most samples in the lumen";
       EXPECT_EQ(both.stats.samples, cells.stats.samples) << "the same positions are sampled";
       EXPECT_LT(both.stats.leaps + both.stats.skipped, cells.stats.skipped) << "a leap replaces many steps";
     }
+  }
+}
+
+// Bundles of neighbouring rays step over the transparent shell inside the wall together (where
+// they lie within a cell of each other), with or without DFB leaps, and the frame is the one
+// rendered without any skipping. Frames as large as the viewer's, so that bundles are narrow.
+// (It fails when bundles step on while their rays lie up to 3 cells from the axis; at 2 the
+// wrongly skipped positions happen to hold no opaque sample in this scene.)
+TEST(RenderFrame, BundlesSteppingTogetherDoNotChangeThePixels) {
+  for (Vec3 spacing : {Vec3{1, 1, 1}, Vec3{0.7, 0.8, 1.3}}) {
+    auto s = test::make_tube_scene(100, 44, spacing, 13.0);
+    // Wires one voxel thick across the lumen: rays that pass a cell or two from one must still
+    // find it (a bundle that stepped on while some of its rays were farther than a cell from
+    // its axis would skip them).
+    const int64_t c = 22;
+    for (int64_t t = 0; t < 44; ++t)
+      for (const auto [i, j, k] : {Index3{30, t, c + 4}, Index3{45, t, c - 5}, Index3{60, t, c + 2}, Index3{38, c + 6, t}}) {
+        if (s.region.region_index_scan_ijk({i, j, k}) >= 0) s.scan.at(i, j, k) = 100.0f;
+      }
+    const RenderScene with{s.scan, s.region, s.dfb_mm};
+    const RenderScene cells_only{s.scan, s.region, {}};
+    const CameraPose pose = axis_pose(s, 8.0, 90.0);
+    RenderOptions o = small_options(384, 384);
+    const FrameBuffers both = render_frame_buffers(with, pose, o);
+    const FrameBuffers cells = render_frame_buffers(cells_only, pose, o);
+    o.space_leaping = false;
+    const FrameBuffers none = render_frame_buffers(with, pose, o);
+    EXPECT_GT(both.stats.bundle_steps, 0);
+    EXPECT_GT(cells.stats.bundle_steps, 0);
+    EXPECT_EQ(both.image.rgba, none.image.rgba);
+    EXPECT_EQ(both.depth_mm, none.depth_mm);
+    EXPECT_EQ(cells.image.rgba, none.image.rgba);
+    EXPECT_EQ(cells.depth_mm, none.depth_mm);
   }
 }
 

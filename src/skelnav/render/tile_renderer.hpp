@@ -14,7 +14,7 @@
 namespace skelnav::detail {
 
 constexpr int kTile = 64;   // pixels per tile side: the unit of work of a thread
-constexpr int kBundle = 4;  // pixels per bundle side: rays that share their first leaps
+constexpr int kBundle = 8;  // pixels per bundle side: rays that share their first leaps and steps
 constexpr int kGroup = 4;   // bundles per group side: bundles that share their first leaps
 
 /// A traced or interpolated pixel: composed colour and depth.
