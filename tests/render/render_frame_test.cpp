@@ -84,12 +84,12 @@ TEST(RenderFrame, SpaceLeapingDoesNotChangeThePixels) {
 // wrongly skipped positions happen to hold no opaque sample in this scene.)
 TEST(RenderFrame, BundlesSteppingTogetherDoNotChangeThePixels) {
   for (Vec3 spacing : {Vec3{1, 1, 1}, Vec3{0.7, 0.8, 1.3}}) {
-    auto s = test::make_tube_scene(100, 44, spacing, 13.0);
+    constexpr int64_t n = 44, c = n / 2;  // the tube's cross-section (voxels) and its centre
+    auto s = test::make_tube_scene(100, n, spacing, 13.0);
     // Wires one voxel thick across the lumen: rays that pass a cell or two from one must still
     // find it (a bundle that stepped on while some of its rays were farther than a cell from
     // its axis would skip them).
-    const int64_t c = 22;
-    for (int64_t t = 0; t < 44; ++t)
+    for (int64_t t = 0; t < n; ++t)
       for (const auto [i, j, k] : {Index3{30, t, c + 4}, Index3{45, t, c - 5}, Index3{60, t, c + 2}, Index3{38, c + 6, t}}) {
         if (s.region.region_index_scan_ijk({i, j, k}) >= 0) s.scan.at(i, j, k) = 100.0f;
       }
