@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <random>
+#include <span>
 
 #include "render_fixtures.hpp"
 #include "skelnav/core/error.hpp"
@@ -122,6 +123,26 @@ test::TubeScene tube_with_opaque_block() {
   return s;
 }
 
+// The frame rendered with a prebuilt map, and the same frame rendered without any skipping.
+struct MapAndPlainFrames {
+  FrameBuffers with_map, plain;
+};
+MapAndPlainFrames render_with_map_and_plain(const test::TubeScene& s, std::span<const float> dfb_mm,
+                                            const EmptySpaceMap& map, const CameraPose& pose, RenderOptions o) {
+  MapAndPlainFrames f;
+  f.with_map = render_frame_buffers(RenderScene{s.scan, s.region, dfb_mm, nullptr, &map}, pose, o);
+  o.space_leaping = false;
+  f.plain = render_frame_buffers(RenderScene{s.scan, s.region, dfb_mm}, pose, o);
+  return f;
+}
+
+RenderOptions small_frame() {
+  RenderOptions o;
+  o.width = 64;
+  o.height = 48;
+  return o;
+}
+
 TEST(EmptySpaceMap, PrebuiltMapGivesTheSameFrameAndOpaqueContentStaysVisible) {
   // DFB leaping would fly through the block, so the DFB is left out; transparent-cell skipping
   // must still see it.
@@ -131,25 +152,17 @@ TEST(EmptySpaceMap, PrebuiltMapGivesTheSameFrameAndOpaqueContentStaysVisible) {
   pose.view = {1, 0.2, 0.1};
   pose.up = {0, 0, 1};
   for (TransferPreset preset : {TransferPreset::biopsy, TransferPreset::bone, TransferPreset::soft, TransferPreset::endoluminal}) {
-    RenderOptions o;
-    o.width = 64;
-    o.height = 48;
+    RenderOptions o = small_frame();
     o.transfer = preset_transfer_function(preset);
     const EmptySpaceMap map = build_empty_space_map(s.scan, s.region, {}, o.transfer);
-    const FrameBuffers skipped = render_frame_buffers(RenderScene{s.scan, s.region, {}, nullptr, &map}, pose, o);
-    o.space_leaping = false;
-    const FrameBuffers plain = render_frame_buffers(RenderScene{s.scan, s.region, {}}, pose, o);
+    const auto [skipped, plain] = render_with_map_and_plain(s, {}, map, pose, o);
     EXPECT_EQ(skipped.image.rgba, plain.image.rgba) << transfer_preset_name(preset);
     EXPECT_EQ(skipped.depth_mm, plain.depth_mm) << transfer_preset_name(preset);
   }
   pose.view = {1, 0, 0};
-  RenderOptions o;
-  o.width = 64;
-  o.height = 48;
+  const RenderOptions o = small_frame();
   const EmptySpaceMap map = build_empty_space_map(s.scan, s.region, {}, o.transfer);
-  const FrameBuffers skipped = render_frame_buffers(RenderScene{s.scan, s.region, {}, nullptr, &map}, pose, o);
-  o.space_leaping = false;
-  const FrameBuffers plain = render_frame_buffers(RenderScene{s.scan, s.region, {}}, pose, o);
+  const auto [skipped, plain] = render_with_map_and_plain(s, {}, map, pose, o);
   EXPECT_EQ(skipped.image.rgba, plain.image.rgba);
   EXPECT_EQ(skipped.depth_mm, plain.depth_mm);
   EXPECT_GT(skipped.stats.skipped, 0);
@@ -168,16 +181,12 @@ TEST(EmptySpaceMap, LeapsStayExactWhenTheFunctionShowsVoxelsOfTheRegion) {
   pose.view = {1, 0, 0};
   pose.up = {0, 0, 1};
   for (TransferPreset preset : {TransferPreset::endoluminal, TransferPreset::biopsy, TransferPreset::bone}) {
-    RenderOptions o;
-    o.width = 64;
-    o.height = 48;
+    RenderOptions o = small_frame();
     o.adaptive_refinement = false;
     o.transfer = preset_transfer_function(preset);
     const EmptySpaceMap map = build_empty_space_map(s.scan, s.region, s.dfb_mm, o.transfer);
     ASSERT_TRUE(map.leaps_exact_for(o.transfer)) << transfer_preset_name(preset);
-    const FrameBuffers leaping = render_frame_buffers(RenderScene{s.scan, s.region, s.dfb_mm, nullptr, &map}, pose, o);
-    o.space_leaping = false;
-    const FrameBuffers plain = render_frame_buffers(RenderScene{s.scan, s.region, s.dfb_mm}, pose, o);
+    const auto [leaping, plain] = render_with_map_and_plain(s, s.dfb_mm, map, pose, o);
     EXPECT_EQ(leaping.image.rgba, plain.image.rgba) << transfer_preset_name(preset);
     EXPECT_EQ(leaping.depth_mm, plain.depth_mm) << transfer_preset_name(preset);
     EXPECT_GT(leaping.stats.leaps, 0) << "the clear part of the lumen is still leapt";
@@ -188,12 +197,8 @@ TEST(EmptySpaceMap, LeapsStayExactWhenTheFunctionShowsVoxelsOfTheRegion) {
   EXPECT_TRUE(bone_map.leaps_exact_for(preset_transfer_function(TransferPreset::bone)));
   EXPECT_FALSE(bone_map.leaps_exact_for(preset_transfer_function(TransferPreset::endoluminal)));
   // Rendered with it anyway, the caster leaps no more and the frame stays exact.
-  RenderOptions o;
-  o.width = 64;
-  o.height = 48;
-  const FrameBuffers with_bone_map = render_frame_buffers(RenderScene{s.scan, s.region, s.dfb_mm, nullptr, &bone_map}, pose, o);
-  o.space_leaping = false;
-  EXPECT_EQ(with_bone_map.image.rgba, render_frame_buffers(RenderScene{s.scan, s.region, s.dfb_mm}, pose, o).image.rgba);
+  const auto [with_bone_map, plain] = render_with_map_and_plain(s, s.dfb_mm, bone_map, pose, small_frame());
+  EXPECT_EQ(with_bone_map.image.rgba, plain.image.rgba);
   EXPECT_EQ(with_bone_map.stats.leaps, 0);
 }
 
