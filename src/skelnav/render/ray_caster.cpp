@@ -7,11 +7,15 @@
 //   3. A bundle of rays: a common start for neighbouring rays
 //   4. The ray: leap, skip transparent cells, sample, refine the surface, shade, composite;
 //      several rays marched in turn
+// The functions marked SKELNAV_FMA_CLONE are compiled for FMA too (fma_clone.hpp); what they
+// call per sample is always_inline, so that each clone has its own copy (an inline function
+// called from both clones is otherwise emitted once, for the baseline).
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "skelnav/render/fma_clone.hpp"
 #include "skelnav/render/render_internal.hpp"
 
 namespace skelnav::detail {
@@ -22,7 +26,8 @@ namespace {
 
 // Trilinear interpolation in the cell whose first corner is p; di, dj, dk: the offsets to the
 // next voxel along x, y, z (0 on the border, where the grid is clamped).
-inline float trilinear(const float* p, int64_t di, int64_t dj, int64_t dk, float fx, float fy, float fz) {
+[[gnu::always_inline]] inline float trilinear(const float* p, int64_t di, int64_t dj, int64_t dk, float fx, float fy,
+                                              float fz) {
   const float c00 = p[0] + fx * (p[di] - p[0]);
   const float c10 = p[dj] + fx * (p[dj + di] - p[dj]);
   const float c01 = p[dk] + fx * (p[dk + di] - p[dk]);
@@ -33,18 +38,20 @@ inline float trilinear(const float* p, int64_t di, int64_t dj, int64_t dk, float
 
 }  // namespace
 
-inline float ScanSampler::sample_inside(float x, float y, float z) const {
+[[gnu::always_inline]] inline float ScanSampler::sample_inside(float x, float y, float z) const {
   const int64_t i = static_cast<int32_t>(x), j = static_cast<int32_t>(y), k = static_cast<int32_t>(z);
   return trilinear(voxels + i + nx * j + nxy * k, 1, nx, nxy, x - static_cast<float>(i), y - static_cast<float>(j),
                    z - static_cast<float>(k));
 }
 
+SKELNAV_FMA_CLONE
 float ScanSampler::sample(float x, float y, float z) const {
   if (!(x >= 0 && y >= 0 && z >= 0 && x < max_x && y < max_y && z < max_z)) return sample_clamped(x, y, z);
   // Inside the grid (the usual case): the cell's 8 corners exist, no clamping.
   return sample_inside(x, y, z);
 }
 
+SKELNAV_FMA_CLONE
 float ScanSampler::sample_clamped(float x, float y, float z) const {
   x = std::min(std::max(x, 0.0f), max_x);
   y = std::min(std::max(y, 0.0f), max_y);
@@ -55,7 +62,7 @@ float ScanSampler::sample_clamped(float x, float y, float z) const {
                    z - static_cast<float>(k));
 }
 
-inline Vec3 ScanSampler::central_gradient_inside(float x, float y, float z) const {
+[[gnu::always_inline]] inline Vec3 ScanSampler::central_gradient_inside(float x, float y, float z) const {
   // The six samples share their cell and weights, so each difference of two of them is one
   // trilinear interpolation of the corners' differences: 32 voxels read instead of 48.
   const int64_t i = static_cast<int64_t>(x), j = static_cast<int64_t>(y), k = static_cast<int64_t>(z);
@@ -71,6 +78,7 @@ inline Vec3 ScanSampler::central_gradient_inside(float x, float y, float z) cons
   return {difference(1), difference(nx), difference(nxy)};
 }
 
+SKELNAV_FMA_CLONE
 Vec3 ScanSampler::central_gradient(float x, float y, float z) const {
   if (!(x >= 1 && y >= 1 && z >= 1 && x < max_x - 1 && y < max_y - 1 && z < max_z - 1)) {
     return {sample(x + 1, y, z) - sample(x - 1, y, z), sample(x, y + 1, z) - sample(x, y - 1, z),
@@ -189,6 +197,7 @@ constexpr int64_t kRayLeapRecheckSteps = 16;
 // would have stepped over those positions itself; the bundle does it once for all of them.
 constexpr double kBundleReach = 0.99;  // of a cell: room for the float rounding of the rays' positions
 
+SKELNAV_FMA_CLONE
 int64_t RayCaster::bundle_start(const Vec3& axis_dir_mm, double spread, int64_t k_from, RenderStats& stats) const {
   if (!leaping_ && !stepping_bundles_) return 0;
   const Vec3 d = xf_.vector(axis_dir_mm);
@@ -248,6 +257,7 @@ constexpr int kRefineEvaluations = 1;
 // the overlap gained (about 6% of a frame). Positions where no index can leave the grids
 // (RayMarch::inside_lo.., box_lo..) are not tested.
 
+SKELNAV_FMA_CLONE
 bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
   m = RayMarch{};
   const Vec3 d = xf_.vector(dir_mm);  // index units per mm along the ray
@@ -281,6 +291,7 @@ bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
   return m.k <= m.k_end;
 }
 
+SKELNAV_FMA_CLONE
 float RayCaster::sample_at(const RayMarch& m, float t) const {
   const float x = m.ex + m.dx * t, y = m.ey + m.dy * t, z = m.ez + m.dz * t;
   return t >= m.inside_lo && t <= m.inside_hi ? sampler_.sample_inside(x, y, z) : sampler_.sample(x, y, z);
@@ -293,7 +304,7 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
 
 // Leaps and steps over transparent cells from m.k to the next position that needs a sample
 // (m.k, at p). False at the ray's end (m.done set).
-inline bool RayCaster::next_sample_position(RayMarch& m, SamplePosition& p) const {
+[[gnu::always_inline]] inline bool RayCaster::next_sample_position(RayMarch& m, SamplePosition& p) const {
   // The loop keeps its state in locals (registers): most positions of a ray end here.
   const float step = static_cast<float>(step_mm_);
   int64_t k = m.k, next_leap_check = m.next_leap_check;
@@ -387,7 +398,7 @@ inline bool RayCaster::next_sample_position(RayMarch& m, SamplePosition& p) cons
 
 // The sample at m.k (position p), with the surface refinement, shading and compositing it may
 // need. True when it ends the step: it refined the surface, composited, or ended the ray.
-inline bool RayCaster::take_sample(RayMarch& m, const SamplePosition& p) const {
+[[gnu::always_inline]] inline bool RayCaster::take_sample(RayMarch& m, const SamplePosition& p) const {
   const float step = static_cast<float>(step_mm_);
   const float t = p.t, px = p.x, py = p.y, pz = p.z;
   const float foh = first_opaque_hu_;
@@ -497,7 +508,7 @@ inline bool RayCaster::take_sample(RayMarch& m, const SamplePosition& p) const {
 
 // One step of the ray: up to its next sample that refines the surface or composites (the
 // transparent samples before it do not end the step), or to its end (m.done set).
-inline void RayCaster::step(RayMarch& m) const {
+[[gnu::always_inline]] inline void RayCaster::step(RayMarch& m) const {
   SamplePosition p;
   while (next_sample_position(m, p) && !take_sample(m, p)) {
   }
@@ -516,6 +527,7 @@ void RayCaster::finish(const RayMarch& m, RayResult& out, RenderStats& stats) co
   stats.terminated += m.terminated ? 1 : 0;
 }
 
+SKELNAV_FMA_CLONE
 void RayCaster::cast_many(std::span<const Vec3> dirs_mm, std::span<const int64_t> k_starts, std::span<RayResult> out,
                           RenderStats& stats) const {
   constexpr int kLanes = 2;
