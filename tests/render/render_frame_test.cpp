@@ -416,6 +416,53 @@ TEST(RenderFrame, AdaptiveRefinementFillsAWallSeenAtASlantWithItsDepth) {
   EXPECT_LT(adaptive.stats.rays * 100, every.stats.rays * 15) << "traced " << adaptive.stats.rays;
 }
 
+// Tissue spheres (40 HU, out of the region) in the tube scene, whose region and DFB follow.
+struct SceneWithSpheres {
+  ScalarVolume scan;
+  Region region;
+  std::vector<float> dfb_mm;
+  RenderScene scene() const { return {scan, region, dfb_mm}; }
+};
+SceneWithSpheres with_tissue_spheres(const test::TubeScene& s, const std::vector<std::pair<Vec3, double>>& spheres_mm) {
+  const Geometry& g = s.scan.geometry;
+  MaskVolume air = s.region.to_scan_mask();
+  ScalarVolume scan = s.scan;
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i)
+        for (const auto& [centre_mm, radius_mm] : spheres_mm)
+          if (norm(g.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)}) - centre_mm) <=
+              radius_mm) {
+            scan.at(i, j, k) = 40.0f;
+            air.at(i, j, k) = 0;
+          }
+  Region region = Region::from_mask(air);
+  std::vector<float> dfb = distance_from_boundary_mm(region);
+  return {std::move(scan), std::move(region), std::move(dfb)};
+}
+
+// Of the pixels where, with a ray per pixel, `with` is nearer than `without` by over 1 mm
+// (a polyp's), how many adaptive refinement keeps nearer (unshaded, 128 x 128).
+struct PolypPixels {
+  int64_t polyp = 0, kept = 0;
+};
+PolypPixels polyp_pixels_kept(const RenderScene& without, const RenderScene& with, const CameraPose& pose) {
+  RenderOptions o = small_options(128, 128);
+  o.shading = false;
+  o.adaptive_refinement = false;
+  const FrameBuffers wall = render_frame_buffers(without, pose, o);
+  const FrameBuffers every = render_frame_buffers(with, pose, o);
+  o.adaptive_refinement = true;
+  const FrameBuffers adaptive = render_frame_buffers(with, pose, o);
+  PolypPixels n;
+  for (size_t p = 0; p < wall.depth_mm.size(); ++p) {
+    if (!(every.depth_mm[p] < wall.depth_mm[p] - 1)) continue;
+    ++n.polyp;
+    n.kept += adaptive.depth_mm[p] < wall.depth_mm[p] - 1;
+  }
+  return n;
+}
+
 TEST(RenderFrame, AdaptiveRefinementKeepsAPolypSmallerThanItsCells) {
   // A small tissue sphere (1.5 mm radius, like a polyp on the tip of a fold) 30 mm ahead of the
   // camera, about 6 pixels across, seen against the tube's end cap 43 mm away and centred
@@ -423,39 +470,37 @@ TEST(RenderFrame, AdaptiveRefinementKeepsAPolypSmallerThanItsCells) {
   // corners of its cell all see the cap and agree (unshaded, so that the headlight's highlight
   // does not split the cell anyway). The cell's centre ray is the probe that finds it; the
   // sphere must cover its pixels as with a ray per pixel.
-  auto s = test::make_tube_scene(60, 30, {1, 1, 1}, 12.0);
-  const Geometry& g = s.scan.geometry;
+  const auto s = test::make_tube_scene(60, 30, {1, 1, 1}, 12.0);
   const CameraPose pose = axis_pose(s, 15.0, 90.0);
   const Vec3 polyp_mm = pose.position_mm + Vec3{30, -1.875, 1.875};  // screen right is -y, up +z
-  MaskVolume air = s.region.to_scan_mask();
-  ScalarVolume scan = s.scan;
-  for (int64_t k = 0; k < g.dims[2]; ++k)
-    for (int64_t j = 0; j < g.dims[1]; ++j)
-      for (int64_t i = 0; i < g.dims[0]; ++i)
-        if (norm(g.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)}) - polyp_mm) <= 1.5) {
-          scan.at(i, j, k) = 40.0f;
-          air.at(i, j, k) = 0;
-        }
-  const Region region = Region::from_mask(air);
-  const std::vector<float> dfb = distance_from_boundary_mm(region);
-  const RenderScene with_polyp{scan, region, dfb};
-  const RenderScene without{s.scan, s.region, s.dfb_mm};
+  const SceneWithSpheres with_polyp = with_tissue_spheres(s, {{polyp_mm, 1.5}});
+  const PolypPixels n = polyp_pixels_kept({s.scan, s.region, s.dfb_mm}, with_polyp.scene(), pose);
+  ASSERT_GT(n.polyp, 15);  // the polyp is in view
+  EXPECT_GE(n.kept * 10, n.polyp * 9) << n.kept << " of " << n.polyp;
+}
+
+TEST(RenderFrame, AdaptiveRefinementKeepsAPolypInACellWhoseCornersDisagree) {
+  // The polyp above, and a larger sphere behind it (38 mm ahead, 3.9 mm radius, up and to the
+  // left) that covers the top-left corner ray of the polyp's cell (pixel 64, 56) but none of
+  // the polyp's pixels. The corners disagree (38 against 43 mm), so the cell is split at once,
+  // its split rays started near the corners' first contributions, beyond the polyp; the
+  // centres of the smaller cells are the probes that must still find it.
+  const auto s = test::make_tube_scene(60, 30, {1, 1, 1}, 12.0);
+  const CameraPose pose = axis_pose(s, 15.0, 90.0);
+  const Vec3 polyp_mm = pose.position_mm + Vec3{30, -1.875, 1.875};
+  const Vec3 behind_mm = pose.position_mm + Vec3{38, 2.375, 7.125};  // pixel 60, 52 at 38 mm
+  const SceneWithSpheres behind = with_tissue_spheres(s, {{behind_mm, 3.9}});
+  const SceneWithSpheres both = with_tissue_spheres(s, {{behind_mm, 3.9}, {polyp_mm, 1.5}});
   RenderOptions o = small_options(128, 128);
   o.shading = false;
   o.adaptive_refinement = false;
-  const FrameBuffers wall = render_frame_buffers(without, pose, o);
-  const FrameBuffers every = render_frame_buffers(with_polyp, pose, o);
-  o.adaptive_refinement = true;
-  const FrameBuffers adaptive = render_frame_buffers(with_polyp, pose, o);
-  // Polyp pixels: with a ray per pixel, nearer than the wall behind them by over 1 mm.
-  int64_t polyp = 0, kept = 0;
-  for (size_t p = 0; p < wall.depth_mm.size(); ++p) {
-    if (!(every.depth_mm[p] < wall.depth_mm[p] - 1)) continue;
-    ++polyp;
-    kept += adaptive.depth_mm[p] < wall.depth_mm[p] - 1;
-  }
-  ASSERT_GT(polyp, 15);  // the polyp is in view
-  EXPECT_GE(kept * 10, polyp * 9) << kept << " of " << polyp;
+  const FrameBuffers corner = render_frame_buffers(behind.scene(), pose, o);
+  const FrameBuffers cap = render_frame_buffers({s.scan, s.region, s.dfb_mm}, pose, o);
+  const size_t top_left = 64 + 128 * 56;
+  ASSERT_LT(corner.depth_mm[top_left], cap.depth_mm[top_left] * 0.9) << "the sphere behind covers the corner ray";
+  const PolypPixels n = polyp_pixels_kept(behind.scene(), both.scene(), pose);
+  ASSERT_GT(n.polyp, 15);
+  EXPECT_GE(n.kept * 10, n.polyp * 9) << n.kept << " of " << n.polyp;
 }
 
 // Mean absolute difference between horizontally neighbouring pixels (worst channel): how

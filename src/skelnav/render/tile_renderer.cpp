@@ -3,7 +3,8 @@
 //   1. a coarse grid, every 8th pixel in x and y, is traced;
 //   2. a cell whose corners agree has its centre traced; when the centre is what the corners
 //      predict, the cell is smooth and all its pixels are filled bilinearly; every other cell
-//      is split in four (its edge midpoints and centre traced), from side 8 to 4 to 2;
+//      is split in four (its centre traced, then its edge midpoints from a little before the
+//      nearest first contribution of corners and centre), from side 8 to 4 to 2;
 //   3. in the cells of side 2 left, a pixel between traced ones is filled with their mean
 //      where they agree and traced where they do not (from a little before their nearest
 //      first contribution).
@@ -138,13 +139,31 @@ void TileRenderer::render_adaptive(RenderStats& st) {
     for (const Cell& c : cells_)
       if (c.x1 - c.x0 == size && c.y1 - c.y0 == size && corners_agree(c)) request(c.x0 + size / 2, c.y0 + size / 2);
     trace(st);
+    // The cells left are split in four. Their centres first, from the bundle's start: in a
+    // cell whose corners disagreed, the centre is the probe for what lies nearer than them.
     split_.clear();
+    failing_.clear();
     for (const Cell& c : cells_) {
       if (try_fill(c, size)) continue;
+      failing_.push_back(c);
       const SplitPoints xs = split_points(c.x0, c.x1, size / 2), ys = split_points(c.y0, c.y1, size / 2);
+      if (xs.size() == 3 && ys.size() == 3 && !traced(xs[1], ys[1])) request(xs[1], ys[1]);
+    }
+    trace(st);
+    // Then the edge midpoints, from a little before the nearest first contribution of the
+    // corners and centre (as in fill_or_request: nothing lies nearer between them unless it
+    // is smaller than the probes' spacing). A cell at the tile's edge without a centre
+    // traces them from the bundle's start.
+    for (const Cell& c : failing_) {
+      const SplitPoints xs = split_points(c.x0, c.x1, size / 2), ys = split_points(c.y0, c.y1, size / 2);
+      float first = std::numeric_limits<float>::infinity();
+      if (xs.size() == 3 && ys.size() == 3) {
+        first = at(xs[1], ys[1]).first_contribution_mm;
+        for (const TilePixel* p : corners(c)) first = std::min(first, p->first_contribution_mm);
+      }
       for (const int y : ys)
         for (const int x : xs)
-          if (state(x, y) != State::traced && state(x, y) != State::requested) request(x, y);
+          if (state(x, y) != State::traced && state(x, y) != State::requested) request(x, y, first);
       for (size_t j = 0; j + 1 < ys.size(); ++j)
         for (size_t i = 0; i + 1 < xs.size(); ++i) split_.push_back({xs[i], ys[j], xs[i + 1], ys[j + 1]});
     }
@@ -235,9 +254,9 @@ void TileRenderer::fill_or_request(int lx, int ly, std::initializer_list<std::pa
       agree = similar(at(a->first, a->second), at(b->first, b->second));
   if (!agree) {
     // Traced from a little before the nearest of its neighbours' first contributions: one
-    // pixel from traced rays, nothing can lie nearer unless it is under a pixel wide. (Cells
-    // of 8 and 4 are not started so: their centres are the probes that find small features,
-    // e.g. a polyp between the corners.)
+    // pixel from traced rays, nothing can lie nearer unless it is under a pixel wide. (The
+    // centres of cells of 8 and 4 are not started so: they are the probes that find small
+    // features, e.g. a polyp between the corners.)
     float first = std::numeric_limits<float>::infinity();
     for (const auto& [ax, ay] : around) first = std::min(first, at(ax, ay).first_contribution_mm);
     request(lx, ly, first);

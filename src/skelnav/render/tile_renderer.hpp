@@ -74,7 +74,7 @@ class TileRenderer {
   RenderStats* stats_ = nullptr;  // the tile's counters (render())
   std::array<TilePixel, (kTile + 1) * (kTile + 1)> store_{};
   std::array<State, (kTile + 1) * (kTile + 1)> state_{};
-  std::vector<Cell> cells_, split_;
+  std::vector<Cell> cells_, split_, failing_;
   std::vector<std::pair<int, int>> pending_;
   std::vector<Vec3> dirs_;
   std::vector<int64_t> starts_;
