@@ -231,49 +231,50 @@ bool TileRenderer::try_fill(const Cell& c, int size) {
 void TileRenderer::fill_between_corners(const Cell& c) {
   const int a0 = c.x0, a1 = c.x1, b0 = c.y0, b1 = c.y1;
   const bool wide = a1 - a0 == 2, tall = b1 - b0 == 2;
+  const TilePixel *p00 = &at(a0, b0), *p10 = &at(a1, b0), *p01 = &at(a0, b1), *p11 = &at(a1, b1);
   if (wide) {
-    fill_or_request(a0 + 1, b0, {{a0, b0}, {a1, b0}});
-    fill_or_request(a0 + 1, b1, {{a0, b1}, {a1, b1}});
+    fill_or_request<2>(a0 + 1, b0, {p00, p10});
+    fill_or_request<2>(a0 + 1, b1, {p01, p11});
   }
   if (tall) {
-    fill_or_request(a0, b0 + 1, {{a0, b0}, {a0, b1}});
-    fill_or_request(a1, b0 + 1, {{a1, b0}, {a1, b1}});
+    fill_or_request<2>(a0, b0 + 1, {p00, p01});
+    fill_or_request<2>(a1, b0 + 1, {p10, p11});
   }
-  if (wide && tall) fill_or_request(a0 + 1, b0 + 1, {{a0, b0}, {a1, b0}, {a0, b1}, {a1, b1}});
+  if (wide && tall) fill_or_request<4>(a0 + 1, b0 + 1, {p00, p10, p01, p11});
 }
 
 // A pixel between traced ones: their mean where they agree pairwise, else traced. Decided once
 // (a pixel on an edge is seen from both sides); overrides a neighbouring smooth cell's fill.
-void TileRenderer::fill_or_request(int lx, int ly, std::initializer_list<std::pair<int, int>> around) {
+// (N is a template parameter so that the loops over the neighbours unroll.)
+template <size_t N>
+void TileRenderer::fill_or_request(int lx, int ly, const std::array<const TilePixel*, N>& around) {
+  static_assert(N == 2 || N == 4, "the rounded mean is a shift");
   if (lx >= w_ || ly >= h_) return;  // the next tile's pixel
   const State s = state(lx, ly);
   if (s == State::traced || s == State::requested || s == State::filled) return;
   bool agree = true;
-  for (auto a = around.begin(); agree && a != around.end(); ++a)
-    for (auto b = a + 1; agree && b != around.end(); ++b)
-      agree = similar(at(a->first, a->second), at(b->first, b->second));
+  for (size_t a = 0; a < N; ++a)
+    for (size_t b = a + 1; b < N; ++b) agree = agree && similar(*around[a], *around[b]);
   if (!agree) {
     // Traced from a little before the nearest of its neighbours' first contributions: one
     // pixel from traced rays, nothing can lie nearer unless it is under a pixel wide. (The
     // centres of cells of 8 and 4 are not started so: they are the probes that find small
     // features, e.g. a polyp between the corners.)
     float first = std::numeric_limits<float>::infinity();
-    for (const auto& [ax, ay] : around) first = std::min(first, at(ax, ay).first_contribution_mm);
+    for (const TilePixel* p : around) first = std::min(first, p->first_contribution_mm);
     request(lx, ly, first);
     return;
   }
   int sum[3] = {0, 0, 0};
   float depth = 0;
-  for (const auto& [ax, ay] : around) {
-    const TilePixel& p = at(ax, ay);
-    for (int ch = 0; ch < 3; ++ch) sum[ch] += p.rgb[ch];
-    depth += p.depth_mm;
+  for (const TilePixel* p : around) {
+    for (int ch = 0; ch < 3; ++ch) sum[ch] += p->rgb[ch];
+    depth += p->depth_mm;
   }
-  const int n = static_cast<int>(around.size());  // 2 or 4: the rounded mean by a shift
-  const int shift = n == 4 ? 2 : 1;
+  constexpr int shift = N == 4 ? 2 : 1;
   TilePixel& out = at(lx, ly);
-  for (int ch = 0; ch < 3; ++ch) out.rgb[ch] = static_cast<uint8_t>((sum[ch] + n / 2) >> shift);
-  out.depth_mm = depth / static_cast<float>(n);  // +inf when they all miss
+  for (int ch = 0; ch < 3; ++ch) out.rgb[ch] = static_cast<uint8_t>((sum[ch] + static_cast<int>(N) / 2) >> shift);
+  out.depth_mm = depth / static_cast<float>(N);  // +inf when they all miss
   state(lx, ly) = State::filled;
 }
 

@@ -53,7 +53,8 @@ class TileRenderer {
   void trace(RenderStats& st);  // traces the requested pixels into the store
   bool try_fill(const Cell& c, int size);  // fills a smooth cell of side `size`; false if it is not
   void fill_between_corners(const Cell& c);  // a cell of side <= 2
-  void fill_or_request(int lx, int ly, std::initializer_list<std::pair<int, int>> around);
+  template <size_t N>
+  void fill_or_request(int lx, int ly, const std::array<const TilePixel*, N>& around);
 
   TilePixel& at(int lx, int ly) { return store_[static_cast<size_t>(lx + (kTile + 1) * ly)]; }
   State& state(int lx, int ly) { return state_[static_cast<size_t>(lx + (kTile + 1) * ly)]; }
