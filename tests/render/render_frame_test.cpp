@@ -423,19 +423,21 @@ struct SceneWithSpheres {
   std::vector<float> dfb_mm;
   RenderScene scene() const { return {scan, region, dfb_mm}; }
 };
-SceneWithSpheres with_tissue_spheres(const test::TubeScene& s, const std::vector<std::pair<Vec3, double>>& spheres_mm) {
+SceneWithSpheres with_tissue_spheres(const test::TubeScene& s,
+                                     const std::vector<std::pair<Vec3, double>>& spheres_mm) {
   const Geometry& g = s.scan.geometry;
   MaskVolume air = s.region.to_scan_mask();
   ScalarVolume scan = s.scan;
   for (int64_t k = 0; k < g.dims[2]; ++k)
     for (int64_t j = 0; j < g.dims[1]; ++j)
-      for (int64_t i = 0; i < g.dims[0]; ++i)
+      for (int64_t i = 0; i < g.dims[0]; ++i) {
+        const Vec3 voxel_mm = g.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
         for (const auto& [centre_mm, radius_mm] : spheres_mm)
-          if (norm(g.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)}) - centre_mm) <=
-              radius_mm) {
+          if (norm(voxel_mm - centre_mm) <= radius_mm) {
             scan.at(i, j, k) = 40.0f;
             air.at(i, j, k) = 0;
           }
+      }
   Region region = Region::from_mask(air);
   std::vector<float> dfb = distance_from_boundary_mm(region);
   return {std::move(scan), std::move(region), std::move(dfb)};
@@ -482,9 +484,10 @@ TEST(RenderFrame, AdaptiveRefinementKeepsAPolypSmallerThanItsCells) {
 TEST(RenderFrame, AdaptiveRefinementKeepsAPolypInACellWhoseCornersDisagree) {
   // The polyp above, and a larger sphere behind it (38 mm ahead, 3.9 mm radius, up and to the
   // left) that covers the top-left corner ray of the polyp's cell (pixel 64, 56) but none of
-  // the polyp's pixels. The corners disagree (38 against 43 mm), so the cell is split at once,
-  // its split rays started near the corners' first contributions, beyond the polyp; the
-  // centres of the smaller cells are the probes that must still find it.
+  // the polyp's pixels. The corners disagree (38 against 43 mm), so no agreement test sends a
+  // probe: the split cell's centre, traced first and from the bundle's start, must find it.
+  // (With the split rays started near the corners alone, 38 mm less a margin, beyond the
+  // polyp, 11 of its 28 pixels were kept.)
   const auto s = test::make_tube_scene(60, 30, {1, 1, 1}, 12.0);
   const CameraPose pose = axis_pose(s, 15.0, 90.0);
   const Vec3 polyp_mm = pose.position_mm + Vec3{30, -1.875, 1.875};
