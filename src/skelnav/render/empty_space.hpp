@@ -40,8 +40,8 @@ namespace skelnav {
 
 struct EmptySpaceMap {
   // The grids are stored in bricks of 4 x 4 x 4 (one cache line of leap bytes, one 64-bit word
-  // of cell or neighbourhood bits), bricks x fastest, so the neighbours a ray or its neighbouring rays touch
-  // next are in memory already fetched. brick_dims = ceil(box_dims / 4).
+  // of cell or neighbourhood bits), bricks x fastest, so the neighbours a ray or its
+  // neighbouring rays touch next are in memory already fetched. brick_dims = ceil(box_dims / 4).
   Index3 box_min_ijk{0, 0, 0};  // scan index of box voxel (0, 0, 0)
   Index3 box_dims{0, 0, 0};
   Index3 brick_dims{0, 0, 0};

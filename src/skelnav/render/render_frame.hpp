@@ -33,11 +33,11 @@
 // 2 x 2 cell is filled from them where they agree, else traced.
 //
 // Threads: 64 x 64 pixel tiles in parallel (parallel_for); 8 x 8 bundles of rays share their
-// first leaps and their steps over the wall's transparent shell, and two rays are marched in turn. Every pixel depends only on rays of its own
-// tile (and fixed neighbours), never on scheduling, so the output is identical for any
-// ctx.threads. Cost: O(pixels * samples per ray); with leaping a ray in the lumen costs
-// O(log(distance) + wall samples). Memory: the image + depth (+ the EmptySpaceMap when the
-// scene brings none).
+// first leaps and their steps over the wall's transparent shell, and two rays are marched in
+// turn. Every pixel depends only on rays of its own tile (and fixed neighbours), never on
+// scheduling, so the output is identical for any ctx.threads. Cost: O(pixels * samples per
+// ray); with leaping a ray in the lumen costs O(log(distance) + wall samples). Memory: the
+// image + depth (+ the EmptySpaceMap when the scene brings none).
 
 #include <cstdint>
 #include <limits>
