@@ -366,30 +366,46 @@ TEST(RenderFrame, AdaptiveRefinementCoversEveryPixelOfAnySize) {
   }
 }
 
-TEST(RenderFrame, AdaptiveRefinementFillsAWallSeenAtASlantWithItsDepth) {
-  // Air before a plane wall that the camera sees at a slant (the wall's normal 45 degrees off
-  // the view: the depth triples across the frame). The HU rises linearly across the wall over 2 mm, which trilinear interpolation
-  // reproduces exactly, so the -650 HU surface is the plane itself. Depth along a plane changes
-  // strongly but smoothly over the frame; its inverse is linear in the screen, so the
-  // refinement must fill most of the frame, with the depth of a ray per pixel.
-  Geometry g;
-  g.dims = {128, 96, 64};
-  g.spacing_mm = {1, 1, 1};
+// A scan, its region (air) and the region's DFB.
+struct SceneVolumes {
+  ScalarVolume scan;
+  Region region;
+  std::vector<float> dfb_mm;
+  RenderScene scene() const { return {scan, region, dfb_mm}; }
+};
+
+// Air and tissue (40 HU) on either side of the surface where depth_mm(voxel position) = 0
+// (positive in the tissue). The HU rises linearly across it over 2 mm, which trilinear
+// interpolation reproduces exactly on a plane, so the -650 HU surface is the analytic one.
+template <class DepthIntoTissue>
+SceneVolumes air_and_tissue(const Geometry& g, DepthIntoTissue depth_mm) {
   ScalarVolume scan(g, 0.0f);
-  const Vec3 normal = normalized(Vec3{1, 1, 0});
-  const Vec3 on_plane{50, 48, 32};
   MaskVolume air(g, 0);
   for (int64_t k = 0; k < g.dims[2]; ++k)
     for (int64_t j = 0; j < g.dims[1]; ++j)
       for (int64_t i = 0; i < g.dims[0]; ++i) {
-        const double beyond_mm = dot(Vec3{static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)} - on_plane, normal);
-        const double hu = -1000.0 + 1040.0 * std::clamp(0.5 + beyond_mm / 2.0, 0.0, 1.0);
+        const double d = depth_mm(g.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)}));
+        const double hu = -1000.0 + 1040.0 * std::clamp(0.5 + d / 2.0, 0.0, 1.0);
         scan.at(i, j, k) = static_cast<float>(hu);
         air.at(i, j, k) = hu < -900 ? 1 : 0;
       }
-  const Region region = Region::from_mask(air);
-  const std::vector<float> dfb = distance_from_boundary_mm(region);
-  const RenderScene scene{scan, region, dfb};
+  Region region = Region::from_mask(air);
+  std::vector<float> dfb = distance_from_boundary_mm(region);
+  return {std::move(scan), std::move(region), std::move(dfb)};
+}
+
+TEST(RenderFrame, AdaptiveRefinementFillsAWallSeenAtASlantWithItsDepth) {
+  // Air before a plane wall that the camera sees at a slant (the wall's normal 45 degrees off
+  // the view: the depth triples across the frame). Depth along a plane changes strongly but
+  // smoothly over the frame; its inverse is linear in the screen, so the refinement must fill
+  // most of the frame, with the depth of a ray per pixel.
+  Geometry g;
+  g.dims = {128, 96, 64};
+  g.spacing_mm = {1, 1, 1};
+  const Vec3 normal = normalized(Vec3{1, 1, 0});
+  const Vec3 on_plane{50, 48, 32};
+  const SceneVolumes volumes = air_and_tissue(g, [&](const Vec3& p_mm) { return dot(p_mm - on_plane, normal); });
+  const RenderScene scene = volumes.scene();
   CameraPose pose;
   pose.position_mm = {10, 70, 32};
   pose.view = {1, 0, 0};
@@ -416,14 +432,45 @@ TEST(RenderFrame, AdaptiveRefinementFillsAWallSeenAtASlantWithItsDepth) {
   EXPECT_LT(adaptive.stats.rays * 100, every.stats.rays * 15) << "traced " << adaptive.stats.rays;
 }
 
+TEST(RenderFrame, AdaptiveRefinementFillsASteepSmoothShadingFromFewRays) {
+  // A tissue sphere (20 mm radius) seen from 40 mm: it fills the view, and the headlight's
+  // shading falls from full at its centre to the ambient light at its rim, by more than the
+  // corners' colour tolerance per cell but linearly at the cells' scale. The cells on it are
+  // filled once their centres and edge midpoints confirm the corners' prediction (otherwise
+  // they would be split down to single pixels), and the frame stays that of a ray per pixel.
+  Geometry g;
+  g.dims = {96, 96, 96};
+  g.spacing_mm = {1, 1, 1};
+  const Vec3 centre_mm{56, 48, 48};
+  const SceneVolumes volumes = air_and_tissue(g, [&](const Vec3& p_mm) { return 20.0 - norm(p_mm - centre_mm); });
+  const RenderScene scene = volumes.scene();
+  CameraPose pose;
+  pose.position_mm = centre_mm - Vec3{40, 0, 0};
+  pose.view = {1, 0, 0};
+  pose.up = {0, 0, 1};
+  pose.fov_deg = 40;  // the frame's corners 27 degrees off the view, the rim 30
+  RenderOptions o = small_options(128, 128);
+  const FrameBuffers adaptive = render_frame_buffers(scene, pose, o);
+  o.adaptive_refinement = false;
+  const FrameBuffers every = render_frame_buffers(scene, pose, o);
+  double sum = 0;
+  int worst = 0;
+  for (size_t p = 0; p < every.depth_mm.size(); ++p) {
+    ASSERT_TRUE(std::isfinite(every.depth_mm[p]));  // the sphere fills the view
+    int pixel_worst = 0;
+    for (int c = 0; c < 3; ++c)
+      pixel_worst = std::max(pixel_worst, std::abs(adaptive.image.rgba[4 * p + c] - every.image.rgba[4 * p + c]));
+    sum += pixel_worst;
+    worst = std::max(worst, pixel_worst);
+  }
+  EXPECT_LT(sum / static_cast<double>(every.depth_mm.size()), 1.0) << "mean worst-channel difference";
+  EXPECT_LE(worst, 8);
+  // (11.6% traced, 0.58 levels mean, at most 3; 23.5% traced when every such cell was split.)
+  EXPECT_LT(adaptive.stats.rays * 100, every.stats.rays * 16) << "traced " << adaptive.stats.rays;
+}
+
 // Tissue spheres (40 HU, out of the region) in the tube scene, whose region and DFB follow.
-struct SceneWithSpheres {
-  ScalarVolume scan;
-  Region region;
-  std::vector<float> dfb_mm;
-  RenderScene scene() const { return {scan, region, dfb_mm}; }
-};
-SceneWithSpheres with_tissue_spheres(const test::TubeScene& s,
+SceneVolumes with_tissue_spheres(const test::TubeScene& s,
                                      const std::vector<std::pair<Vec3, double>>& spheres_mm) {
   const Geometry& g = s.scan.geometry;
   MaskVolume air = s.region.to_scan_mask();
@@ -475,7 +522,7 @@ TEST(RenderFrame, AdaptiveRefinementKeepsAPolypSmallerThanItsCells) {
   const auto s = test::make_tube_scene(60, 30, {1, 1, 1}, 12.0);
   const CameraPose pose = axis_pose(s, 15.0, 90.0);
   const Vec3 polyp_mm = pose.position_mm + Vec3{30, -1.875, 1.875};  // screen right is -y, up +z
-  const SceneWithSpheres with_polyp = with_tissue_spheres(s, {{polyp_mm, 1.5}});
+  const SceneVolumes with_polyp = with_tissue_spheres(s, {{polyp_mm, 1.5}});
   const PolypPixels n = polyp_pixels_kept({s.scan, s.region, s.dfb_mm}, with_polyp.scene(), pose);
   ASSERT_GT(n.polyp, 15);  // the polyp is in view
   EXPECT_GE(n.kept * 10, n.polyp * 9) << n.kept << " of " << n.polyp;
@@ -492,8 +539,8 @@ TEST(RenderFrame, AdaptiveRefinementKeepsAPolypInACellWhoseCornersDisagree) {
   const CameraPose pose = axis_pose(s, 15.0, 90.0);
   const Vec3 polyp_mm = pose.position_mm + Vec3{30, -1.875, 1.875};
   const Vec3 behind_mm = pose.position_mm + Vec3{38, 2.375, 7.125};  // pixel 60, 52 at 38 mm
-  const SceneWithSpheres behind = with_tissue_spheres(s, {{behind_mm, 3.9}});
-  const SceneWithSpheres both = with_tissue_spheres(s, {{behind_mm, 3.9}, {polyp_mm, 1.5}});
+  const SceneVolumes behind = with_tissue_spheres(s, {{behind_mm, 3.9}});
+  const SceneVolumes both = with_tissue_spheres(s, {{behind_mm, 3.9}, {polyp_mm, 1.5}});
   RenderOptions o = small_options(128, 128);
   o.shading = false;
   o.adaptive_refinement = false;

@@ -4,7 +4,10 @@
 //   2. a cell whose corners agree has its centre traced; when the centre is what the corners
 //      predict, the cell is smooth and all its pixels are filled bilinearly; every other cell
 //      is split in four (its centre traced, then its edge midpoints from a little before the
-//      nearest first contribution of corners and centre), from side 8 to 4 to 2;
+//      nearest first contribution of corners and centre), from side 8 to 4 to 2, except a cell
+//      on one smooth gradient (all its rays hit; its colour changes too fast for the corners
+//      to agree) whose centre and edge midpoints are all what its corners predict: its four
+//      quarters are filled bilinearly from those nine rays;
 //   3. in the cells of side 2 left, a pixel between traced ones is filled with their mean
 //      where they agree and traced where they do not (from a little before their nearest
 //      first contribution).
@@ -35,6 +38,12 @@ constexpr float kDepthTolerance = 0.10f;
 // over the screen on a plane): the corners predict its pixels.
 constexpr float kCentreColourTolerance = 4.0f;
 constexpr float kCentreDepthTolerance = 0.02f;
+// A cell whose corners differ by up to this many levels per channel may be on one smooth
+// gradient (the shading across a wall seen at a slant changes by more than kColourTolerance
+// per cell, the more so the smaller the frame). Its five midpoint rays must confirm it. (At 48
+// the chest CT's benchmark frame at 512x512 had 5 pixels more than 16 levels from a ray per
+// pixel, at 32 none.)
+constexpr int kGradientColourTolerance = 32;
 
 uint8_t to_byte(double v) { return static_cast<uint8_t>(std::clamp(v * 255.0 + 0.5, 0.0, 255.0)); }
 
@@ -164,10 +173,22 @@ void TileRenderer::render_adaptive(RenderStats& st) {
       for (const int y : ys)
         for (const int x : xs)
           if (state(x, y) != State::traced && state(x, y) != State::requested) request(x, y, first);
-      for (size_t j = 0; j + 1 < ys.size(); ++j)
-        for (size_t i = 0; i + 1 < xs.size(); ++i) split_.push_back({xs[i], ys[j], xs[i + 1], ys[j + 1]});
     }
     trace(st);
+    // A cell on one smooth gradient has its quarters filled; the others are split.
+    for (const Cell& c : failing_) {
+      const SplitPoints xs = split_points(c.x0, c.x1, size / 2), ys = split_points(c.y0, c.y1, size / 2);
+      const bool gradient = on_one_gradient(c, size);
+      for (size_t j = 0; j + 1 < ys.size(); ++j)
+        for (size_t i = 0; i + 1 < xs.size(); ++i) {
+          const Cell quarter{xs[i], ys[j], xs[i + 1], ys[j + 1]};
+          if (gradient) {
+            fill_bilinear(quarter, size / 2);
+          } else {
+            split_.push_back(quarter);
+          }
+        }
+    }
     cells_.swap(split_);
   }
   // Cells of side 2 or less: the pixels between their corners.
@@ -191,6 +212,53 @@ bool TileRenderer::try_fill(const Cell& c, int size) {
     const float mean = 0.25f * (1 / k[0]->depth_mm + 1 / k[1]->depth_mm + 1 / k[2]->depth_mm + 1 / k[3]->depth_mm);
     if (std::abs(1 / centre.depth_mm - mean) > kCentreDepthTolerance * mean) return false;
   }
+  fill_bilinear(c, size);
+  return true;
+}
+
+bool TileRenderer::on_one_gradient(const Cell& c, int size) {
+  if (c.x1 - c.x0 != size || c.y1 - c.y0 != size) return false;
+  const auto k = corners(c);
+  for (const TilePixel* p : k)
+    if (!std::isfinite(p->depth_mm)) return false;
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b)
+      for (int ch = 0; ch < 3; ++ch)
+        if (std::abs(static_cast<int>(k[a]->rgb[ch]) - static_cast<int>(k[b]->rgb[ch])) > kGradientColourTolerance)
+          return false;
+  // Each midpoint within the centre's tolerances of the mean of the corners around it: its
+  // colour of their colours, its inverse depth of their inverse depths (linear on a plane, so
+  // a wall seen at a slant passes, a silhouette between two surfaces does not).
+  const int h = size / 2;
+  struct Midpoint {
+    int x, y;
+    std::array<int, 4> around;  // indices into k (a side's two corners twice)
+  };
+  const Midpoint midpoints[5] = {{c.x0 + h, c.y0 + h, {0, 1, 2, 3}},
+                                 {c.x0 + h, c.y0, {0, 1, 0, 1}},
+                                 {c.x0 + h, c.y1, {2, 3, 2, 3}},
+                                 {c.x0, c.y0 + h, {0, 2, 0, 2}},
+                                 {c.x1, c.y0 + h, {1, 3, 1, 3}}};
+  for (const Midpoint& m : midpoints) {
+    if (!traced(m.x, m.y)) return false;
+    const TilePixel& p = at(m.x, m.y);
+    if (!std::isfinite(p.depth_mm)) return false;
+    for (int ch = 0; ch < 3; ++ch) {
+      int sum = 0;
+      for (const int a : m.around) sum += k[static_cast<size_t>(a)]->rgb[ch];
+      if (std::abs(static_cast<float>(p.rgb[ch]) - 0.25f * static_cast<float>(sum)) > kCentreColourTolerance) return false;
+    }
+    float inverse_sum = 0;
+    for (const int a : m.around) inverse_sum += 1 / k[static_cast<size_t>(a)]->depth_mm;
+    const float mean = 0.25f * inverse_sum;
+    if (std::abs(1 / p.depth_mm - mean) > kCentreDepthTolerance * mean) return false;
+  }
+  return true;
+}
+
+void TileRenderer::fill_bilinear(const Cell& c, int size) {
+  const auto k = corners(c);
+  const bool finite = std::isfinite(k[0]->depth_mm);  // the callers' corners all hit or all miss
   // Bilinear from the corners in integer weights (u, v in 1/size steps; size * size is a power
   // of two, so the rounding division is a shift), depth through its inverse; traced pixels stay.
   const int sum = size * size, shift = std::countr_zero(static_cast<unsigned>(sum));
@@ -225,7 +293,6 @@ bool TileRenderer::try_fill(const Cell& c, int size) {
       for (int ch = 0; ch < 3; ++ch) numerator[ch] += per_pixel[ch];
     }
   }
-  return true;
 }
 
 void TileRenderer::fill_between_corners(const Cell& c) {

@@ -52,6 +52,10 @@ class TileRenderer {
   void request(int lx, int ly, float neighbours_first_mm = std::numeric_limits<float>::infinity());
   void trace(RenderStats& st);  // traces the requested pixels into the store
   bool try_fill(const Cell& c, int size);  // fills a smooth cell of side `size`; false if it is not
+  /// Whether split cell c of side `size`, its centre and edge midpoints traced, lies on one
+  /// smooth gradient: every ray hits, and each midpoint is what the corners predict.
+  bool on_one_gradient(const Cell& c, int size);
+  void fill_bilinear(const Cell& c, int size);  // the untraced pixels of c from its corners
   void fill_between_corners(const Cell& c);  // a cell of side <= 2
   template <size_t N>
   void fill_or_request(int lx, int ly, const std::array<const TilePixel*, N>& around);
