@@ -10,7 +10,9 @@
 //      quarters are filled bilinearly from those nine rays;
 //   3. in the cells of side 2 left, a pixel between traced ones is filled with their mean
 //      where they agree and traced where they do not (from a little before their nearest
-//      first contribution).
+//      first contribution); a cell whose corners all hit, and differ by a few levels too many,
+//      has its centre traced first, and where it is what they predict, its edge midpoints are
+//      filled.
 // "Agree": colours within kColourTolerance levels per channel and depths within
 // kDepthTolerance of the nearer (or all rays miss). Smooth wall passes; silhouettes, fold
 // edges, highlights and the depth jumps that hide overlays are traced.
@@ -44,6 +46,9 @@ constexpr float kCentreDepthTolerance = 0.02f;
 // the chest CT's benchmark frame at 512x512 had 5 pixels more than 16 levels from a ray per
 // pixel, at 32 none.)
 constexpr int kGradientColourTolerance = 32;
+// The same for a cell of side 2, confirmed by its centre alone. (At 24 and 32 levels the colon's
+// benchmark frame at 256x256 had 7 and 9 more pixels off by more than 16 levels, at 16 one.)
+constexpr int kFinestGradientColourTolerance = 16;
 
 uint8_t to_byte(double v) { return static_cast<uint8_t>(std::clamp(v * 255.0 + 0.5, 0.0, 255.0)); }
 
@@ -53,6 +58,22 @@ bool similar(const TilePixel& p, const TilePixel& q) {
   const bool pf = std::isfinite(p.depth_mm), qf = std::isfinite(q.depth_mm);
   if (pf != qf) return false;
   return !pf || std::abs(p.depth_mm - q.depth_mm) <= kDepthTolerance * std::min(p.depth_mm, q.depth_mm);
+}
+
+// Whether traced pixel p is what the four pixels around it predict: its colour within
+// kCentreColourTolerance levels of their mean per channel and, when it hits, its inverse depth
+// within kCentreDepthTolerance of their mean inverse depth (bilinear over the screen on a plane).
+bool as_predicted(const TilePixel& p, const std::array<const TilePixel*, 4>& around) {
+  for (int ch = 0; ch < 3; ++ch) {
+    int sum = 0;
+    for (const TilePixel* q : around) sum += q->rgb[ch];
+    if (std::abs(static_cast<float>(p.rgb[ch]) - 0.25f * static_cast<float>(sum)) > kCentreColourTolerance) return false;
+  }
+  if (!std::isfinite(p.depth_mm)) return true;
+  float inverse_sum = 0;
+  for (const TilePixel* q : around) inverse_sum += 1 / q->depth_mm;
+  const float mean = 0.25f * inverse_sum;
+  return std::abs(1 / p.depth_mm - mean) <= kCentreDepthTolerance * mean;
 }
 
 // Where a cell side [lo, hi] splits into sides of at most `half`: its ends and, when longer,
@@ -191,7 +212,11 @@ void TileRenderer::render_adaptive(RenderStats& st) {
     }
     cells_.swap(split_);
   }
-  // Cells of side 2 or less: the pixels between their corners.
+  // Cells of side 2 or less: the pixels between their corners, the centres of those on a
+  // gradient first.
+  for (const Cell& c : cells_)
+    if (on_a_fine_gradient(c)) request(c.x0 + 1, c.y0 + 1, nearest_first_contribution_mm(c));
+  trace(st);
   for (const Cell& c : cells_) fill_between_corners(c);
   trace(st);
 }
@@ -202,16 +227,8 @@ bool TileRenderer::try_fill(const Cell& c, int size) {
   const auto k = corners(c);
   const TilePixel& centre = at(mx, my);
   for (const TilePixel* p : k)
-    if (!similar(centre, *p)) return false;
-  for (int ch = 0; ch < 3; ++ch) {
-    const float mean = 0.25f * static_cast<float>(k[0]->rgb[ch] + k[1]->rgb[ch] + k[2]->rgb[ch] + k[3]->rgb[ch]);
-    if (std::abs(static_cast<float>(centre.rgb[ch]) - mean) > kCentreColourTolerance) return false;
-  }
-  const bool finite = std::isfinite(centre.depth_mm);  // similar(): all four alike
-  if (finite) {
-    const float mean = 0.25f * (1 / k[0]->depth_mm + 1 / k[1]->depth_mm + 1 / k[2]->depth_mm + 1 / k[3]->depth_mm);
-    if (std::abs(1 / centre.depth_mm - mean) > kCentreDepthTolerance * mean) return false;
-  }
+    if (!similar(centre, *p)) return false;  // (so all five hit or all miss)
+  if (!as_predicted(centre, k)) return false;
   fill_bilinear(c, size);
   return true;
 }
@@ -226,32 +243,21 @@ bool TileRenderer::on_one_gradient(const Cell& c, int size) {
       for (int ch = 0; ch < 3; ++ch)
         if (std::abs(static_cast<int>(k[a]->rgb[ch]) - static_cast<int>(k[b]->rgb[ch])) > kGradientColourTolerance)
           return false;
-  // Each midpoint within the centre's tolerances of the mean of the corners around it: its
-  // colour of their colours, its inverse depth of their inverse depths (linear on a plane, so
-  // a wall seen at a slant passes, a silhouette between two surfaces does not).
+  // Each midpoint as the corners around it predict (inverse depth is linear on a plane, so a
+  // wall seen at a slant passes, a silhouette between two surfaces does not).
   const int h = size / 2;
   struct Midpoint {
     int x, y;
-    std::array<int, 4> around;  // indices into k (a side's two corners twice)
+    std::array<const TilePixel*, 4> around;  // a side's two corners twice, or all four
   };
-  const Midpoint midpoints[5] = {{c.x0 + h, c.y0 + h, {0, 1, 2, 3}},
-                                 {c.x0 + h, c.y0, {0, 1, 0, 1}},
-                                 {c.x0 + h, c.y1, {2, 3, 2, 3}},
-                                 {c.x0, c.y0 + h, {0, 2, 0, 2}},
-                                 {c.x1, c.y0 + h, {1, 3, 1, 3}}};
+  const Midpoint midpoints[5] = {{c.x0 + h, c.y0 + h, k},
+                                 {c.x0 + h, c.y0, {k[0], k[1], k[0], k[1]}},
+                                 {c.x0 + h, c.y1, {k[2], k[3], k[2], k[3]}},
+                                 {c.x0, c.y0 + h, {k[0], k[2], k[0], k[2]}},
+                                 {c.x1, c.y0 + h, {k[1], k[3], k[1], k[3]}}};
   for (const Midpoint& m : midpoints) {
-    if (!traced(m.x, m.y)) return false;
-    const TilePixel& p = at(m.x, m.y);
-    if (!std::isfinite(p.depth_mm)) return false;
-    for (int ch = 0; ch < 3; ++ch) {
-      int sum = 0;
-      for (const int a : m.around) sum += k[static_cast<size_t>(a)]->rgb[ch];
-      if (std::abs(static_cast<float>(p.rgb[ch]) - 0.25f * static_cast<float>(sum)) > kCentreColourTolerance) return false;
-    }
-    float inverse_sum = 0;
-    for (const int a : m.around) inverse_sum += 1 / k[static_cast<size_t>(a)]->depth_mm;
-    const float mean = 0.25f * inverse_sum;
-    if (std::abs(1 / p.depth_mm - mean) > kCentreDepthTolerance * mean) return false;
+    if (!traced(m.x, m.y) || !std::isfinite(at(m.x, m.y).depth_mm)) return false;
+    if (!as_predicted(at(m.x, m.y), m.around)) return false;
   }
   return true;
 }
@@ -295,26 +301,62 @@ void TileRenderer::fill_bilinear(const Cell& c, int size) {
   }
 }
 
+float TileRenderer::nearest_first_contribution_mm(const Cell& c) {
+  float first = std::numeric_limits<float>::infinity();
+  for (const TilePixel* p : corners(c)) first = std::min(first, p->first_contribution_mm);
+  return first;
+}
+
+bool TileRenderer::on_a_fine_gradient(const Cell& c) {
+  if (c.x1 - c.x0 != 2 || c.y1 - c.y0 != 2) return false;
+  const auto k = corners(c);
+  for (const TilePixel* p : k)
+    if (!std::isfinite(p->depth_mm)) return false;
+  bool agree = true;
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b) {
+      agree = agree && similar(*k[a], *k[b]);
+      for (int ch = 0; ch < 3; ++ch)
+        if (std::abs(static_cast<int>(k[a]->rgb[ch]) - static_cast<int>(k[b]->rgb[ch])) > kFinestGradientColourTolerance)
+          return false;
+    }
+  return !agree;  // (corners that agree fill the cell anyway)
+}
+
+bool TileRenderer::centre_as_predicted(const Cell& c) {
+  const int mx = c.x0 + 1, my = c.y0 + 1;
+  if (c.x1 - c.x0 != 2 || c.y1 - c.y0 != 2 || !traced(mx, my)) return false;
+  const auto k = corners(c);
+  const TilePixel& centre = at(mx, my);
+  if (!std::isfinite(centre.depth_mm)) return false;
+  for (const TilePixel* p : k)
+    if (!std::isfinite(p->depth_mm)) return false;
+  return as_predicted(centre, k);
+}
+
 void TileRenderer::fill_between_corners(const Cell& c) {
   const int a0 = c.x0, a1 = c.x1, b0 = c.y0, b1 = c.y1;
   const bool wide = a1 - a0 == 2, tall = b1 - b0 == 2;
   const TilePixel *p00 = &at(a0, b0), *p10 = &at(a1, b0), *p01 = &at(a0, b1), *p11 = &at(a1, b1);
+  // A traced centre that the corners predict: the cell is one gradient, its edges are filled.
+  const bool linear = centre_as_predicted(c);
   if (wide) {
-    fill_or_request<2>(a0 + 1, b0, {p00, p10});
-    fill_or_request<2>(a0 + 1, b1, {p01, p11});
+    fill_or_request<2>(a0 + 1, b0, {p00, p10}, linear);
+    fill_or_request<2>(a0 + 1, b1, {p01, p11}, linear);
   }
   if (tall) {
-    fill_or_request<2>(a0, b0 + 1, {p00, p01});
-    fill_or_request<2>(a1, b0 + 1, {p10, p11});
+    fill_or_request<2>(a0, b0 + 1, {p00, p01}, linear);
+    fill_or_request<2>(a1, b0 + 1, {p10, p11}, linear);
   }
   if (wide && tall) fill_or_request<4>(a0 + 1, b0 + 1, {p00, p10, p01, p11});
 }
 
-// A pixel between traced ones: their mean where they agree pairwise, else traced. Decided once
-// (a pixel on an edge is seen from both sides); overrides a neighbouring smooth cell's fill.
+// A pixel between traced ones: their mean where they agree pairwise (or are known to lie on one
+// gradient), else traced. Decided once (a pixel on an edge is seen from both sides); overrides a
+// neighbouring smooth cell's fill.
 // (N is a template parameter so that the loops over the neighbours unroll.)
 template <size_t N>
-void TileRenderer::fill_or_request(int lx, int ly, const std::array<const TilePixel*, N>& around) {
+void TileRenderer::fill_or_request(int lx, int ly, const std::array<const TilePixel*, N>& around, bool linear) {
   static_assert(N == 2 || N == 4, "the rounded mean is a shift");
   if (lx >= w_ || ly >= h_) return;  // the next tile's pixel
   const State s = state(lx, ly);
@@ -322,7 +364,7 @@ void TileRenderer::fill_or_request(int lx, int ly, const std::array<const TilePi
   bool agree = true;
   for (size_t a = 0; a < N; ++a)
     for (size_t b = a + 1; b < N; ++b) agree = agree && similar(*around[a], *around[b]);
-  if (!agree) {
+  if (!agree && !linear) {
     // Traced from a little before the nearest of its neighbours' first contributions: one
     // pixel from traced rays, nothing can lie nearer unless it is under a pixel wide. (The
     // centres of cells of 8 and 4 are not started so: they are the probes that find small
