@@ -10,9 +10,7 @@
 //      quarters are filled bilinearly from those nine rays;
 //   3. in the cells of side 2 left, a pixel between traced ones is filled with their mean
 //      where they agree and traced where they do not (from a little before their nearest
-//      first contribution); a cell whose corners all hit, and differ by a few levels too many,
-//      has its centre traced first, and where it is what they predict, its edge midpoints are
-//      filled.
+//      first contribution).
 // "Agree": colours within kColourTolerance levels per channel and depths within
 // kDepthTolerance of the nearer (or all rays miss). Smooth wall passes; silhouettes, fold
 // edges, highlights and the depth jumps that hide overlays are traced.
@@ -46,9 +44,6 @@ constexpr float kCentreDepthTolerance = 0.02f;
 // the chest CT's benchmark frame at 512x512 had 5 pixels more than 16 levels from a ray per
 // pixel, at 32 none.)
 constexpr int kGradientColourTolerance = 32;
-// The same for a cell of side 2, confirmed by its centre alone. (At 24 and 32 levels the colon's
-// benchmark frame at 256x256 had 7 and 9 more pixels off by more than 16 levels, at 16 one.)
-constexpr int kFinestGradientColourTolerance = 16;
 
 uint8_t to_byte(double v) { return static_cast<uint8_t>(std::clamp(v * 255.0 + 0.5, 0.0, 255.0)); }
 
@@ -212,11 +207,7 @@ void TileRenderer::render_adaptive(RenderStats& st) {
     }
     cells_.swap(split_);
   }
-  // Cells of side 2 or less: the pixels between their corners, the centres of those on a
-  // gradient first.
-  for (const Cell& c : cells_)
-    if (on_a_fine_gradient(c)) request(c.x0 + 1, c.y0 + 1, nearest_first_contribution_mm(c));
-  trace(st);
+  // Cells of side 2 or less: the pixels between their corners.
   for (const Cell& c : cells_) fill_between_corners(c);
   trace(st);
 }
@@ -301,62 +292,26 @@ void TileRenderer::fill_bilinear(const Cell& c, int size) {
   }
 }
 
-float TileRenderer::nearest_first_contribution_mm(const Cell& c) {
-  float first = std::numeric_limits<float>::infinity();
-  for (const TilePixel* p : corners(c)) first = std::min(first, p->first_contribution_mm);
-  return first;
-}
-
-bool TileRenderer::on_a_fine_gradient(const Cell& c) {
-  if (c.x1 - c.x0 != 2 || c.y1 - c.y0 != 2) return false;
-  const auto k = corners(c);
-  for (const TilePixel* p : k)
-    if (!std::isfinite(p->depth_mm)) return false;
-  bool agree = true;
-  for (int a = 0; a < 4; ++a)
-    for (int b = a + 1; b < 4; ++b) {
-      agree = agree && similar(*k[a], *k[b]);
-      for (int ch = 0; ch < 3; ++ch)
-        if (std::abs(static_cast<int>(k[a]->rgb[ch]) - static_cast<int>(k[b]->rgb[ch])) > kFinestGradientColourTolerance)
-          return false;
-    }
-  return !agree;  // (corners that agree fill the cell anyway)
-}
-
-bool TileRenderer::centre_as_predicted(const Cell& c) {
-  const int mx = c.x0 + 1, my = c.y0 + 1;
-  if (c.x1 - c.x0 != 2 || c.y1 - c.y0 != 2 || !traced(mx, my)) return false;
-  const auto k = corners(c);
-  const TilePixel& centre = at(mx, my);
-  if (!std::isfinite(centre.depth_mm)) return false;
-  for (const TilePixel* p : k)
-    if (!std::isfinite(p->depth_mm)) return false;
-  return as_predicted(centre, k);
-}
-
 void TileRenderer::fill_between_corners(const Cell& c) {
   const int a0 = c.x0, a1 = c.x1, b0 = c.y0, b1 = c.y1;
   const bool wide = a1 - a0 == 2, tall = b1 - b0 == 2;
   const TilePixel *p00 = &at(a0, b0), *p10 = &at(a1, b0), *p01 = &at(a0, b1), *p11 = &at(a1, b1);
-  // A traced centre that the corners predict: the cell is one gradient, its edges are filled.
-  const bool linear = centre_as_predicted(c);
   if (wide) {
-    fill_or_request<2>(a0 + 1, b0, {p00, p10}, linear);
-    fill_or_request<2>(a0 + 1, b1, {p01, p11}, linear);
+    fill_or_request<2>(a0 + 1, b0, {p00, p10});
+    fill_or_request<2>(a0 + 1, b1, {p01, p11});
   }
   if (tall) {
-    fill_or_request<2>(a0, b0 + 1, {p00, p01}, linear);
-    fill_or_request<2>(a1, b0 + 1, {p10, p11}, linear);
+    fill_or_request<2>(a0, b0 + 1, {p00, p01});
+    fill_or_request<2>(a1, b0 + 1, {p10, p11});
   }
   if (wide && tall) fill_or_request<4>(a0 + 1, b0 + 1, {p00, p10, p01, p11});
 }
 
-// A pixel between traced ones: their mean where they agree pairwise (or are known to lie on one
-// gradient), else traced. Decided once (a pixel on an edge is seen from both sides); overrides a
-// neighbouring smooth cell's fill.
+// A pixel between traced ones: their mean where they agree pairwise, else traced. Decided once
+// (a pixel on an edge is seen from both sides); overrides a neighbouring smooth cell's fill.
 // (N is a template parameter so that the loops over the neighbours unroll.)
 template <size_t N>
-void TileRenderer::fill_or_request(int lx, int ly, const std::array<const TilePixel*, N>& around, bool linear) {
+void TileRenderer::fill_or_request(int lx, int ly, const std::array<const TilePixel*, N>& around) {
   static_assert(N == 2 || N == 4, "the rounded mean is a shift");
   if (lx >= w_ || ly >= h_) return;  // the next tile's pixel
   const State s = state(lx, ly);
@@ -364,7 +319,7 @@ void TileRenderer::fill_or_request(int lx, int ly, const std::array<const TilePi
   bool agree = true;
   for (size_t a = 0; a < N; ++a)
     for (size_t b = a + 1; b < N; ++b) agree = agree && similar(*around[a], *around[b]);
-  if (!agree && !linear) {
+  if (!agree) {
     // Traced from a little before the nearest of its neighbours' first contributions: one
     // pixel from traced rays, nothing can lie nearer unless it is under a pixel wide. (The
     // centres of cells of 8 and 4 are not started so: they are the probes that find small

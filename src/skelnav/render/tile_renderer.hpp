@@ -57,15 +57,8 @@ class TileRenderer {
   bool on_one_gradient(const Cell& c, int size);
   void fill_bilinear(const Cell& c, int size);  // the untraced pixels of c from its corners
   void fill_between_corners(const Cell& c);  // a cell of side <= 2
-  float nearest_first_contribution_mm(const Cell& c);  // of its corners
-  /// Whether cell c of side 2 may lie on one gradient: its corners all hit, do not agree,
-  /// and differ by at most kFinestGradientColourTolerance levels.
-  bool on_a_fine_gradient(const Cell& c);
-  /// Whether cell c of side 2 has its centre traced, within the centre's tolerances of what
-  /// its corners predict.
-  bool centre_as_predicted(const Cell& c);
   template <size_t N>
-  void fill_or_request(int lx, int ly, const std::array<const TilePixel*, N>& around, bool linear = false);
+  void fill_or_request(int lx, int ly, const std::array<const TilePixel*, N>& around);
 
   TilePixel& at(int lx, int ly) { return store_[static_cast<size_t>(lx + (kTile + 1) * ly)]; }
   State& state(int lx, int ly) { return state_[static_cast<size_t>(lx + (kTile + 1) * ly)]; }
