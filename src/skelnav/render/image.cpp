@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/parallel.hpp"
 #include "skelnav/io/png_io.hpp"
 
 namespace skelnav {
@@ -155,29 +156,41 @@ void draw_text(Image& image, int x, int y, std::string_view text, Rgba8 colour, 
 
 // ---- 3. Resampling and PNG ---------------------------------------------------------------
 
-Image resize_bilinear(const Image& image, int width, int height) {
+Image resize_bilinear(const Image& image, int width, int height, const RunContext& ctx) {
   Image out(width, height);
   if (image.width == 0 || image.height == 0) return out;
-  const double sx = static_cast<double>(image.width) / width, sy = static_cast<double>(image.height) / height;
-  for (int y = 0; y < height; ++y) {
-    const double fy = std::clamp((y + 0.5) * sy - 0.5, 0.0, image.height - 1.0);
-    const int y0 = static_cast<int>(fy), y1 = std::min(y0 + 1, image.height - 1);
-    const double ty = fy - y0;
-    for (int x = 0; x < width; ++x) {
-      const double fx = std::clamp((x + 0.5) * sx - 0.5, 0.0, image.width - 1.0);
-      const int x0 = static_cast<int>(fx), x1 = std::min(x0 + 1, image.width - 1);
-      const double tx = fx - x0;
-      const uint8_t* p00 = &image.rgba[4 * (static_cast<size_t>(x0) + static_cast<size_t>(image.width) * y0)];
-      const uint8_t* p10 = &image.rgba[4 * (static_cast<size_t>(x1) + static_cast<size_t>(image.width) * y0)];
-      const uint8_t* p01 = &image.rgba[4 * (static_cast<size_t>(x0) + static_cast<size_t>(image.width) * y1)];
-      const uint8_t* p11 = &image.rgba[4 * (static_cast<size_t>(x1) + static_cast<size_t>(image.width) * y1)];
-      uint8_t* q = &out.rgba[4 * (static_cast<size_t>(x) + static_cast<size_t>(width) * y)];
+  // Where each output pixel centre falls in the source, one axis at a time (the interactive
+  // frame is upscaled every frame: no clamping or division per pixel).
+  struct Tap {
+    int lo, hi;
+    double t;
+  };
+  auto taps = [](int out_size, int in_size) {
+    std::vector<Tap> v(static_cast<size_t>(out_size));
+    const double scale = static_cast<double>(in_size) / out_size;
+    for (int i = 0; i < out_size; ++i) {
+      const double f = std::clamp((i + 0.5) * scale - 0.5, 0.0, in_size - 1.0);
+      const int lo = static_cast<int>(f);
+      v[static_cast<size_t>(i)] = {lo, std::min(lo + 1, in_size - 1), f - lo};
+    }
+    return v;
+  };
+  const std::vector<Tap> xs = taps(width, image.width), ys = taps(height, image.height);
+  const size_t in_row = 4 * static_cast<size_t>(image.width);
+  parallel_for(ctx, 0, height, [&](int64_t y) {
+    const Tap& ty = ys[static_cast<size_t>(y)];
+    const uint8_t* row0 = &image.rgba[in_row * static_cast<size_t>(ty.lo)];
+    const uint8_t* row1 = &image.rgba[in_row * static_cast<size_t>(ty.hi)];
+    uint8_t* q = &out.rgba[4 * static_cast<size_t>(width) * static_cast<size_t>(y)];
+    for (const Tap& tx : xs) {
+      const uint8_t *p00 = row0 + 4 * tx.lo, *p10 = row0 + 4 * tx.hi, *p01 = row1 + 4 * tx.lo, *p11 = row1 + 4 * tx.hi;
       for (int c = 0; c < 4; ++c) {
-        const double v = (1 - ty) * ((1 - tx) * p00[c] + tx * p10[c]) + ty * ((1 - tx) * p01[c] + tx * p11[c]);
+        const double v = (1 - ty.t) * ((1 - tx.t) * p00[c] + tx.t * p10[c]) + ty.t * ((1 - tx.t) * p01[c] + tx.t * p11[c]);
         q[c] = static_cast<uint8_t>(std::clamp(v + 0.5, 0.0, 255.0));
       }
+      q += 4;
     }
-  }
+  });
   return out;
 }
 

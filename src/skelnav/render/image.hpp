@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "skelnav/core/run_context.hpp"
+
 namespace skelnav {
 
 struct Rgba8 {
@@ -46,8 +48,9 @@ void draw_text(Image& image, int x, int y, std::string_view text, Rgba8 colour, 
 /// Width in pixels of draw_text's output.
 int text_width_px(std::string_view text, int scale = 1);
 
-/// Bilinear resampling to width x height (pixel centres aligned). Deterministic.
-Image resize_bilinear(const Image& image, int width, int height);
+/// Bilinear resampling to width x height (pixel centres aligned). Deterministic, the same for
+/// any ctx.threads.
+Image resize_bilinear(const Image& image, int width, int height, const RunContext& ctx = {});
 
 /// Writes the image as PNG (atomic). Throws InputError on failure.
 void write_png(const Image& image, const std::filesystem::path& path);

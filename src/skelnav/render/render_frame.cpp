@@ -166,14 +166,18 @@ FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& po
     const int ds = options.interactive_downscale;
     const int w = std::max(1, (options.width + ds - 1) / ds), h = std::max(1, (options.height + ds - 1) / ds);
     FrameBuffers low = cast_frame(scene, pose, options, w, h, 2.0, options.adaptive_refinement, space, ctx);
-    fb.image = resize_bilinear(low.image, options.width, options.height);
+    fb.image = resize_bilinear(low.image, options.width, options.height, ctx);
+    // Depth from the low pixel each pixel lies in (interpolated across a silhouette, it would
+    // place a wall where there is none).
     fb.depth_mm.resize(static_cast<size_t>(options.width) * options.height);
-    for (int y = 0; y < options.height; ++y)
-      for (int x = 0; x < options.width; ++x) {
-        const int lx = std::min(w - 1, x * w / options.width), ly = std::min(h - 1, y * h / options.height);
-        fb.depth_mm[static_cast<size_t>(x) + static_cast<size_t>(options.width) * y] =
-            low.depth_mm[static_cast<size_t>(lx) + static_cast<size_t>(w) * ly];
-      }
+    std::vector<int> low_x(static_cast<size_t>(options.width));
+    for (int x = 0; x < options.width; ++x) low_x[static_cast<size_t>(x)] = std::min(w - 1, x * w / options.width);
+    parallel_for(ctx, 0, options.height, [&](int64_t y) {
+      const int ly = std::min(h - 1, static_cast<int>(y * h / options.height));
+      const float* from = &low.depth_mm[static_cast<size_t>(w) * static_cast<size_t>(ly)];
+      float* to = &fb.depth_mm[static_cast<size_t>(options.width) * static_cast<size_t>(y)];
+      for (int x = 0; x < options.width; ++x) to[x] = from[low_x[static_cast<size_t>(x)]];
+    });
     fb.stats = low.stats;
   } else {
     fb = cast_frame(scene, pose, options, options.width, options.height, 1.0, options.adaptive_refinement, space, ctx);
