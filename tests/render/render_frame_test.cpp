@@ -1,6 +1,7 @@
 // The ray caster against analytic truth on a straight tube: wall depth, leaping exactness,
 // thread independence, overlay occlusion, pick, pose validation, interactive quality, adaptive
-// refinement, shading of noisy translucent tissue, scans whose index axes are permuted and flipped.
+// refinement (folds, a slanted wall, a sphere's steep shading, polyps), shading of noisy
+// translucent tissue, scans whose index axes are permuted and flipped.
 
 #include "skelnav/render/render_frame.hpp"
 
@@ -434,8 +435,9 @@ TEST(RenderFrame, AdaptiveRefinementFillsAWallSeenAtASlantWithItsDepth) {
 
 TEST(RenderFrame, AdaptiveRefinementFillsASteepSmoothShadingFromFewRays) {
   // A tissue sphere (20 mm radius) seen from 40 mm: it fills the view, and the headlight's
-  // shading falls from full at its centre to the ambient light at its rim, by more than the
-  // corners' colour tolerance per cell but linearly at the cells' scale. The cells on it are
+  // shading falls from full at its centre towards the ambient light at its rim (just outside
+  // the view), by more than the corners' colour tolerance per cell but linearly at the cells'
+  // scale. The cells on it are
   // filled once their centres and edge midpoints confirm the corners' prediction (otherwise
   // they would be split down to single pixels), and the frame stays that of a ray per pixel.
   Geometry g;
