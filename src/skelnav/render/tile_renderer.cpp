@@ -47,9 +47,14 @@ constexpr int kGradientColourTolerance = 32;
 
 uint8_t to_byte(double v) { return static_cast<uint8_t>(std::clamp(v * 255.0 + 0.5, 0.0, 255.0)); }
 
-bool similar(const TilePixel& p, const TilePixel& q) {
+bool colours_within(const TilePixel& p, const TilePixel& q, int levels) {
   for (int c = 0; c < 3; ++c)
-    if (std::abs(static_cast<int>(p.rgb[c]) - static_cast<int>(q.rgb[c])) > kColourTolerance) return false;
+    if (std::abs(static_cast<int>(p.rgb[c]) - static_cast<int>(q.rgb[c])) > levels) return false;
+  return true;
+}
+
+bool similar(const TilePixel& p, const TilePixel& q) {
+  if (!colours_within(p, q, kColourTolerance)) return false;
   const bool pf = std::isfinite(p.depth_mm), qf = std::isfinite(q.depth_mm);
   if (pf != qf) return false;
   return !pf || std::abs(p.depth_mm - q.depth_mm) <= kDepthTolerance * std::min(p.depth_mm, q.depth_mm);
@@ -231,9 +236,7 @@ bool TileRenderer::on_one_gradient(const Cell& c, int size) {
     if (!std::isfinite(p->depth_mm)) return false;
   for (int a = 0; a < 4; ++a)
     for (int b = a + 1; b < 4; ++b)
-      for (int ch = 0; ch < 3; ++ch)
-        if (std::abs(static_cast<int>(k[a]->rgb[ch]) - static_cast<int>(k[b]->rgb[ch])) > kGradientColourTolerance)
-          return false;
+      if (!colours_within(*k[a], *k[b], kGradientColourTolerance)) return false;
   // Each midpoint as the corners around it predict (inverse depth is linear on a plane, so a
   // wall seen at a slant passes, a silhouette between two surfaces does not).
   const int h = size / 2;
