@@ -21,6 +21,8 @@ find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM ITKIONIF
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(GDCM REQUIRED)  # (ITK's DICOM IO is built on it; used directly to check pixel data)
 
 # Warnings for our own code only (third-party headers are included as SYSTEM).
 set(SKELNAV_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)

@@ -3,8 +3,8 @@
 skelnav_module(core DEPS OpenMP::OpenMP_CXX)
 
 skelnav_module(io DEPS skelnav_core nlohmann_json::nlohmann_json PNG::PNG)
-target_link_libraries(skelnav_io PRIVATE ${ITK_LIBRARIES})
-target_include_directories(skelnav_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(skelnav_io PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB gdcmMSFF)
+target_include_directories(skelnav_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIRS})
 
 skelnav_module(segment DEPS skelnav_core)
 skelnav_module(distance DEPS skelnav_core)

@@ -191,6 +191,44 @@ TEST(ImageIo, CorruptFileIsAnInputError) {
   EXPECT_THROW(read_scan(dir / "short.nrrd"), InputError);
 }
 
+// The first `bytes` of a file, as a cut download or copy leaves it.
+void copy_prefix(const fs::path& from, const fs::path& to, uintmax_t bytes) {
+  std::ifstream in(from, std::ios::binary);
+  std::string data(static_cast<size_t>(bytes), '\0');
+  in.read(data.data(), static_cast<std::streamsize>(bytes));
+  write_text(to, data);
+}
+
+TEST(ImageIo, TruncatedNiftiIsAnInputError) {
+  // ITK's NIfTI reader fills what it could read and returns; the check must refuse the file.
+  const fs::path dir = testing::scratch_dir();
+  Geometry g;
+  g.dims = {40, 30, 20};
+  ScalarVolume v(g);
+  uint32_t state = 12345;  // values that do not compress to nothing
+  for (float& x : v.voxels) {
+    state = state * 1664525u + 1013904223u;
+    x = static_cast<float>(state >> 20) - 1024.0f;
+  }
+  for (const char* name : {"scan.nii", "scan.nii.gz"}) {
+    SCOPED_TRACE(name);
+    const fs::path whole = dir / name;
+    write_volume(v, whole);
+    EXPECT_EQ(read_scan(whole).voxels, v.voxels);
+    const uintmax_t size = fs::file_size(whole);
+    for (const uintmax_t keep : {size / 2, size - 1}) {
+      const fs::path cut = dir / ("cut-" + std::to_string(keep) + "-" + name);
+      copy_prefix(whole, cut, keep);
+      try {
+        read_scan(cut);
+        FAIL() << "a file cut to " << keep << " of " << size << " bytes was read";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
 TEST(ImageIo, TwoDimensionalImageIsRejected) {
   const fs::path dir = testing::scratch_dir();
   write_meta(dir / "slice.mha", "NDims = 2\nDimSize = 8 6\n", 48);
@@ -283,6 +321,27 @@ TEST(ChestCtDicom, HeaderListsOneSeriesWithTheTrueGeometry) {
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(info.series[0].uid), std::string::npos) << e.what();
+  }
+}
+
+TEST(ChestCtDicom, SeriesWithACutFileIsAnInputError) {
+  // GDCM reads a cut file with a warning only; the series must be refused, naming the file.
+  SKELNAV_REQUIRE_SHARED_DATA(kChest);
+  const fs::path dir = testing::scratch_dir();
+  for (int n = 1; n <= 4; ++n) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.dcm", n);
+    fs::create_symlink(testing::shared_data(kChest) / name, dir / name);
+  }
+  EXPECT_EQ(read_scan(dir).geometry.dims, (Index3{512, 512, 4}));
+  fs::remove(dir / "000003.dcm");
+  copy_prefix(testing::shared_data(kChest) / "000003.dcm", dir / "000003.dcm", 300000);
+  try {
+    read_scan(dir);
+    FAIL() << "a series with a cut file was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("000003.dcm"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
   }
 }
 

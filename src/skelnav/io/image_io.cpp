@@ -21,7 +21,9 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/io/atomic_file.hpp"
+#include "skelnav/io/dicom_payload.hpp"
 #include "skelnav/io/image_info.hpp"
+#include "skelnav/io/nifti_payload.hpp"
 
 // ITK (private to this file)
 #include <itkGDCMImageIO.h>
@@ -461,6 +463,7 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const R
       auto io = itk::GDCMImageIO::New();
       io->LoadPrivateTagsOff();
       io->SetFileName(files[f]);
+      check_dicom_payload(files[f]);
       try {
         io->ReadImageInformation();
         read_into(*io, v.voxels.data() + f * per_file, per_file, files[f]);
@@ -473,6 +476,7 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const R
     return v;
   }
   const Format format = detect_file_format(path);
+  if (format == Format::kNifti) check_nifti_payload(path);
   if (format == Format::kMeta) {
     try {
       check_meta_payload(path);
