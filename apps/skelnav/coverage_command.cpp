@@ -64,6 +64,7 @@ void run_coverage(const CoverageCommandOptions& o) {
   validate_camera_params(params);
 
   const RunContext ctx = make_run_context(o.common);
+  require_one_component(o.region, "skelnav coverage");
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const Region& region = loaded.region;

@@ -139,6 +139,7 @@ void run_flythrough(const FlythroughOptions& o) {
   validate_camera_params(params);
 
   const RunContext ctx = make_run_context(o.common);
+  require_one_component(o.region, "skelnav flythrough");
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);

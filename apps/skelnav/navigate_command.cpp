@@ -85,6 +85,7 @@ void run_navigate(const NavigateOptions& o) {
 
   const Skeleton skeleton = read_skeleton_json(o.skeleton);
   const RunContext ctx = make_run_context(o.common);
+  require_one_component(o.region, "skelnav navigate");
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const Region& region = loaded.region;

@@ -143,6 +143,14 @@ int64_t fill_holes_in_place(Region& region) {
 
 }  // namespace
 
+void require_one_component(const RegionOptions& o, const std::string& command) {
+  if (!o.all_components) return;
+  throw InputError(command + " works in one connected region, so --all-components does not apply: drop it to use the " +
+                   "largest component, or write every component with `skelnav region INPUT [region options] " +
+                   "--all-components -o components.nrrd` (voxel value n = the n-th largest) and choose one with " +
+                   "`--mask components.nrrd --label N`");
+}
+
 LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o, const RunContext& ctx) {
   const bool mask_mode = !o.mask_path.empty();
   const bool threshold_mode = !o.threshold.empty();

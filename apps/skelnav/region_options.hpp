@@ -52,6 +52,10 @@ struct LoadedScan {
   std::vector<ComponentReport> selected;     // region, then more_regions
 };
 
+/// For the commands that navigate one region (render, flythrough, coverage, navigate, the
+/// viewer): InputError when --all-components was given, rather than ignoring it.
+void require_one_component(const RegionOptions& options, const std::string& command);
+
 /// Reads INPUT and builds the region; throws InputError with an actionable message.
 LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& options, const RunContext& ctx);
 

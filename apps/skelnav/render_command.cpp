@@ -125,6 +125,7 @@ void run_render(const RenderCommandOptions& o) {
   if (!o.pose.empty()) pose = read_pose(o.pose, o.frame);
 
   const RunContext ctx = make_run_context(o.common);
+  require_one_component(o.region, "skelnav render");
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);

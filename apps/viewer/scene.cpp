@@ -13,6 +13,7 @@ Scene load_scene(const SceneOptions& options, const RunContext& ctx) {
   Scene scene;
   scene.input = options.input;
   ctx.report("read+region", 0.0);
+  cli::require_one_component(options.region, "skelnav-view");
   cli::LoadedScan loaded = cli::load_scan_and_region(options.input, options.region, ctx);
   scene.scan = std::move(loaded.scan);
   scene.region = std::move(loaded.region);

@@ -415,6 +415,26 @@ TEST_F(Flythrough, CliBadInputExitsWithStatus2AndWritesNothing) {
   EXPECT_TRUE(fs::is_empty(dir)) << "left behind: " << frame_files(dir).front();
 }
 
+// The commands that navigate one region refuse --all-components (it used to be ignored) and
+// say how to choose a component.
+TEST_F(Flythrough, CliNavigationCommandsRefuseAllComponents) {
+  const fs::path dir = testing::scratch_dir();
+  const std::string good = inputs() + " --all-components";
+  const std::vector<std::string> commands = {
+      "flythrough " + good + " " + cli_settings() + " -o " + (dir / "frames").string(),
+      "render " + good + " --at-dfs 20 -o " + (dir / "frame.png").string(),
+      "coverage " + good + " -o " + (dir / "coverage.json").string(),
+      "navigate " + good + " --auto -o " + (dir / "poses.json").string(),
+  };
+  for (const std::string& c : commands) {
+    const auto r = testing::run_cli(c);
+    EXPECT_EQ(r.exit_status, 2) << c << ": " << r.output;
+    EXPECT_NE(r.output.find("--all-components does not apply"), std::string::npos) << c << ": " << r.output;
+    EXPECT_NE(r.output.find("--label N"), std::string::npos) << c << ": " << r.output;
+  }
+  EXPECT_TRUE(fs::is_empty(dir)) << "left behind: " << frame_files(dir).front();
+}
+
 TEST_F(Flythrough, CliOddSizeMp4IsRefusedBeforeAnyWork) {
   if (!on_path("ffmpeg")) GTEST_SKIP() << "ffmpeg is not on PATH (odd sizes are fine for PNG frames)";
   const fs::path dir = testing::scratch_dir();
