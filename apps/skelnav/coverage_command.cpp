@@ -27,7 +27,7 @@ namespace {
 struct CoverageCommandOptions {
   std::string input;
   RegionOptions region;
-  std::string skeleton;
+  SkeletonSourceOptions skeleton;
   double fov_deg = 90;
   std::string direction = "both";
   double fps = 10;
@@ -69,7 +69,7 @@ void run_coverage(const CoverageCommandOptions& o) {
   say(o.common, loaded.description);
   const Region& region = loaded.region;
   const std::vector<float> dfb = distance_from_boundary_mm(region, ctx);
-  const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, region, dfb, ctx);
+  const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, region, dfb, o.common, ctx);
   const FlightPath path = centerline_flight_path(skeleton, region, dfb);
   const WallSurface surface = extract_wall_surface(region);
   CoverageOptions co;
@@ -132,7 +132,7 @@ void add_coverage_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("coverage", "Percentage of the wall seen during a fly-through, and missed patches");
   sub->add_option("input", o->input, "Scan: NIfTI/NRRD/MHA file or DICOM folder")->required();
   add_region_options(*sub, o->region);
-  sub->add_option("--skeleton", o->skeleton, "Skeleton (*.skel.json); computed from the region when absent");
+  add_skeleton_source_options(*sub, o->skeleton);
   sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default 90)")->check(CLI::Range(1.0, 120.0));
   sub->add_option("--direction", o->direction, "antegrade, retrograde, or both (default: both, reporting each)")
       ->check(CLI::IsMember({"antegrade", "retrograde", "both"}));

@@ -37,7 +37,7 @@ namespace fs = std::filesystem;
 struct FlythroughOptions {
   std::string input;
   RegionOptions region;
-  std::string skeleton;
+  SkeletonSourceOptions skeleton;
   std::string output;
   std::string direction = "antegrade";
   double fps = 25;
@@ -143,7 +143,7 @@ void run_flythrough(const FlythroughOptions& o) {
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
-  const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, loaded.region, dfb, ctx);
+  const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, loaded.region, dfb, o.common, ctx);
   const FlightPath path = centerline_flight_path(skeleton, loaded.region, dfb);
   const std::vector<CameraFrame> frames = fly_through_frames(loaded.region, dfb, path, direction, o.fps, params);
   say(o.common, "flight path " + std::to_string(static_cast<int>(path.length_mm())) + " mm, " +
@@ -209,7 +209,7 @@ void add_flythrough_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("flythrough", "Automatic fly-through movie (MP4 via ffmpeg, or PNG frames)");
   sub->add_option("input", o->input, "Scan: NIfTI/NRRD/MHA file or DICOM folder")->required();
   add_region_options(*sub, o->region);
-  sub->add_option("--skeleton", o->skeleton, "Skeleton (*.skel.json); computed from the region when absent");
+  add_skeleton_source_options(*sub, o->skeleton);
   sub->add_option("-o,--output", o->output, "movie.mp4, or a folder for PNG frames")->required();
   sub->add_option("--direction", o->direction, "antegrade (away from the source), retrograde, or both (one after the other)")
       ->check(CLI::IsMember({"antegrade", "retrograde", "both"}));

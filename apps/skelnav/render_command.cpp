@@ -37,7 +37,7 @@ struct RenderCommandOptions {
   std::string pose;
   int frame = -1;
   std::optional<double> at_dfs_mm;
-  std::string skeleton;
+  SkeletonSourceOptions skeleton;
   std::string output;
   std::string overview;
   TransferOptions transfer;
@@ -130,8 +130,8 @@ void run_render(const RenderCommandOptions& o) {
   say(o.common, loaded.description);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
   std::optional<Skeleton> skeleton;
-  if (!o.skeleton.empty() || o.at_dfs_mm || !o.no_overlay)
-    skeleton = read_or_compute_skeleton(o.skeleton, loaded.region, dfb, ctx);
+  if (!o.skeleton.path.empty() || o.at_dfs_mm || !o.no_overlay)
+    skeleton = read_or_compute_skeleton(o.skeleton, loaded.region, dfb, o.common, ctx);
   std::optional<FlightPath> path;
   if (skeleton && !skeleton->paths.empty()) path = centerline_flight_path(*skeleton, loaded.region, dfb);
   if (o.at_dfs_mm) {
@@ -170,7 +170,7 @@ void add_render_command(CLI::App& app) {
   sub->add_option("--pose", o->pose, "Camera pose JSON (position_mm, view, up, fov_deg) or a `navigate` poses file");
   sub->add_option("--frame", o->frame, "Frame of a poses file (default 0)")->check(non_negative());
   sub->add_option("--at-dfs", o->at_dfs_mm, "Place the camera on the centerline at this distance from the source (mm)");
-  sub->add_option("--skeleton", o->skeleton, "Skeleton (*.skel.json); computed from the region when absent");
+  add_skeleton_source_options(*sub, o->skeleton);
   sub->add_option("-o,--output", o->output, "Frame (*.png)")->required();
   sub->add_option("--overview", o->overview, "Also write the outside view with the camera marked (*.png)");
   add_transfer_options(*sub, o->transfer);

@@ -13,6 +13,7 @@
 
 #include "cli_common.hpp"
 #include "region_options.hpp"
+#include "skeleton_source.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/atomic_file.hpp"
@@ -83,12 +84,6 @@ int64_t voxel_option(const Region& region, const std::string& ijk_text_value, co
   return r;
 }
 
-SourceSide parse_side(const std::string& s) {
-  if (s == "lowest-slice") return SourceSide::kLowestSlice;
-  if (s == "highest-slice") return SourceSide::kHighestSlice;
-  return SourceSide::kFarthest;
-}
-
 // "out.skel.json" -> "out.c2.skel.json" for the n-th component (n >= 2).
 std::string component_path(const std::string& path, size_t n) {
   if (path.empty() || n < 2) return path;
@@ -117,7 +112,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   const int64_t end = voxel_option(region, o.end_ijk, o.end_mm, "end");
   if (source >= 0) options.source = source;
   if (end >= 0) options.end = end;
-  options.source_side = parse_side(o.source_side);
+  options.source_side = parse_source_side(o.source_side);
   options.edge_cost = o.edge_cost == "length-over-dfb" ? EdgeCost::kLengthOverDfb : EdgeCost::kInverseDfb;
   options.min_branch_length_mm = o.min_branch_length_mm;
   options.tip_clearance_ratio = o.tip_clearance_ratio;

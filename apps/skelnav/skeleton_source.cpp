@@ -1,18 +1,56 @@
 #include "skeleton_source.hpp"
 
+#include <cstdio>
+
 #include "skelnav/core/error.hpp"
 #include "skelnav/io/skeleton_json.hpp"
-#include "skelnav/skeleton/skeletonize.hpp"
 
 namespace skelnav::cli {
 
-Skeleton read_or_compute_skeleton(const std::string& skeleton_path, const Region& region,
-                                  std::span<const float> dfb_mm, const RunContext& ctx) {
-  if (skeleton_path.empty()) return skeletonize(region, dfb_mm, {}, ctx);
-  Skeleton skeleton = read_skeleton_json(skeleton_path);
+void add_skeleton_source_options(CLI::App& sub, SkeletonSourceOptions& o) {
+  sub.add_option("--skeleton", o.path, "Skeleton (*.skel.json); computed from the region when absent");
+  sub.add_option("--source-side", o.source_side,
+                 "Where a computed skeleton starts: 'farthest' (an end of a two-sweep farthest-point search), "
+                 "'lowest-slice' or 'highest-slice' (the centre of the region's lowest/highest slice: the rectum, "
+                 "the trachea)")
+      ->check(CLI::IsMember({"farthest", "lowest-slice", "highest-slice", "lowest", "highest"}))
+      ->capture_default_str();
+}
+
+SourceSide parse_source_side(const std::string& text) {
+  if (text == "farthest") return SourceSide::kFarthest;
+  if (text == "lowest-slice" || text == "lowest") return SourceSide::kLowestSlice;
+  if (text == "highest-slice" || text == "highest") return SourceSide::kHighestSlice;
+  throw InputError("--source-side " + text + " is not valid: give farthest, lowest-slice or highest-slice");
+}
+
+Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& o, const Region& region, std::span<const float> dfb_mm,
+                                  const CommonOptions& common, const RunContext& ctx) {
+  const SourceSide side = parse_source_side(o.source_side);
+  if (o.path.empty()) {
+    SkeletonOptions options;
+    options.source_side = side;
+    Skeleton skeleton = skeletonize(region, dfb_mm, options, ctx);
+    const Index3& src = skeleton.source_ijk;
+    char line[220];
+    std::snprintf(line, sizeof line,
+                  "computed the skeleton: source S at voxel (%lld,%lld,%lld), the %s, centerline %.1f mm; "
+                  "--source-side or --skeleton choose another",
+                  static_cast<long long>(src[0]), static_cast<long long>(src[1]), static_cast<long long>(src[2]),
+                  side == SourceSide::kFarthest      ? "end of a farthest-point search"
+                  : side == SourceSide::kLowestSlice ? "centre of the region's lowest slice"
+                                                     : "centre of the region's highest slice",
+                  skeleton.paths.empty() ? 0.0 : skeleton.centerline().length_mm());
+    say(common, line);
+    return skeleton;
+  }
+  if (side != SourceSide::kFarthest)
+    throw InputError("--source-side chooses where a computed skeleton starts, but --skeleton " + o.path +
+                     " was given, whose source is fixed: drop one of them");
+  Skeleton skeleton = read_skeleton_json(o.path);
   if (!same_grid(skeleton.volume, region.scan_geometry())) {
     const Index3& d = skeleton.volume.dims;
-    throw InputError("--skeleton " + skeleton_path + " was computed on another grid (" + std::to_string(d[0]) + "x" +
+    throw InputError("--skeleton " + o.path + " was computed on another grid (" + std::to_string(d[0]) + "x" +
                      std::to_string(d[1]) + "x" + std::to_string(d[2]) +
                      ") than this scan; pass the scan it came from, or omit --skeleton to compute one");
   }

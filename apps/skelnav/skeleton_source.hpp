@@ -1,20 +1,35 @@
 #pragma once
 // The skeleton a navigation command works on: read from --skeleton (and checked to
 // belong to the scan's grid) or, when none is given, computed from the region with
-// the paper's defaults.
+// the paper's defaults and the source end --source-side chooses.
 
+#include <CLI/CLI.hpp>
 #include <span>
 #include <string>
 
+#include "cli_common.hpp"
 #include "skelnav/core/region.hpp"
 #include "skelnav/core/run_context.hpp"
 #include "skelnav/skeleton/skeleton.hpp"
+#include "skelnav/skeleton/skeletonize.hpp"
 
 namespace skelnav::cli {
 
-/// Reads `skeleton_path` (InputError when it was computed on another grid than the
-/// region's scan), or skeletonizes the region when the path is empty.
-Skeleton read_or_compute_skeleton(const std::string& skeleton_path, const Region& region,
-                                  std::span<const float> dfb_mm, const RunContext& ctx);
+struct SkeletonSourceOptions {
+  std::string path;                     // --skeleton; empty: compute one
+  std::string source_side = "farthest";  // --source-side, for a computed skeleton
+};
+
+/// Adds --skeleton and --source-side to a subcommand.
+void add_skeleton_source_options(CLI::App& sub, SkeletonSourceOptions& options);
+
+/// farthest | lowest-slice | highest-slice (also lowest | highest); InputError otherwise.
+SourceSide parse_source_side(const std::string& text);
+
+/// Reads the skeleton file (InputError when it was computed on another grid than the
+/// region's scan, or when --source-side was given with it), or skeletonizes the region and
+/// says (unless --quiet) which source it starts from.
+Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& options, const Region& region,
+                                  std::span<const float> dfb_mm, const CommonOptions& common, const RunContext& ctx);
 
 }  // namespace skelnav::cli

@@ -12,7 +12,7 @@ set(viewer_imgui_backends /usr/share/doc/libimgui-dev/examples/backends)
 add_library(skelnav_viewer_core STATIC
   scene.cpp input.cpp script.cpp slices.cpp overview.cpp findings.cpp navigator.cpp
   ${CMAKE_SOURCE_DIR}/apps/skelnav/region_options.cpp ${CMAKE_SOURCE_DIR}/apps/skelnav/cli_common.cpp
-  ${CMAKE_SOURCE_DIR}/apps/skelnav/transfer_options.cpp)
+  ${CMAKE_SOURCE_DIR}/apps/skelnav/transfer_options.cpp ${CMAKE_SOURCE_DIR}/apps/skelnav/skeleton_source.cpp)
 # Reading *.skel.json is io's work (skeleton_json.cpp); until it lands --skeleton is refused.
 if(EXISTS ${CMAKE_SOURCE_DIR}/src/skelnav/io/skeleton_json.cpp)
   target_compile_definitions(skelnav_viewer_core PRIVATE SKELNAV_VIEWER_HAS_SKELETON_JSON=1)

@@ -9,6 +9,7 @@
 #include "app.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/render/transfer_function_json.hpp"
+#include "skelnav/skeleton_source.hpp"    // apps/skelnav: --source-side
 #include "skelnav/transfer_options.hpp"  // apps/skelnav: --preset, --transfer
 
 namespace {
@@ -33,8 +34,9 @@ int main(int argc, char** argv) {
   app.add_option("--skeleton", o.scene.skeleton_path, "Skeleton (*.skel.json) of this scan; computed when absent");
   cli::add_region_options(app, o.scene.region);
   std::string source_side = "farthest";
-  app.add_option("--source-side", source_side, "When computing the skeleton: farthest | lowest | highest slice")
-      ->check(CLI::IsMember({"farthest", "lowest", "highest"}));
+  app.add_option("--source-side", source_side,
+                 "When computing the skeleton: farthest | lowest-slice | highest-slice (as skelnav skeleton)")
+      ->check(CLI::IsMember({"farthest", "lowest-slice", "highest-slice", "lowest", "highest"}));
   app.add_option("--levels", o.scene.levels, "Branch levels when computing the skeleton")->check(CLI::Range(0, 8));
   std::string start = "end";
   app.add_option("--start", start, "Where the camera starts: end (the far end E, flying toward the source) | source")
@@ -63,9 +65,7 @@ int main(int argc, char** argv) {
     o.navigator.preset = parse_transfer_preset(transfer.preset);
     if (!transfer.file.empty()) o.navigator.file_transfer = read_transfer_function_json(transfer.file);
     o.navigator.start_at_source = start == "source";
-    o.scene.source_side = source_side == "lowest"    ? SourceSide::kLowestSlice
-                          : source_side == "highest" ? SourceSide::kHighestSlice
-                                                     : SourceSide::kFarthest;
+    o.scene.source_side = cli::parse_source_side(source_side);
     const bool headless = !o.script_path.empty() || o.frames >= 0;
     if (!headless && (!o.screenshot_path.empty() || !o.state_path.empty() || !o.findings_out.empty()))
       throw InputError("--screenshot, --state-out and --findings-out belong to the headless mode; add --frames N "

@@ -157,6 +157,52 @@ TEST(RenderCli, ATransferFileWrittenFromAPresetRendersAsThePresetAndBadOnesExitW
   EXPECT_FALSE(fs::exists(dir / "broken.png"));
 }
 
+// A tube along the slice axis k: --source-side lowest-slice / highest-slice put the computed
+// skeleton's source (and the camera at DFS 0) at its one end or the other, and say so; with a
+// --skeleton file, whose source is fixed, --source-side is refused.
+TEST(RenderCli, SourceSideChoosesTheEndOfAComputedSkeleton) {
+  const fs::path dir = testing::scratch_dir();
+  Geometry g;
+  g.dims = {21, 21, 48};
+  ScalarVolume scan(g, 40.0f);
+  MaskVolume mask(g, 0);
+  for (int64_t k = 2; k < 46; ++k)
+    for (int64_t j = 0; j < 21; ++j)
+      for (int64_t i = 0; i < 21; ++i)
+        if ((i - 10) * (i - 10) + (j - 10) * (j - 10) < 36) {
+          scan.at(i, j, k) = -1000.0f;
+          mask.at(i, j, k) = 1;
+        }
+  write_volume(scan, dir / "z.nrrd");
+  write_volume(mask, dir / "z_mask.nrrd");
+  const std::string base = "render " + (dir / "z.nrrd").string() + " --mask " + (dir / "z_mask.nrrd").string() +
+                           " --at-dfs 0 --size 32x32";
+  // The k of "source S at voxel (i,j,k)" in the command's output.
+  auto source_k = [](const std::string& output) {
+    const size_t at = output.find("source S at voxel (");
+    if (at == std::string::npos) return -1;
+    int i = 0, j = 0, k = 0;
+    return std::sscanf(output.c_str() + at, "source S at voxel (%d,%d,%d)", &i, &j, &k) == 3 ? k : -1;
+  };
+  auto r = testing::run_cli(base + " --source-side lowest-slice -o " + (dir / "low.png").string());
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(source_k(r.output), 2) << r.output;
+  EXPECT_NE(r.output.find("lowest slice"), std::string::npos) << r.output;
+  r = testing::run_cli(base + " --source-side highest-slice -o " + (dir / "high.png").string());
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(source_k(r.output), 45) << r.output;
+  EXPECT_NE(read_png(dir / "low.png").rgba, read_png(dir / "high.png").rgba);
+  // A skeleton file's source is fixed.
+  r = testing::run_cli("skeleton " + (dir / "z.nrrd").string() + " --mask " + (dir / "z_mask.nrrd").string() +
+                       " -q -o " + (dir / "z.skel.json").string());
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  r = testing::run_cli(base + " --skeleton " + (dir / "z.skel.json").string() + " --source-side highest-slice -o " +
+                       (dir / "both.png").string());
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("drop one of them"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "both.png"));
+}
+
 TEST(RenderCli, CoverageReportOnATube) {
   const fs::path dir = testing::scratch_dir();
   const Files f = write_tube(dir);
