@@ -1,7 +1,10 @@
 #include "cli_common.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -32,18 +35,42 @@ void add_common_options(CLI::App& sub, CommonOptions& options) {
   sub.add_flag("-f,--force", options.force, "Overwrite existing output files");
 }
 
+namespace {
+
+// The signal that asked the run to stop (0: none). Set by the handler, read by the progress
+// callback, which then cancels the work at its next report: the exceptions unwind through
+// write_file_atomically() and the frame writers, which remove their temporary outputs.
+std::atomic<int> stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "written by a signal handler");
+
+extern "C" void on_stop_signal(int signal_number) { stop_signal.store(signal_number); }
+
+}  // namespace
+
+// A repeated signal does not kill the run at once: coreutils' timeout sends its signal twice
+// (to the command and to its process group). SIGQUIT (Ctrl and backslash) still does.
+void cancel_on_stop_signals() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
+}
+
 RunContext make_run_context(const CommonOptions& options) {
   RunContext ctx;
   ctx.threads = options.threads;
-  if (!options.quiet && isatty(STDERR_FILENO)) {
-    ctx.progress = [](std::string_view stage, double fraction) {
+  const bool draw = !options.quiet && isatty(STDERR_FILENO);
+  ctx.progress = [draw](std::string_view stage, double fraction) {
+    if (stop_signal.load() != 0) return false;
+    if (draw) {
       std::fprintf(stderr, "\r%-24.*s %3d%%", static_cast<int>(stage.size()), stage.data(),
                    static_cast<int>(fraction * 100 + 0.5));
       if (fraction >= 1.0) std::fprintf(stderr, "\n");
       std::fflush(stderr);
-      return true;
-    };
-  }
+    }
+    return true;
+  };
   return ctx;
 }
 

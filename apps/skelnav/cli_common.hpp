@@ -23,6 +23,11 @@ void add_common_options(CLI::App& sub, CommonOptions& options);
 /// double spells out the largest double as the allowed range.)
 const CLI::Validator& non_negative();
 
+/// From now on SIGINT, SIGTERM and SIGHUP cancel the run at its next progress report through
+/// the RunContext of make_run_context (Cancelled: exit status 130, temporary outputs removed).
+/// For the command-line tool; the viewer keeps SDL's handlers, which turn them into a quit.
+void cancel_on_stop_signals();
+
 /// Threads from the options; progress drawn on stderr when it is a terminal and not --quiet.
 RunContext make_run_context(const CommonOptions& options);
 

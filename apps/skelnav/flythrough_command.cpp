@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "frames_folder.hpp"
 #include "skeleton_source.hpp"
 #include "region_options.hpp"
 #include "skelnav/core/error.hpp"
@@ -122,7 +123,11 @@ void run_flythrough(const FlythroughOptions& o) {
     if (!fs::is_directory(parent)) throw InputError("cannot write frames into " + frames_dir.string() + ": folder " + parent.string() + " does not exist");
     if (fs::exists(frames_dir) && !fs::is_directory(frames_dir))
       throw InputError(frames_dir.string() + " exists and is not a folder; give a folder for the frames or a name ending in .mp4");
-    if (fs::exists(frames_dir / "frame_00000.png") && !o.common.force)
+    bool holds_frames = false;
+    if (fs::is_directory(frames_dir))
+      for (const auto& entry : fs::directory_iterator(frames_dir))
+        holds_frames = holds_frames || is_frame_file_name(entry.path().filename().string());
+    if (holds_frames && !o.common.force)
       throw InputError(frames_dir.string() + " already holds frames; choose another folder or pass --force to overwrite them");
   }
   RenderOptions options;
@@ -164,12 +169,7 @@ void run_flythrough(const FlythroughOptions& o) {
     return render_frame(scene, frames[i].pose, fo, ctx);
   };
   if (!frames_dir.empty()) {
-    fs::create_directories(frames_dir);
-    for (size_t i = 0; i < frames.size(); ++i) {
-      char name[32];
-      std::snprintf(name, sizeof name, "frame_%05zu.png", i);
-      write_png(render_one(i), frames_dir / name);
-    }
+    write_frames_folder(frames_dir, frames.size(), render_one);
   } else {
     write_file_atomically(o.output, [&](const fs::path& tmp) {
       char rate[32];
@@ -182,10 +182,17 @@ void run_flythrough(const FlythroughOptions& o) {
       FILE* pipe = popen(command.c_str(), "w");
       if (!pipe) throw InputError("cannot start ffmpeg (" + ffmpeg + ")");
       bool ok = true;
-      for (size_t i = 0; i < frames.size() && ok; ++i) {
-        Image img = render_one(i);
-        // yuv420p needs even sizes: ffmpeg is given the exact size, odd sizes are rejected there.
-        ok = std::fwrite(img.rgba.data(), 1, img.rgba.size(), pipe) == img.rgba.size();
+      try {
+        for (size_t i = 0; i < frames.size() && ok; ++i) {
+          Image img = render_one(i);
+          // yuv420p needs even sizes: ffmpeg is given the exact size, odd sizes are rejected there.
+          ok = std::fwrite(img.rgba.data(), 1, img.rgba.size(), pipe) == img.rgba.size();
+        }
+      } catch (...) {
+        // (Cancelled, say.) Let ffmpeg finish with the file before it is removed: removed while
+        // ffmpeg still writes, it could be written again under its name.
+        pclose(pipe);
+        throw;
       }
       const int status = pclose(pipe);
       if (!ok || status != 0)

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "skelnav 0.1.0");
   for (AddCommand add : kCommands)
     if (add) add(app);
+  skelnav::cli::cancel_on_stop_signals();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -48,7 +49,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "skelnav: error: %s\n", e.what());
     return skelnav::kExitBadInput;
   } catch (const skelnav::Cancelled&) {
-    std::fprintf(stderr, "skelnav: cancelled\n");
+    std::fprintf(stderr, "skelnav: cancelled; no partial output was kept\n");
     return skelnav::kExitCancelled;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "skelnav: error: out of memory; try a smaller region or crop the scan\n");

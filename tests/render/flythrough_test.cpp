@@ -435,6 +435,43 @@ TEST_F(Flythrough, CliNavigationCommandsRefuseAllComponents) {
   EXPECT_TRUE(fs::is_empty(dir)) << "left behind: " << frame_files(dir).front();
 }
 
+// --force into a folder of an earlier, longer run: none of its frames stay behind (they would
+// be encoded with the new ones as one movie), and the folder's other files are left alone.
+TEST_F(Flythrough, CliForceReplacesEveryFrameOfAnEarlierRun) {
+  const fs::path dir = testing::scratch_dir(), frames = dir / "frames";
+  auto r = testing::run_cli("flythrough " + inputs() + " " + cli_settings() + " --direction both -q -o " +
+                            frames.string());
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const size_t both = frame_files(frames).size();
+  std::ofstream(frames / "notes.txt") << "the user's own file";
+  r = testing::run_cli("flythrough " + inputs() + " " + cli_settings() + " --force -q -o " + frames.string());
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const std::vector<fs::path> left = frame_files(frames);
+  ASSERT_EQ(left.size(), both / 2 + 1) << "antegrade frames and notes.txt";
+  EXPECT_EQ(left.back().filename(), "notes.txt");
+  char last[32];
+  std::snprintf(last, sizeof last, "frame_%05zu.png", both / 2 - 1);
+  EXPECT_EQ(left[left.size() - 2].filename(), last);
+  EXPECT_EQ(frame_files(dir).size(), 1u) << "no staging folder left: " << frame_files(dir).back();
+}
+
+// SIGINT or SIGTERM during the frames: exit status 130, and neither the movie, nor the frames
+// folder, nor a temporary file or folder is left.
+TEST_F(Flythrough, CliCancelledBySignalLeavesNoPartialOutput) {
+  const fs::path dir = testing::scratch_dir();
+  // Many large frames: the run lasts far longer than the signal's delay.
+  const std::string slow = inputs() + " --size 384x384 --fps 30 --speed 2 --quality every-pixel";
+  for (const char* signal_name : {"INT", "TERM"}) {
+    for (const char* out : {"frames", "movie.mp4"}) {
+      SCOPED_TRACE(std::string(signal_name) + " " + out);
+      const auto r = testing::run_cli_signalled("flythrough " + slow + " -o " + (dir / out).string(), signal_name, 1.0);
+      EXPECT_EQ(r.exit_status, 130) << r.output;
+      EXPECT_NE(r.output.find("cancelled"), std::string::npos) << r.output;
+      EXPECT_TRUE(fs::is_empty(dir)) << "left behind: " << frame_files(dir).front();
+    }
+  }
+}
+
 TEST_F(Flythrough, CliOddSizeMp4IsRefusedBeforeAnyWork) {
   if (!on_path("ffmpeg")) GTEST_SKIP() << "ffmpeg is not on PATH (odd sizes are fine for PNG frames)";
   const fs::path dir = testing::scratch_dir();

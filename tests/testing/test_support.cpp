@@ -29,8 +29,9 @@ std::filesystem::path scratch_dir() {
   return dir;
 }
 
-CommandResult run_cli(const std::string& args) {
-  const std::string command = std::string("'") + SKELNAV_CLI + "' " + args + " 2>&1";
+namespace {
+
+CommandResult run_command(const std::string& command) {
   CommandResult result;
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
   if (!pipe) return result;
@@ -40,6 +41,17 @@ CommandResult run_cli(const std::string& args) {
   const int status = pclose(pipe.release());
   result.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+}  // namespace
+
+CommandResult run_cli(const std::string& args) {
+  return run_command(std::string("'") + SKELNAV_CLI + "' " + args + " 2>&1");
+}
+
+CommandResult run_cli_signalled(const std::string& args, const std::string& signal_name, double seconds) {
+  return run_command("timeout --preserve-status -s " + signal_name + " " + std::to_string(seconds) + " '" +
+                     SKELNAV_CLI + "' " + args + " 2>&1");
 }
 
 }  // namespace skelnav::testing

@@ -26,6 +26,10 @@ struct CommandResult {
 /// Runs `skelnav ARGS` (ARGS already shell-quoted by the caller) and captures its output.
 CommandResult run_cli(const std::string& args);
 
+/// run_cli, with `signal_name` (e.g. "INT") sent to the command after `seconds` (coreutils
+/// timeout); exit_status is the command's own (128 + the signal when it was killed by it).
+CommandResult run_cli_signalled(const std::string& args, const std::string& signal_name, double seconds);
+
 }  // namespace skelnav::testing
 
 /// Skips the current test with a clear message when a shared data set is absent.
