@@ -14,6 +14,7 @@
 
 #include "skelnav/camera/rotation_minimizing_frame.hpp"
 #include "skelnav/camera/segment_clearance.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/region_field.hpp"
 
@@ -607,9 +608,8 @@ void validate_camera_params(const CameraParams& p) {
 CameraState camera_state_at(const CameraWorld& world, const CameraParams& params, const Vec3& position_mm,
                             const Vec3& view) {
   if (!is_finite(position_mm) || !(dfb_at(world, position_mm) > 0))
-    throw InputError("camera start (" + std::to_string(position_mm.x) + ", " + std::to_string(position_mm.y) +
-                     ", " + std::to_string(position_mm.z) +
-                     ") mm is outside the navigable region; give a point inside it");
+    throw InputError("camera start " + vec_text(position_mm) +
+                     " mm is outside the navigable region; give a point inside it");
   if (!is_finite(view) || norm(view) == 0)
     throw InputError("camera start view must be a nonzero vector");
   CameraState s;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 
 namespace skelnav {
 
@@ -73,8 +74,9 @@ CameraPose pose_at_dfs(const FlightPath& path, double dfs_mm, FlyDirection direc
   if (!std::isfinite(dfs_mm)) throw InputError("--at-dfs must be a finite distance in mm");
   const auto [lo, hi] = std::minmax_element(path.dfs_mm.begin(), path.dfs_mm.end());
   if (dfs_mm < *lo - 1.0 || dfs_mm > *hi + 1.0) {
-    throw InputError("DFS " + std::to_string(dfs_mm) + " mm lies outside the centerline's range " +
-                     std::to_string(*lo) + " .. " + std::to_string(*hi) + " mm");
+    throw InputError("--at-dfs " + number_text(dfs_mm) + " mm lies outside the centerline, whose DFS runs from " +
+                     number_text(*lo, 4) + " to " + number_text(*hi, 4) +
+                     " mm; give a value in that range (up to 1 mm beyond an end is taken as the end)");
   }
   size_t best = 0;
   for (size_t i = 1; i < path.dfs_mm.size(); ++i)

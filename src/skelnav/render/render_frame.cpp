@@ -17,17 +17,12 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/parallel.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/render/render_internal.hpp"
 #include "skelnav/render/tile_renderer.hpp"
 
 namespace skelnav {
 namespace {
-
-std::string vec_text(const Vec3& v) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", v.x, v.y, v.z);
-  return buf;
-}
 
 }  // namespace
 
@@ -49,7 +44,8 @@ void validate_pose(const ScalarVolume& scan, const CameraPose& pose) {
                      vec_text(pose.view) + "; give an up direction across the view");
   }
   if (!std::isfinite(pose.fov_deg) || pose.fov_deg <= 0 || pose.fov_deg > 120) {
-    throw InputError("field of view " + std::to_string(pose.fov_deg) + " degrees is outside (0, 120]");
+    throw InputError("field of view " + number_text(pose.fov_deg) +
+                     " degrees is outside (0, 120]; give fov_deg in the pose, or --fov, between 1 and 120");
   }
   const Geometry& g = scan.geometry;
   if (g.voxel_count() <= 0) throw InputError("the scan is empty; nothing to render");
