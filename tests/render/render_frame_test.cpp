@@ -246,6 +246,26 @@ TEST(RenderFrame, CenterlineOverlayIsDrawnAndHiddenBehindTheWall) {
   EXPECT_NE(plain.image.rgba, drawn.image.rgba);
 }
 
+// A camera 1.5 mm beside the centerline it flies along: the centerline's part just in front of
+// the eye would project to a stroke from the frame's edge to the middle. It is clipped, so the
+// line stays near where it leaves the eye, while the rest of the axis is still drawn.
+TEST(RenderFrame, CenterlineBesideTheEyeDoesNotStreakToTheFrameEdge) {
+  const auto s = test::make_tube_scene(96, 40, {1, 1, 1}, 12.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm, &s.skeleton};
+  RenderOptions o = small_options(64, 64);
+  CameraPose pose = axis_pose(s, 10.0);
+  pose.position_mm.z += 1.5;  // above the axis: the axis lies below the eye
+  const FrameBuffers drawn = render_frame_buffers(scene, pose, o);
+  int near_centre = 0, far_out = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      if (!(drawn.image.at(x, y) == o.overlays.centerline_colour)) continue;
+      (std::abs(y + 0.5 - 32) <= 12 ? near_centre : far_out) += 1;
+    }
+  EXPECT_GT(near_centre, 0) << "the axis ahead is drawn";
+  EXPECT_EQ(far_out, 0) << "a stroke toward the frame's edge";
+}
+
 TEST(RenderFrame, PickReturnsAPointOnTheWall) {
   const auto s = test::make_tube_scene(96, 40, {1, 1, 1}, 12.0);
   const RenderScene scene{s.scan, s.region, s.dfb_mm};

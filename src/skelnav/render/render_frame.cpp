@@ -230,8 +230,7 @@ std::optional<Vec3> pick_point_mm(const RenderScene& scene, const CameraPose& po
 namespace detail {
 
 void draw_polyline_depth_tested(FrameBuffers& fb, const CameraBasis& basis, const std::vector<Vec3>& points,
-                                double width_px, Rgba8 colour, double hidden_blend) {
-  const double near_mm = 0.5;
+                                double width_px, Rgba8 colour, double hidden_blend, double near_mm) {
   const double radius = std::max(0.5, width_px / 2);
   const int W = fb.image.width, H = fb.image.height;
   auto splat = [&](const ProjectedPoint& pp) {
@@ -294,6 +293,26 @@ std::vector<Vec3> smoothed_for_display(const std::vector<Vec3>& points) {
   return out;
 }
 
+// Where a path runs through the lumen the camera is in, a little beside the eye (the camera
+// flies along a smoothed path, not the voxel centerline), its part just in front of the eye
+// projects to a long stroke from the frame's edge to the lumen. Such a path is clipped at 4x
+// its distance from the eye (a stroke starting within about a quarter of the half-frame from
+// where the path leaves the eye, at 90 degrees). Paths farther away, beyond the lumen's radius
+// there, keep the 0.5 mm near plane.
+double overlay_near_mm(const std::vector<Vec3>& points, const std::vector<double>& radius_mm, const Vec3& eye_mm) {
+  constexpr double kNearPlaneMm = 0.5, kNearPerOffset = 4.0;
+  double offset_mm = std::numeric_limits<double>::infinity(), radius_there_mm = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double d = distance(points[i], eye_mm);
+    if (d < offset_mm) {
+      offset_mm = d;
+      radius_there_mm = i < radius_mm.size() ? radius_mm[i] : 0.0;
+    }
+  }
+  if (!(offset_mm < radius_there_mm)) return kNearPlaneMm;
+  return std::max(kNearPlaneMm, kNearPerOffset * offset_mm);
+}
+
 }  // namespace
 
 void draw_skeleton_overlay(FrameBuffers& buffers, const Skeleton& skeleton, const CameraPose& pose,
@@ -306,8 +325,10 @@ void draw_skeleton_overlay(FrameBuffers& buffers, const Skeleton& skeleton, cons
       const bool main = path.level == 0;
       if (pass == 0 && (main || !overlays.branches)) continue;
       if (pass == 1 && (!main || !overlays.centerline)) continue;
-      detail::draw_polyline_depth_tested(buffers, basis, smoothed_for_display(path.xyz_mm), overlays.line_width_px,
-                                         main ? overlays.centerline_colour : overlays.branch_colour, 0.0);
+      const std::vector<Vec3> points = smoothed_for_display(path.xyz_mm);
+      detail::draw_polyline_depth_tested(buffers, basis, points, overlays.line_width_px,
+                                         main ? overlays.centerline_colour : overlays.branch_colour, 0.0,
+                                         overlay_near_mm(points, path.radius_mm, pose.position_mm));
     }
 }
 

@@ -170,8 +170,9 @@ class RayCaster {
 };
 
 /// Draws a 3-D polyline as splatted disks, depth tested against fb.depth_mm; where hidden, it is
-/// blended into the pixel with weight hidden_blend (0: not drawn).
+/// blended into the pixel with weight hidden_blend (0: not drawn). Parts nearer than near_mm
+/// (along the view) are clipped off.
 void draw_polyline_depth_tested(FrameBuffers& fb, const CameraBasis& basis, const std::vector<Vec3>& points,
-                                double width_px, Rgba8 colour, double hidden_blend);
+                                double width_px, Rgba8 colour, double hidden_blend, double near_mm = 0.5);
 
 }  // namespace skelnav::detail
