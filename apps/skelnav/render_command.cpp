@@ -18,6 +18,7 @@
 #include "skeleton_source.hpp"
 #include "region_options.hpp"
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/skeleton_json.hpp"
@@ -139,7 +140,16 @@ void run_render(const RenderCommandOptions& o) {
     pose = pose_at_dfs(*path, *o.at_dfs_mm, direction, o.fov_deg > 0 ? o.fov_deg : 90.0);
   }
   if (o.fov_deg > 0) pose->fov_deg = o.fov_deg;
-  if (!o.no_caption && !o.no_overlay && path) {
+  // The caption's DFS is the nearest flight-path point's: meaningless for a camera outside the
+  // region (in tissue, or in another air space), which is said instead.
+  const Vec3 eye_ijk = loaded.region.scan_geometry().mm_to_index(pose->position_mm);
+  const Index3 eye_voxel{static_cast<int64_t>(std::lround(eye_ijk.x)), static_cast<int64_t>(std::lround(eye_ijk.y)),
+                         static_cast<int64_t>(std::lround(eye_ijk.z))};
+  const bool eye_in_region = loaded.region.region_index_scan_ijk(eye_voxel) >= 0;
+  if (!eye_in_region)
+    std::fprintf(stderr, "skelnav: note: the camera at %s mm lies outside the navigable region; the frame is "
+                 "rendered, without a DFS caption\n", vec_text(pose->position_mm).c_str());
+  if (!o.no_caption && !o.no_overlay && path && eye_in_region) {
     char caption[64];
     std::snprintf(caption, sizeof caption, "DFS %.1f MM", path->dfs_at(path->nearest_arc_mm(pose->position_mm)));
     options.overlays.caption = caption;

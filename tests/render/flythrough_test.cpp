@@ -308,20 +308,36 @@ TEST_F(Flythrough, CliPngFramesMatchTheFlight) {
   for (size_t i = 1; i + 1 < frames.size(); ++i)
     EXPECT_GT(differing_pixels(frames[i - 1], frames[i]), 0) << "frames " << i - 1 << " and " << i << " are identical";
 
-  // The caption: the same flight with --no-caption differs exactly by "DFS x.x MM" drawn by
-  // draw_text at (4, 4) in white (scale 1 below 512 px), the DFS of the library's frame.
+  // The caption. At 64x48 "DFS x.x MM" (66 pixels wide) does not fit: left out, the frames
+  // equal those of --no-caption. At 128x96 the same flight with and without --no-caption
+  // differs exactly by the caption drawn by draw_text at (4, 4) in white (scale 1 below 512
+  // px), the DFS of the library's frame.
   const auto bare = testing::run_cli("flythrough " + inputs() + " " + cli_settings() + " --no-caption -q -o " +
                                      (dir / "bare").string());
   ASSERT_EQ(bare.exit_status, 0) << bare.output;
   const std::vector<fs::path> bare_files = frame_files(dir / "bare");
   ASSERT_EQ(bare_files.size(), files.size());
+  for (size_t i = 0; i < files.size(); ++i)
+    EXPECT_EQ(differing_pixels(read_png(bare_files[i]), frames[i]), 0) << "a caption cut off in frame " << i;
+  char roomy[160];
+  std::snprintf(roomy, sizeof roomy, "--fps %g --speed %g --size 128x96", kFps, kSpeed);
+  for (const char* run : {"captioned", "bare128"}) {
+    const auto r128 = testing::run_cli("flythrough " + inputs() + " " + roomy + " -q" +
+                                       (std::string(run) == "bare128" ? " --no-caption" : "") + " -o " +
+                                       (dir / run).string());
+    ASSERT_EQ(r128.exit_status, 0) << r128.output;
+  }
+  const std::vector<fs::path> captioned = frame_files(dir / "captioned"), bare128 = frame_files(dir / "bare128");
+  ASSERT_EQ(captioned.size(), files.size());
+  ASSERT_EQ(bare128.size(), files.size());
   for (size_t i = 0; i < files.size(); i += std::max<size_t>(1, files.size() / 6)) {
-    Image expected = read_png(bare_files[i]);
-    EXPECT_GT(differing_pixels(expected, frames[i]), 20) << "no caption in frame " << i;
+    Image expected = read_png(bare128[i]);
+    const Image with_caption = read_png(captioned[i]);
+    EXPECT_GT(differing_pixels(expected, with_caption), 20) << "no caption in frame " << i;
     char caption[64];
     std::snprintf(caption, sizeof caption, "DFS %.1f MM", flight[i].dfs_mm);
     draw_text(expected, 4, 4, caption, {255, 255, 255, 255}, 1);
-    EXPECT_EQ(differing_pixels(expected, frames[i]), 0) << "frame " << i << " should carry '" << caption << "'";
+    EXPECT_EQ(differing_pixels(expected, with_caption), 0) << "frame " << i << " should carry '" << caption << "'";
   }
 }
 

@@ -180,10 +180,14 @@ FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& po
   }
   if (options.draw_overlays) {
     if (scene.skeleton) draw_skeleton_overlay(fb, *scene.skeleton, pose, options.overlays);
-    if (!options.overlays.caption.empty()) {
-      const int scale = std::max(1, options.height / 256);
-      draw_text(fb.image, 4 * scale, 4 * scale, options.overlays.caption, {255, 255, 255, 255}, scale);
-    }
+    // The caption where it fits: cut off, or over a large part of a small frame, it would hide
+    // more than it tells (skipped when wider than the frame less its margins, or taller than
+    // a sixth of it).
+    const int scale = std::max(1, options.height / 256), margin = 4 * scale;
+    const std::string& caption = options.overlays.caption;
+    if (!caption.empty() && text_width_px(caption, scale) + 2 * margin <= options.width &&
+        6 * (8 * scale + margin) <= options.height)
+      draw_text(fb.image, margin, margin, caption, {255, 255, 255, 255}, scale);
   }
   return fb;
 }
