@@ -314,8 +314,8 @@ void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vect
   for (size_t i = 0; i < nav.findings.marks.size(); ++i) {
     const Finding& f = nav.findings.marks[i];
     char label[256];
-    std::snprintf(label, sizeof label, "%s  (%.0f, %.0f, %.0f) mm  DFS %.1f cm##f%zu", f.name.c_str(), f.xyz_mm.x,
-                  f.xyz_mm.y, f.xyz_mm.z, f.dfs_mm / 10, i);
+    std::snprintf(label, sizeof label, "%s  (%.0f, %.0f, %.0f) mm  DFS %.1f mm##f%zu", f.name.c_str(), f.xyz_mm.x,
+                  f.xyz_mm.y, f.xyz_mm.z, f.dfs_mm, i);
     if (ImGui::Selectable(label, app.ui.selected == static_cast<int>(i))) {
       app.ui.selected = static_cast<int>(i);
       std::snprintf(app.ui.name_edit, sizeof app.ui.name_edit, "%s", f.name.c_str());

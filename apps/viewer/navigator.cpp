@@ -104,8 +104,8 @@ void handle_event(Navigator& nav, const ViewerEvent& e) {
       nav.measure_b = nav.measure_a;
       nav.measure_a = static_cast<int>(nav.findings.marks.size()) - 1;
       char text[160];
-      std::snprintf(text, sizeof text, "marked %s at (%.1f, %.1f, %.1f) mm, DFS %.1f cm", f.name.c_str(), f.xyz_mm.x,
-                    f.xyz_mm.y, f.xyz_mm.z, f.dfs_mm / 10);
+      std::snprintf(text, sizeof text, "marked %s at (%.1f, %.1f, %.1f) mm, DFS %.1f mm", f.name.c_str(), f.xyz_mm.x,
+                    f.xyz_mm.y, f.xyz_mm.z, f.dfs_mm);
       nav.message = text;
       break;
     }
@@ -225,8 +225,8 @@ double camera_speed_mm_s(const Navigator& nav) {
 std::string status_line(const Navigator& nav) {
   const double dfs = camera_dfs_mm(nav.camera, camera_world(*nav.scene));
   char text[256];
-  std::snprintf(text, sizeof text, "%s | %s | %5.1f mm/s | DFS %6.2f cm | frame %5.1f ms (render %5.1f ms, %s)",
-                mode_name(nav).c_str(), direction_name(nav).c_str(), camera_speed_mm_s(nav), dfs / 10.0,
+  std::snprintf(text, sizeof text, "%s | %s | %5.1f mm/s | DFS %6.1f mm | frame %5.1f ms (render %5.1f ms, %s)",
+                mode_name(nav).c_str(), direction_name(nav).c_str(), camera_speed_mm_s(nav), dfs,
                 nav.times.frame_ms, nav.times.render_ms, nav.times.full_quality ? "full" : "interactive");
   return text;
 }

@@ -405,7 +405,7 @@ TEST_F(NavigatorOnColon, StateJsonAndStatus) {
   const std::string s = status_line(nav);
   EXPECT_NE(s.find("manual"), std::string::npos);
   EXPECT_NE(s.find("DFS"), std::string::npos);
-  EXPECT_NE(s.find(" cm"), std::string::npos);
+  EXPECT_NE(s.find(" mm |"), std::string::npos) << "DFS in mm, as in the command-line tool: " << s;
   const std::string j = navigator_state_json(nav);
   EXPECT_NE(j.find("\"skelnav-viewer-state\""), std::string::npos);
   EXPECT_NE(j.find("\"position_mm\""), std::string::npos);
