@@ -153,6 +153,7 @@ void run_flythrough(const FlythroughOptions& o) {
   const std::vector<CameraFrame> frames = fly_through_frames(loaded.region, dfb, path, direction, o.fps, params);
   say(o.common, "flight path " + std::to_string(static_cast<int>(path.length_mm())) + " mm, " +
                     std::to_string(frames.size()) + " frames (" + std::string(fly_direction_name(direction)) + ")");
+  if (!frames.empty()) note_if_camera_in_opaque(loaded.scan, options.transfer, frames.front().pose.position_mm, o.transfer);
   // What the rays may skip, built once for all frames.
   const EmptySpaceMap empty_space = build_empty_space_map(loaded.scan, loaded.region, dfb, options.transfer, ctx);
   const RenderScene scene{loaded.scan, loaded.region, dfb, &skeleton, &empty_space};

@@ -154,6 +154,7 @@ void run_render(const RenderCommandOptions& o) {
     std::snprintf(caption, sizeof caption, "DFS %.1f MM", path->dfs_at(path->nearest_arc_mm(pose->position_mm)));
     options.overlays.caption = caption;
   }
+  note_if_camera_in_opaque(loaded.scan, options.transfer, pose->position_mm, o.transfer);
   const RenderScene scene{loaded.scan, loaded.region, dfb, skeleton ? &*skeleton : nullptr};
   const FrameBuffers fb = render_frame_buffers(scene, *pose, options, ctx);
   write_png(fb.image, o.output);

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "skelnav/core/volume.hpp"
 #include "skelnav/render/transfer_function.hpp"
 
 namespace skelnav::cli {
@@ -20,5 +21,11 @@ void add_transfer_options(CLI::App& sub, TransferOptions& options);
 
 /// The file's transfer function when given (InputError naming what is wrong), else the preset's.
 TransferFunction chosen_transfer_function(const TransferOptions& options);
+
+/// A note on stderr when the scan at the camera is nearly opaque under `transfer` (opacity 0.5
+/// or more per unit distance): the frame would be one flat colour (a region that is not air, such as a collapsed colon
+/// segmented from a CT without insufflation, under the endoluminal preset).
+void note_if_camera_in_opaque(const ScalarVolume& scan, const TransferFunction& transfer, const Vec3& position_mm,
+                              const TransferOptions& options);
 
 }  // namespace skelnav::cli

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -201,6 +202,33 @@ TEST(RenderCli, SourceSideChoosesTheEndOfAComputedSkeleton) {
   EXPECT_EQ(r.exit_status, 2) << r.output;
   EXPECT_NE(r.output.find("drop one of them"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "both.png"));
+}
+
+// A region that is not air (its scan all soft tissue, as a collapsed colon): under the
+// endoluminal preset the frame is one flat colour, and the command says why and what to try;
+// an air lumen, or a translucent preset, gets no such note.
+TEST(RenderCli, ACameraInOpaqueMaterialIsNoted) {
+  const fs::path dir = testing::scratch_dir();
+  const Files f = write_tube(dir);
+  write_pose(dir / "pose.json", vec(f.axis_mm + Vec3{10, 0, 0}), "[1, 0, 0]");
+  const auto s = test::make_tube_scene(48, 26, {1, 1, 1}, 8.0);
+  ScalarVolume tissue = s.scan;
+  std::fill(tissue.voxels.begin(), tissue.voxels.end(), 40.0f);
+  write_volume(tissue, dir / "tissue.nrrd");
+  const std::string pose = join({"--pose", (dir / "pose.json").string(), "--no-overlay --size 32x32"});
+  auto r = testing::run_cli(join({"render", (dir / "tissue.nrrd").string(), "--mask", f.mask.string(), pose, "-o",
+                                  (dir / "tissue.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("nearly opaque"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--preset soft"), std::string::npos) << r.output;
+  r = testing::run_cli(join({"render", (dir / "tissue.nrrd").string(), "--mask", f.mask.string(), pose,
+                             "--preset soft -o", (dir / "soft.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(r.output.find("nearly opaque"), std::string::npos) << r.output;
+  r = testing::run_cli(join({"render", f.scan.string(), "--mask", f.mask.string(), pose, "-o",
+                             (dir / "air.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(r.output.find("nearly opaque"), std::string::npos) << r.output;
 }
 
 TEST(RenderCli, CoverageReportOnATube) {
