@@ -334,14 +334,19 @@ TEST(ChestCtDicom, SeriesWithACutFileIsAnInputError) {
     fs::create_symlink(testing::shared_data(kChest) / name, dir / name);
   }
   EXPECT_EQ(read_scan(dir).geometry.dims, (Index3{512, 512, 4}));
-  fs::remove(dir / "000003.dcm");
-  copy_prefix(testing::shared_data(kChest) / "000003.dcm", dir / "000003.dcm", 300000);
-  try {
-    read_scan(dir);
-    FAIL() << "a series with a cut file was read";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("000003.dcm"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  // Cut inside its pixel data, and by its last 2 bytes (where only the exact end of the Pixel
+  // Data element, found in the header, tells).
+  const fs::path whole = testing::shared_data(kChest) / "000003.dcm";
+  for (const uintmax_t keep : {uintmax_t{300000}, fs::file_size(whole) - 2}) {
+    fs::remove(dir / "000003.dcm");
+    copy_prefix(whole, dir / "000003.dcm", keep);
+    try {
+      read_scan(dir);
+      FAIL() << "a series with a file cut to " << keep << " bytes was read";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("000003.dcm"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    }
   }
 }
 

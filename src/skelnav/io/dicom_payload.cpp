@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <cstdlib>
+#include <fstream>
 #include <set>
 #include <string>
 #include <system_error>
@@ -27,6 +28,29 @@ uint64_t us_value(const gdcm::DataSet& ds) {
   gdcm::Attribute<Group, Element> a;
   a.SetFromDataElement(ds.GetDataElement(tag));
   return static_cast<uint64_t>(a.GetValue());
+}
+
+// The end of the Pixel Data element (7fe0,0010) of `pixel_bytes` (even-padded) uncompressed
+// bytes, from the first such tag and length in the file's first 256 KB, where the header ends
+// (little-endian, explicit VR OB/OW or implicit VR); 0 when it is not found there.
+uint64_t pixel_data_end(const fs::path& path, uint64_t pixel_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> head(256 << 10);
+  in.read(reinterpret_cast<char*>(head.data()), static_cast<std::streamsize>(head.size()));
+  const size_t n = static_cast<size_t>(in.gcount());
+  const uint64_t length = pixel_bytes + (pixel_bytes & 1);
+  auto u32 = [&](size_t at) {
+    return static_cast<uint32_t>(head[at]) | static_cast<uint32_t>(head[at + 1]) << 8 |
+           static_cast<uint32_t>(head[at + 2]) << 16 | static_cast<uint32_t>(head[at + 3]) << 24;
+  };
+  for (size_t p = 0; p + 12 <= n; ++p) {
+    if (head[p] != 0xE0 || head[p + 1] != 0x7F || head[p + 2] != 0x10 || head[p + 3] != 0x00) continue;
+    const bool explicit_vr = (head[p + 4] == 'O' && (head[p + 5] == 'W' || head[p + 5] == 'B')) &&
+                             head[p + 6] == 0 && head[p + 7] == 0;
+    if (explicit_vr && u32(p + 8) == length) return p + 12 + length;
+    if (!explicit_vr && u32(p + 4) == length) return p + 8 + length;
+  }
+  return 0;
 }
 
 }  // namespace
@@ -53,16 +77,20 @@ void check_dicom_payload(const fs::path& path) {
   }
   if (rows == 0 || columns == 0 || bits == 0) return;  // not an image: ITK says so
   const uint64_t pixel_bytes = (rows * columns * samples * frames * bits + 7) / 8;
-  // A lower bound on the file's size: the pixel data and, when there is one, the 128-byte
-  // preamble and "DICM" (GDCM gives no position of the pixel data to do better; the other
-  // header elements are not counted, so a file cut within its last few kilobytes passes).
+  // Where the file must end: after the Pixel Data element found in its header (GDCM
+  // gives no offset of it); else at least the pixel data and, when there is one, the 128-byte
+  // preamble and "DICM" (a file cut within its other header elements' size would pass then).
   const bool preamble = !reader.GetFile().GetHeader().GetPreamble().IsEmpty();
-  const uint64_t expected = (preamble ? 132 : 0) + pixel_bytes;
+  const uint64_t lower_bound = (preamble ? 132 : 0) + pixel_bytes;
+  const bool little_endian = syntax != gdcm::TransferSyntax::ExplicitVRBigEndian;
+  const uint64_t found = little_endian ? pixel_data_end(path, pixel_bytes) : 0;
+  const uint64_t expected = found > 0 ? found : lower_bound;
   std::error_code ec;
   const uintmax_t size = fs::file_size(path, ec);
   if (!ec && size < expected) {
+    const std::string where = found > 0 ? "its pixel data ends at byte " : "its pixel data alone needs at least ";
     throw InputError("cannot read " + path.string() + ": its pixel data is truncated (" + std::to_string(size) +
-                     " bytes in the file, where its pixel data alone needs at least " + std::to_string(expected) +
+                     " bytes in the file, where " + where + std::to_string(expected) +
                      "); the file is incomplete: copy or export the series again");
   }
 }

@@ -7,9 +7,9 @@
 
 namespace skelnav {
 
-/// Throws InputError naming the file when its uncompressed pixel data ends before
-/// rows x columns x samples x bits allocated / 8 x frames bytes. Compressed (encapsulated or
-/// deflated) files, and files GDCM cannot parse, are left to ITK.
+/// Throws InputError naming the file when its uncompressed pixel data (rows x columns x
+/// samples x bits allocated / 8 x frames bytes) ends past the file's end. Compressed
+/// (encapsulated or deflated) files, and files GDCM cannot parse, are left to ITK.
 void check_dicom_payload(const std::filesystem::path& path);
 
 }  // namespace skelnav
