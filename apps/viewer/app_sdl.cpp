@@ -263,6 +263,17 @@ void slices_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vector
   ImGui::End();
 }
 
+// Keeps the next item on the current line only when `next_width` pixels still fit there, so that
+// narrow panels (small windows) wrap items rather than cut them off.
+void same_line_if_fits(float next_width) {
+  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  if (ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + next_width <= right) ImGui::SameLine();
+}
+
+float button_width(const char* label) {
+  return ImGui::CalcTextSize(label).x + 2 * ImGui::GetStyle().FramePadding.x;
+}
+
 void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vector<ViewerEvent>& events) {
   ImGui::SetNextWindowPos(pos);
   ImGui::SetNextWindowSize(size);
@@ -279,9 +290,9 @@ void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vect
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("transfer function");
   // How far rays reach (0: the whole scan): translucent presets are much faster with a limit.
   // On the preset's line, so that the findings list keeps its room.
-  ImGui::SameLine();
+  same_line_if_fits(170);
   float ray_length = static_cast<float>(nav.settings.ray_length_mm);
-  ImGui::SetNextItemWidth(170);
+  ImGui::SetNextItemWidth(std::min(170.0f, ImGui::GetContentRegionAvail().x));
   if (ImGui::SliderFloat("##ray length", &ray_length, 0.0f, 300.0f,
                          ray_length > 0 ? "rays reach %.0f mm" : "rays reach all")) {
     ViewerEvent e;
@@ -296,16 +307,18 @@ void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vect
     e.key = "space";
     events.push_back(e);
   }
-  ImGui::SameLine();
+  same_line_if_fits(button_width("reverse (R)"));
   if (ImGui::Button("reverse (R)")) {
     ViewerEvent e;
     e.type = EventType::kKeyDown;
     e.key = "r";
     events.push_back(e);
   }
-  ImGui::SameLine();
+  same_line_if_fits(button_width("screenshot"));
   if (ImGui::Button("screenshot")) app.ui.screenshot_requested = true;
-  ImGui::TextDisabled("hold L fwd, R back, M stop; dbl-click auto; shift+click mark");
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
+  ImGui::TextWrapped("hold L fwd, R back, M stop; dbl-click auto; shift+click mark");  // wrapped: narrow panels
+  ImGui::PopStyleColor();
 
   ImGui::Separator();
   ImGui::Text("Findings (%zu)", nav.findings.marks.size());
