@@ -76,6 +76,18 @@ RunContext make_run_context(const CommonOptions& options) {
 
 void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options) {
   namespace fs = std::filesystem;
+  // Two outputs of one run with the same name: the later would silently replace the earlier.
+  std::vector<fs::path> seen;
+  for (const std::string& p : paths) {
+    if (p.empty()) continue;
+    std::error_code ec;
+    const fs::path resolved = fs::weakly_canonical(fs::absolute(p), ec);
+    const fs::path key = ec ? fs::absolute(p).lexically_normal() : resolved;
+    for (const fs::path& other : seen)
+      if (other == key)
+        throw InputError("two outputs of this run name the same file, " + p + "; give each output its own name");
+    seen.push_back(key);
+  }
   for (const std::string& p : paths) {
     if (p.empty()) continue;
     const fs::path path(p);

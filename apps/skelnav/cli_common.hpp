@@ -31,7 +31,8 @@ void cancel_on_stop_signals();
 /// Threads from the options; progress drawn on stderr when it is a terminal and not --quiet.
 RunContext make_run_context(const CommonOptions& options);
 
-/// Throws InputError when an output exists (without --force) or its folder does not.
+/// Throws InputError when an output exists (without --force), its folder does not, or two
+/// outputs name the same file.
 /// Empty paths are skipped. Call before any work, so bad outputs fail fast.
 void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options);
 

@@ -115,12 +115,17 @@ TEST(SkeletonCommand, BadInputIsExitTwoWithNoOutput) {
       {"-o " + q(dir / "a.txt"), ".skel.json"},
       {"-o " + q(dir / "nofolder" / "a.skel.json"), "does not exist"},
       {"-o " + q(dir / "a.skel.json") + " --save-dfb " + q(dir / "d.xyz"), ""},
+      // Two outputs of one name: the later would replace the earlier (also through ./).
+      {"-o " + q(dir / "a.skel.json") + " --csv " + q(dir / "a.skel.json"), "same file"},
+      {"-o " + q(dir / "a.skel.json") + " --save-dfb " + q(dir / "d.nrrd") + " --save-dfs " + q(dir / "." / "d.nrrd"),
+       "same file"},
   };
   for (const Case& c : cases) {
     const auto r = testing::run_cli(base + c.args);
     EXPECT_EQ(r.exit_status, 2) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
     EXPECT_FALSE(fs::exists(dir / "a.skel.json")) << c.args;
+    EXPECT_FALSE(fs::exists(dir / "d.nrrd")) << c.args;
   }
   const auto missing = testing::run_cli("skeleton " + q(dir / "nothing.nrrd") + " --mask " + q(mask) + " -o " +
                                         q(dir / "a.skel.json"));
