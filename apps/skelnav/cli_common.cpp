@@ -43,7 +43,22 @@ namespace {
 std::atomic<int> stop_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free, "written by a signal handler");
 
-extern "C" void on_stop_signal(int signal_number) { stop_signal.store(signal_number); }
+// How long a cancelled run may take to reach its next progress report. Some stages report
+// rarely or not at all (a long replay, a phantom, a region); past this the process ends at
+// once (exit 128 + the signal), which may leave a temporary file behind.
+constexpr unsigned kCancelGraceSeconds = 5;
+
+extern "C" void on_stop_signal(int signal_number) {
+  stop_signal.store(signal_number);
+  alarm(kCancelGraceSeconds);
+}
+
+extern "C" void on_cancel_overdue(int) {
+  constexpr char message[] = "skelnav: cancelled; the run did not stop within 5 s and was ended\n";
+  const ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
+  (void)ignored;
+  _exit(128 + stop_signal.load());
+}
 
 }  // namespace
 
@@ -55,6 +70,10 @@ void cancel_on_stop_signals() {
   sigemptyset(&action.sa_mask);
   action.sa_flags = SA_RESTART;
   for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
+  struct sigaction overdue {};
+  overdue.sa_handler = on_cancel_overdue;
+  sigemptyset(&overdue.sa_mask);
+  sigaction(SIGALRM, &overdue, nullptr);
 }
 
 RunContext make_run_context(const CommonOptions& options) {

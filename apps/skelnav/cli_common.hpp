@@ -24,7 +24,8 @@ void add_common_options(CLI::App& sub, CommonOptions& options);
 const CLI::Validator& non_negative();
 
 /// From now on SIGINT, SIGTERM and SIGHUP cancel the run at its next progress report through
-/// the RunContext of make_run_context (Cancelled: exit status 130, temporary outputs removed).
+/// the RunContext of make_run_context (Cancelled: exit status 130, temporary outputs removed),
+/// or end it 5 s later if it has not reached one by then.
 /// For the command-line tool; the viewer keeps SDL's handlers, which turn them into a quit.
 void cancel_on_stop_signals();
 

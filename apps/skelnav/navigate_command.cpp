@@ -15,6 +15,7 @@
 #include "skelnav/camera/camera_model.hpp"
 #include "skelnav/camera/camera_script.hpp"
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/skeleton_json.hpp"
@@ -109,6 +110,17 @@ void run_navigate(const NavigateOptions& o) {
   const FlightPath flight = make_flight_path(*path, region, dfb);
   const CameraWorld world{region, dfb, flight};
 
+  // The poses are all held in memory and written as one JSON (about 300 bytes each): refuse a
+  // run whose frame count is out of proportion before simulating it. Without --duration an
+  // automatic flight lasts about its path's length at the flying speed, plus its ramps.
+  constexpr double kMaxFrames = 1e6;
+  const double seconds = o.duration_s > 0 ? o.duration_s
+                         : o.automatic     ? flight.length_mm() / params.fly_speed_mm_s + 10.0
+                                           : script.duration_s.value_or(0.0);
+  if (o.fps * seconds > kMaxFrames)
+    throw InputError("--fps " + number_text(o.fps) + " over " + number_text(seconds, 4) + " s would make about " +
+                     number_text(o.fps * seconds, 3) + " frames, more than the 1,000,000 a poses file may hold; " +
+                     "lower --fps or --duration");
   ReplayOptions replay;
   replay.fps = o.fps;
   if (o.duration_s > 0) replay.duration_s = o.duration_s;

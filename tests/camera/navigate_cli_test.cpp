@@ -91,6 +91,14 @@ TEST(NavigateCommand, FlyThroughAndScriptOnATubeMask) {
   EXPECT_EQ(r.exit_status, 2);
   EXPECT_NE(r.output.find("--path 7"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "x.json"));
+  // More frames than a poses file may hold: refused before the simulation (it used to fill
+  // the memory, then fail with exit status 1 and a wrong hint about the region's size).
+  for (const char* args : {" --auto --duration 1e7", " --auto --fps 1e6"}) {
+    r = testing::run_cli(base + args + " -o " + quoted(dir / "x.json"));
+    EXPECT_EQ(r.exit_status, 2) << args << ": " << r.output;
+    EXPECT_NE(r.output.find("lower --fps or --duration"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.json"));
+  }
 }
 
 }  // namespace
