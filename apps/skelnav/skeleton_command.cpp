@@ -28,6 +28,8 @@
 namespace skelnav::cli {
 namespace {
 
+constexpr int kMaxLevels = 16;  // --levels
+
 struct SkeletonCommandOptions {
   std::string input;
   RegionOptions region;
@@ -118,9 +120,20 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   options.tip_clearance_ratio = o.tip_clearance_ratio;
   options.levels = o.levels;
 
-  McsTree tree;  // kept only for --save-dfs
-  Skeleton skeleton = skeletonize(region, dfb, options, ctx, o.save_dfs.empty() ? nullptr : &tree);
+  McsTree tree;  // for --save-dfs, and for the look one level deeper below
+  Skeleton skeleton = skeletonize(region, dfb, options, ctx, &tree);
   stage_mb["skeleton"] = peak_memory_mb();
+  // Whether the tree goes deeper than --levels: a structure whose branches hang off branches
+  // (the upper ribs of a rib cage, off the spine above the centerline's exit) needs more
+  // levels than the default, and nothing else would tell. One more level is O(N) on the tree.
+  int deeper_branches = 0;
+  if (!o.common.quiet && options.levels > 0 && options.levels < kMaxLevels &&
+      skeleton.max_level() == options.levels) {
+    SkeletonOptions one_more = options;
+    one_more.levels = options.levels + 1;
+    deeper_branches = skeletonize_with_tree(region, dfb, tree, one_more, ctx).branch_count(options.levels + 1);
+  }
+  if (o.save_dfs.empty()) tree = McsTree{};
   if (skeleton.centerline().ijk.size() < 2 && end >= 0)
     throw InputError("--end " + ijk_text(region.scan_ijk_of(end)) + " is not connected to the source inside the region");
   skeleton.timings_s["read_and_region"] = read_s;
@@ -158,6 +171,9 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   for (int level = 1; level <= skeleton.max_level(); ++level) s << " level " << level << ": " << skeleton.branch_count(level);
   const std::string& used = skeleton.options.at("min_branch_length_mm_used");
   s << " (longer than " << (used.front() == '"' ? used.substr(1, used.size() - 2) : used + " mm") << ")\n";
+  if (deeper_branches > 0)
+    s << "  note: --levels " << options.levels + 1 << " would find " << deeper_branches
+      << " more branches, off the deepest ones found; raise --levels to follow the tree further\n";
   s << "  time (s): read+region " << format("%.3f", read_s) << ", dfb " << format("%.3f", dfb_s) << ", tree "
     << format("%.3f", skeleton.timings_s["mcs"]) << ", centerline " << format("%.4f", skeleton.timings_s["centerline"])
     << ", branches " << format("%.4f", skeleton.timings_s["branches"]) << ", write " << format("%.3f", write_s) << "\n";
@@ -225,7 +241,7 @@ void add_skeleton_command(CLI::App& app) {
       ->check(non_negative())
       ->capture_default_str();
   sub->add_option("--levels", o->levels, "Branch levels: 0 centerline only, 1 first-level skeleton (paper), 2+ recursive")
-      ->check(CLI::Range(0, 16))
+      ->check(CLI::Range(0, kMaxLevels))
       ->capture_default_str();
   sub->add_option("--edge-cost", o->edge_cost,
                   "'inverse-dfb' (paper: 1/dfb of the voxel entered) or 'length-over-dfb' (edge length / dfb)")

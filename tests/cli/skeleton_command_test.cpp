@@ -132,6 +132,25 @@ TEST(SkeletonCommand, BadInputIsExitTwoWithNoOutput) {
   EXPECT_EQ(missing.exit_status, 2) << missing.output;
 }
 
+// A rib cage's upper ribs hang off the spine above the centerline's exit: branches of
+// branches, which the default single level leaves out. The summary says that more levels
+// would find more, and stops saying so once --levels reaches the tree's depth.
+TEST(SkeletonCommand, SaysWhenMoreLevelsWouldFindMoreBranches) {
+  const fs::path dir = testing::scratch_dir();
+  auto r = testing::run_cli("phantom ribcage --scale 0.25 -q -o " + q(dir / "rc.nrrd") + " --mask " +
+                            q(dir / "rc_mask.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const std::string base = "skeleton " + q(dir / "rc.nrrd") + " --mask " + q(dir / "rc_mask.nrrd") +
+                           " --source-side lowest-slice";
+  r = testing::run_cli(base + " -o " + q(dir / "one.skel.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("note: --levels 2 would find"), std::string::npos) << r.output;
+  r = testing::run_cli(base + " --levels 16 -o " + q(dir / "all.skel.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(r.output.find("would find"), std::string::npos) << r.output;
+  EXPECT_GT(read_skeleton_json(dir / "all.skel.json").paths.size(), read_skeleton_json(dir / "one.skel.json").paths.size());
+}
+
 TEST(SkeletonCommand, ExistingOutputIsKeptUnlessForced) {
   const fs::path dir = testing::scratch_dir();
   const fs::path mask = write_u_tube(dir);

@@ -10,6 +10,7 @@
 #include <chrono>
 
 #include "skelnav/core/neighbourhood.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 
 namespace skelnav {
@@ -194,7 +195,7 @@ Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_
   t0 = Clock::now();
   const double min_length_mm = options.min_branch_length_mm;
   skeleton.options["min_branch_length_mm_used"] =
-      min_length_mm > 0 ? std::to_string(min_length_mm) : json_string("2 x DFB at the attachment");
+      min_length_mm > 0 ? number_text(min_length_mm, 15) : json_string("2 x DFB at the attachment");
   if (options.levels > 0 && !main.voxels.empty()) {
     std::vector<uint8_t> on_path(static_cast<size_t>(region.size()), 0);
     for (int64_t v : main.voxels) on_path[static_cast<size_t>(v)] = 1;
