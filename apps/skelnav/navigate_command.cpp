@@ -59,8 +59,12 @@ std::string fmt(const char* f, double v) {
 void run_navigate(const NavigateOptions& o) {
   if (o.script.empty() == !o.automatic)
     throw InputError("give exactly one of --script SCRIPT.json (a recorded input timeline) or --auto (a fly-through)");
-  if (full_extension(o.output) != ".json")
-    throw InputError("-o " + o.output + ": the poses are JSON; give a name ending in .json");
+  const std::string extension = full_extension(o.output);
+  if (extension != ".json")
+    throw InputError("-o " + o.output + ": the poses are JSON; give a name ending in .json" +
+                     (extension == ".skel.json" || extension == ".mrk.json"
+                          ? " but not in " + extension + " (that is another file kind), e.g. poses.json"
+                          : ""));
   check_outputs({o.output}, o.common);
 
   // Parameters first: bad options fail before any heavy work.

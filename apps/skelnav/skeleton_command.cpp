@@ -112,6 +112,9 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   SkeletonOptions options;
   const int64_t source = voxel_option(region, o.source_ijk, o.source_mm, "source");
   const int64_t end = voxel_option(region, o.end_ijk, o.end_mm, "end");
+  if (source >= 0 && source == end)
+    throw InputError("--source and --end name the same voxel " + ijk_text(region.scan_ijk_of(end)) +
+                     "; give two different voxels, or omit --end to take the voxel farthest from the source");
   if (source >= 0) options.source = source;
   if (end >= 0) options.end = end;
   options.source_side = parse_source_side(o.source_side);

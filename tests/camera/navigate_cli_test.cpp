@@ -91,6 +91,11 @@ TEST(NavigateCommand, FlyThroughAndScriptOnATubeMask) {
   EXPECT_EQ(r.exit_status, 2);
   EXPECT_NE(r.output.find("--path 7"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "x.json"));
+  // A skeleton's name for the poses: refused, saying why (".skel.json" also ends in ".json").
+  r = testing::run_cli(base + " --auto -o " + quoted(dir / "x.skel.json"));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("not in .skel.json"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "x.skel.json"));
   // More frames than a poses file may hold: refused before the simulation (it used to fill
   // the memory, then fail with exit status 1 and a wrong hint about the region's size).
   for (const char* args : {" --auto --duration 1e7", " --auto --fps 1e6"}) {

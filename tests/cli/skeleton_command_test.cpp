@@ -112,6 +112,8 @@ TEST(SkeletonCommand, BadInputIsExitTwoWithNoOutput) {
       {"--source 0,0,0 -o " + q(dir / "a.skel.json"), "outside the navigable region"},
       {"--source 99,0,0 -o " + q(dir / "a.skel.json"), "outside the volume"},
       {"--source 1,2 -o " + q(dir / "a.skel.json"), "three numbers"},
+      {"--source 10,10,12 --end 10,10,12 -o " + q(dir / "a.skel.json"), "same voxel"},
+      {"--min-branch-length nan -o " + q(dir / "a.skel.json"), "not a finite number"},
       {"-o " + q(dir / "a.txt"), ".skel.json"},
       {"-o " + q(dir / "nofolder" / "a.skel.json"), "does not exist"},
       {"-o " + q(dir / "a.skel.json") + " --save-dfb " + q(dir / "d.xyz"), ""},
