@@ -47,7 +47,9 @@ static_assert(std::atomic<int>::is_always_lock_free, "written by a signal handle
 
 // How long a cancelled run may take to reach its next progress report. Some stages report
 // rarely or not at all (a long replay, a phantom, a region); past this the process ends at
-// once (exit 128 + the signal), which may leave a temporary file behind.
+// once (exit 128 + the signal), which may leave a temporary file behind. Once a report is
+// reached the deadline is lifted: the clean-up (an encoder finishing, files removed) may take
+// as long as it needs.
 constexpr unsigned kCancelGraceSeconds = 5;
 
 extern "C" void on_stop_signal(int signal_number) {
@@ -78,12 +80,17 @@ void cancel_on_stop_signals() {
   sigaction(SIGALRM, &overdue, nullptr);
 }
 
+bool stop_requested() { return stop_signal.load() != 0; }
+
 RunContext make_run_context(const CommonOptions& options) {
   RunContext ctx;
   ctx.threads = options.threads;
   const bool draw = !options.quiet && isatty(STDERR_FILENO);
   ctx.progress = [draw](std::string_view stage, double fraction) {
-    if (stop_signal.load() != 0) return false;
+    if (stop_signal.load() != 0) {
+      alarm(0);  // the run reached a report: it unwinds now, removing its temporary files
+      return false;
+    }
     if (draw) {
       std::fprintf(stderr, "\r%-24.*s %3d%%", static_cast<int>(stage.size()), stage.data(),
                    static_cast<int>(fraction * 100 + 0.5));

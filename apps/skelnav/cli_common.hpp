@@ -29,6 +29,10 @@ const CLI::Validator& non_negative();
 /// For the command-line tool; the viewer keeps SDL's handlers, which turn them into a quit.
 void cancel_on_stop_signals();
 
+/// Whether one of those signals has arrived (e.g. a child process such as ffmpeg, which shares
+/// the terminal's process group, failed because it got the same signal).
+bool stop_requested();
+
 /// Threads from the options; progress drawn on stderr when it is a terminal and not --quiet.
 RunContext make_run_context(const CommonOptions& options);
 

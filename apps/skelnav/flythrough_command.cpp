@@ -117,6 +117,7 @@ void run_flythrough(const FlythroughOptions& o) {
     }
   } else {
     frames_dir = o.output;
+    if (frames_dir.filename().empty()) frames_dir = frames_dir.parent_path();  // "frames/" names "frames"
   }
   if (!frames_dir.empty()) {
     const fs::path parent = frames_dir.has_parent_path() ? frames_dir.parent_path() : fs::path(".");
@@ -196,6 +197,8 @@ void run_flythrough(const FlythroughOptions& o) {
         throw;
       }
       const int status = pclose(pipe);
+      // A Ctrl-C reaches ffmpeg too (one process group): its failure is then the cancellation.
+      if ((!ok || status != 0) && stop_requested()) throw Cancelled();
       if (!ok || status != 0)
         throw InputError("ffmpeg failed to encode " + o.output + " (exit status " + std::to_string(status) +
                          "); try an even --size or write PNG frames to a folder instead");

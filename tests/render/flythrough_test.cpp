@@ -460,7 +460,8 @@ TEST_F(Flythrough, CliForceReplacesEveryFrameOfAnEarlierRun) {
   ASSERT_EQ(r.exit_status, 0) << r.output;
   const size_t both = frame_files(frames).size();
   std::ofstream(frames / "notes.txt") << "the user's own file";
-  r = testing::run_cli("flythrough " + inputs() + " " + cli_settings() + " --force -q -o " + frames.string());
+  // (Named with a trailing slash this time: the same folder.)
+  r = testing::run_cli("flythrough " + inputs() + " " + cli_settings() + " --force -q -o " + frames.string() + "/");
   ASSERT_EQ(r.exit_status, 0) << r.output;
   const std::vector<fs::path> left = frame_files(frames);
   ASSERT_EQ(left.size(), both / 2 + 1) << "antegrade frames and notes.txt";
