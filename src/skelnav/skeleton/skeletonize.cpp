@@ -114,13 +114,28 @@ bool tip_is_clear(const Region& region, std::span<const float> dfb_mm, const std
 
 // Steps 1-3 for one path: every tree child B of a path voxel C that is not on a
 // path roots a side sub-tree whose tip T has the largest DFS; it is a branch when
-// dfs(T) - dfs(B) > min_length_mm. The branch runs from T back to C.
+// dfs(T) - dfs(B) > min_length_mm and T is clear of the paths already known and of the
+// branches accepted before it. The branch runs from T back to C.
+//
+// Candidates are accepted longest first: in a wide tube the tree runs in parallel chains,
+// and a short side sub-tree rooted next to a long one ends in the same lumen beside it. Taken
+// in path order, the short one came first, its tip was clear of everything found so far, and
+// the long one, whose tip lies far from it, was kept too: two branches side by side (the tree
+// phantom at scale 0.5 had 4 at level 1 instead of 2). Longest first, the short one's tip lies
+// within the clearance of the long branch and is dropped. The branches are then numbered in
+// path order, as before.
 void find_branches_of(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
                       const std::vector<int32_t>& tip, const std::vector<PathVoxels>& known, size_t parent,
                       const SkeletonOptions& options, double min_length_mm, std::vector<uint8_t>& on_path,
                       std::vector<PathVoxels>& found, int& next_id) {
   const PathVoxels& parent_path = known[parent];
   const auto nbrs = neighbours26(region.box_geometry());
+  struct Candidate {
+    size_t order;  // position in the scan of the parent path: the numbering
+    int64_t c, t;
+    double length_mm;
+  };
+  std::vector<Candidate> candidates;
   // The attachment voxel of a branch (last entry) belongs to its parent path: skip it.
   const size_t scan_end = parent_path.level == 0 ? parent_path.voxels.size() : parent_path.voxels.size() - 1;
   for (size_t index = 0; index < scan_end; ++index) {
@@ -133,18 +148,33 @@ void find_branches_of(const Region& region, std::span<const float> dfb_mm, const
       const double len = tree.dfs_mm[static_cast<size_t>(t)] - tree.dfs_mm[static_cast<size_t>(b)];
       // Automatic threshold (min_length_mm <= 0): longer than the diameter of the tube at C.
       const double threshold = min_length_mm > 0 ? min_length_mm : 2.0 * dfb_mm[static_cast<size_t>(c)];
-      if (!(len > threshold)) continue;
-      if (!tip_is_clear(region, dfb_mm, known, t, options.tip_clearance_ratio) ||
-          !tip_is_clear(region, dfb_mm, found, t, options.tip_clearance_ratio))
-        continue;
-      PathVoxels branch{{}, next_id++, parent_path.level + 1};
-      for (int64_t v = t; v != c; v = tree.parent[static_cast<size_t>(v)]) {
-        branch.voxels.push_back(v);
-        on_path[static_cast<size_t>(v)] = 1;
-      }
-      branch.voxels.push_back(c);
-      found.push_back(std::move(branch));
+      if (len > threshold) candidates.push_back({candidates.size(), c, t, len});
     }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.length_mm > b.length_mm; });
+  std::vector<PathVoxels> accepted;
+  std::vector<size_t> accepted_order;
+  for (const Candidate& k : candidates) {
+    if (!tip_is_clear(region, dfb_mm, known, k.t, options.tip_clearance_ratio) ||
+        !tip_is_clear(region, dfb_mm, found, k.t, options.tip_clearance_ratio) ||
+        !tip_is_clear(region, dfb_mm, accepted, k.t, options.tip_clearance_ratio))
+      continue;
+    PathVoxels branch{{}, 0, parent_path.level + 1};
+    for (int64_t v = k.t; v != k.c; v = tree.parent[static_cast<size_t>(v)]) {
+      branch.voxels.push_back(v);
+      on_path[static_cast<size_t>(v)] = 1;
+    }
+    branch.voxels.push_back(k.c);
+    accepted.push_back(std::move(branch));
+    accepted_order.push_back(k.order);
+  }
+  std::vector<size_t> by_order(accepted.size());
+  for (size_t i = 0; i < by_order.size(); ++i) by_order[i] = i;
+  std::sort(by_order.begin(), by_order.end(), [&](size_t a, size_t b) { return accepted_order[a] < accepted_order[b]; });
+  for (size_t i : by_order) {
+    accepted[i].id = next_id++;
+    found.push_back(std::move(accepted[i]));
   }
 }
 
