@@ -153,6 +153,22 @@ TEST(SkeletonCommand, SaysWhenMoreLevelsWouldFindMoreBranches) {
   EXPECT_GT(read_skeleton_json(dir / "all.skel.json").paths.size(), read_skeleton_json(dir / "one.skel.json").paths.size());
 }
 
+// The tree phantom with 2 levels has 3 branches. Before candidates were taken longest first, a
+// short side sub-tree rooted beside a long one at the carina (the tree's parallel chains in a
+// wide tube) was kept as a branch of its own, side by side with the real one: 5 branches.
+TEST(SkeletonCommand, TreePhantomHasNoBranchesSideBySide) {
+  const fs::path dir = testing::scratch_dir();
+  auto r = testing::run_cli("phantom tree --levels 2 --scale 0.5 -q -o " + q(dir / "t.nrrd") + " --mask " +
+                            q(dir / "t_mask.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  r = testing::run_cli("skeleton " + q(dir / "t.nrrd") + " --mask " + q(dir / "t_mask.nrrd") +
+                       " --source-side highest-slice --levels 2 -q -o " + q(dir / "t.skel.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const Skeleton s = read_skeleton_json(dir / "t.skel.json");
+  EXPECT_EQ(s.branch_count(1), 2);
+  EXPECT_EQ(s.paths.size(), 4u) << "the centerline and the truth's 3 branches";
+}
+
 TEST(SkeletonCommand, ExistingOutputIsKeptUnlessForced) {
   const fs::path dir = testing::scratch_dir();
   const fs::path mask = write_u_tube(dir);
