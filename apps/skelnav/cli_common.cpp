@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/io/atomic_file.hpp"
 
 namespace skelnav::cli {
 
@@ -127,6 +128,14 @@ void check_outputs(const std::vector<std::string>& paths, const CommonOptions& o
       throw InputError("output " + p + " already exists; choose another name or pass --force to overwrite it");
     }
   }
+}
+
+void require_extension(const std::string& path, const std::string& option, const std::string& extension,
+                       const std::string& what) {
+  if (path.empty() || full_extension(path) == extension ||
+      std::filesystem::path(path).extension().string() == extension)
+    return;
+  throw InputError(option + " " + path + ": " + what + "; give a name ending in " + extension);
 }
 
 Vec3 parse_triple(const std::string& text, const std::string& option) {

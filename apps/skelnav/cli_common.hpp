@@ -41,6 +41,12 @@ RunContext make_run_context(const CommonOptions& options);
 /// Empty paths are skipped. Call before any work, so bad outputs fail fast.
 void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options);
 
+/// Throws InputError unless `path` (skipped when empty) ends in `extension` (".png", ".mrk.json";
+/// ".json" also takes "x.poses.json"): "OPTION PATH: WHAT; give a name ending in EXTENSION".
+/// A writer picks the format from the option, not the name, so a wrong name would hide it.
+void require_extension(const std::string& path, const std::string& option, const std::string& extension,
+                       const std::string& what);
+
 /// Help of --max-distance for the commands that render frames (render, flythrough).
 inline constexpr const char* kMaxDistanceHelp =
     "Rays stop this far from the camera (mm; 0: at the scan's edge). Speeds up translucent presets "

@@ -3,12 +3,16 @@
 // ground truth (src/skelnav/phantom/phantom.hpp; docs/phantoms.md). Every output is
 // checked before any work and written atomically.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <string>
 
 #include "cli_common.hpp"
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/phantom/phantom.hpp"
@@ -27,6 +31,7 @@ struct PhantomCommandOptions {
   int levels = 3;
   int ribs = 24;
   double noise_hu = 20.0;
+  bool levels_given = false, ribs_given = false;
   CommonOptions common;
 };
 
@@ -39,7 +44,38 @@ void check_volume_extension(const std::string& path, const char* what) {
   }
 }
 
+// The scale must resolve the phantom: a structure narrower than a voxel falls apart on the grid.
+// Refused when even the widest is (nothing would be left to navigate); noted for the thinnest.
+void check_resolution(const Phantom& p, const PhantomCommandOptions& o) {
+  double thinnest_mm = std::numeric_limits<double>::infinity(), widest_mm = 0;
+  for (const PhantomCurve& c : p.truth.curves)
+    for (const double r : c.radius_mm) {
+      thinnest_mm = std::min(thinnest_mm, r);
+      widest_mm = std::max(widest_mm, r);
+    }
+  const Vec3& s = p.ct.geometry.spacing_mm;
+  const double voxel_mm = std::max({s.x, s.y, s.z});
+  // The scale at which a voxel is as wide as radius r (spacing goes as 1 / scale), up to 0.01.
+  auto scale_for = [&](double r) { return std::ceil(100.0 * o.scale * voxel_mm / r) / 100.0; };
+  const char* what = p.kind == "ribcage" ? "bone" : "lumen";
+  auto mm = [](double v) { return number_text(std::round(10 * v) / 10); };
+  if (widest_mm < voxel_mm) {
+    throw InputError("at --scale " + number_text(o.scale) + " a voxel is " + mm(voxel_mm) +
+                     " mm, wider than the phantom's widest " + what + " (radius " + mm(widest_mm) +
+                     " mm): nothing of it would be resolved; use --scale " + number_text(scale_for(widest_mm)) +
+                     " or more");
+  }
+  if (thinnest_mm < voxel_mm) {
+    say(o.common, "note: at --scale " + number_text(o.scale) + " a voxel (" + mm(voxel_mm) +
+                      " mm) is wider than the thinnest " + what + " (radius " + mm(thinnest_mm) +
+                      " mm), which may break up on the grid; --scale " + number_text(scale_for(thinnest_mm)) +
+                      " or more resolves it");
+  }
+}
+
 void run_phantom(const PhantomCommandOptions& o) {
+  if (o.levels_given && o.kind != "tree") throw InputError("--levels is for the tree phantom only");
+  if (o.ribs_given && o.kind != "ribcage") throw InputError("--ribs is for the ribcage phantom only");
   check_volume_extension(o.output, "volume");
   check_volume_extension(o.mask, "mask");
   if (!o.truth.empty() && full_extension(o.truth) != ".json")
@@ -55,6 +91,7 @@ void run_phantom(const PhantomCommandOptions& o) {
   } else {
     p = make_ribcage_phantom({.seed = o.seed, .scale = o.scale, .ribs = o.ribs, .noise_hu = o.noise_hu}, ctx);
   }
+  check_resolution(p, o);
   write_volume(p.ct, o.output);
   if (!o.mask.empty()) write_volume(p.lumen, o.mask);
   if (!o.truth.empty()) write_phantom_truth_json(p, o.truth);
@@ -88,7 +125,11 @@ void add_phantom_command(CLI::App& app) {
   sub->add_option("--ribs", o->ribs, "ribcage: number of ribs (even, 2..26)")->check(CLI::Range(2, 26));
   sub->add_option("--noise", o->noise_hu, "Standard deviation of the Gaussian noise (HU)")->check(CLI::Range(0.0, 500.0));
   add_common_options(*sub, o->common);
-  sub->callback([o] { run_phantom(*o); });
+  sub->callback([o, sub] {
+    o->levels_given = sub->count("--levels") > 0;
+    o->ribs_given = sub->count("--ribs") > 0;
+    run_phantom(*o);
+  });
 }
 
 }  // namespace skelnav::cli

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/io/image_io.hpp"
@@ -132,6 +133,27 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
       ->group(g);
 }
 
+std::string region_options_json(const RegionOptions& o) {
+  nlohmann::json j = nlohmann::json::object();
+  if (!o.mask_path.empty()) j["mask"] = o.mask_path;
+  if (o.label) j["label"] = *o.label;
+  if (!o.threshold.empty()) j["threshold"] = o.threshold;
+  if (!o.seed_ijk.empty()) j["seed"] = o.seed_ijk;
+  if (!o.seed_mm.empty()) j["seed_mm"] = o.seed_mm;
+  if (o.auto_lumen) {
+    j["auto_lumen"] = true;
+    j["air_max"] = o.air_max_hu;
+  }
+  j["connectivity"] = o.connectivity;
+  if (o.mask_path.empty()) j["keep_holes"] = o.keep_holes;
+  if (o.all_components) {
+    j["all_components"] = true;
+    j["min_component_voxels"] = o.min_component_voxels;
+  }
+  if (!o.series_uid.empty()) j["series"] = o.series_uid;
+  return j.dump();
+}
+
 namespace {
 
 // Adds the region's enclosed holes to it; returns how many voxels were added.
@@ -173,6 +195,10 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
                               : "--threshold needs a seed inside the structure: --seed I,J,K or --seed-mm X,Y,Z");
   }
   if (!o.auto_lumen && o.air_max_hu != -800) throw InputError("--air-max is for --auto-lumen only");
+  if (mask_mode && o.keep_holes)
+    throw InputError("--keep-holes is for --threshold and --auto-lumen; a --mask is taken as it is, holes and all");
+  if (!o.all_components && o.min_component_voxels != RegionOptions{}.min_component_voxels)
+    throw InputError("--min-component-voxels is for --all-components (without it the largest component is used)");
 
   // Parse everything before the (slow) read.
   SeedOptions seed;

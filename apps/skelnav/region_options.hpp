@@ -41,6 +41,11 @@ struct RegionOptions {
 
 void add_region_options(CLI::App& sub, RegionOptions& options);
 
+/// The options that chose the region, as a JSON object of the options given (e.g.
+/// {"threshold": "-1024:-950", "seed": "256,200,40", "connectivity": 26}), for a file to say
+/// how its region was made.
+std::string region_options_json(const RegionOptions& options);
+
 struct LoadedScan {
   ScalarVolume scan;        // the intensities (HU)
   Region region;            // the navigable region (the largest selected component); never empty

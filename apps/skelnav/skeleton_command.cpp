@@ -34,7 +34,7 @@ struct SkeletonCommandOptions {
   std::string input;
   RegionOptions region;
   std::string source_ijk, source_mm, end_ijk, end_mm;
-  std::string source_side = "farthest";
+  std::string source_side;  // empty: not given (farthest)
   std::string edge_cost = "inverse-dfb";
   double min_branch_length_mm = 0;
   double tip_clearance_ratio = 2.0;
@@ -142,6 +142,8 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   skeleton.timings_s["read_and_region"] = read_s;
   skeleton.timings_s["edt"] = dfb_s;
   skeleton.options["input"] = nlohmann::json(o.input).dump();
+  skeleton.options["region"] = region_options_json(o.region);
+  if (o.region.all_components) skeleton.options["component"] = std::to_string(component);
   skeleton.options["min_branch_length_mm"] = std::to_string(o.min_branch_length_mm);
 
   t0 = Clock::now();
@@ -193,10 +195,18 @@ void run_skeleton(const SkeletonCommandOptions& o) {
     throw InputError("-o " + o.output + ": the skeleton is JSON; give a name ending in .skel.json");
   for (const std::string* p : {&o.save_dfb, &o.save_dfs})
     if (!p->empty()) check_writable_volume_path(*p);
-  if (!o.preview.empty() && full_extension(o.preview) != ".png")
-    throw InputError("--preview " + o.preview + ": the preview is a PNG image; give a name ending in .png");
+  require_extension(o.vtk, "--vtk", ".vtk", "it is written as VTK legacy polydata");
+  require_extension(o.swc, "--swc", ".swc", "it is written as SWC");
+  require_extension(o.markups, "--markups", ".mrk.json", "3D Slicer reads markups from .mrk.json files");
+  require_extension(o.csv, "--csv", ".csv", "it is written as CSV");
+  require_extension(o.preview, "--preview", ".png", "the preview is a PNG image");
   const std::vector<std::string> outputs{o.output, o.vtk, o.swc, o.markups, o.csv, o.preview, o.save_dfb, o.save_dfs};
   check_outputs(outputs, o.common);
+
+  if ((!o.source_ijk.empty() || !o.source_mm.empty()) && !o.source_side.empty())
+    throw InputError("--source-side chooses the source when none is given, but --source" +
+                     (o.source_ijk.empty() ? "-mm " + o.source_mm : " " + o.source_ijk) +
+                     " gives one: drop one of them");
 
   const RunContext ctx = make_run_context(o.common);
   const auto t0 = Clock::now();
@@ -231,9 +241,9 @@ void add_skeleton_command(CLI::App& app) {
   sub->add_option("--end-mm", o->end_mm, "End E as a physical point X,Y,Z (LPS mm)");
   sub->add_option("--source-side", o->source_side,
                   "Automatic source: 'farthest' (an end of a two-sweep farthest-point search), 'lowest-slice' or "
-                  "'highest-slice' (the centre of the region's lowest/highest slice: the rectum, the trachea)")
-      ->check(CLI::IsMember({"farthest", "lowest-slice", "highest-slice"}))
-      ->capture_default_str();
+                  "'highest-slice' (the centre of the region's lowest/highest slice: the rectum, the trachea); "
+                  "default farthest")
+      ->check(CLI::IsMember(kSourceSideNames));
   sub->add_option("--min-branch-length", o->min_branch_length_mm,
                   "Keep a branch when dfs(T) - dfs(B) exceeds this (mm); 0: twice the radius where it attaches")
       ->check(non_negative())

@@ -12,13 +12,12 @@ void add_skeleton_source_options(CLI::App& sub, SkeletonSourceOptions& o) {
   sub.add_option("--source-side", o.source_side,
                  "Where a computed skeleton starts: 'farthest' (an end of a two-sweep farthest-point search), "
                  "'lowest-slice' or 'highest-slice' (the centre of the region's lowest/highest slice: the rectum, "
-                 "the trachea)")
-      ->check(CLI::IsMember({"farthest", "lowest-slice", "highest-slice", "lowest", "highest"}))
-      ->capture_default_str();
+                 "the trachea); default farthest")
+      ->check(CLI::IsMember(kSourceSideNames));
 }
 
 SourceSide parse_source_side(const std::string& text) {
-  if (text == "farthest") return SourceSide::kFarthest;
+  if (text.empty() || text == "farthest") return SourceSide::kFarthest;
   if (text == "lowest-slice" || text == "lowest") return SourceSide::kLowestSlice;
   if (text == "highest-slice" || text == "highest") return SourceSide::kHighestSlice;
   throw InputError("--source-side " + text + " is not valid: give farthest, lowest-slice or highest-slice");
@@ -44,7 +43,7 @@ Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& o, const Region& 
     say(common, line);
     return skeleton;
   }
-  if (side != SourceSide::kFarthest)
+  if (!o.source_side.empty())
     throw InputError("--source-side chooses where a computed skeleton starts, but --skeleton " + o.path +
                      " was given, whose source is fixed: drop one of them");
   Skeleton skeleton = read_skeleton_json(o.path);

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "skelnav/core/region.hpp"
@@ -17,13 +18,18 @@ namespace skelnav::cli {
 
 struct SkeletonSourceOptions {
   std::string path;                     // --skeleton; empty: compute one
-  std::string source_side = "farthest";  // --source-side, for a computed skeleton
+  std::string source_side;  // --source-side, for a computed skeleton; empty: not given (farthest)
 };
+
+/// The values --source-side takes (with the short forms lowest and highest).
+inline const std::vector<std::string> kSourceSideNames{"farthest", "lowest-slice", "highest-slice", "lowest",
+                                                       "highest"};
 
 /// Adds --skeleton and --source-side to a subcommand.
 void add_skeleton_source_options(CLI::App& sub, SkeletonSourceOptions& options);
 
-/// farthest | lowest-slice | highest-slice (also lowest | highest); InputError otherwise.
+/// farthest (also empty: not given) | lowest-slice | highest-slice (also lowest | highest);
+/// InputError otherwise.
 SourceSide parse_source_side(const std::string& text);
 
 /// Reads the skeleton file (InputError when it was computed on another grid than the

@@ -33,10 +33,10 @@ int main(int argc, char** argv) {
   app.add_option("SCAN", o.scene.input, "DICOM folder or volume file (.nii, .nii.gz, .nrrd, .mha, ...)")->required();
   app.add_option("--skeleton", o.scene.skeleton_path, "Skeleton (*.skel.json) of this scan; computed when absent");
   cli::add_region_options(app, o.scene.region);
-  std::string source_side = "farthest";
+  std::string source_side;
   app.add_option("--source-side", source_side,
-                 "When computing the skeleton: farthest | lowest-slice | highest-slice (as skelnav skeleton)")
-      ->check(CLI::IsMember({"farthest", "lowest-slice", "highest-slice", "lowest", "highest"}));
+                 "When computing the skeleton: farthest (default) | lowest-slice | highest-slice (as skelnav skeleton)")
+      ->check(CLI::IsMember(cli::kSourceSideNames));
   app.add_option("--levels", o.scene.levels, "Branch levels when computing the skeleton")->check(CLI::Range(0, 8));
   std::string start = "end";
   app.add_option("--start", start, "Where the camera starts: end (the far end E, flying toward the source) | source")
@@ -66,10 +66,19 @@ int main(int argc, char** argv) {
     if (!transfer.file.empty()) o.navigator.file_transfer = read_transfer_function_json(transfer.file);
     o.navigator.start_at_source = start == "source";
     o.scene.source_side = cli::parse_source_side(source_side);
+    if (!o.scene.skeleton_path.empty()) {
+      for (const char* option : {"--source-side", "--levels"})
+        if (app.count(option) > 0)
+          throw InputError(std::string(option) + " shapes a computed skeleton, but --skeleton " + o.scene.skeleton_path +
+                           " was given, whose paths are fixed: drop one of them");
+    }
     const bool headless = !o.script_path.empty() || o.frames >= 0;
     if (!headless && (!o.screenshot_path.empty() || !o.state_path.empty() || !o.findings_out.empty()))
       throw InputError("--screenshot, --state-out and --findings-out belong to the headless mode; add --frames N "
                        "(and --script EVENTS.json to replay input)");
+    cli::require_extension(o.screenshot_path, "--screenshot", ".png", "the screenshot is a PNG image");
+    cli::require_extension(o.state_path, "--state-out", ".json", "the camera state is JSON");
+    cli::require_extension(o.findings_out, "--findings-out", ".json", "the findings are JSON");
     cli::check_outputs({o.screenshot_path, o.state_path, o.findings_out}, o.common);
     return viewer::run_viewer(o);
   } catch (const CLI::CallForHelp& e) {

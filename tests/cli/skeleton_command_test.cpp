@@ -118,7 +118,16 @@ TEST(SkeletonCommand, BadInputIsExitTwoWithNoOutput) {
       {"-o " + q(dir / "nofolder" / "a.skel.json"), "does not exist"},
       {"-o " + q(dir / "a.skel.json") + " --save-dfb " + q(dir / "d.xyz"), ""},
       // Two outputs of one name: the later would replace the earlier (also through ./).
-      {"-o " + q(dir / "a.skel.json") + " --csv " + q(dir / "a.skel.json"), "same file"},
+      // Each export's format comes from its option, so a name of another format is refused.
+      {"-o " + q(dir / "a.skel.json") + " --vtk " + q(dir / "a.swc"), "ending in .vtk"},
+      {"-o " + q(dir / "a.skel.json") + " --swc " + q(dir / "a.vtk"), "ending in .swc"},
+      {"-o " + q(dir / "a.skel.json") + " --markups " + q(dir / "a.json"), "ending in .mrk.json"},
+      {"-o " + q(dir / "a.skel.json") + " --csv " + q(dir / "a.txt"), "ending in .csv"},
+      // An automatic source side with a given source would be ignored.
+      {"-o " + q(dir / "a.skel.json") + " --source 1,1,1 --source-side lowest-slice", "drop one of them"},
+      // Options of other region modes would be ignored.
+      {"-o " + q(dir / "a.skel.json") + " --keep-holes", "--keep-holes is for"},
+      {"-o " + q(dir / "a.skel.json") + " --min-component-voxels 5", "--min-component-voxels is for"},
       {"-o " + q(dir / "a.skel.json") + " --save-dfb " + q(dir / "d.nrrd") + " --save-dfs " + q(dir / "." / "d.nrrd"),
        "same file"},
   };

@@ -73,12 +73,33 @@ TEST(PhantomCli, RefusesBadOptionsWithoutLeavingFiles) {
                                 "phantom ribcage -o " + q(out) + " --ribs 23 --scale 0.25",
                                 "phantom tree -o " + q(out) + " --levels 9",
                                 "phantom colon -o " + q(out) + " --truth " + q(dir / "t.txt"),
-                                "phantom colon -o " + q(dir / "missing" / "x.nrrd"), "phantom colon"};
+                                "phantom colon -o " + q(dir / "missing" / "x.nrrd"), "phantom colon",
+                                // Options of another kind would be ignored.
+                                "phantom colon -o " + q(out) + " --levels 2 --scale 0.25",
+                                "phantom tree -o " + q(out) + " --ribs 4 --scale 0.25",
+                                // Voxels wider than the widest lumen: nothing resolved.
+                                "phantom tree -o " + q(out) + " --scale 0.05"};
   for (const std::string& bad : bad_commands) {
     const auto r = run_cli(bad);
     EXPECT_EQ(r.exit_status, 2) << bad << "\n" << r.output;
   }
   EXPECT_TRUE(fs::is_empty(dir)) << "a refused command left a file behind";
+}
+
+// A scale whose voxels are wider than the thinnest lumen is allowed, with a note that names the
+// scale that resolves it; one that resolves everything has no note.
+TEST(PhantomCli, NotesAScaleTooCoarseForTheThinnestLumen) {
+  const fs::path dir = scratch_dir();
+  auto r = run_cli("phantom tree -o " + q(dir / "tree.nrrd") + " --scale 0.3");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("wider than the thinnest lumen"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("or more resolves it"), std::string::npos) << r.output;
+  r = run_cli("phantom colon -o " + q(dir / "colon.nrrd") + " --scale 0.25");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(r.output.find("note:"), std::string::npos) << r.output;
+  r = run_cli("phantom tree -o " + q(dir / "coarse.nrrd") + " --scale 0.05");
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("use --scale 0.1 or more"), std::string::npos) << r.output;
 }
 
 TEST(PhantomCli, NeverOverwritesWithoutForce) {

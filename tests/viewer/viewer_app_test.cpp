@@ -121,10 +121,13 @@ RunResult run_viewer(const Xvfb& x, const std::string& args) {
   return r;
 }
 
-std::string scene_args(const SceneOptions& o) {
+// The scan and region options of a scene; with_source_side false leaves out --source-side (for a
+// run given --skeleton, which refuses it).
+std::string scene_args(const SceneOptions& o, bool with_source_side = true) {
   std::string a = quote(o.input);
   if (!o.region.mask_path.empty()) a += " --mask " + quote(o.region.mask_path);
   if (!o.region.threshold.empty()) a += " --threshold " + o.region.threshold + " --seed " + o.region.seed_ijk;
+  if (!with_source_side) return a;
   a += o.source_side == SourceSide::kLowestSlice ? " --source-side lowest"
        : o.source_side == SourceSide::kHighestSlice ? " --source-side highest" : "";
   return a;
@@ -326,7 +329,7 @@ TEST_F(ViewerApp, ReadsASkeletonFileAndRefusesOneOfAnotherGrid) {
   Scene scene = load_scene(so);
   write_skeleton_json(scene.skeleton, dir / "colon.skel.json");
   std::ofstream(dir / "still.json") << R"([{"frame": 0, "type": "mouse_move", "x": 0, "y": 0}])";
-  RunResult r = run_viewer(*x_, scene_args(so) + " --skeleton " + quote((dir / "colon.skel.json").string()) +
+  RunResult r = run_viewer(*x_, scene_args(so, false) + " --skeleton " + quote((dir / "colon.skel.json").string()) +
                                     " --size 800x500 --render-size 160 --script " + quote((dir / "still.json").string()) +
                                     " --frames 3 --state-out " + quote((dir / "state.json").string()));
   ASSERT_EQ(r.exit_status, 0) << r.output;
@@ -334,9 +337,16 @@ TEST_F(ViewerApp, ReadsASkeletonFileAndRefusesOneOfAnotherGrid) {
   EXPECT_EQ(vec3(read_json(dir / "state.json")["position_mm"]), expected.position_mm);
   scene.skeleton.volume.spacing_mm.x *= 2;
   write_skeleton_json(scene.skeleton, dir / "other.skel.json");
-  r = run_viewer(*x_, scene_args(so) + " --skeleton " + quote((dir / "other.skel.json").string()) + " --frames 1");
+  r = run_viewer(*x_, scene_args(so, false) + " --skeleton " + quote((dir / "other.skel.json").string()) + " --frames 1");
   EXPECT_EQ(r.exit_status, 2) << r.output;
   EXPECT_NE(r.output.find("another grid"), std::string::npos) << r.output;
+  // What shapes a computed skeleton cannot change a given one: refused, not ignored.
+  for (const char* option : {" --source-side highest", " --levels 2"}) {
+    r = run_viewer(*x_, scene_args(so, false) + " --skeleton " + quote((dir / "colon.skel.json").string()) + option +
+                            " --frames 1");
+    EXPECT_EQ(r.exit_status, 2) << option << r.output;
+    EXPECT_NE(r.output.find("whose paths are fixed"), std::string::npos) << r.output;
+  }
 }
 
 TEST_F(ViewerApp, BadInputExitsWithStatus2AndWritesNothing) {
@@ -351,6 +361,12 @@ TEST_F(ViewerApp, BadInputExitsWithStatus2AndWritesNothing) {
                           quote((dir / "exists.png").string()));
   EXPECT_EQ(r.exit_status, 2) << r.output;
   EXPECT_NE(r.output.find("--force"), std::string::npos) << r.output;
+  // The screenshot is a PNG whatever the name, so another name is refused.
+  r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --frames 1 --screenshot " +
+                          quote((dir / "shot.jpg").string()));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("ending in .png"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "shot.jpg"));
   std::ofstream(dir / "bad.json") << R"([{"type": "fly"}])";
   r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --script " + quote((dir / "bad.json").string()));
   EXPECT_EQ(r.exit_status, 2) << r.output;

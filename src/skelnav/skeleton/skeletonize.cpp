@@ -277,7 +277,8 @@ Skeleton skeletonize(const Region& region, std::span<const float> dfb_mm, const 
   const double mcs_s = seconds_since(t0);
   Skeleton skeleton = skeletonize_with_tree(region, dfb_mm, tree, options, ctx);
   skeleton.timings_s["mcs"] = mcs_s;
-  skeleton.options["source_side"] = json_string(to_string(options.source_side));
+  // (Only when it chose the source: a given source makes it meaningless.)
+  if (!options.source) skeleton.options["source_side"] = json_string(to_string(options.source_side));
   skeleton.options["source_given"] = options.source ? "true" : "false";
   skeleton.options["end_given"] = options.end ? "true" : "false";
   if (tree_out) *tree_out = std::move(tree);
