@@ -159,6 +159,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   if (!o.save_dfb.empty()) write_volume(scan_sized_field(region, dfb, 0.0f), out(o.save_dfb));
   if (!o.save_dfs.empty()) write_volume(scan_sized_field(region, tree.dfs_mm, -1.0f), out(o.save_dfs));
   const double write_s = seconds_since(t0);
+  stage_mb["write"] = peak_memory_mb();  // scan-sized fields (--save-dfb/dfs) and exports
 
   if (o.common.quiet) return;
   const SkeletonPath& main = skeleton.centerline();
@@ -183,7 +184,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
     << format("%.3f", skeleton.timings_s["mcs"]) << ", centerline " << format("%.4f", skeleton.timings_s["centerline"])
     << ", branches " << format("%.4f", skeleton.timings_s["branches"]) << ", write " << format("%.3f", write_s) << "\n";
   s << "  peak memory (MB): after dfb " << format("%.0f", stage_mb["dfb"]) << ", after skeleton "
-    << format("%.0f", stage_mb["skeleton"]) << "\n";
+    << format("%.0f", stage_mb["skeleton"]) << ", after write " << format("%.0f", stage_mb["write"]) << "\n";
   s << "  wrote " << out(o.output);
   for (const std::string* p : {&o.vtk, &o.swc, &o.markups, &o.csv, &o.preview, &o.save_dfb, &o.save_dfs})
     if (!p->empty()) s << ", " << out(*p);
