@@ -21,6 +21,7 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "app.hpp"
@@ -201,8 +202,9 @@ void image_fit(const GlTexture& t, double width_mm, double height_mm, float max_
 void overview_panel(App& app, Navigator&, ImVec2 pos, ImVec2 size, std::vector<ViewerEvent>& events) {
   ImGui::SetNextWindowPos(pos);
   ImGui::SetNextWindowSize(size);
-  ImGui::Begin("Overview (click the skeleton to move there)", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
-                                                                     ImGuiWindowFlags_NoCollapse);
+  // (A title short enough for the narrowest panel, 300 px.)
+  ImGui::Begin("Overview (click a path to go there)", nullptr,
+               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float side = std::max(16.0f, std::min(avail.x, avail.y));
   ImGui::SetCursorPosX(ImGui::GetCursorPosX() + (avail.x - side) / 2);
@@ -237,10 +239,13 @@ void slices_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vector
   }
   float window = static_cast<float>(nav.settings.window_level.window);
   float level = static_cast<float>(nav.settings.window_level.level);
-  ImGui::PushItemWidth(w * 1.2f);
-  bool changed = ImGui::DragFloat("window##wl", &window, 5.0f, 1.0f, 5000.0f, "W %.0f");
+  // Two fields side by side in any panel width; their text says which is which (W, L).
+  ImGui::PushItemWidth((ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) / 2);
+  bool changed = ImGui::DragFloat("##window", &window, 5.0f, 1.0f, 5000.0f, "W %.0f");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("window (width of the grey ramp, in the scan's units): drag");
   ImGui::SameLine();
-  changed |= ImGui::DragFloat("level##wl", &level, 5.0f, -1500.0f, 3000.0f, "L %.0f");
+  changed |= ImGui::DragFloat("##level", &level, 5.0f, -1500.0f, 3000.0f, "L %.0f");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("level (centre of the grey ramp): drag");
   ImGui::PopItemWidth();
   struct Wl { const char* name; float w, l; };
   const Wl presets[] = {{"lung", 1500, -500}, {"soft", 400, 40}, {"bone", 2000, 400}};
@@ -323,7 +328,8 @@ void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vect
   ImGui::Separator();
   ImGui::Text("Findings (%zu)", nav.findings.marks.size());
   const float list_h = std::max(40.0f, ImGui::GetContentRegionAvail().y - 4 * ImGui::GetFrameHeightWithSpacing());
-  ImGui::BeginChild("findings list", ImVec2(0, list_h), true);
+  // (Scrolls sideways for long names rather than cutting the coordinates off.)
+  ImGui::BeginChild("findings list", ImVec2(0, list_h), true, ImGuiWindowFlags_HorizontalScrollbar);
   for (size_t i = 0; i < nav.findings.marks.size(); ++i) {
     const Finding& f = nav.findings.marks[i];
     char label[256];
@@ -398,8 +404,16 @@ void status_bar(const Navigator& nav, ImVec2 pos, ImVec2 size) {
   ImGui::Begin("status", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove);
   ImGui::TextUnformatted(status_line(nav).c_str());
   if (!nav.message.empty()) {
+    // The message after the status, cut with "..." where the bar ends (all of it on hover).
     ImGui::SameLine();
-    ImGui::TextColored(ImVec4(1.0f, 0.8f, 0.4f, 1.0f), "  %s", nav.message.c_str());
+    const float room = ImGui::GetContentRegionAvail().x;
+    std::string shown = "  " + nav.message;
+    if (ImGui::CalcTextSize(shown.c_str()).x > room) {
+      while (shown.size() > 3 && ImGui::CalcTextSize((shown + "...").c_str()).x > room) shown.pop_back();
+      shown += "...";
+    }
+    ImGui::TextColored(ImVec4(1.0f, 0.8f, 0.4f, 1.0f), "%s", shown.c_str());
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", nav.message.c_str());
   }
   ImGui::End();
 }
