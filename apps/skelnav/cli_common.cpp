@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
 
 namespace skelnav::cli {
@@ -31,9 +32,37 @@ const CLI::Validator& non_negative() {
   return check;
 }
 
+CLI::Validator finite_in(double lo, double hi, bool lo_open) {
+  const std::string range = (lo_open ? "(" : "[") + number_text(lo) + ", " + number_text(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, lo_open, range](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0') return "'" + text + "' is not a number";
+        if (!std::isfinite(value)) return "'" + text + "' is not a finite number; give one in " + range;
+        if (value < lo || value > hi || (lo_open && value == lo)) return text + " is outside " + range;
+        return {};
+      },
+      "NUMBER in " + range, "finite range");
+}
+
+const CLI::Validator& positive() {
+  static const CLI::Validator check(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0') return "'" + text + "' is not a number";
+        if (!std::isfinite(value)) return "'" + text + "' is not a finite number; give a number > 0";
+        if (!(value > 0)) return text + " is not > 0; give a number > 0";
+        return {};
+      },
+      "NUMBER > 0", "positive");
+  return check;
+}
+
 void add_common_options(CLI::App& sub, CommonOptions& options) {
   sub.add_option("--threads", options.threads, "Worker threads (0: all cores); results do not depend on it")
-      ->check(non_negative());
+      ->check(CLI::Range(0, kMaxThreads));
   sub.add_flag("-q,--quiet", options.quiet, "No progress and no summary");
   sub.add_flag("-f,--force", options.force, "Overwrite existing output files");
 }

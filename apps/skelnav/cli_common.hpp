@@ -23,6 +23,20 @@ void add_common_options(CLI::App& sub, CommonOptions& options);
 /// double spells out the largest double as the allowed range.)
 const CLI::Validator& non_negative();
 
+/// Check for options that take a finite number in [lo, hi] (or (lo, hi] when lo_open), with the
+/// range in the message as written here. (CLI::Range and CLI::PositiveNumber let NaN through,
+/// and their messages spell out the largest double.)
+CLI::Validator finite_in(double lo, double hi, bool lo_open = false);
+
+/// A finite number > 0.
+const CLI::Validator& positive();
+
+/// --threads: at most this many (a larger count fails to create its threads).
+inline constexpr int kMaxThreads = 256;
+
+/// The range of --fov in every command and the viewer (degrees).
+inline constexpr double kMinFovDeg = 1, kMaxFovDeg = 120;
+
 /// From now on SIGINT, SIGTERM and SIGHUP cancel the run at its next progress report through
 /// the RunContext of make_run_context (Cancelled: exit status 130, temporary outputs removed),
 /// or end it 5 s later if it has not reached one by then.

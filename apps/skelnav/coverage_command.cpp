@@ -13,6 +13,7 @@
 #include "skeleton_source.hpp"
 #include "region_options.hpp"
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/skeleton_json.hpp"
@@ -51,6 +52,21 @@ nlohmann::json summary_json(const CoverageSummary& s, int64_t frames) {
           {"seen_area_mm2", s.seen_area_mm2},
           {"total_area_mm2", s.total_area_mm2},
           {"missed_patches", patches}};
+}
+
+// "missed 1203 mm^2, 2 patches of at least 25 mm^2 (largest 851 mm^2)": the whole missed area,
+// so a large --min-patch that lists no patch does not read as nothing missed.
+std::string missed_text(const CoverageSummary& s, double min_patch_mm2) {
+  const size_t n = s.missed.size();
+  char text[200];
+  std::snprintf(text, sizeof text, "missed %.0f mm^2, %zu patch%s of at least %s mm^2", s.total_area_mm2 - s.seen_area_mm2,
+                n, n == 1 ? "" : "es", number_text(min_patch_mm2).c_str());
+  std::string out = text;
+  if (n > 0) {
+    std::snprintf(text, sizeof text, " (largest %.0f mm^2)", s.missed[0].area_mm2);
+    out += text;
+  }
+  return out;
 }
 
 void run_coverage(const CoverageCommandOptions& o) {
@@ -101,18 +117,16 @@ void run_coverage(const CoverageCommandOptions& o) {
     const CoverageSummary s = summarize_coverage(surface, region, seen, o.min_patch_mm2, path.points_mm, path.dfs_mm);
     report[std::string(fly_direction_name(d))] = summary_json(s, static_cast<int64_t>(frames.size()));
     char line[160];
-    std::snprintf(line, sizeof line, "%-10s %6.2f%% of %.0f mm^2 seen in %zu frames; %zu missed patches >= %g mm^2",
-                  std::string(fly_direction_name(d)).c_str(), s.percent_seen, s.total_area_mm2, frames.size(),
-                  s.missed.size(), o.min_patch_mm2);
-    say(o.common, line);
+    std::snprintf(line, sizeof line, "%-10s %6.2f%% of %.0f mm^2 seen in %zu frames; ",
+                  std::string(fly_direction_name(d)).c_str(), s.percent_seen, s.total_area_mm2, frames.size());
+    say(o.common, line + missed_text(s, o.min_patch_mm2));
   }
   if (direction == FlyDirection::both) {
     const CoverageSummary s = summarize_coverage(surface, region, both, o.min_patch_mm2, path.points_mm, path.dfs_mm);
     report["both"] = summary_json(s, both_frames);
     char line[160];
-    std::snprintf(line, sizeof line, "%-10s %6.2f%% seen; %zu missed patches >= %g mm^2 (largest %.0f mm^2)", "both",
-                  s.percent_seen, s.missed.size(), o.min_patch_mm2, s.missed.empty() ? 0.0 : s.missed[0].area_mm2);
-    say(o.common, line);
+    std::snprintf(line, sizeof line, "%-10s %6.2f%% seen; ", "both", s.percent_seen);
+    say(o.common, line + missed_text(s, o.min_patch_mm2));
   }
   if (!o.output.empty()) {
     const std::string text = report.dump(2) + "\n";
@@ -133,14 +147,15 @@ void add_coverage_command(CLI::App& app) {
   sub->add_option("input", o->input, "Scan: NIfTI/NRRD/MHA file or DICOM folder")->required();
   add_region_options(*sub, o->region);
   add_skeleton_source_options(*sub, o->skeleton);
-  sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default 90)")->check(CLI::Range(1.0, 120.0));
+  sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default 90)")->check(finite_in(kMinFovDeg, kMaxFovDeg));
   sub->add_option("--direction", o->direction, "antegrade, retrograde, or both (default: both, reporting each)")
       ->check(CLI::IsMember({"antegrade", "retrograde", "both"}));
-  sub->add_option("--fps", o->fps, "Frames per second of the fly-through sampled (default 10)")->check(CLI::Range(0.5, 240.0));
-  sub->add_option("--speed", o->speed_mm_s, "Flight speed in mm/s (default 20)")->check(CLI::PositiveNumber);
+  sub->add_option("--fps", o->fps, "Frames per second of the fly-through sampled (default 10)")->check(finite_in(0.5, 240.0));
+  sub->add_option("--speed", o->speed_mm_s, "Flight speed in mm/s (default 20)")->check(positive());
   sub->add_option("--min-patch", o->min_patch_mm2, "Report missed patches of at least this area (mm^2; default 25)")
       ->check(non_negative());
-  sub->add_option("--depth-size", o->depth_size, "Depth-map resolution per frame (default 256)")->check(CLI::Range(16, 2048));
+  sub->add_option("--depth-size", o->depth_size, "Depth-map resolution per frame (default 256; coarser maps count more wall as seen: "
+                  "64 gave 4 points more than 256 on the colon phantom)")->check(CLI::Range(16, 2048));
   sub->add_option("--max-distance", o->max_distance_mm, "Count only wall within this distance of the camera (mm; 0: any)")
       ->check(non_negative());
   sub->add_option("-o,--output", o->output, "Report (*.json)");

@@ -103,6 +103,16 @@ void run_flythrough(const FlythroughOptions& o) {
   const auto [width, height] = parse_size(o.size);
   const FlyDirection direction = parse_fly_direction(o.direction);
   const bool want_mp4 = full_extension(o.output) == ".mp4";
+  // Anything else is a folder of PNG frames. A name with another extension (movie.mkv, m.MP4,
+  // f.png) would silently become such a folder, so it is refused unless it is a folder already.
+  {
+    fs::path named = o.output;
+    if (named.filename().empty()) named = named.parent_path();
+    const std::string ext = named.extension().string();
+    if (!want_mp4 && !ext.empty() && !fs::is_directory(named))
+      throw InputError("-o " + o.output + ": give NAME.mp4 for a movie (lower case), or a folder name without an "
+                       "extension for PNG frames");
+  }
   std::string ffmpeg = want_mp4 ? find_ffmpeg() : "";
   if (!ffmpeg.empty() && (width % 2 != 0 || height % 2 != 0))
     throw InputError("--size " + o.size + ": an MP4 (H.264, yuv420p) needs an even width and height; give an even "
@@ -224,10 +234,10 @@ void add_flythrough_command(CLI::App& app) {
   sub->add_option("-o,--output", o->output, "movie.mp4, or a folder for PNG frames")->required();
   sub->add_option("--direction", o->direction, "antegrade (away from the source), retrograde, or both (one after the other)")
       ->check(CLI::IsMember({"antegrade", "retrograde", "both"}));
-  sub->add_option("--fps", o->fps, "Frames per second (default 25)")->check(CLI::Range(1.0, 240.0));
+  sub->add_option("--fps", o->fps, "Frames per second (default 25)")->check(finite_in(1.0, 240.0));
   sub->add_option("--size", o->size, "Frame size WIDTHxHEIGHT (default 512x512)");
-  sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default 90)")->check(CLI::Range(1.0, 120.0));
-  sub->add_option("--speed", o->speed_mm_s, "Flight speed in mm/s (default 20)")->check(CLI::PositiveNumber);
+  sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default 90)")->check(finite_in(kMinFovDeg, kMaxFovDeg));
+  sub->add_option("--speed", o->speed_mm_s, "Flight speed in mm/s (default 20)")->check(positive());
   add_transfer_options(*sub, o->transfer);
   sub->add_option("--quality", o->quality, "full (adaptive refinement: rays where the picture has detail), every-pixel (a ray per pixel), "
                   "or interactive (half resolution, upscaled)")

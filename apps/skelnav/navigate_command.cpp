@@ -170,11 +170,11 @@ void add_navigate_command(CLI::App& app) {
       ->check(CLI::IsMember({"toward-source", "away"}));
   sub->add_option("--look", o->look, "Automatic view: a point ahead, or where the path first disappears")
       ->check(CLI::IsMember({"ahead", "first-disappear"}));
-  sub->add_option("--speed", o->speed_mm_s, "Fly-through speed (mm/s; default 20)")->check(CLI::PositiveNumber);
+  sub->add_option("--speed", o->speed_mm_s, "Fly-through speed (mm/s; default 20)")->check(positive());
   sub->add_option("--params", o->params, "Camera parameters (JSON object of CameraParams fields; docs/camera.md)");
-  sub->add_option("--fps", o->fps, "Frames per second of the poses")->check(CLI::PositiveNumber);
+  sub->add_option("--fps", o->fps, "Frames per second of the poses")->check(positive());
   sub->add_option("--duration", o->duration_s, "Seconds to simulate (default: the script's, or until the end)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("-o,--output", o->output, "Poses file (*.json)")->required();
   add_common_options(*sub, o->common);
   sub->callback([o]() { run_navigate(*o); });

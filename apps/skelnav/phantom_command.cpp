@@ -120,10 +120,10 @@ void add_phantom_command(CLI::App& app) {
   sub->add_option("--mask", o->mask, "The analytic navigable region (air lumen; bone for the ribcage) as a 0/1 volume");
   sub->add_option("--seed", o->seed, "Another seed gives another phantom (deterministic for a seed)");
   sub->add_option("--scale", o->scale, "Resolution factor in (0, 4]; 1 = paper scale (colon 512x512x361)")
-      ->check(CLI::Range(1e-6, 4.0));
+      ->check(finite_in(0, 4.0, true));
   sub->add_option("--levels", o->levels, "tree: bifurcation levels (1..4)")->check(CLI::Range(1, 4));
   sub->add_option("--ribs", o->ribs, "ribcage: number of ribs (even, 2..26)")->check(CLI::Range(2, 26));
-  sub->add_option("--noise", o->noise_hu, "Standard deviation of the Gaussian noise (HU)")->check(CLI::Range(0.0, 500.0));
+  sub->add_option("--noise", o->noise_hu, "Standard deviation of the Gaussian noise (HU)")->check(finite_in(0.0, 500.0));
   add_common_options(*sub, o->common);
   sub->callback([o, sub] {
     o->levels_given = sub->count("--levels") > 0;

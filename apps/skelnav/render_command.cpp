@@ -7,6 +7,7 @@
 // POSE.json: {"position_mm": [x,y,z], "view": [x,y,z], "up": [x,y,z], "fov_deg": 90}, or a
 // poses file of `skelnav navigate` ({"frames": [...]}) with --frame N.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -50,6 +51,7 @@ struct RenderCommandOptions {
   std::string direction = "antegrade";
   bool no_overlay = false;
   bool no_caption = false;
+  bool direction_given = false;
   CommonOptions common;
 };
 
@@ -74,8 +76,13 @@ CameraPose read_pose(const std::string& path, int frame) {
     throw InputError("pose file " + path + " is not valid JSON: " + e.what());
   }
   std::string where = path;
-  double fov = 90;
-  if (doc.contains("fov_deg") && doc["fov_deg"].is_number()) fov = doc["fov_deg"].get<double>();
+  // A field of view that is not a number would otherwise fall back to 90 degrees unnoticed.
+  auto fov_of = [&](const nlohmann::json& j, double fallback, const std::string& at) {
+    if (!j.contains("fov_deg")) return fallback;
+    if (!j["fov_deg"].is_number()) throw InputError(at + ": \"fov_deg\" must be a number (degrees)");
+    return j["fov_deg"].get<double>();
+  };
+  const double fov = fov_of(doc, 90, path);
   if (doc.contains("frames")) {
     if (!doc["frames"].is_array() || doc["frames"].empty()) throw InputError(path + ": \"frames\" is empty");
     const int n = static_cast<int>(doc["frames"].size());
@@ -90,7 +97,7 @@ CameraPose read_pose(const std::string& path, int frame) {
   pose.position_mm = json_vec3(doc, "position_mm", where);
   pose.view = json_vec3(doc, "view", where);
   pose.up = doc.contains("up") ? json_vec3(doc, "up", where) : Vec3{0, -1, 0};
-  pose.fov_deg = doc.contains("fov_deg") && doc["fov_deg"].is_number() ? doc["fov_deg"].get<double>() : fov;
+  pose.fov_deg = fov_of(doc, fov, where);
   return pose;
 }
 
@@ -101,6 +108,21 @@ std::pair<int, int> parse_size(const std::string& text) {
   if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> extra) || w < 1 || h < 1 || w > 8192 || h > 8192)
     throw InputError("--size " + text + ": give WIDTHxHEIGHT in pixels, e.g. 512x512 (1..8192 each)");
   return {w, h};
+}
+
+// A step far below the voxel takes billions of samples for nothing (trilinear values change
+// little within a hundredth of a voxel); one above a voxel skips thin walls.
+void check_sample_step(const ScalarVolume& scan, double step_mm) {
+  if (step_mm <= 0) return;  // automatic: half the smallest spacing
+  const Vec3& s = scan.geometry.spacing_mm;
+  const double smallest_mm = std::min({s.x, s.y, s.z});
+  if (step_mm < 0.01 * smallest_mm)
+    throw InputError("--step " + number_text(step_mm) + " mm is under a hundredth of the smallest voxel spacing (" +
+                     number_text(smallest_mm) + " mm); give at least " + number_text(0.01 * smallest_mm) +
+                     " mm, or leave --step out for half the spacing");
+  if (step_mm > smallest_mm)
+    std::fprintf(stderr, "skelnav: note: --step %s mm is longer than the smallest voxel spacing (%s mm): thin walls "
+                 "may be stepped over\n", number_text(step_mm).c_str(), number_text(smallest_mm).c_str());
 }
 
 void run_render(const RenderCommandOptions& o) {
@@ -122,6 +144,11 @@ void run_render(const RenderCommandOptions& o) {
   options.draw_overlays = !o.no_overlay;
   const FlyDirection direction = parse_fly_direction(o.direction);
   if (direction == FlyDirection::both) throw InputError("--direction for one frame is antegrade or retrograde");
+  // Options of the other way to place the camera would be ignored.
+  if (!o.pose.empty() && o.direction_given)
+    throw InputError("--direction orients the camera of --at-dfs; a --pose has its own view: drop --direction");
+  if (o.at_dfs_mm && o.frame >= 0)
+    throw InputError("--frame picks a pose of a poses file (--pose); with --at-dfs drop --frame");
   std::optional<CameraPose> pose;
   if (!o.pose.empty()) pose = read_pose(o.pose, o.frame);
 
@@ -140,6 +167,8 @@ void run_render(const RenderCommandOptions& o) {
     pose = pose_at_dfs(*path, *o.at_dfs_mm, direction, o.fov_deg > 0 ? o.fov_deg : 90.0);
   }
   if (o.fov_deg > 0) pose->fov_deg = o.fov_deg;
+  validate_pose(loaded.scan, *pose);  // (before the notes below, which assume a pose inside the scan)
+  check_sample_step(loaded.scan, o.step_mm);
   // The caption's DFS is the nearest flight-path point's: meaningless for a camera outside the
   // region (in tissue, or in another air space), which is said instead.
   const Vec3 eye_ijk = loaded.region.scan_geometry().mm_to_index(pose->position_mm);
@@ -157,6 +186,9 @@ void run_render(const RenderCommandOptions& o) {
   note_if_camera_in_opaque(loaded.scan, options.transfer, pose->position_mm, o.transfer);
   const RenderScene scene{loaded.scan, loaded.region, dfb, skeleton ? &*skeleton : nullptr};
   const FrameBuffers fb = render_frame_buffers(scene, *pose, options, ctx);
+  if (fb.stats.samples == 0)
+    std::fprintf(stderr, "skelnav: note: no ray took a sample, so the frame shows only the background%s; check "
+                 "--max-distance, --step and the transfer function\n", options.draw_overlays ? " and overlays" : "");
   write_png(fb.image, o.output);
   say(o.common, "wrote " + o.output + " (" + std::to_string(width) + "x" + std::to_string(height) + ", " +
                     o.transfer.name() + ", " +
@@ -187,8 +219,8 @@ void add_render_command(CLI::App& app) {
   add_transfer_options(*sub, o->transfer);
   sub->add_option("--size", o->size, "Frame size WIDTHxHEIGHT (default 512x512)");
   sub->add_option("--fov", o->fov_deg, "Vertical field of view in degrees (default: the pose's, else 90)")
-      ->check(CLI::Range(1.0, 120.0));
-  sub->add_option("--step", o->step_mm, "Ray sample step (mm; default half the smallest spacing)")->check(CLI::PositiveNumber);
+      ->check(finite_in(kMinFovDeg, kMaxFovDeg));
+  sub->add_option("--step", o->step_mm, "Ray sample step (mm; default half the smallest spacing)")->check(positive());
   sub->add_option("--max-distance", o->max_distance_mm, kMaxDistanceHelp)->check(non_negative());
   sub->add_option("--quality", o->quality, "full (adaptive refinement: rays where the picture has detail), every-pixel (a ray per pixel), "
                   "or interactive (half resolution, upscaled)")
@@ -198,7 +230,10 @@ void add_render_command(CLI::App& app) {
   sub->add_flag("--no-overlay", o->no_overlay, "No centerline and no caption");
   sub->add_flag("--no-caption", o->no_caption, "No DFS text");
   add_common_options(*sub, o->common);
-  sub->callback([o]() { run_render(*o); });
+  sub->callback([o, sub]() {
+    o->direction_given = sub->count("--direction") > 0;
+    run_render(*o);
+  });
 }
 
 }  // namespace skelnav::cli

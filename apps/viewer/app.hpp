@@ -22,6 +22,7 @@ struct ViewerOptions {
   std::string script_path;          // events to replay (script.hpp); frames advance by 1/fps
   int frames = -1;                  // with a script: frames to run, then exit; -1: script's last + 1
   double fps = 30;                  // frame step of the script (s = 1/fps); the script's "fps" wins
+  bool fps_given = false;           // --fps given: a script with another "fps" is refused
   std::string screenshot_path;      // PNG of the whole window after the last frame
   std::string state_path;           // camera state JSON after the last frame (navigator_state_json)
   std::string findings_in;          // findings JSON loaded at start

@@ -27,6 +27,7 @@
 #include "app.hpp"
 #include "script.hpp"
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/png_io.hpp"
 
@@ -723,6 +724,13 @@ int run_viewer(const ViewerOptions& options) {
   if (!options.findings_in.empty()) initial_findings = read_findings_json(options.findings_in);
   InputScript script;
   if (!options.script_path.empty()) script = read_input_script(options.script_path);
+  if (options.fps_given && script.fps && *script.fps != options.fps)
+    throw InputError("--fps " + number_text(options.fps) + " contradicts the script's \"fps\": " +
+                     number_text(*script.fps) + "; drop one of them");
+  for (const ScriptEvent& e : script.events)
+    if (e.event.type == EventType::kPreset && e.event.text == "file" && !options.navigator.file_transfer)
+      throw InputError("the script switches to the \"file\" transfer function at frame " + std::to_string(e.frame) +
+                       ", but no --transfer file was given");
 
   if (SDL_Init(SDL_INIT_VIDEO) != 0)
     throw InputError(std::string("cannot open a window: ") + SDL_GetError() +

@@ -47,12 +47,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(64, 4096));
   cli::TransferOptions transfer;  // with a file, the menu keeps the presets and adds "file"
   cli::add_transfer_options(app, transfer);
-  app.add_option("--fov", o.navigator.fov_deg, "Endoscope's vertical field of view (deg)")->check(CLI::Range(10.0, 120.0));
+  app.add_option("--fov", o.navigator.fov_deg, "Endoscope's vertical field of view (deg)")->check(cli::finite_in(cli::kMinFovDeg, cli::kMaxFovDeg));
   app.add_option("--max-distance", o.navigator.ray_length_mm, cli::kMaxDistanceHelp)->check(cli::non_negative());
   app.add_option("--findings", o.findings_in, "Findings JSON to load at start");
   app.add_option("--script", o.script_path, "Headless: replay input events from this JSON (docs/viewer.md)");
   app.add_option("--frames", o.frames, "Headless: frames to run, then exit")->check(cli::non_negative());
-  app.add_option("--fps", o.fps, "Headless: frame rate of the script (frame step 1/fps s)")->check(CLI::PositiveNumber);
+  app.add_option("--fps", o.fps, "Headless: frame rate of the script (frame step 1/fps s)")->check(cli::positive());
   app.add_option("--screenshot", o.screenshot_path, "Headless: write the window as PNG after the last frame");
   app.add_option("--state-out", o.state_path, "Headless: write the camera state JSON after the last frame");
   app.add_option("--findings-out", o.findings_out, "Headless: write the findings JSON after the last frame");
@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
     o.navigator.preset = parse_transfer_preset(transfer.preset);
     if (!transfer.file.empty()) o.navigator.file_transfer = read_transfer_function_json(transfer.file);
     o.navigator.start_at_source = start == "source";
+    o.fps_given = app.count("--fps") > 0;
     o.scene.source_side = cli::parse_source_side(source_side);
     if (!o.scene.skeleton_path.empty()) {
       for (const char* option : {"--source-side", "--levels"})

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 
 namespace skelnav::viewer {
 
@@ -156,7 +157,7 @@ void handle_event(Navigator& nav, const ViewerEvent& e) {
       nav.settings.window_level = {e.x, e.y};
       break;
     case EventType::kRayLength:
-      if (!(e.x >= 0)) throw InputError("ray length " + std::to_string(e.x) + " mm: give 0 (unlimited) or more");
+      if (!(e.x >= 0)) throw InputError("ray length " + number_text(e.x) + " mm: give 0 (unlimited) or more");
       nav.settings.ray_length_mm = e.x;
       nav.dirty = true;
       break;

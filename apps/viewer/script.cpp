@@ -1,6 +1,7 @@
 #include "script.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -80,6 +81,12 @@ InputScript parse_input_script(const std::string& text, const std::string& where
       ev.x = e.value("x", 0.0);
       ev.y = e.value("y", 0.0);
       ev.inside = e.value("inside", true);
+      // A position over the view (or the overview) is normalised: beyond [-1, 1] it would
+      // be off the view, and a mark there would land on some other wall point.
+      if (ev.inside && ev.type != EventType::kWindowLevel && ev.type != EventType::kRayLength &&
+          !(std::abs(ev.x) <= 1 && std::abs(ev.y) <= 1))
+        throw InputError(at + ": \"x\" and \"y\" are positions over the view, from -1 to 1 (give \"inside\": false "
+                         "for a cursor off the view)");
       if (e.contains("button")) ev.button = parse_button(e["button"].get<std::string>(), at);
       if (ev.type == EventType::kKeyDown || ev.type == EventType::kKeyUp) {
         ev.key = e.value("key", "");

@@ -236,6 +236,14 @@ TEST_F(Flythrough, ArgumentErrors) {
   for (double fps : {0.0, -1.0, 1001.0, std::nan("")})
     EXPECT_THROW(fly_through_frames(s.region, s.dfb_mm, s.path, FlyDirection::antegrade, fps), InputError) << fps;
   EXPECT_THROW(fly_through_frames(s.region, s.dfb_mm, FlightPath{}, FlyDirection::antegrade, 10), InputError);
+  // A speed that is not a positive number, or so low that the flight would need more than a
+  // million frames (held in memory), is refused before simulating.
+  for (double speed : {0.0, std::nan(""), 1e-9}) {
+    CameraParams slow;
+    slow.fly_speed_mm_s = speed;
+    EXPECT_THROW(fly_through_frames(s.region, s.dfb_mm, s.path, FlyDirection::antegrade, 10, slow), InputError)
+        << speed;
+  }
   for (FlyDirection d : {FlyDirection::antegrade, FlyDirection::retrograde, FlyDirection::both})
     EXPECT_EQ(parse_fly_direction(fly_direction_name(d)), d);
   EXPECT_THROW(parse_fly_direction("sideways"), InputError);
@@ -415,6 +423,8 @@ TEST_F(Flythrough, CliBadInputExitsWithStatus2AndWritesNothing) {
       {good + " --fps fast", "--fps"},
       {good + " --fps 1000", "--fps"},
       {good + " --direction sideways", "--direction"},
+      {good + " --speed nan", "--speed"},
+      {good + " --fov nan", "--fov"},
   };
   int n = 0;
   for (const Case& c : cases) {
@@ -426,6 +436,12 @@ TEST_F(Flythrough, CliBadInputExitsWithStatus2AndWritesNothing) {
       EXPECT_FALSE(fs::exists(out)) << c.args;
       EXPECT_FALSE(fs::exists(out.string().substr(0, out.string().size() - std::string(ext).size()) + "_frames"));
     }
+  }
+  // A name with an extension other than .mp4 would silently become a folder of PNG frames.
+  for (const char* name : {"movie.mkv", "movie.MP4", "frame.png"}) {
+    const auto r = testing::run_cli("flythrough " + good + " " + cli_settings() + " -o " + (dir / name).string());
+    EXPECT_EQ(r.exit_status, 2) << name << ": " << r.output;
+    EXPECT_NE(r.output.find("give NAME.mp4"), std::string::npos) << r.output;
   }
   // Nothing at all was written into the folder.
   EXPECT_TRUE(fs::is_empty(dir)) << "left behind: " << frame_files(dir).front();

@@ -231,6 +231,43 @@ TEST(RenderCli, ACameraInOpaqueMaterialIsNoted) {
   EXPECT_EQ(r.output.find("nearly opaque"), std::string::npos) << r.output;
 }
 
+// Numbers that are not finite, and options of the other way to place the camera, are refused
+// rather than replaced by a default or ignored (exit 2, no frame).
+TEST(RenderCli, NonFiniteNumbersAndContradictoryOptionsAreRefused) {
+  const fs::path dir = testing::scratch_dir();
+  const Files f = write_tube(dir);
+  const std::string base = join({"render", f.scan.string(), "--mask", f.mask.string(), "--size 32x32 -q"});
+  write_pose(dir / "good.json", vec(f.axis_mm + Vec3{10, 0, 0}), "[1, 0, 0]");
+  std::ofstream(dir / "wide.json") << "{\"position_mm\": " << vec(f.axis_mm + Vec3{10, 0, 0})
+                                   << ", \"view\": [1, 0, 0], \"up\": [0, 0, 1], \"fov_deg\": \"wide\"}\n";
+  const std::string pose = "--pose " + (dir / "good.json").string();
+  const fs::path out = dir / "frame.png";
+  struct Case {
+    std::string args, message;
+  };
+  const std::vector<Case> cases{
+      {pose + " --fov nan", "not a finite number"},
+      {pose + " --threads 100000", "not in range"},
+      {pose + " --step 1e-9", "under a hundredth of the smallest voxel spacing"},
+      {pose + " --direction retrograde", "drop --direction"},
+      {"--at-dfs 10 --frame 1", "drop --frame"},
+      {"--pose " + (dir / "wide.json").string(), "\"fov_deg\" must be a number"},
+  };
+  for (const Case& c : cases) {
+    const auto r = testing::run_cli(join({base, c.args, "-o", out.string()}));
+    EXPECT_EQ(r.exit_status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  // A frame in which no ray took a sample is written, with a note saying why it is empty.
+  auto r = testing::run_cli(join({base, pose, "--max-distance 0.001 -o", out.string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("no ray took a sample"), std::string::npos) << r.output;
+  r = testing::run_cli(join({base, pose, "-o", (dir / "normal.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(r.output.find("no ray took a sample"), std::string::npos) << r.output;
+}
+
 TEST(RenderCli, CoverageReportOnATube) {
   const fs::path dir = testing::scratch_dir();
   const Files f = write_tube(dir);
@@ -242,6 +279,17 @@ TEST(RenderCli, CoverageReportOnATube) {
   EXPECT_NE(text.find("\"antegrade\""), std::string::npos);
   EXPECT_NE(text.find("\"both\""), std::string::npos);
   EXPECT_NE(text.find("percent_seen"), std::string::npos);
+  // The summary gives the whole missed area even when no patch reaches --min-patch.
+  const auto big = testing::run_cli(join({"coverage", f.scan.string(), "--mask", f.mask.string(),
+                                          "--depth-size 48 --fps 5 --direction antegrade --min-patch 1e9"}));
+  ASSERT_EQ(big.exit_status, 0) << big.output;
+  EXPECT_NE(big.output.find("0 patches of at least 1e+09 mm^2"), std::string::npos) << big.output;
+  EXPECT_EQ(big.output.find("missed 0 mm^2"), std::string::npos) << big.output;
+  EXPECT_NE(big.output.find("missed "), std::string::npos) << big.output;
+  // A speed so low that the flight would take more than a million frames is refused up front.
+  const auto slow = testing::run_cli(join({"coverage", f.scan.string(), "--mask", f.mask.string(), "--speed 1e-9"}));
+  EXPECT_EQ(slow.exit_status, 2) << slow.output;
+  EXPECT_NE(slow.output.find("more than 1,000,000"), std::string::npos) << slow.output;
 }
 
 }  // namespace

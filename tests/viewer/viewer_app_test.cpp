@@ -367,6 +367,17 @@ TEST_F(ViewerApp, BadInputExitsWithStatus2AndWritesNothing) {
   EXPECT_EQ(r.exit_status, 2) << r.output;
   EXPECT_NE(r.output.find("ending in .png"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "shot.jpg"));
+  // --fps against a script with its own "fps", and the "file" preset without --transfer.
+  std::ofstream(dir / "fps25.json") << R"({"format": "skelnav-viewer-script", "version": 1, "fps": 25, "events": []})";
+  r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --fps 10 --frames 1 --script " +
+                          quote((dir / "fps25.json").string()));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("contradicts the script"), std::string::npos) << r.output;
+  std::ofstream(dir / "file.json") << R"([{"frame": 0, "type": "preset", "name": "file"}])";
+  r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --frames 1 --script " +
+                          quote((dir / "file.json").string()));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("no --transfer file"), std::string::npos) << r.output;
   std::ofstream(dir / "bad.json") << R"([{"type": "fly"}])";
   r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --script " + quote((dir / "bad.json").string()));
   EXPECT_EQ(r.exit_status, 2) << r.output;

@@ -191,6 +191,11 @@ TEST(Script, BadScriptsSayWhatIsWrong) {
   EXPECT_NE(message(R"([{"type": "ray_length", "mm": -5}])").find("needs \"mm\" >= 0"), std::string::npos);
   EXPECT_NE(message(R"([{"type": "ray_length"}])").find("needs \"mm\""), std::string::npos);
   EXPECT_NE(message(R"({"events": 3})").find("array"), std::string::npos);
+  // Positions over the view are normalised; beyond [-1, 1] a mark would land elsewhere.
+  EXPECT_NE(message(R"([{"type": "mark", "x": 5, "y": -7}])").find("from -1 to 1"), std::string::npos);
+  EXPECT_NE(message(R"([{"type": "mouse_down", "button": "left", "x": 0.2, "y": 1.5}])").find("from -1 to 1"),
+            std::string::npos);
+  EXPECT_EQ(message(R"([{"type": "mouse_move", "x": 3, "y": 0, "inside": false}])"), "no error");
   EXPECT_THROW(read_input_script("/nonexistent/script.json"), InputError);
 }
 

@@ -565,8 +565,8 @@ ResolvedCameraParams resolve_camera_params(const CameraWorld& world, const Camer
   r.margin_mm = p.safety_margin_mm > 0 ? p.safety_margin_mm : 0.5 * spacing;
   r.visibility_mm = p.visibility_dfb_mm > 0 ? p.visibility_dfb_mm : 0.5 * spacing;
   if (r.margin_mm >= r.rho_mm)
-    throw InputError("camera safety margin (" + std::to_string(r.margin_mm) + " mm) must be smaller than rho (" +
-                     std::to_string(r.rho_mm) + " mm); lower safety_margin_mm or raise rho_voxels");
+    throw InputError("camera safety margin (" + number_text(r.margin_mm) + " mm) must be smaller than rho (" +
+                     number_text(r.rho_mm) + " mm); lower safety_margin_mm or raise rho_voxels");
   return r;
 }
 

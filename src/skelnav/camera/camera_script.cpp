@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 
 namespace skelnav {
 
@@ -251,7 +252,7 @@ CameraScript parse_camera_script(std::string_view json_text) {
         if (e.type == CameraEventType::cursor) {
           if (!has_x || !has_y) throw InputError(at + ": a cursor event needs x and y in [-1, 1]");
           if (std::fabs(e.x) > 1 || std::fabs(e.y) > 1)
-            throw InputError(at + ": cursor offset (" + std::to_string(e.x) + ", " + std::to_string(e.y) +
+            throw InputError(at + ": cursor offset (" + number_text(e.x) + ", " + number_text(e.y) +
                              ") must lie in [-1, 1]^2");
         } else if (has_x || has_y) {
           throw InputError(at + ": x and y belong to cursor events only");

@@ -51,6 +51,17 @@ std::vector<CameraFrame> fly_through_frames(const Region& region, std::span<cons
                                             const CameraParams& params) {
   if (!(fps > 0 && fps <= 1000)) throw InputError("frames per second must lie in (0, 1000]");
   if (path.points_mm.empty()) throw InputError("the flight path is empty; nothing to fly along");
+  if (!(params.fly_speed_mm_s > 0 && std::isfinite(params.fly_speed_mm_s)))
+    throw InputError("fly speed " + number_text(params.fly_speed_mm_s) + " mm/s is not a positive number");
+  // The frames are held in memory: refuse a flight whose frame count is out of proportion
+  // before simulating it (about the path's length at the flying speed, plus its ramps).
+  constexpr double kMaxFrames = 1e6;
+  const double frames_estimate =
+      (direction == FlyDirection::both ? 2 : 1) * fps * (path.length_mm() / params.fly_speed_mm_s + 10.0);
+  if (frames_estimate > kMaxFrames)
+    throw InputError("a fly-through at " + number_text(params.fly_speed_mm_s) + " mm/s and " + number_text(fps) +
+                     " frames per second along " + number_text(path.length_mm(), 4) + " mm would take about " +
+                     number_text(frames_estimate, 3) + " frames, more than 1,000,000; raise --speed or lower --fps");
   const CameraWorld world{region, dfb_mm, path};
   ReplayOptions replay;
   replay.fps = fps;

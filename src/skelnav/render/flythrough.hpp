@@ -35,7 +35,8 @@ FlightPath centerline_flight_path(const Skeleton& skeleton, const Region& region
 
 /// Frames of a pure automatic fly-through at `fps` (replay_fly_through), one direction;
 /// for `both`, the antegrade flight followed by the retrograde one (times continue).
-/// Cost: duration / params.time_step_s camera steps. Deterministic.
+/// Cost: duration / params.time_step_s camera steps. Deterministic. InputError for a speed
+/// that is not a positive number, or one that would take more than 1,000,000 frames.
 std::vector<CameraFrame> fly_through_frames(const Region& region, std::span<const float> dfb_mm,
                                             const FlightPath& path, FlyDirection direction, double fps,
                                             const CameraParams& params = {});

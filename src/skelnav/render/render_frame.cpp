@@ -67,7 +67,7 @@ void validate_render_options(const RenderOptions& o) {
                      " is outside 1..8192 pixels per side");
   }
   if (!std::isfinite(o.sample_step_mm) || o.sample_step_mm < 0) {
-    throw InputError("sample step " + std::to_string(o.sample_step_mm) + " mm must be positive (or 0 for automatic)");
+    throw InputError("sample step " + number_text(o.sample_step_mm) + " mm must be positive (or 0 for automatic)");
   }
   if (!std::isfinite(o.leap_margin_mm) || o.leap_margin_mm < 0) throw InputError("leap margin must be >= 0 mm");
   if (!std::isfinite(o.max_distance_mm) || o.max_distance_mm < 0) throw InputError("max distance must be >= 0 mm");

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 
 namespace skelnav {
 namespace {
@@ -35,13 +36,13 @@ TransferFunction make_transfer_function(std::vector<TransferPoint> points, const
                                         float unit_distance_mm) {
   if (points.empty()) throw InputError("a transfer function needs at least one control point (hu, r, g, b, opacity)");
   if (!(std::isfinite(unit_distance_mm) && unit_distance_mm > 0)) {
-    throw InputError("transfer function unit distance " + std::to_string(unit_distance_mm) +
+    throw InputError("transfer function unit distance " + number_text(unit_distance_mm) +
                      " mm must be a positive number");
   }
   for (const TransferPoint& q : points) {
     if (!std::isfinite(q.hu)) throw InputError("transfer function control point with a non-finite value");
     if (!in_unit(q.r) || !in_unit(q.g) || !in_unit(q.b) || !in_unit(q.opacity)) {
-      throw InputError("transfer function control point at " + std::to_string(q.hu) +
+      throw InputError("transfer function control point at " + number_text(q.hu) +
                        " HU has a colour or opacity outside [0, 1]");
     }
   }
