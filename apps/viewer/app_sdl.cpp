@@ -387,8 +387,8 @@ void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vect
   ImGui::SameLine();
   if (ImGui::SmallButton("load")) {
     try {
-      nav.findings = read_findings_json(app.ui.findings_path);
-      nav.message = std::string("loaded ") + app.ui.findings_path;
+      const std::string note = adopt_findings(nav, read_findings_json(app.ui.findings_path));
+      nav.message = std::string("loaded ") + app.ui.findings_path + (note.empty() ? "" : "; " + note);
       app.ui.selected = -1;
     } catch (const InputError& e) {
       nav.message = e.what();
@@ -783,7 +783,11 @@ int run_viewer(const ViewerOptions& options) {
       try {
         ctx.progress = nullptr;
         Navigator nav = make_navigator(*scene, options.navigator, ctx);
-        nav.findings.marks = initial_findings.marks;
+        const std::string note = adopt_findings(nav, initial_findings);
+        if (!note.empty()) {
+          log(options, "skelnav-view: note: " + note);
+          nav.message = note;
+        }
         status = headless(options) ? script_loop(app, nav, script, ctx) : interactive_loop(app, nav, ctx);
       } catch (const InputError& e) {
         status = kExitBadInput;

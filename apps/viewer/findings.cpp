@@ -56,6 +56,12 @@ Findings read_findings_json(const std::filesystem::path& path) {
     throw InputError(path.string() + " is not a skelnav findings file (expected \"format\": \"skelnav-findings\")");
   if (j.value("version", 0) != 1)
     throw InputError(path.string() + ": unsupported findings version (this viewer reads version 1)");
+  // Coordinates in other units or axes would put every mark elsewhere.
+  if (j.contains("units") && j["units"] != "mm")
+    throw InputError(path.string() + ": \"units\" is " + j["units"].dump() + "; skelnav findings are in mm");
+  if (j.contains("coordinate_system") && j["coordinate_system"] != "LPS")
+    throw InputError(path.string() + ": \"coordinate_system\" is " + j["coordinate_system"].dump() +
+                     "; skelnav findings are in LPS (DICOM patient coordinates)");
   Findings out;
   out.scan = j.value("scan", "");
   if (!j.contains("findings") || !j["findings"].is_array())

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "skelnav/core/error.hpp"
@@ -46,6 +47,29 @@ bool place_camera(Navigator& nav, const Vec3& position_mm, const Vec3& view) {
 }
 
 }  // namespace
+
+std::string adopt_findings(Navigator& nav, const Findings& loaded) {
+  const Geometry& g = nav.scene->scan.geometry;
+  for (size_t i = 0; i < loaded.marks.size(); ++i) {
+    const Finding& f = loaded.marks[i];
+    const Vec3 ijk = g.mm_to_index(f.xyz_mm);
+    for (int a = 0; a < 3; ++a)
+      if (!(ijk[a] >= -0.5 && ijk[a] <= static_cast<double>(g.dims[a]) - 0.5))
+        throw InputError("finding " + std::to_string(i) + " (\"" + f.name + "\") at " + vec_text(f.xyz_mm) +
+                         " mm lies outside this scan" +
+                         (loaded.scan.empty() ? std::string() : " (the file names " + loaded.scan + ")") +
+                         ": load the findings with the scan they were marked on");
+  }
+  Findings taken = loaded;
+  taken.scan = nav.findings.scan;
+  for (Finding& f : taken.marks) f.dfs_mm = dfs_of_point(*nav.scene, f.xyz_mm);  // this skeleton's DFS
+  nav.findings = std::move(taken);
+  const std::string here = std::filesystem::path(nav.findings.scan).filename().string();
+  const std::string there = std::filesystem::path(loaded.scan).filename().string();
+  if (!there.empty() && there != here)
+    return "the findings were marked on " + loaded.scan + ", not " + nav.findings.scan + "; check they belong here";
+  return "";
+}
 
 Navigator make_navigator(const Scene& scene, const NavigatorSettings& settings, const RunContext& ctx) {
   Navigator nav;

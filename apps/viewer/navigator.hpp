@@ -100,6 +100,11 @@ inline RenderScene render_scene(const Navigator& nav) {
 /// length (x, mm; 0: unlimited; negative: an InputError).
 void handle_event(Navigator& nav, const ViewerEvent& event);
 
+/// Takes findings read from a file as the navigator's: InputError when a point lies outside the
+/// scan (the file belongs to another scan; nothing is taken); each DFS is recomputed on this
+/// scene's flight path. Returns a note when the file names another scan, else "".
+std::string adopt_findings(Navigator& nav, const Findings& loaded);
+
 /// Moves the camera to a point of the skeleton (path index, point index), looking along the
 /// path toward its next point (toward the source on the centerline). Returns false when the
 /// point is not a valid index or lies outside the region.

@@ -219,6 +219,12 @@ TEST(Findings, RoundTripAndErrors) {
   std::ofstream(dir / "other.json") << R"({"format": "skelnav-skeleton"})";
   EXPECT_THROW(read_findings_json(dir / "other.json"), InputError);
   EXPECT_THROW(read_findings_json(dir / "missing.json"), InputError);
+  // Other units or axes would put every mark elsewhere.
+  std::ofstream(dir / "cm.json") << R"({"format": "skelnav-findings", "version": 1, "units": "cm", "findings": []})";
+  EXPECT_THROW(read_findings_json(dir / "cm.json"), InputError);
+  std::ofstream(dir / "ras.json")
+      << R"({"format": "skelnav-findings", "version": 1, "coordinate_system": "RAS", "findings": []})";
+  EXPECT_THROW(read_findings_json(dir / "ras.json"), InputError);
 }
 
 // --- the Navigator on the colon phantom --------------------------------------------------
@@ -403,6 +409,28 @@ TEST_F(NavigatorOnColon, ATransferFileIsUsedFromTheStartAndStaysInTheMenu) {
   EXPECT_TRUE(nav.transfer_from_file);
   EXPECT_EQ(nav.transfer.table, settings.file_transfer->table);
   EXPECT_EQ(nav.empty_space.first_opaque_hu, nav.transfer.first_opaque_hu);
+}
+
+// Findings from a file: a point outside the scan refuses the file (nothing taken), each DFS is
+// this skeleton's, and a file of another scan's name is noted.
+TEST_F(NavigatorOnColon, FindingsFromAFileAreCheckedAgainstTheScan) {
+  Navigator nav = make_navigator(*scene_, small());
+  const Geometry& g = scene_->scan.geometry;
+  const Vec3 inside = scene_->path.points_mm[scene_->path.points_mm.size() / 2];
+  Findings file;
+  file.scan = nav.findings.scan;
+  file.marks.push_back({"polyp", inside, 1.0});  // a stale DFS
+  EXPECT_EQ(adopt_findings(nav, file), "");
+  ASSERT_EQ(nav.findings.marks.size(), 1u);
+  EXPECT_NEAR(nav.findings.marks[0].dfs_mm, scene_->path.dfs_at(scene_->path.nearest_arc_mm(inside)), 1e-9);
+  EXPECT_GT(nav.findings.marks[0].dfs_mm, 10.0);
+  file.scan = "/elsewhere/other_patient.nrrd";
+  EXPECT_NE(adopt_findings(nav, file).find("other_patient.nrrd"), std::string::npos);
+  EXPECT_EQ(nav.findings.scan, scene_->input) << "saved findings name the scan they are on";
+  Findings far = file;
+  far.marks.push_back({"elsewhere", g.index_to_mm({-50.0, 0.0, 0.0}), 0.0});
+  EXPECT_THROW(adopt_findings(nav, far), InputError);
+  EXPECT_EQ(nav.findings.marks.size(), 1u) << "a refused file leaves the findings as they were";
 }
 
 TEST_F(NavigatorOnColon, StateJsonAndStatus) {
