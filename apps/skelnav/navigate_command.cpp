@@ -83,6 +83,11 @@ void run_navigate(const NavigateOptions& o) {
   }
   if (o.look == "ahead") params.look_mode = LookMode::ahead;
   if (o.look == "first-disappear") params.look_mode = LookMode::first_disappear;
+  // The command line wins over --params and the script; saying so when they disagree.
+  if (o.speed_mm_s > 0 && params.fly_speed_mm_s != CameraParams{}.fly_speed_mm_s &&
+      params.fly_speed_mm_s != o.speed_mm_s)
+    std::fprintf(stderr, "skelnav: note: --speed %s mm/s replaces fly_speed_mm_s %s of the parameters given\n",
+                 number_text(o.speed_mm_s).c_str(), number_text(params.fly_speed_mm_s).c_str());
   if (o.speed_mm_s > 0) params.fly_speed_mm_s = o.speed_mm_s;
   validate_camera_params(params);
   const PathDirection direction =

@@ -104,6 +104,18 @@ TEST(NavigateCommand, FlyThroughAndScriptOnATubeMask) {
     EXPECT_NE(r.output.find("lower --fps or --duration"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "x.json"));
   }
+  // NaN is refused (it used to leave the default in place), and --speed over a --params file's
+  // own speed says which one is used.
+  for (const char* args : {" --auto --speed nan", " --auto --duration nan"}) {
+    r = testing::run_cli(base + args + " -o " + quoted(dir / "x.json"));
+    EXPECT_EQ(r.exit_status, 2) << args << ": " << r.output;
+    EXPECT_NE(r.output.find("not a finite number"), std::string::npos) << r.output;
+  }
+  std::ofstream(dir / "fast.json") << R"({"fly_speed_mm_s": 40})";
+  r = testing::run_cli(base + " --auto --params " + quoted(dir / "fast.json") + " --speed 10 -q -o " +
+                       quoted(dir / "p.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("--speed 10 mm/s replaces fly_speed_mm_s 40"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -63,6 +63,9 @@ TEST(TransferFunctionJson, MalformedFilesNameTheFileAndTheFault) {
       {head + R"("points": [{"value": 0, "rgb": [1, 1, 1], "opacity": 1.5}]})", "outside [0, 1]"},
       {head + R"("points": [{"value": 0, "rgb": [1, 1, 1], "opacity": 1}], "unit_distance_mm": 0})", "positive"},
       {head + R"("points": [{"value": 0, "rgb": [1, 1, 1], "opacity": 1}], "material": {"diffuse": -1}})", ">= 0"},
+      // A misspelt material key would leave its default in place.
+      {head + R"("points": [{"value": 0, "rgb": [1, 1, 1], "opacity": 1}], "material": {"ambient_light": 0.5}})",
+       "unknown key \"ambient_light\""},
   };
   for (const auto& [text, fault] : cases) {
     const fs::path file = dir / "bad.tf.json";

@@ -52,6 +52,12 @@ PhongMaterial material_from(const json& m) {
   field("specular", out.specular);
   field("shininess", out.shininess);
   field("surface_gradient_per_mm", out.surface_gradient_hu_mm);
+  // A misspelt key would leave its default in place unnoticed.
+  for (const auto& [key, value] : m.items())
+    if (key != "ambient" && key != "diffuse" && key != "specular" && key != "shininess" &&
+        key != "surface_gradient_per_mm")
+      throw InputError("\"material\" has an unknown key \"" + key +
+                       "\" (known: ambient, diffuse, specular, shininess, surface_gradient_per_mm)");
   return out;
 }
 
