@@ -60,7 +60,7 @@ std::vector<CameraFrame> fly_through_frames(const Region& region, std::span<cons
       (direction == FlyDirection::both ? 2 : 1) * fps * (path.length_mm() / params.fly_speed_mm_s + 10.0);
   if (frames_estimate > kMaxFrames)
     throw InputError("a fly-through at " + number_text(params.fly_speed_mm_s) + " mm/s and " + number_text(fps) +
-                     " frames per second along " + number_text(path.length_mm(), 4) + " mm would take about " +
+                     " frames/s along " + number_text(path.length_mm(), 4) + " mm would take about " +
                      number_text(frames_estimate, 3) + " frames, more than 1,000,000; raise --speed or lower --fps");
   const CameraWorld world{region, dfb_mm, path};
   ReplayOptions replay;
