@@ -324,30 +324,62 @@ TEST(ChestCtDicom, HeaderListsOneSeriesWithTheTrueGeometry) {
   }
 }
 
+// The files of the chest CT's ten lowest slices, from the lowest up (the file numbers do not
+// follow the slice positions; a series must step evenly, so a subset has to be consecutive).
+const int kLowestTen[10] = {197, 160, 152, 7, 23, 35, 30, 44, 263, 82};
+
+std::string dicom_name(int number) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06d.dcm", number);
+  return name;
+}
+
 TEST(ChestCtDicom, SeriesWithACutFileIsAnInputError) {
   // GDCM reads a cut file with a warning only; the series must be refused, naming the file.
   SKELNAV_REQUIRE_SHARED_DATA(kChest);
   const fs::path dir = testing::scratch_dir();
-  for (int n = 1; n <= 4; ++n) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%06d.dcm", n);
-    fs::create_symlink(testing::shared_data(kChest) / name, dir / name);
-  }
+  for (int n = 0; n < 4; ++n)
+    fs::create_symlink(testing::shared_data(kChest) / dicom_name(kLowestTen[n]), dir / dicom_name(kLowestTen[n]));
   EXPECT_EQ(read_scan(dir).geometry.dims, (Index3{512, 512, 4}));
   // Cut inside its pixel data, and by its last 2 bytes (where only the exact end of the Pixel
   // Data element, found in the header, tells).
-  const fs::path whole = testing::shared_data(kChest) / "000003.dcm";
+  const std::string cut = dicom_name(kLowestTen[2]);
+  const fs::path whole = testing::shared_data(kChest) / cut;
   for (const uintmax_t keep : {uintmax_t{300000}, fs::file_size(whole) - 2}) {
-    fs::remove(dir / "000003.dcm");
-    copy_prefix(whole, dir / "000003.dcm", keep);
+    fs::remove(dir / cut);
+    copy_prefix(whole, dir / cut, keep);
     try {
       read_scan(dir);
       FAIL() << "a series with a file cut to " << keep << " bytes was read";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("000003.dcm"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(cut), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
     }
   }
+}
+
+TEST(ChestCtDicom, SeriesWithASliceTwiceOrMissingSlicesIsAnInputError) {
+  // The volume stacks the files at one spacing: a copied file (GDCM then cannot sort and keeps
+  // the names' order) or a gap would give invented mm coordinates.
+  SKELNAV_REQUIRE_SHARED_DATA(kChest);
+  const fs::path dir = testing::scratch_dir();
+  for (int n = 0; n < 6; ++n)
+    fs::create_symlink(testing::shared_data(kChest) / dicom_name(kLowestTen[n]), dir / dicom_name(kLowestTen[n]));
+  EXPECT_EQ(read_scan(dir).geometry.dims, (Index3{512, 512, 6}));
+  fs::create_symlink(testing::shared_data(kChest) / dicom_name(kLowestTen[2]), dir / "zz_copy.dcm");
+  auto message = [&] {
+    try {
+      read_scan(dir);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("read");
+  };
+  EXPECT_NE(message().find("holds a slice twice"), std::string::npos) << message();
+  fs::remove(dir / "zz_copy.dcm");
+  fs::remove(dir / dicom_name(kLowestTen[2]));
+  fs::remove(dir / dicom_name(kLowestTen[3]));
+  EXPECT_NE(message().find("not evenly spaced"), std::string::npos) << message();
 }
 
 TEST(ChestCtDicom, VoxelsAreHounsfieldUnitsWithAirNearMinus1000) {
@@ -370,14 +402,14 @@ TEST(ChestCtDicom, VoxelsAreHounsfieldUnitsWithAirNearMinus1000) {
   // A corner voxel is air outside the body.
   EXPECT_NEAR(ct.voxels.front(), -1000, 50);
 
-  // Slices are sorted by position, not by file name: ten files (000001..000010 are not
-  // neighbours in space), linked under names in reverse order, read as a series; each
-  // of its slices must be a slice of the full series, in increasing k.
+  // Slices are sorted by position, not by file name: the ten lowest slices' files, linked
+  // under names in a scrambled order, read as a series; each of its slices must be a slice of
+  // the full series, in increasing k.
   const fs::path dir = testing::scratch_dir();
-  for (int n = 1; n <= 10; ++n) {
-    char src[32], dst[32];
-    std::snprintf(src, sizeof src, "%06d.dcm", n);
-    std::snprintf(dst, sizeof dst, "slice-%02d.dcm", 11 - n);
+  for (int n = 0; n < 10; ++n) {
+    char dst[32];
+    const std::string src = dicom_name(kLowestTen[n]);
+    std::snprintf(dst, sizeof dst, "slice-%02d.dcm", (7 * n + 3) % 10);
     fs::create_symlink(testing::shared_data(kChest) / src, dir / dst);
   }
   const ScalarVolume part = read_scan(dir);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/dicom_payload.hpp"
 #include "skelnav/io/image_info.hpp"
@@ -442,6 +443,38 @@ void read_into(itk::ImageIOBase& io, float* dst, size_t n, const fs::path& what)
   convert_to_float(io.GetComponentType(), raw.data(), dst, n, what);
 }
 
+// The volume stacks the files in order at one spacing, so their positions along the slice
+// normal must step evenly. A file present twice (GDCM then cannot sort and keeps the names'
+// order) or missing slices would otherwise give a volume whose mm coordinates are invented.
+void check_slice_positions(const std::vector<std::string>& files, const std::vector<Vec3>& positions_mm,
+                           const Geometry& g) {
+  const Vec3 normal{g.direction[2], g.direction[5], g.direction[8]};  // the k axis (column 2)
+  std::vector<double> along(files.size());
+  for (size_t f = 0; f < files.size(); ++f) along[f] = dot(positions_mm[f], normal);
+  std::vector<size_t> order(files.size());
+  for (size_t f = 0; f < order.size(); ++f) order[f] = f;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return along[a] < along[b]; });
+  for (size_t i = 0; i + 1 < order.size(); ++i)
+    if (std::abs(along[order[i + 1]] - along[order[i]]) < 1e-3)
+      throw InputError("DICOM files " + files[order[i]] + " and " + files[order[i + 1]] +
+                       " lie at the same slice position (" + number_text(along[order[i]]) +
+                       " mm along the normal): the folder holds a slice twice; remove the copy");
+  std::vector<double> steps;
+  for (size_t f = 0; f + 1 < files.size(); ++f) steps.push_back(along[f + 1] - along[f]);
+  std::vector<double> sorted_steps = steps;
+  std::nth_element(sorted_steps.begin(), sorted_steps.begin() + static_cast<long>(sorted_steps.size() / 2),
+                   sorted_steps.end());
+  const double typical = sorted_steps[sorted_steps.size() / 2];
+  const double tolerance = std::max(0.01, 0.02 * std::abs(typical));
+  for (size_t f = 0; f < steps.size(); ++f)
+    if (std::abs(steps[f] - typical) > tolerance)
+      throw InputError("the slices of this DICOM series are not evenly spaced: " + files[f] + " and " + files[f + 1] +
+                       " lie " + number_text(std::abs(steps[f])) + " mm apart, most neighbours " +
+                       number_text(std::abs(typical)) + " mm" +
+                       (std::abs(steps[f]) > std::abs(typical) ? " (missing slices?)" : "") +
+                       "; skelnav needs one spacing: export the series again, or resample it");
+}
+
 }  // namespace
 
 ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
@@ -458,6 +491,7 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const R
     v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
     const std::vector<std::string>& files = d.files[chosen];
     const size_t per_file = v.voxels.size() / files.size();
+    std::vector<Vec3> positions_mm(files.size());  // each file's ImagePositionPatient
     for (size_t f = 0; f < files.size(); ++f) {
       if (f % 8 == 0) ctx.report("reading DICOM series", static_cast<double>(f) / static_cast<double>(files.size()));
       auto io = itk::GDCMImageIO::New();
@@ -466,12 +500,14 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const R
       check_dicom_payload(files[f]);
       try {
         io->ReadImageInformation();
+        positions_mm[f] = {io->GetOrigin(0), io->GetOrigin(1), io->GetOrigin(2)};
         read_into(*io, v.voxels.data() + f * per_file, per_file, files[f]);
       } catch (const itk::ExceptionObject& e) {
         throw InputError("cannot read " + files[f] + " of DICOM series " + d.series[chosen].uid + ": " +
                          itk_message(e) + "; check that its files are complete");
       }
     }
+    if (files.size() > 1) check_slice_positions(files, positions_mm, v.geometry);
     ctx.report("reading DICOM series", 1.0);
     return v;
   }
