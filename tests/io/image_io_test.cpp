@@ -229,6 +229,61 @@ TEST(ImageIo, TruncatedNiftiIsAnInputError) {
   }
 }
 
+// Patches `count` little-endian floats at byte `at` of a file by f(value).
+template <class F>
+void patch_floats(const fs::path& file, size_t at, int count, F f) {
+  std::fstream io(file, std::ios::in | std::ios::out | std::ios::binary);
+  for (int i = 0; i < count; ++i) {
+    float value = 0;
+    io.seekg(static_cast<std::streamoff>(at + 4 * static_cast<size_t>(i)));
+    io.read(reinterpret_cast<char*>(&value), 4);
+    value = f(value);
+    io.seekp(static_cast<std::streamoff>(at + 4 * static_cast<size_t>(i)));
+    io.write(reinterpret_cast<const char*>(&value), 4);
+  }
+}
+
+TEST(ImageIo, NiftiUnitsAndAZeroSlopeReadAsTheStandardSays) {
+  // ITK 5.2 converts a micron file's spacing to mm but not its origin, and adds scl_inter when
+  // scl_slope is 0 (NIfTI-1: no scaling). The reader sets both right.
+  const fs::path dir = testing::scratch_dir();
+  Geometry g;
+  g.dims = {6, 5, 4};
+  g.spacing_mm = {2, 2, 3};
+  g.origin_mm = {-10, 20, 30};
+  ScalarVolume v(g);
+  for (size_t i = 0; i < v.voxels.size(); ++i) v.voxels[i] = static_cast<float>(i) - 50.0f;
+  const fs::path mm = dir / "mm.nii";
+  write_volume(v, mm);
+  // The same volume in microns: every length of the header x 1000, xyzt_units = 3.
+  const fs::path um = dir / "um.nii";
+  fs::copy_file(mm, um);
+  auto times_1000 = [](float x) { return 1000 * x; };
+  patch_floats(um, 80, 3, times_1000);   // pixdim[1..3]
+  patch_floats(um, 268, 3, times_1000);  // qoffset_x, y, z
+  patch_floats(um, 280, 12, times_1000); // srow_x, srow_y, srow_z
+  {
+    std::fstream io(um, std::ios::in | std::ios::out | std::ios::binary);
+    io.seekg(123);
+    char units = 0;
+    io.read(&units, 1);
+    units = static_cast<char>((units & ~7) | 3);
+    io.seekp(123);
+    io.write(&units, 1);
+  }
+  const ScalarVolume back = read_scan(um);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(back.geometry.spacing_mm[a], g.spacing_mm[a], 1e-4) << a;
+    EXPECT_NEAR(back.geometry.origin_mm[a], g.origin_mm[a], 1e-3) << a;
+  }
+  // scl_slope 0 with scl_inter -1024: the values as stored.
+  const fs::path zero = dir / "slope0.nii";
+  fs::copy_file(mm, zero);
+  patch_floats(zero, 112, 1, [](float) { return 0.0f; });
+  patch_floats(zero, 116, 1, [](float) { return -1024.0f; });
+  EXPECT_EQ(read_scan(zero).voxels, v.voxels);
+}
+
 TEST(ImageIo, TwoDimensionalImageIsRejected) {
   const fs::path dir = testing::scratch_dir();
   write_meta(dir / "slice.mha", "NDims = 2\nDimSize = 8 6\n", 48);

@@ -331,6 +331,7 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
   }
   info.dimension = static_cast<int>(io->GetNumberOfDimensions());
   info.geometry = geometry_of(*io);
+  if (format == Format::kNifti) info.geometry.origin_mm = info.geometry.origin_mm * nifti_header_fixes(path).origin_to_mm;
   info.component_type = component_name(io->GetComponentType());
   info.components = static_cast<int>(io->GetNumberOfComponents());
   return info;
@@ -531,6 +532,11 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const R
   } catch (const itk::ExceptionObject& e) {
     throw InputError("cannot read " + path.string() + " as " + format_name(format) + ": " + itk_message(e) +
                      "; check that the file is complete");
+  }
+  if (format == Format::kNifti) {
+    const double added = nifti_header_fixes(path).intercept_added;
+    if (added != 0)
+      for (float& value : v.voxels) value = static_cast<float>(value - added);
   }
   ctx.report("reading scan", 1.0);
   return v;

@@ -134,4 +134,38 @@ void check_nifti_payload(const fs::path& path) {
   if (n < 0 || closed == Z_BUF_ERROR || total < expected) throw_truncated(path, total, "after decompression", expected);
 }
 
+NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
+  NiftiHeaderFixes fixes;
+  gzFile file = gzopen(path.c_str(), "rb");
+  if (file == nullptr) return fixes;
+  std::array<unsigned char, static_cast<size_t>(kNifti2HeaderBytes)> header{};
+  const int got = gzread(file, header.data(), static_cast<unsigned>(header.size()));
+  gzclose_r(file);
+  if (got < kNifti1HeaderBytes) return fixes;
+  bool swap = false;
+  int32_t size = field<int32_t>(header.data(), 0, false);
+  if (size != kNifti1HeaderBytes && size != kNifti2HeaderBytes) {
+    swap = true;
+    size = field<int32_t>(header.data(), 0, true);
+  }
+  double slope = 1, inter = 0;
+  int units = 0;
+  if (size == kNifti1HeaderBytes && std::memcmp(header.data() + 344, "n+1", 4) == 0) {
+    slope = field<float>(header.data(), 112, swap);
+    inter = field<float>(header.data(), 116, swap);
+    units = header[123] & 0x07;
+  } else if (size == kNifti2HeaderBytes && got >= kNifti2HeaderBytes && std::memcmp(header.data() + 4, "n+2", 4) == 0) {
+    slope = field<double>(header.data(), 176, swap);
+    inter = field<double>(header.data(), 184, swap);
+    units = field<int32_t>(header.data(), 500, swap) & 0x07;
+  } else {
+    return fixes;
+  }
+  constexpr int kMeter = 1, kMicron = 3;  // NIFTI_UNITS_*
+  if (units == kMicron) fixes.origin_to_mm = 1e-3;
+  if (units == kMeter) fixes.origin_to_mm = 1e3;
+  if (slope == 0 && inter != 0 && std::isfinite(inter)) fixes.intercept_added = inter;
+  return fixes;
+}
+
 }  // namespace skelnav

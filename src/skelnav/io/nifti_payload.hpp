@@ -12,4 +12,15 @@ namespace skelnav {
 /// Files that are not single-file NIfTI-1 or NIfTI-2 are left to ITK.
 void check_nifti_payload(const std::filesystem::path& path);
 
+/// What ITK 5.2's NIfTI reader gets wrong in a header, for the reader to set right.
+struct NiftiHeaderFixes {
+  /// xyzt_units micron (1e-3) or meter (1e3): ITK converts the spacing to mm, not the origin.
+  double origin_to_mm = 1;
+  /// scl_slope 0 with scl_inter != 0 means "no scaling" (NIfTI-1), but ITK adds scl_inter.
+  double intercept_added = 0;
+};
+
+/// The fixes for a single-file NIfTI-1 or NIfTI-2 file (none for anything else).
+NiftiHeaderFixes nifti_header_fixes(const std::filesystem::path& path);
+
 }  // namespace skelnav
