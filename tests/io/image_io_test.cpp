@@ -284,6 +284,28 @@ TEST(ImageIo, NiftiUnitsAndAZeroSlopeReadAsTheStandardSays) {
   EXPECT_EQ(read_scan(zero).voxels, v.voxels);
 }
 
+TEST(ImageIo, NrrdInLeftAnteriorSuperiorSpaceIsRefused) {
+  // ITK 5.2 reads it mirrored in x and y; refused rather than read at the wrong place.
+  const fs::path dir = testing::scratch_dir();
+  Geometry g;
+  g.dims = {6, 5, 4};
+  ScalarVolume v(g);
+  write_volume(v, dir / "lps.nrrd");
+  std::ifstream in(dir / "lps.nrrd", std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "space: left-posterior-superior";
+  ASSERT_NE(text.find(from), std::string::npos) << text.substr(0, 300);
+  text.replace(text.find(from), from.size(), "space: left-anterior-superior");
+  std::ofstream(dir / "las.nrrd", std::ios::binary) << text;
+  EXPECT_NO_THROW(read_scan(dir / "lps.nrrd"));
+  try {
+    read_scan(dir / "las.nrrd");
+    FAIL() << "a left-anterior-superior NRRD was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("reads mirrored"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ImageIo, TwoDimensionalImageIsRejected) {
   const fs::path dir = testing::scratch_dir();
   write_meta(dir / "slice.mha", "NDims = 2\nDimSize = 8 6\n", 48);

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -288,6 +289,23 @@ SeriesReader::Pointer make_series_reader(const std::vector<std::string>& files, 
   return reader;
 }
 
+// ITK 5.2 reads a NRRD in "left-anterior-superior" space mirrored in x and y (ITK issue 5207,
+// fixed after 5.2), which would put every coordinate on the wrong side: refused instead.
+void refuse_mirrored_nrrd_space(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (int n = 0; n < 200 && std::getline(in, line) && !line.empty() && line != "\r"; ++n) {
+    if (line.rfind("space:", 0) != 0) continue;
+    std::string space = trimmed(line.substr(6));
+    while (!space.empty() && (space.back() == '\r' || space.back() == ' ')) space.pop_back();
+    if (space == "left-anterior-superior" || space == "LAS")
+      throw InputError(path.string() + " is in NRRD space " + space +
+                       ", which this build's ITK (5.2) reads mirrored; convert it to left-posterior-superior "
+                       "(LPS) or right-anterior-superior (RAS), e.g. by saving it from 3D Slicer");
+    return;
+  }
+}
+
 }  // namespace
 
 ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
@@ -318,6 +336,7 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
     info.components = static_cast<int>(io->GetNumberOfComponents());
     return info;
   }
+  if (format == Format::kNrrd) refuse_mirrored_nrrd_space(path);
   auto io = make_io(format);
   io->SetFileName(path.string());
   try {
