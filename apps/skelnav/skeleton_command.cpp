@@ -242,7 +242,7 @@ void add_skeleton_command(CLI::App& app) {
   sub->add_option("--end-mm", o->end_mm, "End E as a physical point X,Y,Z (LPS mm)");
   sub->add_option("--source-side", o->source_side,
                   "Automatic source: 'farthest' (an end of a two-sweep farthest-point search), 'lowest-slice' or "
-                  "'highest-slice' (the centre of the region's lowest/highest slice: the rectum, the trachea); "
+                  "'highest-slice' (the centre of the region's most inferior/superior slice: the rectum, the trachea); "
                   "default farthest")
       ->check(CLI::IsMember(kSourceSideNames));
   sub->add_option("--min-branch-length", o->min_branch_length_mm,

@@ -11,7 +11,7 @@ void add_skeleton_source_options(CLI::App& sub, SkeletonSourceOptions& o) {
   sub.add_option("--skeleton", o.path, "Skeleton (*.skel.json); computed from the region when absent");
   sub.add_option("--source-side", o.source_side,
                  "Where a computed skeleton starts: 'farthest' (an end of a two-sweep farthest-point search), "
-                 "'lowest-slice' or 'highest-slice' (the centre of the region's lowest/highest slice: the rectum, "
+                 "'lowest-slice' or 'highest-slice' (the centre of the region's most inferior/superior slice: the rectum, "
                  "the trachea); default farthest")
       ->check(CLI::IsMember(kSourceSideNames));
 }
@@ -37,8 +37,8 @@ Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& o, const Region& 
                   "--source-side or --skeleton choose another",
                   static_cast<long long>(src[0]), static_cast<long long>(src[1]), static_cast<long long>(src[2]),
                   side == SourceSide::kFarthest      ? "end of a farthest-point search"
-                  : side == SourceSide::kLowestSlice ? "centre of the region's lowest slice"
-                                                     : "centre of the region's highest slice",
+                  : side == SourceSide::kLowestSlice ? "centre of the region's most inferior slice"
+                                                     : "centre of the region's most superior slice",
                   skeleton.paths.empty() ? 0.0 : skeleton.centerline().length_mm());
     say(common, line);
     return skeleton;

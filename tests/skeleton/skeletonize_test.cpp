@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 #include <random>
 #include <set>
@@ -224,6 +226,35 @@ TEST(Skeleton, SourceSidePreferenceChoosesTheLowestSlice) {
   const Skeleton high = skeletonize(c.region, c.dfb, {.source_side = SourceSide::kHighestSlice, .levels = 0});
   EXPECT_LT(low.source_ijk[2], 10);
   EXPECT_GT(high.source_ijk[2], 30);
+}
+
+// Lowest and highest mean the anatomy (LPS z), not the index: the same tube stored feet-first
+// (k growing inferiorly), and acquired coronally (the head-foot axis along j), picks the same end.
+TEST(Skeleton, SourceSideFollowsTheHeadFootAxisWhateverTheStorage) {
+  struct Storage {
+    const char* name;
+    std::array<double, 9> direction;  // row-major; column c is index axis c
+    int axis;                         // the index axis along the head-foot axis
+  };
+  const Storage storages[] = {{"axial, feet first", {1, 0, 0, 0, 1, 0, 0, 0, -1}, 2},
+                              {"coronal", {1, 0, 0, 0, 0, 1, 0, 1, 0}, 1}};
+  for (const Storage& st : storages) {
+    SCOPED_TRACE(st.name);
+    Geometry g = grid({20, 40, 40}, {1, 1, 1});
+    g.direction = st.direction;
+    Index3 a{10, 10, 10}, b{10, 10, 10};
+    a[st.axis] = 3;
+    b[st.axis] = 36;
+    const Case c = make_case(g, {{segment_polyline(g.index_to_mm(to_vec3(a)), g.index_to_mm(to_vec3(b)), 30),
+                                  [](double) { return 5.0; }}});
+    const Skeleton high = skeletonize(c.region, c.dfb, {.source_side = SourceSide::kHighestSlice, .levels = 0});
+    const Skeleton low = skeletonize(c.region, c.dfb, {.source_side = SourceSide::kLowestSlice, .levels = 0});
+    const double z_high = g.index_to_mm(to_vec3(high.source_ijk)).z, z_low = g.index_to_mm(to_vec3(low.source_ijk)).z;
+    const double z_top = std::max(g.index_to_mm(to_vec3(a)).z, g.index_to_mm(to_vec3(b)).z);
+    const double z_bottom = std::min(g.index_to_mm(to_vec3(a)).z, g.index_to_mm(to_vec3(b)).z);
+    EXPECT_GT(z_high, z_top - 8) << "the superior end";
+    EXPECT_LT(z_low, z_bottom + 8) << "the inferior end";
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 //   skeletonize            the whole pipeline with stage timings
 
 #include <algorithm>
+#include <cmath>
 #include <cassert>
 #include <chrono>
 
@@ -187,19 +188,27 @@ int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, So
   if (side == SourceSide::kFarthest) {
     chosen = farthest_by_steps(region, deepest_voxel(dfb_mm));
   } else {
-    // Region voxels are in ascending box index, so k is non-decreasing along them and
-    // the extreme slice is a contiguous run at one end.
-    const bool lowest = side == SourceSide::kLowestSlice;
-    const int64_t k = region.box_ijk_of(lowest ? 0 : region.size() - 1)[2];
-    int64_t first = lowest ? 0 : region.size() - 1, last = first;
-    while (lowest ? (last + 1 < region.size() && region.box_ijk_of(last + 1)[2] == k)
-                  : (first > 0 && region.box_ijk_of(first - 1)[2] == k))
-      lowest ? ++last : --first;
+    // Slices across the index axis closest to the patient's head-foot axis (LPS z: superior),
+    // taken at the end the anatomy asks for, whichever way the volume is stored.
+    const Geometry& g = region.scan_geometry();
+    int axis = 2;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(g.direction[6 + a]) > std::abs(g.direction[6 + axis]) + 1e-9) axis = a;
+    const bool toward_head = g.direction[6 + axis] >= 0;  // the index grows superiorly
+    const bool want_max_index = (side == SourceSide::kHighestSlice) == toward_head;
+    int64_t extreme = region.box_ijk_of(0)[axis];
+    for (int64_t r = 1; r < region.size(); ++r) {
+      const int64_t i = region.box_ijk_of(r)[axis];
+      extreme = want_max_index ? std::max(extreme, i) : std::min(extreme, i);
+    }
     Vec3 centroid;
-    for (int64_t r = first; r <= last; ++r) centroid += region.mm_of(r);
-    centroid = centroid / static_cast<double>(last - first + 1);
+    int64_t count = 0;
+    for (int64_t r = 0; r < region.size(); ++r)
+      if (region.box_ijk_of(r)[axis] == extreme) centroid += region.mm_of(r), ++count;
+    centroid = centroid / static_cast<double>(count);
     double best = 1e300;
-    for (int64_t r = first; r <= last; ++r) {
+    for (int64_t r = 0; r < region.size(); ++r) {
+      if (region.box_ijk_of(r)[axis] != extreme) continue;
       const double d = distance(region.mm_of(r), centroid);
       if (d < best) best = d, chosen = r;
     }

@@ -46,8 +46,8 @@ McsTree build_mcs_tree(const Region& region, std::span<const float> dfb_mm, int6
 /// Which end of the region an automatic source prefers.
 enum class SourceSide {
   kFarthest,      // no preference: an end of a two-sweep farthest-point search (default)
-  kLowestSlice,   // the centre of the region's lowest slice k (e.g. the rectum)
-  kHighestSlice,  // the centre of the region's highest slice k (e.g. the trachea leaving a chest CT)
+  kLowestSlice,   // the centre of the region's most inferior slice (e.g. the rectum)
+  kHighestSlice,  // the centre of the region's most superior slice (e.g. the trachea leaving a chest CT)
 };
 
 struct SkeletonOptions {
@@ -72,9 +72,11 @@ struct SkeletonOptions {
 /// kFarthest: two sweeps of farthest points. A breadth-first search (26-neighbour
 /// steps) from the voxel of largest DFB ends at A, an end of the region; S = A, and
 /// the MCS tree from A then reaches the other end as its voxel of largest DFS.
-/// kLowestSlice / kHighestSlice: on the region's lowest (highest) slice k, the voxel
+/// kLowestSlice / kHighestSlice: on the region's most inferior (superior) slice, the voxel
 /// nearest the centroid of that slice's region voxels: e.g. the bottom of the rectum
 /// in a supine abdominal CT, or the centre of the trachea where it leaves a chest CT.
+/// Slices are across the index axis closest to the patient's head-foot axis (LPS z), so a
+/// volume stored feet-first or acquired coronally picks the same anatomy.
 /// Ties: the smallest region index.
 /// `tree_from_source`, when given, receives the MCS tree from S.
 /// Cost: O(N) + one MCS tree when tree_from_source is given.
