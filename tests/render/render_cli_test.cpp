@@ -188,7 +188,7 @@ TEST(RenderCli, SourceSideChoosesTheEndOfAComputedSkeleton) {
   auto r = testing::run_cli(base + " --source-side lowest-slice -o " + (dir / "low.png").string());
   ASSERT_EQ(r.exit_status, 0) << r.output;
   EXPECT_EQ(source_k(r.output), 2) << r.output;
-  EXPECT_NE(r.output.find("lowest slice"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("most inferior slice"), std::string::npos) << r.output;
   r = testing::run_cli(base + " --source-side highest-slice -o " + (dir / "high.png").string());
   ASSERT_EQ(r.exit_status, 0) << r.output;
   EXPECT_EQ(source_k(r.output), 45) << r.output;
