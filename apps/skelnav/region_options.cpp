@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/segment/fill_holes.hpp"
 #include "skelnav/segment/navigable_region.hpp"
@@ -156,6 +158,27 @@ std::string region_options_json(const RegionOptions& o) {
 
 namespace {
 
+// NaN or infinite voxels (the padding of a registered volume) would poison trilinear samples
+// and the renderer's table lookups: read as the scan's lowest finite value (+inf: its highest).
+// Returns a note saying so, or "" when every voxel is finite (or none is).
+std::string make_voxels_finite(ScalarVolume& scan) {
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  int64_t bad = 0;
+  for (const float v : scan.voxels) {
+    if (!std::isfinite(v)) {
+      ++bad;
+      continue;
+    }
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  if (bad == 0 || !(lo <= hi)) return "";
+  for (float& v : scan.voxels)
+    if (!std::isfinite(v)) v = v > 0 ? hi : lo;
+  return "note: " + std::to_string(bad) + " voxels of the scan are NaN or infinite; read as its lowest value, " +
+         number_text(lo) + " (+inf as its highest, " + number_text(hi) + ")";
+}
+
 // Adds the region's enclosed holes to it; returns how many voxels were added.
 int64_t fill_holes_in_place(Region& region) {
   HoleFillResult filled = fill_region_holes(region);
@@ -220,6 +243,7 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
 
   LoadedScan out;
   out.scan = read_scan(input, {.series_uid = o.series_uid}, ctx);
+  const std::string finite_note = make_voxels_finite(out.scan);
   ctx.report("segmenting", 0.0);
 
   const ComponentChoice choice{o.connectivity, o.all_components, o.min_component_voxels};
@@ -285,6 +309,7 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
                          " enclosed non-region voxels (holes: noise inside the lumen); --keep-holes keeps them";
     }
   }
+  if (!finite_note.empty()) out.description += "\n  " + finite_note;
   ctx.report("segmenting", 1.0);
   return out;
 }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -266,6 +267,34 @@ TEST(RenderCli, NonFiniteNumbersAndContradictoryOptionsAreRefused) {
   r = testing::run_cli(join({base, pose, "-o", (dir / "normal.png").string()}));
   ASSERT_EQ(r.exit_status, 0) << r.output;
   EXPECT_EQ(r.output.find("no ray took a sample"), std::string::npos) << r.output;
+}
+
+// NaN voxels (a registered volume's padding) are read as the scan's lowest value, with a note:
+// the frame is the one of the scan with those voxels set so (they used to draw opaque plates).
+TEST(RenderCli, NanVoxelsAreReadAsTheLowestValueWithANote) {
+  const fs::path dir = testing::scratch_dir();
+  const auto s = test::make_tube_scene(48, 26, {1, 1, 1}, 8.0);
+  ScalarVolume with_nan = s.scan, lowest = s.scan;
+  const float low = *std::min_element(s.scan.voxels.begin(), s.scan.voxels.end());
+  for (size_t i = 0; i < with_nan.voxels.size(); i += 37) {
+    with_nan.voxels[i] = std::nanf("");
+    lowest.voxels[i] = low;
+  }
+  write_volume(with_nan, dir / "nan.nrrd");
+  write_volume(lowest, dir / "lowest.nrrd");
+  write_volume(s.region.to_scan_mask(), dir / "mask.nrrd");
+  write_pose(dir / "pose.json", vec(s.axis_point_mm + Vec3{10, 0, 0}), "[1, 0, 0]");
+  std::string outputs[2];
+  for (int i = 0; i < 2; ++i) {
+    const fs::path scan = dir / (i == 0 ? "nan.nrrd" : "lowest.nrrd"), out = dir / (i == 0 ? "nan.png" : "lowest.png");
+    const auto r = testing::run_cli(join({"render", scan.string(), "--mask", (dir / "mask.nrrd").string(), "--pose",
+                                          (dir / "pose.json").string(), "--size 32x32 --no-overlay -o", out.string()}));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    EXPECT_EQ(r.output.find("NaN or infinite") != std::string::npos, i == 0) << r.output;
+    std::ifstream in(out, std::ios::binary);
+    outputs[i].assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  EXPECT_EQ(outputs[0], outputs[1]);
 }
 
 TEST(RenderCli, CoverageReportOnATube) {
