@@ -282,6 +282,20 @@ TEST(ImageIo, NiftiUnitsAndAZeroSlopeReadAsTheStandardSays) {
   patch_floats(zero, 112, 1, [](float) { return 0.0f; });
   patch_floats(zero, 116, 1, [](float) { return -1024.0f; });
   EXPECT_EQ(read_scan(zero).voxels, v.voxels);
+  // A pixdim of 0 (ITK would read 1 mm) is refused. (The file's sform would give the
+  // spacing: dropped here, as in a file written by a tool that fills only pixdim.)
+  const fs::path no_spacing = dir / "pixdim0.nii";
+  fs::copy_file(mm, no_spacing);
+  patch_floats(no_spacing, 88, 1, [](float) { return 0.0f; });  // pixdim[3]
+  {
+    std::fstream io(no_spacing, std::ios::in | std::ios::out | std::ios::binary);
+    const char none[2] = {0, 0};
+    io.seekp(252);  // qform_code, sform_code: no orientation beyond pixdim
+    io.write(none, 2);
+    io.seekp(254);
+    io.write(none, 2);
+  }
+  EXPECT_THROW(read_scan(no_spacing), InputError);
 }
 
 TEST(ImageIo, NrrdInLeftAnteriorSuperiorSpaceIsRefused) {

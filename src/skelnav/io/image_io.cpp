@@ -350,7 +350,15 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
   }
   info.dimension = static_cast<int>(io->GetNumberOfDimensions());
   info.geometry = geometry_of(*io);
-  if (format == Format::kNifti) info.geometry.origin_mm = info.geometry.origin_mm * nifti_header_fixes(path).origin_to_mm;
+  if (format == Format::kNifti) {
+    const NiftiHeaderFixes fixes = nifti_header_fixes(path);
+    info.geometry.origin_mm = info.geometry.origin_mm * fixes.origin_to_mm;
+    // ITK reads a spacing of 0 or NaN as 1 mm: every length would be made up.
+    for (int a = 0; a < 3; ++a)
+      if (fixes.pixdim_missing[a] && info.geometry.spacing_mm[a] == 1.0 && info.geometry.dims[a] > 1)
+        throw InputError(path.string() + " gives no voxel spacing along axis " + std::to_string(a) +
+                         " (pixdim[" + std::to_string(a + 1) + "] is 0 or NaN); fix its header");
+  }
   info.component_type = component_name(io->GetComponentType());
   info.components = static_cast<int>(io->GetNumberOfComponents());
   return info;

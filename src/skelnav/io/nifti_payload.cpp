@@ -154,10 +154,18 @@ NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
     slope = field<float>(header.data(), 112, swap);
     inter = field<float>(header.data(), 116, swap);
     units = header[123] & 0x07;
+    for (int a = 0; a < 3; ++a) {
+      const float d = field<float>(header.data(), 80 + 4 * static_cast<size_t>(a), swap);
+      fixes.pixdim_missing[a] = !(d != 0) || std::isnan(d);
+    }
   } else if (size == kNifti2HeaderBytes && got >= kNifti2HeaderBytes && std::memcmp(header.data() + 4, "n+2", 4) == 0) {
     slope = field<double>(header.data(), 176, swap);
     inter = field<double>(header.data(), 184, swap);
     units = field<int32_t>(header.data(), 500, swap) & 0x07;
+    for (int a = 0; a < 3; ++a) {
+      const double d = field<double>(header.data(), 112 + 8 * static_cast<size_t>(a), swap);
+      fixes.pixdim_missing[a] = !(d != 0) || std::isnan(d);
+    }
   } else {
     return fixes;
   }

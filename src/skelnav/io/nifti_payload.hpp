@@ -18,6 +18,8 @@ struct NiftiHeaderFixes {
   double origin_to_mm = 1;
   /// scl_slope 0 with scl_inter != 0 means "no scaling" (NIfTI-1), but ITK adds scl_inter.
   double intercept_added = 0;
+  /// pixdim[1..3] that are 0 or NaN (false when unknown): ITK reads such an axis as 1 mm.
+  bool pixdim_missing[3] = {false, false, false};
 };
 
 /// The fixes for a single-file NIfTI-1 or NIfTI-2 file (none for anything else).
