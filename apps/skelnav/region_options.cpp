@@ -258,11 +258,30 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
     if (!same_grid(mask.geometry, out.scan.geometry, 1e-3)) {
       const Geometry& a = mask.geometry;
       const Geometry& b = out.scan.geometry;
-      throw InputError("mask " + o.mask_path + " (" + std::to_string(a.dims[0]) + "x" + std::to_string(a.dims[1]) +
-                       "x" + std::to_string(a.dims[2]) + ") is not on the grid of " + input + " (" +
-                       std::to_string(b.dims[0]) + "x" + std::to_string(b.dims[1]) + "x" +
-                       std::to_string(b.dims[2]) +
-                       "): dims, spacing, origin and direction must agree; resample the mask onto the scan");
+      // Say which of them differs: equal dims alone read as a contradiction.
+      auto grid_text = [](const Geometry& g) {
+        return std::to_string(g.dims[0]) + "x" + std::to_string(g.dims[1]) + "x" + std::to_string(g.dims[2]) +
+               " voxels of " + vec_text(g.spacing_mm) + " mm from " + vec_text(g.origin_mm) + " mm";
+      };
+      // (The tolerances of same_grid above: 1e-3 for spacing and direction, 0.1 mm for the origin.)
+      auto beyond = [](const auto& x, const auto& y, size_t n, double tolerance) {
+        for (size_t i = 0; i < n; ++i)
+          if (std::abs(x[i] - y[i]) > tolerance) return true;
+        return false;
+      };
+      std::vector<std::string> differs;
+      if (a.dims != b.dims) differs.push_back("dims");
+      if (beyond(a.spacing_mm, b.spacing_mm, 3, 1e-3)) differs.push_back("spacing");
+      if (beyond(a.origin_mm, b.origin_mm, 3, 0.1)) differs.push_back("origin");
+      if (beyond(a.direction, b.direction, 9, 1e-3)) differs.push_back("direction");
+      std::string what = "their grids differ";
+      if (!differs.empty()) {
+        what = "their " + differs[0];
+        for (size_t i = 1; i < differs.size(); ++i) what += (i + 1 == differs.size() ? " and " : ", ") + differs[i];
+        what += differs.size() == 1 ? " differs" : " differ";
+      }
+      throw InputError("mask " + o.mask_path + " (" + grid_text(a) + ") is not on the grid of " + input + " (" +
+                       grid_text(b) + "): " + what + "; resample the mask onto the scan");
     }
     MaskOptions mo{o.label, choice, "mask " + name_of(o.mask_path)};
     s = region_from_mask(mask, mo);

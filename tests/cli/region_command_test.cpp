@@ -180,6 +180,9 @@ TEST(RegionCommand, EveryBadInputExitsWith2AndLeavesNoOutput) {
   Geometry other = scan_grid();
   other.dims = {10, 10, 10};
   write_volume(ScalarVolume(other, 1.0f), f.dir / "other.nrrd");
+  Geometry spaced = scan_grid();  // the same dims: only the spacing tells the grids apart
+  spaced.spacing_mm.z *= 1.05;
+  write_volume(ScalarVolume(spaced, 1.0f), f.dir / "spaced.nrrd");
   const std::string out = " -o " + q(f.dir / "out.nrrd") + " --json " + q(f.dir / "out.json");
   const std::vector<BadCase> cases = {
       {"no mode", "", "no navigable region given; choose exactly one region mode"},
@@ -198,6 +201,7 @@ TEST(RegionCommand, EveryBadInputExitsWith2AndLeavesNoOutput) {
       {"label without mask", " --auto-lumen --label 2", "--label needs --mask"},
       {"empty mask", " --mask " + q(f.dir / "empty.nrrd"), "no nonzero voxel"},
       {"mask on another grid", " --mask " + q(f.dir / "other.nrrd"), "is not on the grid"},
+      {"mask with another spacing", " --mask " + q(f.dir / "spaced.nrrd"), "their spacing differs"},
       {"missing mask", " --mask " + q(f.dir / "absent.nrrd"), "does not exist"},
       {"no air inside", " --auto-lumen --air-max -1001", "no air voxel"},
       {"too small", " --auto-lumen --all-components --min-component-voxels 5000", "lower --min-component-voxels"},
@@ -209,7 +213,7 @@ TEST(RegionCommand, EveryBadInputExitsWith2AndLeavesNoOutput) {
     EXPECT_TRUE(contains(r.output, c.message)) << c.name << ": " << r.output;
     EXPECT_FALSE(fs::exists(f.dir / "out.nrrd")) << c.name;
     EXPECT_FALSE(fs::exists(f.dir / "out.json")) << c.name;
-    EXPECT_EQ(files_in(f.dir), 4) << c.name;  // scan, mask, empty, other: nothing else
+    EXPECT_EQ(files_in(f.dir), 5) << c.name;  // scan, mask, empty, other, spaced: nothing else
   }
   // Missing input, unknown output extension, missing output folder.
   auto r = testing::run_cli("region " + q(f.dir / "absent.nii.gz") + " --auto-lumen" + out);
@@ -221,7 +225,7 @@ TEST(RegionCommand, EveryBadInputExitsWith2AndLeavesNoOutput) {
   r = testing::run_cli("region " + q(f.scan) + " --auto-lumen -o " + q(f.dir / "no" / "out.nrrd"));
   EXPECT_EQ(r.exit_status, 2);
   EXPECT_TRUE(contains(r.output, "does not exist")) << r.output;
-  EXPECT_EQ(files_in(f.dir), 4);
+  EXPECT_EQ(files_in(f.dir), 5);
 }
 
 TEST(RegionCommand, OutputsAreIdenticalForAnyThreadCount) {

@@ -318,6 +318,17 @@ TEST(ImageIo, NrrdInLeftAnteriorSuperiorSpaceIsRefused) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("reads mirrored"), std::string::npos) << e.what();
   }
+  // Lengths in metres would be read as mm (1000x too small).
+  const std::string lps = "space: left-posterior-superior\n";
+  std::string metres((std::istreambuf_iterator<char>(std::ifstream(dir / "lps.nrrd", std::ios::binary).rdbuf())),
+                     std::istreambuf_iterator<char>());
+  metres.insert(metres.find(lps) + lps.size(), "space units: \"m\" \"m\" \"m\"\n");
+  std::ofstream(dir / "metres.nrrd", std::ios::binary) << metres;
+  EXPECT_THROW(read_scan(dir / "metres.nrrd"), InputError);
+  std::string millimetres = metres;
+  millimetres.replace(millimetres.find("\"m\" \"m\" \"m\""), 11, "\"mm\" \"mm\" \"mm\"");
+  std::ofstream(dir / "millimetres.nrrd", std::ios::binary) << millimetres;
+  EXPECT_NO_THROW(read_scan(dir / "millimetres.nrrd"));
 }
 
 TEST(ImageIo, TwoDimensionalImageIsRejected) {

@@ -289,20 +289,31 @@ SeriesReader::Pointer make_series_reader(const std::vector<std::string>& files, 
   return reader;
 }
 
-// ITK 5.2 reads a NRRD in "left-anterior-superior" space mirrored in x and y (ITK issue 5207,
-// fixed after 5.2), which would put every coordinate on the wrong side: refused instead.
-void refuse_mirrored_nrrd_space(const fs::path& path) {
+// What ITK 5.2 reads wrong in a NRRD header, refused rather than read at the wrong place:
+//  * "space: left-anterior-superior" comes out mirrored in x and y (ITK issue 5207, fixed
+//    after 5.2: it flips x where y should be flipped);
+//  * "space units" other than mm are ignored (a file in metres would be read 1000x too small).
+void refuse_misread_nrrd_header(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   for (int n = 0; n < 200 && std::getline(in, line) && !line.empty() && line != "\r"; ++n) {
-    if (line.rfind("space:", 0) != 0) continue;
-    std::string space = trimmed(line.substr(6));
-    while (!space.empty() && (space.back() == '\r' || space.back() == ' ')) space.pop_back();
-    if (space == "left-anterior-superior" || space == "LAS")
-      throw InputError(path.string() + " is in NRRD space " + space +
-                       ", which this build's ITK (5.2) reads mirrored; convert it to left-posterior-superior "
-                       "(LPS) or right-anterior-superior (RAS), e.g. by saving it from 3D Slicer");
-    return;
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (line.rfind("space:", 0) == 0) {
+      const std::string space = trimmed(line.substr(6));
+      if (space == "left-anterior-superior" || space == "LAS")
+        throw InputError(path.string() + " is in NRRD space " + space +
+                         ", which this build's ITK (5.2) reads mirrored; convert it to left-posterior-superior "
+                         "(LPS) or right-anterior-superior (RAS), e.g. by saving it from 3D Slicer");
+    }
+    if (line.rfind("space units:", 0) == 0) {
+      std::string units = line.substr(12);
+      for (const char* mm : {"\"mm\"", " "}) {
+        for (size_t at = units.find(mm); at != std::string::npos; at = units.find(mm)) units.erase(at, std::strlen(mm));
+      }
+      if (!units.empty())
+        throw InputError(path.string() + " gives its lengths in NRRD space units" + line.substr(12) +
+                         ", which this build's ITK reads as mm; convert the file to mm");
+    }
   }
 }
 
@@ -336,7 +347,7 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
     info.components = static_cast<int>(io->GetNumberOfComponents());
     return info;
   }
-  if (format == Format::kNrrd) refuse_mirrored_nrrd_space(path);
+  if (format == Format::kNrrd) refuse_misread_nrrd_header(path);
   auto io = make_io(format);
   io->SetFileName(path.string());
   try {
