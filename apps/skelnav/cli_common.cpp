@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "skelnav/core/error.hpp"
@@ -18,45 +19,41 @@
 
 namespace skelnav::cli {
 
-const CLI::Validator& non_negative() {
-  static const CLI::Validator check(
-      [](std::string& text) -> std::string {
+namespace {
+
+// A check for a finite number that `accept` takes. Messages: "'x' is not a number", "'nan' is not
+// a finite number; give <wanted>", "<text><rejected>".
+CLI::Validator number_check(std::function<bool(double)> accept, const std::string& wanted,
+                            const std::string& rejected, const std::string& description, const std::string& name) {
+  return CLI::Validator(
+      [accept = std::move(accept), wanted, rejected](std::string& text) -> std::string {
         char* end = nullptr;
         const double value = std::strtod(text.c_str(), &end);
         if (end == text.c_str() || *end != '\0') return "'" + text + "' is not a number";
-        if (!std::isfinite(value)) return "'" + text + "' is not a finite number; give 0 or more";
-        if (!(value >= 0)) return text + " is negative; give 0 or more";
+        if (!std::isfinite(value)) return "'" + text + "' is not a finite number; give " + wanted;
+        if (!accept(value)) return text + rejected;
         return {};
       },
-      "NUMBER >= 0", "non-negative");
+      description, name);
+}
+
+}  // namespace
+
+const CLI::Validator& non_negative() {
+  static const CLI::Validator check = number_check([](double v) { return v >= 0; }, "0 or more",
+                                                   " is negative; give 0 or more", "NUMBER >= 0", "non-negative");
   return check;
 }
 
 CLI::Validator finite_in(double lo, double hi, bool lo_open) {
   const std::string range = (lo_open ? "(" : "[") + number_text(lo) + ", " + number_text(hi) + "]";
-  return CLI::Validator(
-      [lo, hi, lo_open, range](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double value = std::strtod(text.c_str(), &end);
-        if (end == text.c_str() || *end != '\0') return "'" + text + "' is not a number";
-        if (!std::isfinite(value)) return "'" + text + "' is not a finite number; give one in " + range;
-        if (value < lo || value > hi || (lo_open && value == lo)) return text + " is outside " + range;
-        return {};
-      },
-      "NUMBER in " + range, "finite range");
+  return number_check([lo, hi, lo_open](double v) { return v >= lo && v <= hi && !(lo_open && v == lo); },
+                      "one in " + range, " is outside " + range, "NUMBER in " + range, "finite range");
 }
 
 const CLI::Validator& positive() {
-  static const CLI::Validator check(
-      [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double value = std::strtod(text.c_str(), &end);
-        if (end == text.c_str() || *end != '\0') return "'" + text + "' is not a number";
-        if (!std::isfinite(value)) return "'" + text + "' is not a finite number; give a number > 0";
-        if (!(value > 0)) return text + " is not > 0; give a number > 0";
-        return {};
-      },
-      "NUMBER > 0", "positive");
+  static const CLI::Validator check = number_check([](double v) { return v > 0; }, "a number > 0",
+                                                   " is not > 0; give a number > 0", "NUMBER > 0", "positive");
   return check;
 }
 

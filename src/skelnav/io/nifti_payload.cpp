@@ -31,6 +31,23 @@ T field(const unsigned char* header, size_t at, bool swap) {
   return value;
 }
 
+// 1 or 2 for a single-file NIfTI-1 or NIfTI-2 header (its byte order in `swap`), 0 otherwise
+// (a .hdr/.img pair, Analyze, not NIfTI).
+int single_file_version(const unsigned char* header, size_t bytes_read, bool& swap) {
+  if (bytes_read < static_cast<size_t>(kNifti1HeaderBytes)) return 0;
+  swap = false;
+  int32_t size = field<int32_t>(header, 0, false);
+  if (size != kNifti1HeaderBytes && size != kNifti2HeaderBytes) {
+    swap = true;
+    size = field<int32_t>(header, 0, true);
+  }
+  if (size == kNifti1HeaderBytes && std::memcmp(header + 344, "n+1", 4) == 0) return 1;
+  if (size == kNifti2HeaderBytes && bytes_read >= static_cast<size_t>(kNifti2HeaderBytes) &&
+      std::memcmp(header + 4, "n+2", 4) == 0)
+    return 2;
+  return 0;
+}
+
 // What a single-file NIfTI header promises: the voxels start at `offset` and take `voxel_bytes`.
 struct Payload {
   bool known = false;
@@ -39,28 +56,21 @@ struct Payload {
 
 Payload payload_of(const unsigned char* header, size_t bytes_read) {
   Payload p;
-  if (bytes_read < static_cast<size_t>(kNifti1HeaderBytes)) return p;
   bool swap = false;
-  int32_t size = field<int32_t>(header, 0, false);
-  if (size != kNifti1HeaderBytes && size != kNifti2HeaderBytes) {
-    swap = true;
-    size = field<int32_t>(header, 0, true);
-  }
+  const int version = single_file_version(header, bytes_read, swap);
+  if (version == 0) return p;
+  const int32_t size = version == 1 ? kNifti1HeaderBytes : kNifti2HeaderBytes;
   int64_t dims[8] = {};
   int bits = 0;
   double offset = 0;
-  if (size == kNifti1HeaderBytes) {
-    if (std::memcmp(header + 344, "n+1", 4) != 0) return p;  // a .hdr/.img pair or Analyze
+  if (version == 1) {
     for (int i = 0; i < 8; ++i) dims[i] = field<int16_t>(header, 40 + 2 * static_cast<size_t>(i), swap);
     bits = field<int16_t>(header, 72, swap);
     offset = field<float>(header, 108, swap);
-  } else if (size == kNifti2HeaderBytes && bytes_read >= static_cast<size_t>(kNifti2HeaderBytes)) {
-    if (std::memcmp(header + 4, "n+2", 4) != 0) return p;
+  } else {
     bits = field<int16_t>(header, 14, swap);
     for (int i = 0; i < 8; ++i) dims[i] = field<int64_t>(header, 16 + 8 * static_cast<size_t>(i), swap);
     offset = static_cast<double>(field<int64_t>(header, 168, swap));
-  } else {
-    return p;
   }
   // Anything odd is left to ITK, which says what is wrong with the header.
   if (dims[0] < 1 || dims[0] > 7 || bits <= 0 || !(offset >= static_cast<double>(size)) || offset > 1e15) return p;
@@ -141,16 +151,11 @@ NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
   std::array<unsigned char, static_cast<size_t>(kNifti2HeaderBytes)> header{};
   const int got = gzread(file, header.data(), static_cast<unsigned>(header.size()));
   gzclose_r(file);
-  if (got < kNifti1HeaderBytes) return fixes;
   bool swap = false;
-  int32_t size = field<int32_t>(header.data(), 0, false);
-  if (size != kNifti1HeaderBytes && size != kNifti2HeaderBytes) {
-    swap = true;
-    size = field<int32_t>(header.data(), 0, true);
-  }
+  const int version = single_file_version(header.data(), got > 0 ? static_cast<size_t>(got) : 0, swap);
   double slope = 1, inter = 0;
   int units = 0;
-  if (size == kNifti1HeaderBytes && std::memcmp(header.data() + 344, "n+1", 4) == 0) {
+  if (version == 1) {
     slope = field<float>(header.data(), 112, swap);
     inter = field<float>(header.data(), 116, swap);
     units = header[123] & 0x07;
@@ -158,7 +163,7 @@ NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
       const float d = field<float>(header.data(), 80 + 4 * static_cast<size_t>(a), swap);
       fixes.pixdim_missing[a] = !(d != 0) || std::isnan(d);
     }
-  } else if (size == kNifti2HeaderBytes && got >= kNifti2HeaderBytes && std::memcmp(header.data() + 4, "n+2", 4) == 0) {
+  } else if (version == 2) {
     slope = field<double>(header.data(), 176, swap);
     inter = field<double>(header.data(), 184, swap);
     units = field<int32_t>(header.data(), 500, swap) & 0x07;
