@@ -277,14 +277,17 @@ bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
   m.end_t = static_cast<float>(t1);
   m.k = std::max(k_start, static_cast<int64_t>(std::ceil(t0 / step_mm_)));
   m.k_end = static_cast<int64_t>(std::floor(t1 / step_mm_));
-  // The ranges without index tests.
+  // The ranges without index tests. Their boxes are shrunk by far more than the rounding of a
+  // multiplication by the reciprocal, so they are clipped without dividing (12 divisions a
+  // ray fewer).
+  const Vec3 inverse_d{1 / d.x, 1 / d.y, 1 / d.z};
   double a0 = t0, a1 = t1;
-  if (clip_ray_to_box(eye_ijk_, d, inside_lo_, inside_hi_, a0, a1)) {
+  if (clip_ray_to_box_by_reciprocal(eye_ijk_, inverse_d, inside_lo_, inside_hi_, a0, a1)) {
     m.inside_lo = static_cast<float>(a0);
     m.inside_hi = static_cast<float>(a1);
   }
   double b0 = t0, b1 = t1;
-  if (space_ && clip_ray_to_box(eye_ijk_, d, box_lo_, box_hi_, b0, b1)) {
+  if (space_ && clip_ray_to_box_by_reciprocal(eye_ijk_, inverse_d, box_lo_, box_hi_, b0, b1)) {
     m.box_lo = static_cast<float>(b0);
     m.box_hi = static_cast<float>(b1);
   }

@@ -65,6 +65,23 @@ inline bool clip_ray_to_box(const Vec3& o, const Vec3& d, const Vec3& lo, const 
   return t0 <= t1;
 }
 
+/// clip_ray_to_box() given 1 / d (infinite where d is 0): no division, but rounded up to an ulp
+/// differently; for boxes whose bounds are not exact anyway.
+inline bool clip_ray_to_box_by_reciprocal(const Vec3& o, const Vec3& inverse_d, const Vec3& lo, const Vec3& hi,
+                                          double& t0, double& t1) {
+  for (int a = 0; a < 3; ++a) {
+    if (std::isinf(inverse_d[a])) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return false;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) * inverse_d[a], tb = (hi[a] - o[a]) * inverse_d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
+
 /// Trilinear sampling of a float volume at a continuous index, clamped to the grid.
 struct ScanSampler {
   const float* voxels = nullptr;
