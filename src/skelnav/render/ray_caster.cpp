@@ -119,7 +119,8 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   const double exponent = step_mm_ / tf.unit_distance_mm;
   for (size_t i = 0; i < tf.table.size(); ++i) {
     const auto& e = tf.table[i];
-    const double a = e[3] >= 1 ? 1.0 : 1.0 - std::pow(1.0 - e[3], exponent);
+    // (No pow for the empty and opaque entries, most of a table: 1 - 1^x is 0 exactly.)
+    const double a = e[3] >= 1 ? 1.0 : e[3] <= 0 ? 0.0 : 1.0 - std::pow(1.0 - e[3], exponent);
     table_[i] = {e[0], e[1], e[2], static_cast<float>(a)};
   }
   table_hu_min_ = tf.hu_min;
