@@ -9,6 +9,11 @@ target_compile_definitions(skelnav_testing PRIVATE SKELNAV_SHARED_DATA_DIR="${SK
 
 skelnav_test_suite(core DEPS skelnav_core)
 skelnav_test_suite(io DEPS skelnav_io)
+# The DICOM tests write small synthetic files (a multi-frame cine) with GDCM.
+if(TARGET tests_io)
+  target_link_libraries(tests_io PRIVATE gdcmMSFF)
+  target_include_directories(tests_io SYSTEM PRIVATE ${GDCM_INCLUDE_DIRS})
+endif()
 skelnav_test_suite(segment DEPS skelnav_segment skelnav_io)
 skelnav_test_suite(distance DEPS skelnav_distance)
 skelnav_test_suite(phantom DEPS skelnav_phantom skelnav_io)

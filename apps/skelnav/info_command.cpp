@@ -51,6 +51,7 @@ void run_info(const InfoOptions& o) {
               g(geo.spacing_mm.z * static_cast<double>(geo.dims[2])).c_str());
   std::printf("pixel type:  %s, %s\n", info.component_type.c_str(),
               info.components == 1 ? "scalar" : (std::to_string(info.components) + " components").c_str());
+  for (const std::string& note : info.notes) std::printf("%s\n", note.c_str());
   if (!info.series.empty()) {
     std::printf("series:      %zu found (* = read by default or by --series)\n", info.series.size());
     for (const DicomSeriesInfo& s : info.series) {

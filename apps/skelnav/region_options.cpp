@@ -11,6 +11,7 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
+#include "skelnav/io/image_info.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/segment/fill_holes.hpp"
 #include "skelnav/segment/navigable_region.hpp"
@@ -179,6 +180,38 @@ std::string make_voxels_finite(ScalarVolume& scan) {
          number_text(lo) + " (+inf as its highest, " + number_text(hi) + ")";
 }
 
+// InputError naming what differs when a mask is not on the scan's grid.
+void require_scan_grid(const Geometry& mask_grid, const Geometry& scan_grid, const std::string& mask_path,
+                       const std::string& input) {
+  if (same_grid(mask_grid, scan_grid, 1e-3)) return;
+  const Geometry& a = mask_grid;
+  const Geometry& b = scan_grid;
+  // Say which of them differs: equal dims alone read as a contradiction.
+  auto grid_text = [](const Geometry& g) {
+    return std::to_string(g.dims[0]) + "x" + std::to_string(g.dims[1]) + "x" + std::to_string(g.dims[2]) +
+           " voxels of " + vec_text(g.spacing_mm) + " mm from " + vec_text(g.origin_mm) + " mm";
+  };
+  // (The tolerances of same_grid above: 1e-3 for spacing and direction, 0.1 mm for the origin.)
+  auto beyond = [](const auto& x, const auto& y, size_t n, double tolerance) {
+    for (size_t i = 0; i < n; ++i)
+      if (std::abs(x[i] - y[i]) > tolerance) return true;
+    return false;
+  };
+  std::vector<std::string> differs;
+  if (a.dims != b.dims) differs.push_back("dims");
+  if (beyond(a.spacing_mm, b.spacing_mm, 3, 1e-3)) differs.push_back("spacing");
+  if (beyond(a.origin_mm, b.origin_mm, 3, 0.1)) differs.push_back("origin");
+  if (beyond(a.direction, b.direction, 9, 1e-3)) differs.push_back("direction");
+  std::string what = "their grids differ";
+  if (!differs.empty()) {
+    what = "their " + differs[0];
+    for (size_t i = 1; i < differs.size(); ++i) what += (i + 1 == differs.size() ? " and " : ", ") + differs[i];
+    what += differs.size() == 1 ? " differs" : " differ";
+  }
+  throw InputError("mask " + mask_path + " (" + grid_text(a) + ") is not on the grid of " + input + " (" +
+                   grid_text(b) + "): " + what + "; resample the mask onto the scan");
+}
+
 // Adds the region's enclosed holes to it; returns how many voxels were added.
 int64_t fill_holes_in_place(Region& region) {
   HoleFillResult filled = fill_region_holes(region);
@@ -242,7 +275,8 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   }
 
   LoadedScan out;
-  out.scan = read_scan(input, {.series_uid = o.series_uid}, ctx);
+  ScanAndNotes read = read_scan_and_notes(input, {.series_uid = o.series_uid}, ctx);
+  out.scan = std::move(read.scan);
   const std::string finite_note = make_voxels_finite(out.scan);
   ctx.report("segmenting", 0.0);
 
@@ -250,41 +284,21 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   Segmentation s;
   std::string what;
   if (mask_mode) {
-    ScalarVolume mask_copy;
-    const bool same_file = std::filesystem::exists(o.mask_path) && std::filesystem::exists(input) &&
-                           std::filesystem::equivalent(o.mask_path, input);
-    if (!same_file) mask_copy = read_scan(o.mask_path);
-    const ScalarVolume& mask = same_file ? out.scan : mask_copy;
-    if (!same_grid(mask.geometry, out.scan.geometry, 1e-3)) {
-      const Geometry& a = mask.geometry;
-      const Geometry& b = out.scan.geometry;
-      // Say which of them differs: equal dims alone read as a contradiction.
-      auto grid_text = [](const Geometry& g) {
-        return std::to_string(g.dims[0]) + "x" + std::to_string(g.dims[1]) + "x" + std::to_string(g.dims[2]) +
-               " voxels of " + vec_text(g.spacing_mm) + " mm from " + vec_text(g.origin_mm) + " mm";
-      };
-      // (The tolerances of same_grid above: 1e-3 for spacing and direction, 0.1 mm for the origin.)
-      auto beyond = [](const auto& x, const auto& y, size_t n, double tolerance) {
-        for (size_t i = 0; i < n; ++i)
-          if (std::abs(x[i] - y[i]) > tolerance) return true;
-        return false;
-      };
-      std::vector<std::string> differs;
-      if (a.dims != b.dims) differs.push_back("dims");
-      if (beyond(a.spacing_mm, b.spacing_mm, 3, 1e-3)) differs.push_back("spacing");
-      if (beyond(a.origin_mm, b.origin_mm, 3, 0.1)) differs.push_back("origin");
-      if (beyond(a.direction, b.direction, 9, 1e-3)) differs.push_back("direction");
-      std::string what = "their grids differ";
-      if (!differs.empty()) {
-        what = "their " + differs[0];
-        for (size_t i = 1; i < differs.size(); ++i) what += (i + 1 == differs.size() ? " and " : ", ") + differs[i];
-        what += differs.size() == 1 ? " differs" : " differ";
-      }
-      throw InputError("mask " + o.mask_path + " (" + grid_text(a) + ") is not on the grid of " + input + " (" +
-                       grid_text(b) + "): " + what + "; resample the mask onto the scan");
+    // Integer labels are read as integers: through a float, labels above 2^24 would merge.
+    const MaskOptions mo{o.label, choice, "mask " + name_of(o.mask_path)};
+    if (stores_integers(read_image_info(o.mask_path))) {
+      const LabelVolume labels = read_labels(o.mask_path);
+      require_scan_grid(labels.geometry, out.scan.geometry, o.mask_path, input);
+      s = region_from_mask(labels, mo);
+    } else {
+      ScalarVolume mask_copy;
+      const bool same_file = std::filesystem::exists(o.mask_path) && std::filesystem::exists(input) &&
+                             std::filesystem::equivalent(o.mask_path, input);
+      if (!same_file) mask_copy = read_scan(o.mask_path);
+      const ScalarVolume& mask = same_file ? out.scan : mask_copy;
+      require_scan_grid(mask.geometry, out.scan.geometry, o.mask_path, input);
+      s = region_from_mask(mask, mo);
     }
-    MaskOptions mo{o.label, choice, "mask " + name_of(o.mask_path)};
-    s = region_from_mask(mask, mo);
     out.mode = o.label ? "label" : "mask";
     what = o.label ? "label " + std::to_string(*o.label) + " of " + mo.name : mo.name;
   } else if (threshold_mode) {
@@ -328,6 +342,7 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
                          " enclosed non-region voxels (holes: noise inside the lumen); --keep-holes keeps them";
     }
   }
+  for (const std::string& note : read.notes) out.description += "\n  " + note;
   if (!finite_note.empty()) out.description += "\n  " + finite_note;
   ctx.report("segmenting", 1.0);
   return out;

@@ -26,7 +26,7 @@ namespace skelnav::cli {
 
 struct RegionOptions {
   std::string mask_path;
-  std::optional<int> label;
+  std::optional<int64_t> label;
   std::string threshold;       // "LO:HI" in the scan's units (HU)
   std::string seed_ijk;        // "X,Y,Z"
   std::string seed_mm;         // "X,Y,Z"

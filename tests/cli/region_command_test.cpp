@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -127,6 +128,39 @@ TEST(RegionCommand, LabelMode) {
   ASSERT_EQ(r.exit_status, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "label 2 of mask mask.nrrd: 1 component (26-connected), 8 voxels")) << r.output;
   EXPECT_EQ(count_nonzero(read_scan(f.dir / "l.nrrd")), 8);
+}
+
+TEST(RegionCommand, LabelsAboveTwoTo24StayDistinct) {
+  // Read through float32, labels 16777216 and 16777217 were the same value: --label 16777217
+  // took both boxes.
+  const Fixture f = make_fixture();
+  const Geometry g = scan_grid();
+  std::vector<uint32_t> labels(static_cast<size_t>(g.voxel_count()), 0);
+  auto box = [&](const Index3& lo, const Index3& hi, uint32_t value) {
+    for (int64_t k = lo[2]; k <= hi[2]; ++k)
+      for (int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (int64_t i = lo[0]; i <= hi[0]; ++i) labels[static_cast<size_t>(g.linear_index(i, j, k))] = value;
+  };
+  box({5, 10, 5}, {24, 13, 8}, 16777216);   // 320 voxels
+  box({8, 4, 12}, {10, 6, 14}, 16777217);   // 27 voxels
+  // A uint32 NRRD on the scan's grid (identity direction).
+  std::string text = "NRRD0004\ntype: uint32\ndimension: 3\nspace: left-posterior-superior\nsizes: 30 24 20\n"
+                     "space directions: (0.8,0,0) (0,0.8,0) (0,0,1.5)\nspace origin: (-12,-9.6,40)\n"
+                     "encoding: raw\nendian: little\n\n";
+  const size_t at = text.size();
+  text.resize(at + labels.size() * 4);
+  std::memcpy(text.data() + at, labels.data(), labels.size() * 4);  // (x86: little-endian)
+  std::ofstream(f.dir / "labels.nrrd", std::ios::binary) << text;
+  auto r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.dir / "labels.nrrd") + " --label 16777217 -o " +
+                            q(f.dir / "l.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "label 16777217 of mask labels.nrrd: 1 component (26-connected), 27 voxels"))
+      << r.output;
+  EXPECT_EQ(count_nonzero(read_scan(f.dir / "l.nrrd")), 27);
+  r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.dir / "labels.nrrd") + " --label 16777218 -o " +
+                       q(f.dir / "none.nrrd"));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "values present: 0, 16777216, 16777217")) << r.output;
 }
 
 TEST(RegionCommand, ThresholdAndSeedInVoxelsOrMillimetres) {

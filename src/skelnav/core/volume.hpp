@@ -30,5 +30,8 @@ struct Volume {
 using ScalarVolume = Volume<float>;
 /// A binary or label mask, one byte per voxel.
 using MaskVolume = Volume<uint8_t>;
+/// An integer label image with its values exact (a float holds integers exactly only up to
+/// 2^24, where labels 16777216 and 16777217 would merge), 8 bytes per voxel.
+using LabelVolume = Volume<int64_t>;
 
 }  // namespace skelnav

@@ -36,6 +36,7 @@ struct ImageInfo {
   int components = 1;          // 1 for a scalar image
   std::vector<DicomSeriesInfo> series;  // DICOM only: every series of the folder, most slices first
   std::string selected_uid;             // DICOM only: gdcm_id of the series read_scan would read
+  std::vector<std::string> notes;       // what the reader assumes that the file does not say ("note: ...")
 };
 
 /// Reads the header of a scan (a file or a DICOM folder) without its voxels.
@@ -43,5 +44,8 @@ struct ImageInfo {
 /// Throws InputError for a missing path, an unsupported/unreadable format, a DICOM
 /// folder without a series, or an unknown --series UID.
 ImageInfo read_image_info(const std::filesystem::path& path, const ReadOptions& options = {});
+
+/// Whether the file stores integer voxels (after a DICOM rescale), so read_labels can read it.
+bool stores_integers(const ImageInfo& info);
 
 }  // namespace skelnav

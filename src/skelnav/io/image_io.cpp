@@ -15,17 +15,20 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <limits>
 #include <string>
 #include <system_error>
+#include <type_traits>
 #include <vector>
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
+#include "skelnav/io/dicom_cine.hpp"
 #include "skelnav/io/dicom_payload.hpp"
 #include "skelnav/io/image_info.hpp"
 #include "skelnav/io/nifti_payload.hpp"
+#include "skelnav/io/nrrd_header.hpp"
 
 // ITK (private to this file)
 #include <itkGDCMImageIO.h>
@@ -289,34 +292,6 @@ SeriesReader::Pointer make_series_reader(const std::vector<std::string>& files, 
   return reader;
 }
 
-// What ITK 5.2 reads wrong in a NRRD header, refused rather than read at the wrong place:
-//  * "space: left-anterior-superior" comes out mirrored in x and y (ITK issue 5207, fixed
-//    after 5.2: it flips x where y should be flipped);
-//  * "space units" other than mm are ignored (a file in metres would be read 1000x too small).
-void refuse_misread_nrrd_header(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  for (int n = 0; n < 200 && std::getline(in, line) && !line.empty() && line != "\r"; ++n) {
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-    if (line.rfind("space:", 0) == 0) {
-      const std::string space = trimmed(line.substr(6));
-      if (space == "left-anterior-superior" || space == "LAS")
-        throw InputError(path.string() + " is in NRRD space " + space +
-                         ", which this build's ITK (5.2) reads mirrored; convert it to left-posterior-superior "
-                         "(LPS) or right-anterior-superior (RAS), e.g. by saving it from 3D Slicer");
-    }
-    if (line.rfind("space units:", 0) == 0) {
-      std::string units = line.substr(12);
-      for (const char* mm : {"\"mm\"", " "}) {
-        for (size_t at = units.find(mm); at != std::string::npos; at = units.find(mm)) units.erase(at, std::strlen(mm));
-      }
-      if (!units.empty())
-        throw InputError(path.string() + " gives its lengths in NRRD space units" + line.substr(12) +
-                         ", which this build's ITK reads as mm; convert the file to mm");
-    }
-  }
-}
-
 }  // namespace
 
 ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
@@ -345,9 +320,11 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
     if (d.files[chosen].size() == 1) info.dimension = info.geometry.dims[2] > 1 ? 3 : 2;
     info.component_type = component_name(io->GetComponentType());
     info.components = static_cast<int>(io->GetNumberOfComponents());
+    if (const std::string cine = dicom_cine_frames(d.files[chosen].front()); !cine.empty())
+      info.notes.push_back("note: a cine (time) series, not a volume: " + cine + "; its spacing along k is a time");
     return info;
   }
-  if (format == Format::kNrrd) refuse_misread_nrrd_header(path);
+  if (format == Format::kNrrd) info.notes = check_nrrd_header(path);
   auto io = make_io(format);
   io->SetFileName(path.string());
   try {
@@ -357,6 +334,9 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
     }
     io->ReadImageInformation();
   } catch (const itk::ExceptionObject& e) {
+    // ITK's "orthonormal direction cosines" says neither what is wrong nor what to do.
+    if (format == Format::kNifti)
+      if (const std::string problem = nifti_sform_problem(path); !problem.empty()) throw InputError(problem);
     throw InputError("cannot read " + path.string() + " as " + format_name(format) + ": " + itk_message(e));
   }
   info.dimension = static_cast<int>(io->GetNumberOfDimensions());
@@ -428,37 +408,52 @@ void check_meta_payload(const fs::path& path) {
   }
 }
 
-template <class S>
-void convert_from(const void* src, float* dst, size_t n) {
+template <class S, class T>
+void convert_from(const void* src, T* dst, size_t n, const fs::path& what) {
   const S* s = static_cast<const S*>(src);
-  for (size_t i = 0; i < n; ++i) dst[i] = static_cast<float>(s[i]);
+  if constexpr (std::is_same_v<T, int64_t> && std::is_same_v<S, unsigned long long>) {
+    for (size_t i = 0; i < n; ++i)
+      if (s[i] > static_cast<unsigned long long>(std::numeric_limits<int64_t>::max()))
+        throw InputError("cannot read " + what.string() + " as labels: it holds the value " + std::to_string(s[i]) +
+                         ", beyond 2^63 - 1; renumber its labels");
+  }
+  for (size_t i = 0; i < n; ++i) dst[i] = static_cast<T>(s[i]);
 }
 
-// Converts n scalars of the IO's component type to float.
-void convert_to_float(itk::IOComponentEnum c, const void* src, float* dst, size_t n, const fs::path& what) {
+// Converts n scalars of the IO's component type to T (float, or int64 for integer labels).
+template <class T>
+void convert_to(itk::IOComponentEnum c, const void* src, T* dst, size_t n, const fs::path& what) {
   using C = itk::IOComponentEnum;
   switch (c) {
-    case C::UCHAR: return convert_from<unsigned char>(src, dst, n);
-    case C::CHAR: return convert_from<signed char>(src, dst, n);
-    case C::USHORT: return convert_from<unsigned short>(src, dst, n);
-    case C::SHORT: return convert_from<short>(src, dst, n);
-    case C::UINT: return convert_from<unsigned int>(src, dst, n);
-    case C::INT: return convert_from<int>(src, dst, n);
-    case C::ULONG: return convert_from<unsigned long>(src, dst, n);
-    case C::LONG: return convert_from<long>(src, dst, n);
-    case C::ULONGLONG: return convert_from<unsigned long long>(src, dst, n);
-    case C::LONGLONG: return convert_from<long long>(src, dst, n);
-    case C::FLOAT: return convert_from<float>(src, dst, n);
-    case C::DOUBLE: return convert_from<double>(src, dst, n);
+    case C::UCHAR: return convert_from<unsigned char>(src, dst, n, what);
+    case C::CHAR: return convert_from<signed char>(src, dst, n, what);
+    case C::USHORT: return convert_from<unsigned short>(src, dst, n, what);
+    case C::SHORT: return convert_from<short>(src, dst, n, what);
+    case C::UINT: return convert_from<unsigned int>(src, dst, n, what);
+    case C::INT: return convert_from<int>(src, dst, n, what);
+    case C::ULONG: return convert_from<unsigned long long>(src, dst, n, what);  // 64 bits on Linux
+    case C::LONG: return convert_from<long>(src, dst, n, what);
+    case C::ULONGLONG: return convert_from<unsigned long long>(src, dst, n, what);
+    case C::LONGLONG: return convert_from<long long>(src, dst, n, what);
+    case C::FLOAT:
+    case C::DOUBLE:
+      if constexpr (std::is_same_v<T, float>) {
+        if (c == C::FLOAT) return convert_from<float>(src, dst, n, what);
+        return convert_from<double>(src, dst, n, what);
+      }
+      [[fallthrough]];
     default:
       throw InputError("cannot read " + what.string() + ": unsupported voxel type " +
-                       itk::ImageIOBase::GetComponentTypeAsString(c) + "; convert it to an integer or float type");
+                       itk::ImageIOBase::GetComponentTypeAsString(c) +
+                       (std::is_same_v<T, float> ? "; convert it to an integer or float type"
+                                                 : " for labels; store them as integers"));
   }
 }
 
 // Reads the whole image an IO (whose information is read) describes into `dst`
-// (n floats), converting from the stored type: no second float copy of the scan.
-void read_into(itk::ImageIOBase& io, float* dst, size_t n, const fs::path& what) {
+// (n values), converting from the stored type: no second copy of the scan as T.
+template <class T>
+void read_into(itk::ImageIOBase& io, T* dst, size_t n, const fs::path& what) {
   const unsigned nd = io.GetNumberOfDimensions();
   itk::ImageIORegion region(nd);
   size_t count = 1;
@@ -473,13 +468,13 @@ void read_into(itk::ImageIOBase& io, float* dst, size_t n, const fs::path& what)
                      " scalars were expected; check that every file of the series has the same size");
   }
   io.SetIORegion(region);
-  if (io.GetComponentType() == itk::IOComponentEnum::FLOAT) {
+  if (std::is_same_v<T, float> && io.GetComponentType() == itk::IOComponentEnum::FLOAT) {
     io.Read(dst);
     return;
   }
   std::vector<char> raw(static_cast<size_t>(io.GetImageSizeInBytes()));
   io.Read(raw.data());
-  convert_to_float(io.GetComponentType(), raw.data(), dst, n, what);
+  convert_to(io.GetComponentType(), raw.data(), dst, n, what);
 }
 
 // The volume stacks the files in order at one spacing, so their positions along the slice
@@ -514,10 +509,10 @@ void check_slice_positions(const std::vector<std::string>& files, const std::vec
                        "; skelnav needs one spacing: export the series again, or resample it");
 }
 
-}  // namespace
-
-ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
-  const ImageInfo info = read_image_info(path, options);
+// The voxels of a scan whose header `info` is read.
+template <class T>
+Volume<T> read_voxels(const ImageInfo& info, const fs::path& path, const ReadOptions& options,
+                      const RunContext& ctx) {
   require_scalar_3d(info);
   if (info.format == std::string(format_name(Format::kDicom))) {
     const DicomRequest req = dicom_request(path, options);
@@ -525,10 +520,15 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const R
     const size_t chosen = select_series(d, req.series_uid);
     // Geometry from the series reader (headers only); voxels file by file straight
     // into the float volume, slice k = file k of GDCM's order (as ImageSeriesReader).
-    ScalarVolume v;
+    const std::vector<std::string>& files = d.files[chosen];
+    // GDCM reads a cine's frame time (ms) as its slice spacing (mm).
+    if (const std::string cine = dicom_cine_frames(files.front()); !cine.empty())
+      throw InputError(files.front() + " is a cine (time) series, not a volume: " + cine +
+                       ", so its third axis is time, not space; skelnav needs a 3-D scan (a CT or MR series of "
+                       "slices with positions)");
+    Volume<T> v;
     v.geometry = info.geometry;
     v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
-    const std::vector<std::string>& files = d.files[chosen];
     const size_t per_file = v.voxels.size() / files.size();
     std::vector<Vec3> positions_mm(files.size());  // each file's ImagePositionPatient
     for (size_t f = 0; f < files.size(); ++f) {
@@ -552,6 +552,7 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const R
   }
   const Format format = detect_file_format(path);
   if (format == Format::kNifti) check_nifti_payload(path);
+  if (format == Format::kNrrd) check_nrrd_payload(path);
   if (format == Format::kMeta) {
     try {
       check_meta_payload(path);
@@ -559,7 +560,7 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const R
       throw InputError("cannot read " + path.string() + " as MetaImage: " + itk_message(e));
     }
   }
-  ScalarVolume v;
+  Volume<T> v;
   v.geometry = info.geometry;
   v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
   auto io = make_io(format);
@@ -574,10 +575,34 @@ ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const R
   if (format == Format::kNifti) {
     const double added = nifti_header_fixes(path).intercept_added;
     if (added != 0)
-      for (float& value : v.voxels) value = static_cast<float>(value - added);
+      for (T& value : v.voxels) value = static_cast<T>(value - added);
   }
   ctx.report("reading scan", 1.0);
   return v;
+}
+
+}  // namespace
+
+ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
+  return read_voxels<float>(read_image_info(path, options), path, options, ctx);
+}
+
+ScanAndNotes read_scan_and_notes(const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
+  ImageInfo info = read_image_info(path, options);
+  ScanAndNotes out{read_voxels<float>(info, path, options, ctx), std::move(info.notes)};
+  return out;
+}
+
+bool stores_integers(const ImageInfo& info) {
+  return info.component_type.rfind("int", 0) == 0 || info.component_type.rfind("uint", 0) == 0;
+}
+
+LabelVolume read_labels(const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
+  const ImageInfo info = read_image_info(path, options);
+  if (!stores_integers(info))
+    throw InputError(path.string() + " stores " + info.component_type +
+                     " values, not integer labels; read it as a scan, or save the labels as integers");
+  return read_voxels<int64_t>(info, path, options, ctx);
 }
 
 // ---------------------------------------------------------------- 5. writing

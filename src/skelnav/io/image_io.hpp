@@ -36,6 +36,23 @@ struct ReadOptions {
 ScalarVolume read_scan(const std::filesystem::path& path, const ReadOptions& options = {},
                        const RunContext& ctx = {});
 
+/// A scan and what its reader had to assume about it, one "note: ..." line each (e.g. "note:
+/// no spacing in the header; 1 mm assumed"); empty when the file said everything.
+struct ScanAndNotes {
+  ScalarVolume scan;
+  std::vector<std::string> notes;
+};
+
+/// read_scan, keeping the notes for the user to see (the CLI prints them with the region).
+ScanAndNotes read_scan_and_notes(const std::filesystem::path& path, const ReadOptions& options = {},
+                                 const RunContext& ctx = {});
+
+/// Reads an integer mask or label image with its values exact as int64 (read_scan's floats
+/// merge labels above 2^24: 16777216 and 16777217 read alike). Cost: 8 bytes per voxel.
+/// Throws InputError as read_scan does, and for a file that stores floats (see stores_integers).
+LabelVolume read_labels(const std::filesystem::path& path, const ReadOptions& options = {},
+                        const RunContext& ctx = {});
+
 struct WriteOptions {
   /// Compress the voxel data (gzip for NRRD/MetaImage; .nii.gz is always compressed,
   /// .nii never). Deterministic either way.

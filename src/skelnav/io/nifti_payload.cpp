@@ -7,11 +7,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <string>
-#include <vector>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
+#include "skelnav/io/gzip_stream.hpp"
 
 namespace skelnav {
 
@@ -91,17 +91,6 @@ Payload payload_of(const unsigned char* header, size_t bytes_read) {
                    "); the file is incomplete: copy or export it again");
 }
 
-// The gzip trailer's last field: the uncompressed size modulo 2^32 (RFC 1952).
-bool trailer_size_is(const fs::path& path, uint64_t expected) {
-  std::ifstream in(path, std::ios::binary);
-  in.seekg(-4, std::ios::end);
-  unsigned char b[4];
-  if (!in.read(reinterpret_cast<char*>(b), 4)) return false;
-  const uint32_t size_mod = static_cast<uint32_t>(b[0]) | static_cast<uint32_t>(b[1]) << 8 |
-                            static_cast<uint32_t>(b[2]) << 16 | static_cast<uint32_t>(b[3]) << 24;
-  return size_mod == static_cast<uint32_t>(expected);
-}
-
 }  // namespace
 
 void check_nifti_payload(const fs::path& path) {
@@ -122,26 +111,13 @@ void check_nifti_payload(const fs::path& path) {
     if (!ec && bytes < expected) throw_truncated(path, bytes, "in the file", expected);
     return;
   }
-  // A cut gzip file ends in compressed data, not in a trailer holding the promised size (a
-  // chance of 2^-32 that it does); only when the trailer disagrees is the stream read to its
-  // end, which also accepts a file with bytes after the voxels or of several gzip members.
-  if (trailer_size_is(path, expected)) {
-    gzclose_r(file);
-    return;
-  }
-  uint64_t total = static_cast<uint64_t>(got);
-  std::vector<unsigned char> buffer(1 << 20);
-  int n = 0;
-  while ((n = gzread(file, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0) total += static_cast<uint64_t>(n);
-  int error = Z_OK;
-  const char* message = gzerror(file, &error);
-  const std::string what = message != nullptr ? message : "";
-  const int closed = gzclose_r(file);
-  if (n < 0 && error != Z_BUF_ERROR) {
-    throw InputError("cannot read " + path.string() + ": its gzip stream is corrupt (" + what +
+  gzclose_r(file);
+  const GzipStreamBytes stream = gzip_stream_bytes(path, 0, expected);
+  if (stream.corrupt) {
+    throw InputError("cannot read " + path.string() + ": its gzip stream is corrupt (" + stream.error +
                      "); the file is damaged: copy or export it again");
   }
-  if (n < 0 || closed == Z_BUF_ERROR || total < expected) throw_truncated(path, total, "after decompression", expected);
+  if (stream.cut || stream.bytes < expected) throw_truncated(path, stream.bytes, "after decompression", expected);
 }
 
 NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
@@ -179,6 +155,61 @@ NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
   if (units == kMeter) fixes.origin_to_mm = 1e3;
   if (slope == 0 && inter != 0 && std::isfinite(inter)) fixes.intercept_added = inter;
   return fixes;
+}
+
+std::string nifti_sform_problem(const fs::path& path) {
+  gzFile file = gzopen(path.c_str(), "rb");
+  if (file == nullptr) return "";
+  std::array<unsigned char, static_cast<size_t>(kNifti2HeaderBytes)> header{};
+  const int got = gzread(file, header.data(), static_cast<unsigned>(header.size()));
+  gzclose_r(file);
+  bool swap = false;
+  const int version = single_file_version(header.data(), got > 0 ? static_cast<size_t>(got) : 0, swap);
+  int qform_code = 0, sform_code = 0;
+  double srow[3][3] = {}, pixdim[3] = {};
+  if (version == 1) {
+    qform_code = field<int16_t>(header.data(), 252, swap);
+    sform_code = field<int16_t>(header.data(), 254, swap);
+    for (size_t r = 0; r < 3; ++r)
+      for (size_t c = 0; c < 3; ++c) srow[r][c] = field<float>(header.data(), 280 + 16 * r + 4 * c, swap);
+    for (size_t a = 0; a < 3; ++a) pixdim[a] = field<float>(header.data(), 80 + 4 * a, swap);
+  } else if (version == 2) {
+    qform_code = field<int32_t>(header.data(), 344, swap);
+    sform_code = field<int32_t>(header.data(), 348, swap);
+    for (size_t r = 0; r < 3; ++r)
+      for (size_t c = 0; c < 3; ++c) srow[r][c] = field<double>(header.data(), 400 + 32 * r + 8 * c, swap);
+    for (size_t a = 0; a < 3; ++a) pixdim[a] = field<double>(header.data(), 112 + 8 * a, swap);
+  }
+  if (version == 0 || qform_code != 0 || sform_code <= 0) return "";
+  // Column c of the sform's 3x3 part is index axis c in mm.
+  double length_mm[3];
+  for (size_t c = 0; c < 3; ++c)
+    length_mm[c] = std::sqrt(srow[0][c] * srow[0][c] + srow[1][c] * srow[1][c] + srow[2][c] * srow[2][c]);
+  const std::string what = path.string() + " has no qform (qform_code 0) and its sform (sform_code " +
+                           std::to_string(sform_code) + ") ";
+  const std::string fix =
+      "; ITK (and skelnav) take only a rotation with pixdim's spacings: resample the image onto a grid with "
+      "perpendicular axes, or save it with an orthogonal qform (qform_code > 0)";
+  for (size_t i = 0; i < 3; ++i) {
+    if (!(length_mm[i] > 0)) return what + "gives index axis " + std::to_string(i) + " a zero length" + fix;
+  }
+  for (size_t i = 0; i < 3; ++i)
+    for (size_t j = i + 1; j < 3; ++j) {
+      double cos = 0;
+      for (size_t r = 0; r < 3; ++r) cos += srow[r][i] * srow[r][j];
+      cos /= length_mm[i] * length_mm[j];
+      const double angle_deg = std::acos(std::clamp(cos, -1.0, 1.0)) * 180.0 / M_PI;
+      if (std::abs(angle_deg - 90) > 1e-3)
+        return what + "has axes that are not perpendicular: index axes " + std::to_string(i) + " and " +
+               std::to_string(j) + " meet at " + number_text(angle_deg) + " degrees, a sheared grid" + fix;
+    }
+  for (size_t a = 0; a < 3; ++a)
+    if (std::abs(length_mm[a] - std::abs(pixdim[a])) > 1e-4 * std::max(1.0, length_mm[a]))
+      return what + "gives index axis " + std::to_string(a) + " a length of " + number_text(length_mm[a]) +
+             " mm where pixdim[" + std::to_string(a + 1) + "] is " + number_text(pixdim[a]) +
+             " mm; ITK (and skelnav) take only a rotation with pixdim's spacings: set pixdim to the sform's axis "
+             "lengths, or save it with an orthogonal qform (qform_code > 0)";
+  return "";
 }
 
 }  // namespace skelnav

@@ -4,6 +4,7 @@
 // returns, so a cut download or copy would be taken for a scan with part of it missing.
 
 #include <filesystem>
+#include <string>
 
 namespace skelnav {
 
@@ -24,5 +25,11 @@ struct NiftiHeaderFixes {
 
 /// The fixes for a single-file NIfTI-1 or NIfTI-2 file (none for anything else).
 NiftiHeaderFixes nifti_header_fixes(const std::filesystem::path& path);
+
+/// Why ITK cannot take the orientation of a single-file NIfTI whose orientation is its sform
+/// alone (qform_code 0, sform_code > 0), for ITK's "orthonormal" refusal to say what to do:
+/// its axes are not perpendicular (a sheared grid, with the angle between two of them), or
+/// their lengths are not pixdim's. Empty when the file is not such a file or none of these holds.
+std::string nifti_sform_problem(const std::filesystem::path& path);
 
 }  // namespace skelnav

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <set>
+#include <type_traits>
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/segment/components_impl.hpp"
@@ -82,34 +83,44 @@ std::string describe_component(const ComponentReport& c) {
   return text;
 }
 
-[[noreturn]] void throw_empty_mask(const ScalarVolume& mask, const MaskOptions& options) {
+namespace {
+
+std::string value_text(float x) { return num(x); }
+std::string value_text(int64_t x) { return std::to_string(x); }
+bool is_unset(float x) { return x == 0 || std::isnan(x); }
+bool is_unset(int64_t x) { return x == 0; }
+
+template <class T>
+[[noreturn]] void throw_empty_mask(const Volume<T>& mask, const MaskOptions& options) {
   if (!options.label) {
     throw InputError(options.name + " has no nonzero voxel, so the region would be empty; check that it is the "
                      "right mask (or use --threshold/--seed or --auto-lumen)");
   }
-  std::set<float> present;
-  for (float x : mask.voxels) {
-    if (std::isnan(x)) continue;
+  std::set<T> present;
+  for (const T x : mask.voxels) {
+    if constexpr (std::is_floating_point_v<T>)
+      if (std::isnan(x)) continue;
     present.insert(x);
     if (present.size() > 16) break;
   }
   std::string list;
   int shown = 0;
-  for (float x : present) {
+  for (const T x : present) {
     if (shown++ == 16) {
       list += ", ...";
       break;
     }
-    list += (list.empty() ? "" : ", ") + num(x);
+    list += (list.empty() ? "" : ", ") + value_text(x);
   }
   throw InputError("label " + std::to_string(*options.label) + " is not present in " + options.name +
                    " (values present: " + list + "); pass one of them to --label");
 }
 
-Segmentation region_from_mask(const ScalarVolume& mask, const MaskOptions& options) {
+template <class T>
+Segmentation region_of_mask(const Volume<T>& mask, const MaskOptions& options) {
   check_connectivity(options.choice.connectivity);
   const Geometry& g = mask.geometry;
-  const float* v = mask.voxels.data();
+  const T* v = mask.voxels.data();
   const int connectivity = options.choice.connectivity;
   const auto segment = [&](const auto& pred) {
     std::vector<ComponentReport> all = detail::label_components(g, pred, connectivity);
@@ -118,10 +129,21 @@ Segmentation region_from_mask(const ScalarVolume& mask, const MaskOptions& optio
     return collect(g, pred, connectivity, std::move(all), keep, g.voxel_count());
   };
   if (options.label) {
-    const float label = static_cast<float>(*options.label);
+    // A float mask compares the label as a float (as its values were read).
+    const T label = static_cast<T>(*options.label);
     return segment([v, label](int64_t l) { return v[l] == label; });
   }
-  return segment([v](int64_t l) { return v[l] != 0 && !std::isnan(v[l]); });
+  return segment([v](int64_t l) { return !is_unset(v[l]); });
+}
+
+}  // namespace
+
+Segmentation region_from_mask(const ScalarVolume& mask, const MaskOptions& options) {
+  return region_of_mask(mask, options);
+}
+
+Segmentation region_from_mask(const LabelVolume& labels, const MaskOptions& options) {
+  return region_of_mask(labels, options);
 }
 
 Index3 seed_ijk_from_mm(const Geometry& g, const Vec3& xyz_mm) {

@@ -46,13 +46,15 @@ struct ComponentChoice {
 };
 
 struct MaskOptions {
-  std::optional<int> label;             // none: every nonzero voxel
+  std::optional<int64_t> label;         // none: every nonzero voxel
   ComponentChoice choice;
   std::string name = "the mask";        // used in messages ("mask colon.nii.gz")
 };
 
 /// Region of a mask volume: voxels != 0 (NaN counts as 0), or == label.
 Segmentation region_from_mask(const ScalarVolume& mask, const MaskOptions& options = {});
+/// The same for an integer label image, its labels compared exactly (any int64 value).
+Segmentation region_from_mask(const LabelVolume& labels, const MaskOptions& options = {});
 
 struct SeedOptions {
   float lo = -1024, hi = -900;   // inclusive window, scan units (HU for CT)
