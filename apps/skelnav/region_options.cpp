@@ -284,9 +284,10 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   Segmentation s;
   std::string what;
   if (mask_mode) {
-    // Integer labels are read as integers: through a float, labels above 2^24 would merge.
+    // 32- and 64-bit integer labels are read as integers: through a float, labels above 2^24
+    // would merge. Narrower ones are exact as floats, at half the memory of int64.
     const MaskOptions mo{o.label, choice, "mask " + name_of(o.mask_path)};
-    if (stores_integers(read_image_info(o.mask_path))) {
+    if (may_exceed_float_integers(read_image_info(o.mask_path))) {
       const LabelVolume labels = read_labels(o.mask_path);
       require_scan_grid(labels.geometry, out.scan.geometry, o.mask_path, input);
       s = region_from_mask(labels, mo);

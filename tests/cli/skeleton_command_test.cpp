@@ -99,6 +99,8 @@ TEST(SkeletonCommand, SameOutputForOneAndTwoThreads) {
     EXPECT_EQ(a.paths[i].dfs_mm, b.paths[i].dfs_mm);
   }
   EXPECT_EQ(slurp(dir / "t1.nrrd"), slurp(dir / "t2.nrrd"));
+  // The whole file, byte for byte (no timings, no thread count in it).
+  EXPECT_EQ(slurp(dir / "t1.skel.json"), slurp(dir / "t2.skel.json"));
 }
 
 TEST(SkeletonCommand, BadInputIsExitTwoWithNoOutput) {

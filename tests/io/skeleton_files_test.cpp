@@ -83,7 +83,9 @@ TEST(SkeletonJson, RoundTripKeepsEverything) {
   EXPECT_EQ(doc["version"], 1);
   EXPECT_EQ(doc["options"]["levels"], 1);
   EXPECT_TRUE(doc["paths"][0]["parent"].is_null());
-  EXPECT_EQ(doc["stats"]["timings_s"]["mcs"], 0.5);
+  // Timings differ from run to run: they stay out of the file.
+  EXPECT_EQ(doc["stats"]["region_voxels"], 321);
+  EXPECT_FALSE(doc["stats"].contains("timings_s"));
 }
 
 TEST(SkeletonJson, BadFilesAreClearErrors) {

@@ -47,5 +47,7 @@ ImageInfo read_image_info(const std::filesystem::path& path, const ReadOptions& 
 
 /// Whether the file stores integer voxels (after a DICOM rescale), so read_labels can read it.
 bool stores_integers(const ImageInfo& info);
+/// Whether it stores integers of 32 bits or more, which a float (exact only up to 2^24) may not hold.
+bool may_exceed_float_integers(const ImageInfo& info);
 
 }  // namespace skelnav

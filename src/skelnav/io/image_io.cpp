@@ -597,6 +597,11 @@ bool stores_integers(const ImageInfo& info) {
   return info.component_type.rfind("int", 0) == 0 || info.component_type.rfind("uint", 0) == 0;
 }
 
+bool may_exceed_float_integers(const ImageInfo& info) {
+  const std::string& t = info.component_type;
+  return t == "int32" || t == "uint32" || t == "int64" || t == "uint64";
+}
+
 LabelVolume read_labels(const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
   const ImageInfo info = read_image_info(path, options);
   if (!stores_integers(info))

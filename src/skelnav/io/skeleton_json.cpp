@@ -81,7 +81,8 @@ void write_skeleton_json(const Skeleton& skeleton, const std::filesystem::path& 
                     {"end_ijk", idx(skeleton.end_ijk)},
                     {"options", options},
                     {"paths", paths},
-                    {"stats", {{"region_voxels", skeleton.region_voxels}, {"timings_s", skeleton.timings_s}}}};
+                    // (No timings: the same input and options give the same file, byte for byte.)
+                    {"stats", {{"region_voxels", skeleton.region_voxels}}}};
   write_file_atomically(path, [&](const std::filesystem::path& temporary) {
     std::ofstream out(temporary);
     out << doc.dump(1) << '\n';
@@ -110,6 +111,7 @@ Skeleton read_skeleton_json(const std::filesystem::path& path) {
     if (s.paths.empty()) throw InputError("it holds no path");
     const json stats = doc.value("stats", json::object());
     s.region_voxels = stats.value("region_voxels", int64_t{0});
+    // (Files of earlier versions hold the timings of the run that wrote them.)
     const json timings = stats.value("timings_s", json::object());
     for (const auto& [key, value] : timings.items()) s.timings_s[key] = value.get<double>();
     return s;
