@@ -194,4 +194,23 @@ void say(const CommonOptions& options, const std::string& line) {
   if (!options.quiet) std::printf("%s\n", line.c_str());
 }
 
+std::string grid_difference_text(const Geometry& a, const Geometry& b, double tolerance) {
+  auto beyond = [](const auto& x, const auto& y, size_t n, double limit) {
+    for (size_t i = 0; i < n; ++i)
+      if (std::abs(x[i] - y[i]) > limit) return true;
+    return false;
+  };
+  // (same_grid's tolerances: `tolerance` for spacing and direction, 100 x for the origin, mm.)
+  std::vector<std::string> parts;
+  if (a.dims != b.dims) parts.push_back("dims");
+  if (beyond(a.spacing_mm, b.spacing_mm, 3, tolerance)) parts.push_back("spacing");
+  if (beyond(a.origin_mm, b.origin_mm, 3, 100 * tolerance)) parts.push_back("origin");
+  if (beyond(a.direction, b.direction, 9, tolerance)) parts.push_back("direction");
+  if (parts.empty()) return "their grids differ";
+  std::string text = "their " + parts[0];
+  for (size_t i = 1; i < parts.size(); ++i) text += (i + 1 == parts.size() ? " and " : ", ") + parts[i];
+  // ("dims" is a plural.)
+  return text + (parts.size() == 1 && parts[0] != "dims" ? " differs" : " differ");
+}
+
 }  // namespace skelnav::cli

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "skelnav/core/geometry.hpp"
 #include "skelnav/core/run_context.hpp"
 #include "skelnav/core/vec3.hpp"
 
@@ -74,5 +75,9 @@ double peak_memory_mb();
 
 /// Prints a line to stdout unless --quiet.
 void say(const CommonOptions& options, const std::string& line);
+
+/// Which of two grids' parts differ beyond same_grid's tolerances, as a clause for a message:
+/// "their spacing differs", "their origin and direction differ" ("their grids differ" if none).
+std::string grid_difference_text(const Geometry& a, const Geometry& b, double tolerance = 1e-4);
 
 }  // namespace skelnav::cli

@@ -107,7 +107,8 @@ void run_coverage(const CoverageCommandOptions& o) {
   int64_t both_frames = 0;
   for (FlyDirection d : {FlyDirection::antegrade, FlyDirection::retrograde}) {
     if (direction != FlyDirection::both && direction != d) continue;
-    const std::vector<CameraFrame> frames = fly_through_frames(region, dfb, path, d, o.fps, params);
+    std::vector<std::string> notes;
+    const std::vector<CameraFrame> frames = fly_through_frames(region, dfb, path, d, o.fps, params, &notes);
     std::vector<CameraPose> poses;
     poses.reserve(frames.size());
     for (const CameraFrame& f : frames) poses.push_back(f.pose);
@@ -120,6 +121,11 @@ void run_coverage(const CoverageCommandOptions& o) {
     std::snprintf(line, sizeof line, "%-10s %6.2f%% of %.0f mm^2 seen in %zu frames; ",
                   std::string(fly_direction_name(d)).c_str(), s.percent_seen, s.total_area_mm2, frames.size());
     say(o.common, line + missed_text(s, o.min_patch_mm2));
+    // A flight that stopped short saw only part of the wall: say so beside its percentage.
+    for (const std::string& note : notes) {
+      say(o.common, "  " + note);
+      report[std::string(fly_direction_name(d))]["unfinished"] = note;
+    }
   }
   if (direction == FlyDirection::both) {
     const CoverageSummary s = summarize_coverage(surface, region, both, o.min_patch_mm2, path.points_mm, path.dfs_mm);

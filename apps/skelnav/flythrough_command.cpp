@@ -161,9 +161,12 @@ void run_flythrough(const FlythroughOptions& o) {
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
   const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, loaded.region, dfb, o.common, ctx);
   const FlightPath path = centerline_flight_path(skeleton, loaded.region, dfb);
-  const std::vector<CameraFrame> frames = fly_through_frames(loaded.region, dfb, path, direction, o.fps, params);
+  std::vector<std::string> notes;
+  const std::vector<CameraFrame> frames =
+      fly_through_frames(loaded.region, dfb, path, direction, o.fps, params, &notes);
   say(o.common, "flight path " + std::to_string(static_cast<int>(path.length_mm())) + " mm, " +
                     std::to_string(frames.size()) + " frames (" + std::string(fly_direction_name(direction)) + ")");
+  for (const std::string& note : notes) say(o.common, "  " + note);
   if (!frames.empty()) note_if_camera_in_opaque(loaded.scan, options.transfer, frames.front().pose.position_mm, o.transfer);
   // What the rays may skip, built once for all frames.
   const EmptySpaceMap empty_space = build_empty_space_map(loaded.scan, loaded.region, dfb, options.transfer, ctx);

@@ -154,6 +154,12 @@ void run_navigate(const NavigateOptions& o) {
                     " automatic); smallest DFB at the camera " + fmt("%.3f", min_dfb) + " mm (margin " +
                     fmt("%.3f", r.margin_mm) + " mm); largest view change " +
                     fmt("%.2f", max_view_change_deg(frames)) + " deg/frame");
+  if (min_dfb < r.margin_mm && o.automatic)
+    say(o.common, "  (below the margin where the flight path passes pinches narrower than it)");
+  if (o.automatic && !(o.duration_s > 0)) {
+    const std::string note = unfinished_flight_note(flight, frames, direction);
+    if (!note.empty()) say(o.common, "  " + note);
+  }
   say(o.common, "wrote " + o.output);
 }
 

@@ -7,8 +7,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <set>
 #include <nlohmann/json.hpp>
 
+#include "cli_common.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/image_info.hpp"
@@ -121,7 +123,9 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
   sub.add_flag("--auto-lumen", o.auto_lumen,
                "Air inside the body: voxels <= --air-max not connected to the scan border")
       ->group(g);
-  sub.add_option("--air-max", o.air_max_hu, "With --auto-lumen: air threshold in HU (default -800)")->group(g);
+  sub.add_option("--air-max", o.air_max_hu, "With --auto-lumen: air threshold in HU (default -800)")
+      ->check(finite_in(-1e6, 1e6))
+      ->group(g);
   sub.add_flag("--keep-holes", o.keep_holes,
                "With --threshold/--auto-lumen: keep enclosed holes (by default they join the region)")
       ->group(g);
@@ -180,6 +184,78 @@ std::string make_voxels_finite(ScalarVolume& scan) {
          number_text(lo) + " (+inf as its highest, " + number_text(hi) + ")";
 }
 
+// The distinct nonzero values of a mask (NaN left out), the first kMaxListed of them in order,
+// and whether any is not a whole number.
+struct MaskValues {
+  static constexpr size_t kMaxListed = 8;
+  std::set<double> first;
+  bool more = false, fractional = false;
+  double lo = 0, hi = 0;  // the nonzero range
+};
+
+template <class T>
+MaskValues distinct_nonzero_values(const Volume<T>& mask) {
+  MaskValues m;
+  bool any = false;
+  for (const T v : mask.voxels) {
+    const double x = static_cast<double>(v);
+    if (x == 0 || std::isnan(x)) continue;
+    m.lo = any ? std::min(m.lo, x) : x;
+    m.hi = any ? std::max(m.hi, x) : x;
+    any = true;
+    m.fractional = m.fractional || x != std::floor(x);
+    if (m.first.size() < MaskValues::kMaxListed || m.first.count(x)) {
+      m.first.insert(x);
+    } else {
+      m.more = true;
+    }
+  }
+  return m;
+}
+
+// A mask taken as "every nonzero voxel" that holds several labels or fractions: those are
+// taken as one region, which is rarely what was meant (organs that touch merge; a soft mask
+// becomes its whole support).
+std::string mask_values_note(const MaskValues& m) {
+  if (m.fractional)
+    return "\n  note: the mask holds values that are not whole numbers (" + number_text(m.lo) + " to " +
+           number_text(m.hi) + "); every nonzero voxel is taken as region: threshold it first (e.g. at 0.5)";
+  if (m.first.size() < 2) return "";
+  std::string list;
+  for (const double x : m.first) list += (list.empty() ? "" : ", ") + number_text(x);
+  if (m.more) list += ", ...";
+  return "\n  note: the mask holds several labels (" + list +
+         "); all of them are taken as one region: pass --label N for one structure";
+}
+
+// Auto-lumen drops the air that touches the scan's border (the outside air). A lumen cut by the
+// scan's edge touches it too: name any such component larger than the one kept, besides the
+// largest (the outside air).
+std::string dropped_border_air_note(const Segmentation& s) {
+  std::vector<const ComponentReport*> border;
+  int64_t kept = 0;
+  for (const auto& c : s.components) {
+    if (c.touches_border) border.push_back(&c);
+  }
+  if (!s.regions.empty()) kept = s.regions.front().size();
+  std::sort(border.begin(), border.end(), [](const auto* a, const auto* b) { return a->voxels > b->voxels; });
+  int larger = 0;
+  const ComponentReport* first = nullptr;
+  for (size_t i = 1; i < border.size(); ++i) {
+    if (border[i]->voxels <= kept) break;
+    ++larger;
+    if (!first) first = border[i];
+  }
+  if (larger == 0) return "";
+  const Index3& q = first->first_ijk;
+  return "\n  note: " + std::to_string(larger) + " dropped air component" + (larger == 1 ? "" : "s") +
+         " touching the scan's border, besides the outside air, " + (larger == 1 ? "is" : "are") +
+         " larger than the one kept; the largest, " + std::to_string(first->voxels) + " voxels (" +
+         number_text(first->volume_ml, 4) + " ml) from voxel (" + std::to_string(q[0]) + "," + std::to_string(q[1]) +
+         "," + std::to_string(q[2]) + "), may be a lumen cut by the scan's edge: to use it, give --threshold and " +
+         "--seed inside it, or a --mask";
+}
+
 // InputError naming what differs when a mask is not on the scan's grid.
 void require_scan_grid(const Geometry& mask_grid, const Geometry& scan_grid, const std::string& mask_path,
                        const std::string& input) {
@@ -191,23 +267,7 @@ void require_scan_grid(const Geometry& mask_grid, const Geometry& scan_grid, con
     return std::to_string(g.dims[0]) + "x" + std::to_string(g.dims[1]) + "x" + std::to_string(g.dims[2]) +
            " voxels of " + vec_text(g.spacing_mm) + " mm from " + vec_text(g.origin_mm) + " mm";
   };
-  // (The tolerances of same_grid above: 1e-3 for spacing and direction, 0.1 mm for the origin.)
-  auto beyond = [](const auto& x, const auto& y, size_t n, double tolerance) {
-    for (size_t i = 0; i < n; ++i)
-      if (std::abs(x[i] - y[i]) > tolerance) return true;
-    return false;
-  };
-  std::vector<std::string> differs;
-  if (a.dims != b.dims) differs.push_back("dims");
-  if (beyond(a.spacing_mm, b.spacing_mm, 3, 1e-3)) differs.push_back("spacing");
-  if (beyond(a.origin_mm, b.origin_mm, 3, 0.1)) differs.push_back("origin");
-  if (beyond(a.direction, b.direction, 9, 1e-3)) differs.push_back("direction");
-  std::string what = "their grids differ";
-  if (!differs.empty()) {
-    what = "their " + differs[0];
-    for (size_t i = 1; i < differs.size(); ++i) what += (i + 1 == differs.size() ? " and " : ", ") + differs[i];
-    what += differs.size() == 1 ? " differs" : " differ";
-  }
+  const std::string what = grid_difference_text(a, b, 1e-3);
   throw InputError("mask " + mask_path + " (" + grid_text(a) + ") is not on the grid of " + input + " (" +
                    grid_text(b) + "): " + what + "; resample the mask onto the scan");
 }
@@ -282,15 +342,17 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
 
   const ComponentChoice choice{o.connectivity, o.all_components, o.min_component_voxels};
   Segmentation s;
-  std::string what;
+  std::string what, mask_note;
   if (mask_mode) {
     // 32- and 64-bit integer labels are read as integers: through a float, labels above 2^24
     // would merge. Narrower ones are exact as floats, at half the memory of int64.
     const MaskOptions mo{o.label, choice, "mask " + name_of(o.mask_path)};
+    MaskValues mask_values;
     if (may_exceed_float_integers(read_image_info(o.mask_path))) {
       const LabelVolume labels = read_labels(o.mask_path);
       require_scan_grid(labels.geometry, out.scan.geometry, o.mask_path, input);
       s = region_from_mask(labels, mo);
+      mask_values = distinct_nonzero_values(labels);
     } else {
       ScalarVolume mask_copy;
       const bool same_file = std::filesystem::exists(o.mask_path) && std::filesystem::exists(input) &&
@@ -299,7 +361,9 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
       const ScalarVolume& mask = same_file ? out.scan : mask_copy;
       require_scan_grid(mask.geometry, out.scan.geometry, o.mask_path, input);
       s = region_from_mask(mask, mo);
+      mask_values = distinct_nonzero_values(mask);
     }
+    if (!o.label) mask_note = mask_values_note(mask_values);
     out.mode = o.label ? "label" : "mask";
     what = o.label ? "label " + std::to_string(*o.label) + " of " + mo.name : mo.name;
   } else if (threshold_mode) {
@@ -324,12 +388,14 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
     for (const auto& c : s.components)
       if (!c.touches_border) inside.push_back(c);
     out.description = lines_for(inside, s.selected, what, o);
+    out.description += dropped_border_air_note(s);
     out.components = s.components;
   }
   if (out.description.empty()) {
     out.description = lines_for(s.components, s.selected, what, o);
     out.components = s.components;
   }
+  out.description += mask_note;
   out.selected = s.selected;
   out.region = std::move(s.regions.front());
   for (size_t i = 1; i < s.regions.size(); ++i) out.more_regions.push_back(std::move(s.regions[i]));

@@ -50,8 +50,9 @@ Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& o, const Region& 
   if (!same_grid(skeleton.volume, region.scan_geometry())) {
     const Index3& d = skeleton.volume.dims;
     throw InputError("--skeleton " + o.path + " was computed on another grid (" + std::to_string(d[0]) + "x" +
-                     std::to_string(d[1]) + "x" + std::to_string(d[2]) +
-                     ") than this scan; pass the scan it came from, or omit --skeleton to compute one");
+                     std::to_string(d[1]) + "x" + std::to_string(d[2]) + ") than this scan: " +
+                     grid_difference_text(skeleton.volume, region.scan_geometry()) +
+                     "; pass the scan it came from, or omit --skeleton to compute one");
   }
   return skeleton;
 }

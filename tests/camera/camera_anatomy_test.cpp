@@ -121,5 +121,40 @@ TEST(CameraAnatomy, RealColonMaskFlyThroughAndRandomScripts) {
   check_random_scripts(*a, 150, spacing);
 }
 
+// A straight tube cut by two planes that hold one voxel each, diagonal neighbours: the
+// region stays connected through a bridge whose trilinear DFB dips to a quarter of a voxel,
+// below the camera's safety margin (half a voxel). The automatic flight must still pass it, at
+// no less than a tenth of the margin, and reach the other end; a flight cut short must say so.
+TEST(CameraAnatomy, AutomaticFlightPassesAPinchNarrowerThanTheMarginAndSaysWhenItStopsShort) {
+  Geometry g;
+  g.dims = {41, 13, 13};
+  MaskVolume mask(g, 0);
+  for (int64_t k = 0; k < 13; ++k)
+    for (int64_t j = 0; j < 13; ++j)
+      for (int64_t i = 1; i < 40; ++i) {
+        const bool in_tube = (j - 6) * (j - 6) + (k - 6) * (k - 6) <= 16;
+        const bool bridge = (i == 20 && j == 6 && k == 6) || (i == 21 && j == 7 && k == 7);
+        if (i == 20 || i == 21 ? bridge : in_tube) mask.at(i, j, k) = 1;
+      }
+  const auto a = anatomy_from_region(Region::from_mask(mask));
+  const CameraWorld world = a->world();
+  const CameraParams p;
+  const double margin = resolve_camera_params(world, p).margin_mm;
+  for (PathDirection direction : {PathDirection::toward_source, PathDirection::away_from_source}) {
+    const auto frames = replay_fly_through(world, p, direction, at_fps(30));
+    ASSERT_FALSE(frames.empty());
+    double min_dfb = 1e9;
+    for (const auto& f : frames) min_dfb = std::min(min_dfb, f.dfb_mm);
+    EXPECT_LT(min_dfb, margin) << "the bridge is narrower than the margin";
+    EXPECT_GE(min_dfb, 0.1 * margin - 0.09);
+    EXPECT_EQ(unfinished_flight_note(a->path, frames, direction), "") << "reaches the other end";
+    // The same flight stopped at its middle frame.
+    const std::vector<CameraFrame> half(frames.begin(), frames.begin() + static_cast<std::ptrdiff_t>(frames.size() / 2));
+    const std::string note = unfinished_flight_note(a->path, half, direction);
+    EXPECT_NE(note.find("the camera stopped at DFS"), std::string::npos) << note;
+    EXPECT_NE(note.find("short of the path's end"), std::string::npos) << note;
+  }
+}
+
 }  // namespace
 }  // namespace skelnav

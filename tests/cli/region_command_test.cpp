@@ -163,6 +163,46 @@ TEST(RegionCommand, LabelsAboveTwoTo24StayDistinct) {
   EXPECT_TRUE(contains(r.output, "values present: 0, 16777216, 16777217")) << r.output;
 }
 
+TEST(RegionCommand, SaysWhenAMaskHoldsSeveralLabelsOrFractions) {
+  // Taken as "every nonzero voxel", labels that touch merge and a soft mask becomes its support.
+  const Fixture f = make_fixture();
+  auto r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.mask));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "note: the mask holds several labels (1, 2); all of them are taken as one region: "
+                                 "pass --label N")) << r.output;
+  r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.mask) + " --label 1");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_FALSE(contains(r.output, "note: the mask holds")) << r.output;
+  ScalarVolume soft = phantom_mask();
+  for (float& x : soft.voxels) x = x != 0 ? 0.6f : 0.4f;
+  write_volume(soft, f.dir / "soft.nrrd");
+  r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.dir / "soft.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "note: the mask holds values that are not whole numbers (0.4 to 0.6)")) << r.output;
+}
+
+TEST(RegionCommand, AutoLumenNamesALargerAirComponentItDroppedAtTheBorder) {
+  // The tube runs to the scan's last slice (a lumen cut by the scan's edge): auto-lumen drops it
+  // with the outside air and keeps the pocket, and must say so.
+  const Fixture f = make_fixture();
+  ScalarVolume s = phantom_scan();
+  fill_box(s, {2, 2, 18}, {27, 21, 19}, 40);      // the body reaches the last slice
+  fill_box(s, {5, 10, 5}, {8, 13, 19}, -1000);   // and the tube runs through it
+  write_volume(s, f.dir / "cut.nrrd");
+  auto r = testing::run_cli("region " + q(f.dir / "cut.nrrd") + " --auto-lumen");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "1 component (26-connected), 27 voxels")) << r.output;
+  EXPECT_TRUE(contains(r.output, "note: 1 dropped air component touching the scan's border, besides the outside air, "
+                                 "is larger than the one kept")) << r.output;
+  // Without the cut: no note.
+  r = testing::run_cli("region " + q(f.scan) + " --auto-lumen");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_FALSE(contains(r.output, "dropped air component")) << r.output;
+  r = testing::run_cli("region " + q(f.scan) + " --auto-lumen --air-max nan");
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--air-max: 'nan' is not a finite number")) << r.output;
+}
+
 TEST(RegionCommand, ThresholdAndSeedInVoxelsOrMillimetres) {
   const Fixture f = make_fixture();
   auto r = testing::run_cli("region " + q(f.scan) + " --threshold -1024:-900 --seed 10,11,6 -o " + q(f.dir / "t.nrrd"));

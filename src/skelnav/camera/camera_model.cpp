@@ -425,6 +425,11 @@ double ramp(double current, double target, const CameraParams& p) {
   return current + (target - current) * smoothing_fraction(p.time_step_s, p.speed_time_s);
 }
 
+// Where the flight path itself comes nearer the wall than the safety margin, the automatic
+// camera follows it down to this fraction of the margin (it would otherwise wait there forever,
+// as no path point beyond is reachable at the margin).
+constexpr double kPinchFraction = 0.1;
+
 void automatic_step(CameraState& s, const CameraWorld& world, const CameraParams& p, const Resolved& res) {
   const double dt = p.time_step_s;
   const FlightPath& path = world.path;
@@ -441,11 +446,20 @@ void automatic_step(CameraState& s, const CameraWorld& world, const CameraParams
     const double target = sign * std::min(p.fly_speed_mm_s, brake_speed);
     s.arc_speed_mm_s = ramp(s.arc_speed_mm_s, target, p);
     const double next_arc = std::clamp(s.arc_mm + s.arc_speed_mm_s * dt, 0.0, length);
-    if (move_safely(s, path.point_at(next_arc), world, res.r.margin_mm)) {
+    const Vec3 from = s.position_mm, to = path.point_at(next_arc);
+    if (move_safely(s, to, world, res.r.margin_mm)) {
       s.arc_mm = next_arc;
     } else {
-      // The path itself is blocked here (a path nearer the wall than the margin): rejoin.
-      plan_join(s, world, res);
+      // The path passes a pinch narrower than the margin (a one-voxel bridge of a noisy
+      // lumen): the fly-through follows it there rather than stop for good before it.
+      s.position_mm = from;  // (the move above stopped short, at the margin)
+      if (move_safely(s, to, world, kPinchFraction * res.r.margin_mm)) {
+        s.arc_mm = next_arc;
+        ++s.pinch_steps;
+      } else {
+        // The path itself is blocked here (nearer the wall than even that): rejoin.
+        plan_join(s, world, res);
+      }
     }
     if (next_arc <= 0.0 || next_arc >= length) {
       if ((next_arc <= 0.0 && s.arc_speed_mm_s < 0) || (next_arc >= length && s.arc_speed_mm_s > 0))

@@ -38,6 +38,9 @@
 // So the camera's DFB never falls below the margin (minus one tracing tolerance of
 // 0.05 voxel * sqrt(3)), whatever the step, the speed, a narrow opening or a corner.
 // A camera that starts below the margin may only move to points no closer to the wall.
+// One exception: where the flight path itself passes a pinch narrower than the margin (a
+// one-voxel bridge in a noisy lumen), the automatic camera follows it down to a tenth of
+// the margin (CameraState::pinch_steps counts those steps) instead of stopping before it.
 //
 // Automatic fly-through (§3.2). Along the flight path toward the source (decreasing
 // DFS) or away from it, at fly_speed_mm_s (the speed along the path ramps with time
@@ -169,6 +172,7 @@ struct CameraState {
   int64_t steps = 0;                // internal steps taken; time_s() = steps * time_step_s
   double clock_s = 0;               // time requested so far (sum of frame durations)
   int64_t bounces = 0;              // manual steps cut at the safety margin (diagnostics)
+  int64_t pinch_steps = 0;          // automatic steps along the path below the margin (diagnostics)
 };
 
 /// What the camera moves in; references must outlive every call that uses the world.

@@ -335,6 +335,21 @@ std::vector<CameraFrame> replay_camera_script(const CameraScript& script, const 
   return out;
 }
 
+std::string unfinished_flight_note(const FlightPath& path, const std::vector<CameraFrame>& frames,
+                                   PathDirection direction) {
+  if (path.dfs_mm.empty() || frames.empty()) return "";
+  const auto [lo, hi] = std::minmax_element(path.dfs_mm.begin(), path.dfs_mm.end());
+  const bool toward = direction == PathDirection::toward_source;
+  const double goal = toward ? *lo : *hi, start = toward ? *hi : *lo;
+  const double reached = frames.back().dfs_mm;
+  const double short_mm = std::fabs(goal - reached);
+  if (short_mm <= std::max(1.0, 0.01 * (*hi - *lo))) return "";
+  return "note: the camera stopped at DFS " + number_text(reached, 4) + " mm, " + number_text(short_mm, 4) +
+         " mm short of the path's end at DFS " + number_text(goal, 4) + " mm (it flew from DFS " +
+         number_text(start, 4) + "); the rest of the path was not flown: the lumen there is narrower than the "
+         "camera can pass, or the flight ran out of time";
+}
+
 std::vector<CameraFrame> replay_fly_through(const CameraWorld& world, const CameraParams& params,
                                             PathDirection direction, const ReplayOptions& options) {
   validate_camera_params(params);

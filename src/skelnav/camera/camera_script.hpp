@@ -91,6 +91,12 @@ std::vector<CameraFrame> replay_camera_script(const CameraScript& script, const 
 std::vector<CameraFrame> replay_fly_through(const CameraWorld& world, const CameraParams& params,
                                             PathDirection direction, const ReplayOptions& options);
 
+/// Empty when the fly-through `frames` (one direction) ended at the path's end it flew
+/// toward (within max(1 mm, 1% of the path's DFS range)); otherwise a "note: ..." line saying
+/// where the camera stopped, short of it, and how much of the path it left unflown.
+std::string unfinished_flight_note(const FlightPath& path, const std::vector<CameraFrame>& frames,
+                                   PathDirection direction);
+
 /// Manual state at rest at the path end a flight in `direction` starts from, facing along it
 /// (initial_camera_state for toward_source).
 CameraState start_of_flight(const CameraWorld& world, const CameraParams& params, PathDirection direction);

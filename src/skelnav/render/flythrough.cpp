@@ -48,7 +48,7 @@ FlightPath centerline_flight_path(const Skeleton& skeleton, const Region& region
 
 std::vector<CameraFrame> fly_through_frames(const Region& region, std::span<const float> dfb_mm,
                                             const FlightPath& path, FlyDirection direction, double fps,
-                                            const CameraParams& params) {
+                                            const CameraParams& params, std::vector<std::string>* notes) {
   if (!(fps > 0 && fps <= 1000)) throw InputError("frames per second must lie in (0, 1000]");
   if (path.points_mm.empty()) throw InputError("the flight path is empty; nothing to fly along");
   if (!(params.fly_speed_mm_s > 0 && std::isfinite(params.fly_speed_mm_s)))
@@ -70,6 +70,10 @@ std::vector<CameraFrame> fly_through_frames(const Region& region, std::span<cons
     if (direction != FlyDirection::both && direction != d) continue;
     replay.direction = path_direction_of(d);
     std::vector<CameraFrame> part = replay_fly_through(world, params, replay.direction, replay);
+    if (notes) {
+      const std::string note = unfinished_flight_note(path, part, replay.direction);
+      if (!note.empty()) notes->push_back(std::string(fly_direction_name(d)) + " " + note);
+    }
     const double t0 = frames.empty() ? 0.0 : frames.back().t_s + 1.0 / fps;
     for (CameraFrame& f : part) {
       f.t_s += t0;

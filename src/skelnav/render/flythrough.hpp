@@ -37,9 +37,12 @@ FlightPath centerline_flight_path(const Skeleton& skeleton, const Region& region
 /// for `both`, the antegrade flight followed by the retrograde one (times continue).
 /// Cost: duration / params.time_step_s camera steps. Deterministic. InputError for a speed
 /// that is not a positive number, or one that would take more than 1,000,000 frames.
+/// notes (when given) gets a line per direction whose flight stopped short of the path's end
+/// (unfinished_flight_note).
 std::vector<CameraFrame> fly_through_frames(const Region& region, std::span<const float> dfb_mm,
                                             const FlightPath& path, FlyDirection direction, double fps,
-                                            const CameraParams& params = {});
+                                            const CameraParams& params = {},
+                                            std::vector<std::string>* notes = nullptr);
 
 /// The pose on the flight path at the sample whose DFS is nearest to dfs_mm, looking
 /// look_ahead_mm along the path (antegrade: toward increasing DFS; retrograde: decreasing),
