@@ -129,6 +129,9 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
   sub.add_flag("--keep-holes", o.keep_holes,
                "With --threshold/--auto-lumen: keep enclosed holes (by default they join the region)")
       ->group(g);
+  sub.add_flag("--fill-holes", o.fill_holes,
+               "With --mask: add the voxels the mask encloses (holes) to the region (by default a mask is taken as it is)")
+      ->group(g);
   sub.add_flag("--all-components", o.all_components,
                "Keep every component of at least --min-component-voxels (one region each), not just the largest")
       ->group(g);
@@ -153,6 +156,7 @@ std::string region_options_json(const RegionOptions& o) {
   }
   j["connectivity"] = o.connectivity;
   if (o.mask_path.empty()) j["keep_holes"] = o.keep_holes;
+  if (o.fill_holes) j["fill_holes"] = true;
   if (o.all_components) {
     j["all_components"] = true;
     j["min_component_voxels"] = o.min_component_voxels;
@@ -256,6 +260,31 @@ std::string dropped_border_air_note(const Segmentation& s) {
          "--seed inside it, or a --mask";
 }
 
+// A region that reaches every face of the scan is rarely a lumen: a window that leaked into the
+// outside air, or a mask of the whole volume.
+std::string whole_scan_note(const Region& region) {
+  const Geometry& g = region.scan_geometry();
+  const Index3 lo = region.box_min_ijk(), dims = region.box_dims();
+  for (int a = 0; a < 3; ++a) {
+    // (The box may be padded beyond the scan.)
+    if (lo[a] > 0 || lo[a] + dims[a] < g.dims[a]) return "";
+  }
+  bool faces[6] = {};
+  for (int64_t l = 0; l < region.size(); ++l) {
+    const Index3 v = region.scan_ijk_of(l);
+    for (int a = 0; a < 3; ++a) {
+      faces[2 * a] = faces[2 * a] || v[a] == 0;
+      faces[2 * a + 1] = faces[2 * a + 1] || v[a] == g.dims[a] - 1;
+    }
+  }
+  for (const bool f : faces)
+    if (!f) return "";
+  const double percent = 100.0 * static_cast<double>(region.size()) / static_cast<double>(g.voxel_count());
+  return "\n  note: the region reaches all six faces of the scan and holds " + number_text(percent, 3) +
+         "% of it: a window that leaked into the air outside the body, or a mask of the whole volume? Check it "
+         "(skelnav region -o region.nrrd) before its skeleton";
+}
+
 // InputError naming what differs when a mask is not on the scan's grid.
 void require_scan_grid(const Geometry& mask_grid, const Geometry& scan_grid, const std::string& mask_path,
                        const std::string& input) {
@@ -313,6 +342,8 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   if (!o.auto_lumen && o.air_max_hu != -800) throw InputError("--air-max is for --auto-lumen only");
   if (mask_mode && o.keep_holes)
     throw InputError("--keep-holes is for --threshold and --auto-lumen; a --mask is taken as it is, holes and all");
+  if (!mask_mode && o.fill_holes)
+    throw InputError("--fill-holes is for --mask; --threshold and --auto-lumen fill holes already (--keep-holes keeps them)");
   if (!o.all_components && o.min_component_voxels != RegionOptions{}.min_component_voxels)
     throw InputError("--min-component-voxels is for --all-components (without it the largest component is used)");
 
@@ -408,7 +439,22 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
       out.description += "\n  closed " + std::to_string(filled) +
                          " enclosed non-region voxels (holes: noise inside the lumen); --keep-holes keeps them";
     }
+  } else if (mask_mode) {
+    // A mask with holes puts wall inside the lumen: each hole caps the DFB around it (spurious
+    // branches) and adds wall to coverage. Say so, and fill them when asked.
+    const HoleFillResult filled = fill_region_holes(out.region);
+    if (filled.filled_voxels > 0 && o.fill_holes) {
+      int64_t total = filled.filled_voxels;
+      out.region = filled.region;
+      for (Region& r : out.more_regions) total += fill_holes_in_place(r);
+      out.description += "\n  filled " + std::to_string(total) + " voxels the mask encloses (holes) (--fill-holes)";
+    } else if (filled.filled_voxels > 0) {
+      out.description += "\n  note: the mask encloses " + std::to_string(filled.filled_voxels) +
+                         " voxels that are not in it (holes); they count as wall inside the lumen: --fill-holes "
+                         "adds them to the region";
+    }
   }
+  out.description += whole_scan_note(out.region);
   for (const std::string& note : read.notes) out.description += "\n  " + note;
   if (!finite_note.empty()) out.description += "\n  " + finite_note;
   ctx.report("segmenting", 1.0);

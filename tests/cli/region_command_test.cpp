@@ -203,6 +203,35 @@ TEST(RegionCommand, AutoLumenNamesALargerAirComponentItDroppedAtTheBorder) {
   EXPECT_TRUE(contains(r.output, "--air-max: 'nan' is not a finite number")) << r.output;
 }
 
+TEST(RegionCommand, AMaskWithHolesIsNotedAndFilledOnRequestAndAWholeScanRegionIsNoted) {
+  const Fixture f = make_fixture();
+  ScalarVolume holed = phantom_mask();
+  holed.at(12, 11, 6) = 0;  // inside the tube (5..24, 10..13, 5..8)
+  holed.at(18, 12, 7) = 0;
+  write_volume(holed, f.dir / "holed.nrrd");
+  auto r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.dir / "holed.nrrd") + " --label 1 -o " +
+                            q(f.dir / "h.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "note: the mask encloses 2 voxels that are not in it (holes)")) << r.output;
+  EXPECT_EQ(count_nonzero(read_scan(f.dir / "h.nrrd")), 318);
+  r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.dir / "holed.nrrd") + " --label 1 --fill-holes -o " +
+                       q(f.dir / "filled.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "filled 2 voxels the mask encloses (holes) (--fill-holes)")) << r.output;
+  EXPECT_EQ(count_nonzero(read_scan(f.dir / "filled.nrrd")), 320);
+  r = testing::run_cli("region " + q(f.scan) + " --threshold=-1024:-900 --seed 10,11,6 --fill-holes");
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--fill-holes is for --mask")) << r.output;
+  // A mask of the whole volume.
+  write_volume(ScalarVolume(scan_grid(), 1.0f), f.dir / "all.nrrd");
+  r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.dir / "all.nrrd"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "note: the region reaches all six faces of the scan and holds 100% of it")) << r.output;
+  r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.mask) + " --label 1");
+  EXPECT_FALSE(contains(r.output, "all six faces")) << r.output;
+  EXPECT_FALSE(contains(r.output, "holes")) << r.output;
+}
+
 TEST(RegionCommand, ThresholdAndSeedInVoxelsOrMillimetres) {
   const Fixture f = make_fixture();
   auto r = testing::run_cli("region " + q(f.scan) + " --threshold -1024:-900 --seed 10,11,6 -o " + q(f.dir / "t.nrrd"));
