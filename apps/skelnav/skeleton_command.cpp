@@ -44,6 +44,8 @@ struct SkeletonCommandOptions {
 };
 
 using Clock = std::chrono::steady_clock;
+// Voxels this many times longer along one axis than another get the edge-cost note.
+constexpr double kAnisotropyNote = 1.5;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string format(const char* fmt, double a) {
@@ -180,6 +182,15 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   if (deeper_branches > 0)
     s << "  note: --levels " << options.levels + 1 << " would find " << deeper_branches
       << " more branches, off the deepest ones found; raise --levels to follow the tree further\n";
+  // The paper's cost counts voxels entered, whatever their size: on thick slices the tree runs
+  // along them and grows stubs to the rims of flat ends (a straight tube at 0.7 x 0.7 x 2.5 mm
+  // got 13 branches, none with length-over-dfb).
+  const Vec3& spacing = region.scan_geometry().spacing_mm;
+  const double anisotropy = std::max({spacing.x, spacing.y, spacing.z}) / std::min({spacing.x, spacing.y, spacing.z});
+  if (options.edge_cost == EdgeCost::kInverseDfb && anisotropy >= kAnisotropyNote && skeleton.max_level() > 0)
+    s << "  note: the voxels are " << format("%.1f", anisotropy) << "x longer along one axis than another; the paper's "
+      << "cost (1/DFB per voxel entered) favours the long steps and can grow spurious branches at flat ends: "
+      << "--edge-cost length-over-dfb weighs each step by its length (or resample to near-isotropic voxels)\n";
   s << "  time (s): read+region " << format("%.3f", read_s) << ", dfb " << format("%.3f", dfb_s) << ", tree "
     << format("%.3f", skeleton.timings_s["mcs"]) << ", centerline " << format("%.4f", skeleton.timings_s["centerline"])
     << ", branches " << format("%.4f", skeleton.timings_s["branches"]) << ", write " << format("%.3f", write_s) << "\n";

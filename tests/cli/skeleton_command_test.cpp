@@ -18,7 +18,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+// (Built with +=: GCC 12 warns falsely (-Wrestrict, its bug 105329) on "'" + string + "'".)
+std::string q(const fs::path& p) {
+  std::string s(1, '\'');
+  s += p.string();
+  s += '\'';
+  return s;
+}
 
 // A U-shaped tube (two legs and a bend) as a 0/1 mask with anisotropic spacing.
 fs::path write_u_tube(const fs::path& dir) {
@@ -80,6 +86,33 @@ TEST(SkeletonCommand, WritesEveryOutputAndASummary) {
   EXPECT_FLOAT_EQ(dfs.at(0, 0, 0), -1.0f);
   const PngPixels png = read_png_rgba8(dir / "u.png");
   EXPECT_GT(png.width, 100);
+}
+
+TEST(SkeletonCommand, ThickSlicesWithThePapersCostGetANote) {
+  // A straight tube (radius 5 mm, 80 mm long) on 0.7 x 0.7 x 2.5 mm voxels: the paper's cost
+  // grows stubs to the rims of its flat ends; length-over-dfb does not, and gets no note.
+  const fs::path dir = testing::scratch_dir();
+  Geometry g;
+  g.dims = {92, 92, 40};
+  g.spacing_mm = {0.7, 0.7, 2.5};
+  ScalarVolume mask(g, 0.0f);
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i) {
+        const double x = 0.7 * i - 32, y = 0.7 * j - 32, z = 2.5 * k;
+        if (x * x + y * y <= 25 && z >= 10 && z <= 90) mask.at(i, j, k) = 1;
+      }
+  write_volume(mask, dir / "tube.nrrd");
+  auto r = testing::run_cli("skeleton " + q(dir / "tube.nrrd") + " --mask " + q(dir / "tube.nrrd") + " -o " +
+                            q(dir / "a.skel.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("note: the voxels are 3.6x longer along one axis than another"), std::string::npos)
+      << r.output;
+  r = testing::run_cli("skeleton " + q(dir / "tube.nrrd") + " --mask " + q(dir / "tube.nrrd") +
+                       " --edge-cost length-over-dfb -o " + q(dir / "b.skel.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("branches: none"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("note: the voxels are"), std::string::npos) << r.output;
 }
 
 TEST(SkeletonCommand, SameOutputForOneAndTwoThreads) {
