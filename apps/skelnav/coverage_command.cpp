@@ -87,7 +87,7 @@ void run_coverage(const CoverageCommandOptions& o) {
   const std::vector<float> dfb = distance_from_boundary_mm(region, ctx);
   const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, region, dfb, o.common, ctx);
   const FlightPath path = centerline_flight_path(skeleton, region, dfb);
-  const WallSurface surface = extract_wall_surface(region);
+  const WallSurface surface = extract_wall_surface(region, dfb);
   CoverageOptions co;
   co.depth_width = co.depth_height = o.depth_size;
   co.max_distance_mm = o.max_distance_mm;

@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "render_fixtures.hpp"
+#include "skelnav/core/error.hpp"
 
 namespace skelnav {
 namespace {
@@ -35,6 +38,33 @@ TEST(Coverage, WallFacesOfATubeHaveTheRightArea) {
   double sum = 0;
   for (float a : w.area_mm2) sum += a;
   EXPECT_NEAR(sum, w.total_area_mm2, 1e-6 * sum);
+}
+
+TEST(Coverage, WallAreaIsCorrectedForTheStaircaseWithTheDfb) {
+  // A tube of radius 12 mm along x on 1 mm voxels (x = 2..97: 96 mm) with flat caps: its
+  // voxel faces add up to about 4/pi of its lateral area; corrected by the DFB's normals
+  // they come within a few per cent. (A tube at 45 degrees: +54% as faces, +6% corrected,
+  // measured with `skelnav coverage` on generated scans.)
+  const auto s = test::make_tube_scene(100, 28, {1, 1, 1}, 12.0, 2);
+  const double pi = 3.14159265358979323846;
+  const double analytic = 2 * pi * 12.0 * 96.0 + 2 * pi * 12.0 * 12.0;
+  const WallSurface faces = extract_wall_surface(s.region);
+  const WallSurface corrected = extract_wall_surface(s.region, s.dfb_mm);
+  ASSERT_EQ(faces.size(), corrected.size());
+  EXPECT_GT(faces.total_area_mm2, 1.2 * analytic);
+  EXPECT_NEAR(corrected.total_area_mm2, analytic, 0.07 * analytic);
+  std::printf("[coverage] tube r = 12 mm: faces %.0f mm^2, corrected %.0f mm^2, analytic %.0f mm^2\n",
+              faces.total_area_mm2, corrected.total_area_mm2, analytic);
+  // Flat caps keep their faces' area: the faces of the cap at x = 2 whose voxel is off the rim.
+  for (int64_t f = 0; f < corrected.size(); ++f) {
+    const auto i = static_cast<size_t>(f);
+    const Index3 v = s.region.box_ijk_of(corrected.voxel[i]);
+    const Vec3 c = s.region.box_geometry().index_to_mm(to_vec3(v)) - s.axis_point_mm;
+    if (corrected.side[i] == 0 && c.y * c.y + c.z * c.z < 6.0 * 6.0) {
+      EXPECT_NEAR(corrected.area_mm2[i], 1.0, 1e-3);
+    }
+  }
+  EXPECT_THROW(extract_wall_surface(s.region, std::vector<float>(3, 1.0f)), InputError);
 }
 
 TEST(Coverage, StraightTubeNearFullBothWaysAndLessWithANarrowView) {

@@ -13,6 +13,7 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/parallel.hpp"
+#include "skelnav/core/region_field.hpp"
 #include "skelnav/render/render_internal.hpp"
 
 namespace skelnav {
@@ -25,13 +26,41 @@ constexpr int kSideSign[6] = {-1, 1, -1, 1, -1, 1};
 
 // ---- 1. Wall faces --------------------------------------------------------------------------
 
-WallSurface extract_wall_surface(const Region& region) {
+namespace {
+
+// 1 / (|n.e_x| + |n.e_y| + |n.e_z|) for the wall's unit normal n near region voxel r, e_a the grid's
+// axes: a plane with normal n crosses |n.e_a| of its area as faces of axis a, so its faces add
+// up to (|n.e_x| + |n.e_y| + |n.e_z|) times its area (4/pi on a cylinder, up to sqrt 3). The
+// normal is the DFB gradient a voxel inside the wall, where the exact distance is smooth; 1
+// where it is not known (a structure too thin for it).
+double staircase_weight(const Region& region, std::span<const float> dfb_mm, int64_t r, const Vec3& inward,
+                        const Vec3 (&axis)[3], double step_mm) {
+  const Geometry& g = region.box_geometry();
+  const Vec3 p = g.index_to_mm(to_vec3(region.box_ijk_of(r))) + inward * (1.5 * step_mm);
+  const Vec3 gradient = region_field_gradient_mm(region, dfb_mm, p, 0.75 * step_mm);
+  const double length = norm(gradient);
+  if (!(length > 1e-6)) return 1.0;
+  const Vec3 n = gradient / length;
+  return 1.0 / (std::abs(dot(n, axis[0])) + std::abs(dot(n, axis[1])) + std::abs(dot(n, axis[2])));
+}
+
+}  // namespace
+
+WallSurface extract_wall_surface(const Region& region, std::span<const float> dfb_mm) {
+  if (!dfb_mm.empty() && static_cast<int64_t>(dfb_mm.size()) != region.size())
+    throw InputError("the DFB given for the wall surface has " + std::to_string(dfb_mm.size()) +
+                     " values for a region of " + std::to_string(region.size()) + " voxels");
   WallSurface s;
   const Geometry& g = region.box_geometry();
   const double area_axis[3] = {g.spacing_mm.y * g.spacing_mm.z, g.spacing_mm.x * g.spacing_mm.z,
                                g.spacing_mm.x * g.spacing_mm.y};
+  const Vec3 axis[3] = {normalized(g.index_vector_to_mm({1, 0, 0})), normalized(g.index_vector_to_mm({0, 1, 0})),
+                        normalized(g.index_vector_to_mm({0, 0, 1}))};
+  const double step_mm = std::max({g.spacing_mm.x, g.spacing_mm.y, g.spacing_mm.z});
   for (int64_t r = 0; r < region.size(); ++r) {
     const Index3 ijk = region.box_ijk_of(r);
+    const size_t first = s.voxel.size();
+    Vec3 inward;
     for (int side = 0; side < 6; ++side) {
       Index3 n = ijk;
       n[kSideAxis[side]] += kSideSign[side];
@@ -42,10 +71,15 @@ WallSurface extract_wall_surface(const Region& region) {
       s.side.push_back(static_cast<uint8_t>(side));
       s.centre_mm.push_back(g.index_to_mm(to_vec3(ijk) + offset));
       s.normal.push_back(normalized(-g.index_vector_to_mm(offset)));
-      const float a = static_cast<float>(area_axis[kSideAxis[side]]);
-      s.area_mm2.push_back(a);
-      s.total_area_mm2 += a;
+      s.area_mm2.push_back(static_cast<float>(area_axis[kSideAxis[side]]));
+      inward += s.normal.back();
     }
+    if (s.voxel.size() == first) continue;
+    if (!dfb_mm.empty() && norm(inward) > 0) {
+      const double w = staircase_weight(region, dfb_mm, r, normalized(inward), axis, step_mm);
+      for (size_t f = first; f < s.voxel.size(); ++f) s.area_mm2[f] = static_cast<float>(s.area_mm2[f] * w);
+    }
+    for (size_t f = first; f < s.voxel.size(); ++f) s.total_area_mm2 += s.area_mm2[f];
   }
   return s;
 }

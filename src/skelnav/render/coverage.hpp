@@ -3,7 +3,8 @@
 // (Pickhardt et al.: about 77% of the colon wall in one direction, about 94% in both).
 //
 // Wall surface: the faces between a region voxel and a 6-neighbour outside the region (faces
-// of the voxel grid, area = product of the two in-plane spacings, mm^2). A face is seen from a
+// of the voxel grid, area = product of the two in-plane spacings, mm^2, corrected for the
+// staircase when the DFB is given: see extract_wall_surface). A face is seen from a
 // frame when (1) its centre lies in the camera's view frustum (vertical fov_deg, aspect
 // width/height of CoverageOptions), within max_distance_mm, (2) it faces the camera (its
 // normal, pointing into the lumen, has a positive dot product with the direction to the
@@ -41,7 +42,11 @@ struct WallSurface {
 };
 
 /// All wall faces of the region, in ascending (region index, side) order. O(region voxels).
-WallSurface extract_wall_surface(const Region& region);
+/// Without dfb_mm a face's area is the voxel face's, so the wall's area comes out as the
+/// staircase's: 4/pi too large on a cylinder, up to sqrt 3 on a plane oblique to every axis.
+/// With the region's DFB, each face's area is corrected by the wall's normal there (from the DFB
+/// gradient a voxel inside): exact on planes at any angle. InputError for a DFB of another size.
+WallSurface extract_wall_surface(const Region& region, std::span<const float> dfb_mm = {});
 
 struct CoverageOptions {
   int width = 1;                    // aspect of the view frustum (width / height)
