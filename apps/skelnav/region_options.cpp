@@ -260,15 +260,16 @@ std::string dropped_border_air_note(const Segmentation& s) {
          "--seed inside it, or a --mask";
 }
 
-// A region that reaches every face of the scan is rarely a lumen: a window that leaked into the
-// outside air, or a mask of the whole volume.
-std::string whole_scan_note(const Region& region) {
+// A lumen leaves the scan through one or two faces (the trachea at the top, a colon cut by the
+// scan's edge); a region that reaches three or more is rarely one: a window that leaked into
+// the air outside the body, or a mask of the whole volume.
+std::string border_faces_note(const Region& region) {
   const Geometry& g = region.scan_geometry();
   const Index3 lo = region.box_min_ijk(), dims = region.box_dims();
-  for (int a = 0; a < 3; ++a) {
-    // (The box may be padded beyond the scan.)
-    if (lo[a] > 0 || lo[a] + dims[a] < g.dims[a]) return "";
-  }
+  // (The box may be padded beyond the scan.) Faces the box does not reach cannot be touched.
+  int reachable = 0;
+  for (int a = 0; a < 3; ++a) reachable += (lo[a] <= 0) + (lo[a] + dims[a] >= g.dims[a]);
+  if (reachable < 3) return "";
   bool faces[6] = {};
   for (int64_t l = 0; l < region.size(); ++l) {
     const Index3 v = region.scan_ijk_of(l);
@@ -277,10 +278,11 @@ std::string whole_scan_note(const Region& region) {
       faces[2 * a + 1] = faces[2 * a + 1] || v[a] == g.dims[a] - 1;
     }
   }
-  for (const bool f : faces)
-    if (!f) return "";
+  const int touched = static_cast<int>(std::count(std::begin(faces), std::end(faces), true));
+  if (touched < 3) return "";
   const double percent = 100.0 * static_cast<double>(region.size()) / static_cast<double>(g.voxel_count());
-  return "\n  note: the region reaches all six faces of the scan and holds " + number_text(percent, 3) +
+  return "\n  note: the region reaches " + std::string(touched == 6 ? "all six" : std::to_string(touched) + " of the six") +
+         " faces of the scan and holds " + number_text(percent, 3) +
          "% of it: a window that leaked into the air outside the body, or a mask of the whole volume? Check it "
          "(skelnav region -o region.nrrd) before its skeleton";
 }
@@ -454,7 +456,7 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
                          "adds them to the region";
     }
   }
-  out.description += whole_scan_note(out.region);
+  out.description += border_faces_note(out.region);
   for (const std::string& note : read.notes) out.description += "\n  " + note;
   if (!finite_note.empty()) out.description += "\n  " + finite_note;
   ctx.report("segmenting", 1.0);
