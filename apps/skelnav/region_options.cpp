@@ -444,14 +444,13 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   } else if (mask_mode) {
     // A mask with holes puts wall inside the lumen: each hole caps the DFB around it (spurious
     // branches) and adds wall to coverage. Say so, and fill them when asked.
-    const HoleFillResult filled = fill_region_holes(out.region);
-    if (filled.filled_voxels > 0 && o.fill_holes) {
-      int64_t total = filled.filled_voxels;
-      out.region = filled.region;
-      for (Region& r : out.more_regions) total += fill_holes_in_place(r);
-      out.description += "\n  filled " + std::to_string(total) + " voxels the mask encloses (holes) (--fill-holes)";
-    } else if (filled.filled_voxels > 0) {
-      out.description += "\n  note: the mask encloses " + std::to_string(filled.filled_voxels) +
+    if (o.fill_holes) {
+      int64_t filled = fill_holes_in_place(out.region);
+      for (Region& r : out.more_regions) filled += fill_holes_in_place(r);
+      if (filled > 0)
+        out.description += "\n  filled " + std::to_string(filled) + " voxels the mask encloses (holes) (--fill-holes)";
+    } else if (const int64_t holes = fill_region_holes(out.region).filled_voxels; holes > 0) {
+      out.description += "\n  note: the mask encloses " + std::to_string(holes) +
                          " voxels that are not in it (holes); they count as wall inside the lumen: --fill-holes "
                          "adds them to the region";
     }

@@ -31,8 +31,8 @@ namespace {
 // 1 / (|n.e_x| + |n.e_y| + |n.e_z|) for the wall's unit normal n near region voxel r, e_a the grid's
 // axes: a plane with normal n crosses |n.e_a| of its area as faces of axis a, so its faces add
 // up to (|n.e_x| + |n.e_y| + |n.e_z|) times its area (4/pi on a cylinder, up to sqrt 3). The
-// normal is the DFB gradient a voxel inside the wall, where the exact distance is smooth; 1
-// where it is not known (a structure too thin for it).
+// normal is the DFB gradient 1.5 (largest) voxels inside the wall, where the exact distance is
+// smooth, by differences 0.75 voxel either side; 1 where it is not known (a structure too thin).
 double staircase_weight(const Region& region, std::span<const float> dfb_mm, int64_t r, const Vec3& inward,
                         const Vec3 (&axis)[3], double step_mm) {
   const Geometry& g = region.box_geometry();

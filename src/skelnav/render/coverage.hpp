@@ -45,7 +45,7 @@ struct WallSurface {
 /// Without dfb_mm a face's area is the voxel face's, so the wall's area comes out as the
 /// staircase's: 4/pi too large on a cylinder, up to sqrt 3 on a plane oblique to every axis.
 /// With the region's DFB, each face's area is corrected by the wall's normal there (from the DFB
-/// gradient a voxel inside): exact on planes at any angle. InputError for a DFB of another size.
+/// gradient 1.5 voxels inside): exact on planes at any angle. InputError for a DFB of another size.
 WallSurface extract_wall_surface(const Region& region, std::span<const float> dfb_mm = {});
 
 struct CoverageOptions {
