@@ -91,6 +91,24 @@ Payload payload_of(const unsigned char* header, size_t bytes_read) {
                    "); the file is incomplete: copy or export it again");
 }
 
+// The first bytes of a file (decompressed when gzip), with the single-file NIfTI version they
+// show (0: none) and whether its byte order is swapped.
+struct HeaderBytes {
+  std::array<unsigned char, static_cast<size_t>(kNifti2HeaderBytes)> bytes{};
+  int version = 0;
+  bool swap = false;
+};
+
+HeaderBytes read_header_bytes(const fs::path& path) {
+  HeaderBytes h;
+  gzFile file = gzopen(path.c_str(), "rb");  // reads uncompressed files as they are
+  if (file == nullptr) return h;
+  const int got = gzread(file, h.bytes.data(), static_cast<unsigned>(h.bytes.size()));
+  gzclose_r(file);
+  h.version = single_file_version(h.bytes.data(), got > 0 ? static_cast<size_t>(got) : 0, h.swap);
+  return h;
+}
+
 }  // namespace
 
 void check_nifti_payload(const fs::path& path) {
@@ -122,29 +140,26 @@ void check_nifti_payload(const fs::path& path) {
 
 NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
   NiftiHeaderFixes fixes;
-  gzFile file = gzopen(path.c_str(), "rb");
-  if (file == nullptr) return fixes;
-  std::array<unsigned char, static_cast<size_t>(kNifti2HeaderBytes)> header{};
-  const int got = gzread(file, header.data(), static_cast<unsigned>(header.size()));
-  gzclose_r(file);
-  bool swap = false;
-  const int version = single_file_version(header.data(), got > 0 ? static_cast<size_t>(got) : 0, swap);
+  const HeaderBytes h = read_header_bytes(path);
+  const unsigned char* header = h.bytes.data();
+  const bool swap = h.swap;
+  const int version = h.version;
   double slope = 1, inter = 0;
   int units = 0;
   if (version == 1) {
-    slope = field<float>(header.data(), 112, swap);
-    inter = field<float>(header.data(), 116, swap);
+    slope = field<float>(header, 112, swap);
+    inter = field<float>(header, 116, swap);
     units = header[123] & 0x07;
     for (int a = 0; a < 3; ++a) {
-      const float d = field<float>(header.data(), 80 + 4 * static_cast<size_t>(a), swap);
+      const float d = field<float>(header, 80 + 4 * static_cast<size_t>(a), swap);
       fixes.pixdim_missing[a] = !(d != 0) || std::isnan(d);
     }
   } else if (version == 2) {
-    slope = field<double>(header.data(), 176, swap);
-    inter = field<double>(header.data(), 184, swap);
-    units = field<int32_t>(header.data(), 500, swap) & 0x07;
+    slope = field<double>(header, 176, swap);
+    inter = field<double>(header, 184, swap);
+    units = field<int32_t>(header, 500, swap) & 0x07;
     for (int a = 0; a < 3; ++a) {
-      const double d = field<double>(header.data(), 112 + 8 * static_cast<size_t>(a), swap);
+      const double d = field<double>(header, 112 + 8 * static_cast<size_t>(a), swap);
       fixes.pixdim_missing[a] = !(d != 0) || std::isnan(d);
     }
   } else {
@@ -158,27 +173,24 @@ NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
 }
 
 std::string nifti_sform_problem(const fs::path& path) {
-  gzFile file = gzopen(path.c_str(), "rb");
-  if (file == nullptr) return "";
-  std::array<unsigned char, static_cast<size_t>(kNifti2HeaderBytes)> header{};
-  const int got = gzread(file, header.data(), static_cast<unsigned>(header.size()));
-  gzclose_r(file);
-  bool swap = false;
-  const int version = single_file_version(header.data(), got > 0 ? static_cast<size_t>(got) : 0, swap);
+  const HeaderBytes h = read_header_bytes(path);
+  const unsigned char* header = h.bytes.data();
+  const bool swap = h.swap;
+  const int version = h.version;
   int qform_code = 0, sform_code = 0;
   double srow[3][3] = {}, pixdim[3] = {};
   if (version == 1) {
-    qform_code = field<int16_t>(header.data(), 252, swap);
-    sform_code = field<int16_t>(header.data(), 254, swap);
+    qform_code = field<int16_t>(header, 252, swap);
+    sform_code = field<int16_t>(header, 254, swap);
     for (size_t r = 0; r < 3; ++r)
-      for (size_t c = 0; c < 3; ++c) srow[r][c] = field<float>(header.data(), 280 + 16 * r + 4 * c, swap);
-    for (size_t a = 0; a < 3; ++a) pixdim[a] = field<float>(header.data(), 80 + 4 * a, swap);
+      for (size_t c = 0; c < 3; ++c) srow[r][c] = field<float>(header, 280 + 16 * r + 4 * c, swap);
+    for (size_t a = 0; a < 3; ++a) pixdim[a] = field<float>(header, 80 + 4 * a, swap);
   } else if (version == 2) {
-    qform_code = field<int32_t>(header.data(), 344, swap);
-    sform_code = field<int32_t>(header.data(), 348, swap);
+    qform_code = field<int32_t>(header, 344, swap);
+    sform_code = field<int32_t>(header, 348, swap);
     for (size_t r = 0; r < 3; ++r)
-      for (size_t c = 0; c < 3; ++c) srow[r][c] = field<double>(header.data(), 400 + 32 * r + 8 * c, swap);
-    for (size_t a = 0; a < 3; ++a) pixdim[a] = field<double>(header.data(), 112 + 8 * a, swap);
+      for (size_t c = 0; c < 3; ++c) srow[r][c] = field<double>(header, 400 + 32 * r + 8 * c, swap);
+    for (size_t a = 0; a < 3; ++a) pixdim[a] = field<double>(header, 112 + 8 * a, swap);
   }
   if (version == 0 || qform_code != 0 || sform_code <= 0) return "";
   // Column c of the sform's 3x3 part is index axis c in mm.
