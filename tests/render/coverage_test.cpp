@@ -43,8 +43,7 @@ TEST(Coverage, WallFacesOfATubeHaveTheRightArea) {
 TEST(Coverage, WallAreaIsCorrectedForTheStaircaseWithTheDfb) {
   // A tube of radius 12 mm along x on 1 mm voxels (x = 2..97: 96 mm) with flat caps: its
   // voxel faces add up to about 4/pi of its lateral area; corrected by the DFB's normals
-  // they come within a few per cent. (A tube at 45 degrees: +54% as faces, +6% corrected,
-  // measured with `skelnav coverage` on generated scans.)
+  // they come within a few per cent.
   const auto s = test::make_tube_scene(100, 28, {1, 1, 1}, 12.0, 2);
   const double pi = 3.14159265358979323846;
   const double analytic = 2 * pi * 12.0 * 96.0 + 2 * pi * 12.0 * 12.0;
