@@ -360,7 +360,8 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
         const uint64_t word = space_->transparent_cells[static_cast<size_t>(space_->brick_of(i, j, kk))];
         if (word == ~uint64_t{0}) {
           // The whole 4 x 4 x 4 brick is transparent (e.g. lung air outside an airway): the ray
-          // stays in it (a box) until it first crosses a face; jump to two steps short of that.
+          // stays in it (a box) until it first crosses a face, so every position at least a step
+          // short of that crossing is skipped (a step is thousands of times the rounding of t).
           const float face_x = static_cast<float>(bx + (i & ~int64_t{3})) + (dx > 0 ? 4.0f : 0.0f);
           const float face_y = static_cast<float>(by + (j & ~int64_t{3})) + (dy > 0 ? 4.0f : 0.0f);
           const float face_z = static_cast<float>(bz + (kk & ~int64_t{3})) + (dz > 0 ? 4.0f : 0.0f);
@@ -369,7 +370,7 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
           if (dy != 0) exit_t = std::min(exit_t, t + (face_y - py) / dy);
           if (dz != 0) exit_t = std::min(exit_t, t + (face_z - pz) / dz);
           const int64_t k_exit = static_cast<int64_t>((exit_t - phase) / step) - 1;
-          const int64_t n = std::max<int64_t>(1, k_exit - k);
+          const int64_t n = std::max<int64_t>(1, k_exit - k + 1);
           k += n;
           skipped += n;
           continue;

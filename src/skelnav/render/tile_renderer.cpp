@@ -262,7 +262,7 @@ void TileRenderer::fill_bilinear(const Cell& c, int size) {
   // Bilinear from the corners in integer weights (u, v in 1/size steps; size * size is a power
   // of two, so the rounding division is a shift), depth through its inverse; traced pixels stay.
   const int sum = size * size, shift = std::countr_zero(static_cast<unsigned>(sum));
-  const float inverse_sum = 1.0f / static_cast<float>(sum);
+  const float inverse_size = 1.0f / static_cast<float>(size), inverse_sum = 1.0f / static_cast<float>(sum);
   const float inverse[4] = {1 / k[0]->depth_mm, 1 / k[1]->depth_mm, 1 / k[2]->depth_mm, 1 / k[3]->depth_mm};
   // (Copied: the pixels written below are bytes, which may alias the corners for the compiler.)
   int rgb[4][3];
@@ -271,23 +271,24 @@ void TileRenderer::fill_bilinear(const Cell& c, int size) {
   const int x0 = c.x0, y0 = c.y0;
   for (int v = 0; v <= size; ++v) {
     // Along a row the colour numerators grow by the same amount per pixel:
-    // w00 c0 + w10 c1 + w01 c2 + w11 c3 = size ((size - v) c0 + v c2) + u ((size - v)(c1 - c0) + v (c3 - c2)).
+    // w00 c0 + w10 c1 + w01 c2 + w11 c3 = size ((size - v) c0 + v c2) + u ((size - v)(c1 - c0) + v (c3 - c2)),
+    // and so does the inverse depth (the same weights over size * size).
     int numerator[3], per_pixel[3];
     for (int ch = 0; ch < 3; ++ch) {
       numerator[ch] = size * ((size - v) * rgb[0][ch] + v * rgb[2][ch]) + sum / 2;
       per_pixel[ch] = (size - v) * (rgb[1][ch] - rgb[0][ch]) + v * (rgb[3][ch] - rgb[2][ch]);
     }
+    const float left = static_cast<float>(size - v) * inverse[0] + static_cast<float>(v) * inverse[2];
+    const float right = static_cast<float>(size - v) * inverse[1] + static_cast<float>(v) * inverse[3];
+    const float inverse_left = left * inverse_size, inverse_per_pixel = (right - left) * inverse_sum;
     TilePixel* row = &at(x0, y0 + v);
     State* row_state = &state(x0, y0 + v);
     for (int u = 0; u <= size; ++u) {
       if (row_state[u] != State::traced) {
         TilePixel& p = row[u];
         for (int ch = 0; ch < 3; ++ch) p.rgb[ch] = static_cast<uint8_t>(numerator[ch] >> shift);
-        const int w00 = (size - u) * (size - v), w10 = u * (size - v), w01 = (size - u) * v, w11 = u * v;
-        const float inverse_depth = (static_cast<float>(w00) * inverse[0] + static_cast<float>(w10) * inverse[1] +
-                                     static_cast<float>(w01) * inverse[2] + static_cast<float>(w11) * inverse[3]) *
-                                    inverse_sum;
-        p.depth_mm = finite ? 1 / inverse_depth : std::numeric_limits<float>::infinity();
+        p.depth_mm = finite ? 1 / (inverse_left + static_cast<float>(u) * inverse_per_pixel)
+                            : std::numeric_limits<float>::infinity();
         row_state[u] = State::filled_cell;
       }
       for (int ch = 0; ch < 3; ++ch) numerator[ch] += per_pixel[ch];
