@@ -22,6 +22,7 @@
 #include "skelnav/io/skeleton_exports.hpp"
 #include "skelnav/io/skeleton_json.hpp"
 #include "skelnav/render/skeleton_preview.hpp"
+#include "skelnav/skeleton/path_length.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 #include "subcommands.hpp"
 
@@ -171,7 +172,10 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
                           region.scan_geometry().spacing_mm.y * region.scan_geometry().spacing_mm.z / 1000.0)
     << " ml), box " << region.box_dims()[0] << "x" << region.box_dims()[1] << "x" << region.box_dims()[2] << "\n";
   s << "  source S " << ijk_text(skeleton.source_ijk) << ", end E " << ijk_text(skeleton.end_ijk) << "\n";
-  s << "  centerline: " << main.ijk.size() << " voxels, " << format("%.1f", main.length_mm()) << " mm, DFS at E "
+  // The length of the curve the voxels follow; the DFS (the paper's, as every file stores it) and
+  // the sum of the voxel steps count the staircase too (path_length.hpp).
+  s << "  centerline: " << main.ijk.size() << " voxels, " << format("%.1f", smoothed_length_mm(main)) << " mm long ("
+    << format("%.1f", main.length_mm()) << " mm along the voxel steps), DFS at E "
     << format("%.1f", main.dfs_mm.front()) << " mm, radius " << format("%.2f", *std::min_element(main.radius_mm.begin(), main.radius_mm.end()))
     << ".." << format("%.2f", *std::max_element(main.radius_mm.begin(), main.radius_mm.end())) << " mm\n";
   s << "  branches:";

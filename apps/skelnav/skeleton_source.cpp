@@ -4,6 +4,7 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/skeleton/path_length.hpp"
 
 namespace skelnav::cli {
 
@@ -39,7 +40,7 @@ Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& o, const Region& 
                   side == SourceSide::kFarthest      ? "end of a farthest-point search"
                   : side == SourceSide::kLowestSlice ? "centre of the region's most inferior slice"
                                                      : "centre of the region's most superior slice",
-                  skeleton.paths.empty() ? 0.0 : skeleton.centerline().length_mm());
+                  skeleton.paths.empty() ? 0.0 : smoothed_length_mm(skeleton.centerline()));
     say(common, line);
     return skeleton;
   }

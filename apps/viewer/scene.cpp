@@ -6,6 +6,7 @@
 #include "skelnav/core/error.hpp"
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/skeleton/path_length.hpp"
 
 namespace skelnav::viewer {
 
@@ -52,7 +53,7 @@ Scene load_scene(const SceneOptions& options, const RunContext& ctx) {
   std::ostringstream d;
   d << loaded.description << (loaded.description.empty() || loaded.description.back() == '\n' ? "" : "\n");
   d << "skeleton: " << scene.skeleton.paths.size() << " paths, centerline "
-    << static_cast<int>(scene.skeleton.centerline().length_mm() + 0.5) << " mm";
+    << static_cast<int>(smoothed_length_mm(scene.skeleton.centerline()) + 0.5) << " mm long";
   scene.description = d.str();
   return scene;
 }

@@ -2,7 +2,7 @@
 // by arc length, pulled back wherever smoothing would bring it nearer the wall.
 //
 //   Polyline            cumulative arc length + linear interpolation
-//   smooth_gaussian     Gaussian in arc length, window shrunk symmetrically at the ends
+//   smooth_gaussian     (smooth_polyline.hpp) Gaussian in arc length, ends held
 //   pull_back           bisection toward the voxel path until the DFB is no smaller
 //   make_flight_path    the pipeline; FlightPath's accessors
 
@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "skelnav/core/region_field.hpp"
+#include "skelnav/skeleton/smooth_polyline.hpp"
 
 namespace skelnav {
 namespace {
@@ -43,30 +44,6 @@ T interpolate(const std::vector<T>& values, double parameter) {
   if (lo + 1 >= values.size()) return values.back();
   const double t = parameter - static_cast<double>(lo);
   return values[lo] * (1 - t) + values[lo + 1] * t;
-}
-
-std::vector<Vec3> smooth_gaussian(const std::vector<Vec3>& samples, double step_mm, double sigma_mm) {
-  const int64_t n = static_cast<int64_t>(samples.size());
-  const int64_t half = static_cast<int64_t>(std::ceil(3 * sigma_mm / step_mm));
-  std::vector<double> weight(static_cast<size_t>(half + 1));
-  for (int64_t d = 0; d <= half; ++d) {
-    const double x = static_cast<double>(d) * step_mm / sigma_mm;
-    weight[static_cast<size_t>(d)] = std::exp(-0.5 * x * x);
-  }
-  std::vector<Vec3> out(samples.size());
-  for (int64_t m = 0; m < n; ++m) {
-    // Symmetric window: the ends stay where they are and are not pulled inward.
-    const int64_t w = std::min({half, m, n - 1 - m});
-    Vec3 acc = samples[static_cast<size_t>(m)] * weight[0];
-    double total = weight[0];
-    for (int64_t d = 1; d <= w; ++d) {
-      const double wd = weight[static_cast<size_t>(d)];
-      acc += (samples[static_cast<size_t>(m - d)] + samples[static_cast<size_t>(m + d)]) * wd;
-      total += 2 * wd;
-    }
-    out[static_cast<size_t>(m)] = acc / total;
-  }
-  return out;
 }
 
 // Value at arc length s of samples at cumulative arc lengths `arc` (clamped, linear).
