@@ -3,20 +3,13 @@
 
 #include <cassert>
 #include <limits>
-#include <queue>
 
 #include "skelnav/core/neighbourhood.hpp"
+#include "skelnav/skeleton/radix_heap.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 
 namespace skelnav {
 namespace {
-
-struct HeapEntry {
-  double cost;
-  int32_t voxel;
-  // std::priority_queue pops the largest: invert so the smallest (cost, index) comes first.
-  bool operator<(const HeapEntry& o) const { return cost != o.cost ? cost > o.cost : voxel > o.voxel; }
-};
 
 McsTree empty_tree(int64_t n, int64_t source) {
   McsTree tree;
@@ -34,16 +27,12 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
                           const RunContext& ctx) {
   const auto nbrs = neighbours26(region.box_geometry());
   const int64_t n = region.size();
-  std::vector<HeapEntry> storage;
-  storage.reserve(1024);
-  std::priority_queue<HeapEntry> heap(std::less<HeapEntry>{}, std::move(storage));
+  detail::RadixHeap heap;
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
-  heap.push({1.0 / dfb_mm[static_cast<size_t>(tree.source)], static_cast<int32_t>(tree.source)});
+  heap.push(1.0 / dfb_mm[static_cast<size_t>(tree.source)], static_cast<int32_t>(tree.source));
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   while (!heap.empty()) {
-    const HeapEntry top = heap.top();
-    heap.pop();
-    const int32_t c = top.voxel;
+    const auto [cost_c, c] = heap.pop();
     tree.order.push_back(c);
     if (static_cast<int64_t>(tree.order.size()) % report_every == 0)
       ctx.report("minimum-cost tree", static_cast<double>(tree.order.size()) / static_cast<double>(n));
@@ -54,7 +43,7 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
       if (b < 0 || b == tree.source || tree.parent[static_cast<size_t>(b)] >= 0) continue;
       tree.parent[static_cast<size_t>(b)] = c;
       tree.dfs_mm[static_cast<size_t>(b)] = dfs_c + static_cast<float>(nb.length_mm);
-      heap.push({top.cost + 1.0 / dfb_mm[static_cast<size_t>(b)], static_cast<int32_t>(b)});
+      heap.push(cost_c + 1.0 / dfb_mm[static_cast<size_t>(b)], static_cast<int32_t>(b));
     }
   }
 }
@@ -66,15 +55,13 @@ void dijkstra_length_over_dfb(const Region& region, std::span<const float> dfb_m
   const int64_t n = region.size();
   std::vector<double> cost(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
   std::vector<uint8_t> settled(static_cast<size_t>(n), 0);
-  std::priority_queue<HeapEntry> heap;
+  detail::RadixHeap heap;
   cost[static_cast<size_t>(tree.source)] = 0;
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
-  heap.push({0.0, static_cast<int32_t>(tree.source)});
+  heap.push(0.0, static_cast<int32_t>(tree.source));
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   while (!heap.empty()) {
-    const HeapEntry top = heap.top();
-    heap.pop();
-    const int32_t c = top.voxel;
+    const auto [cost_c, c] = heap.pop();
     if (settled[static_cast<size_t>(c)]) continue;
     settled[static_cast<size_t>(c)] = 1;
     tree.order.push_back(c);
@@ -84,13 +71,13 @@ void dijkstra_length_over_dfb(const Region& region, std::span<const float> dfb_m
     for (const Neighbour& nb : nbrs) {
       const int64_t b = region.region_index(box_c + nb.offset);
       if (b < 0 || settled[static_cast<size_t>(b)]) continue;
-      const double candidate = top.cost + nb.length_mm / dfb_mm[static_cast<size_t>(b)];
+      const double candidate = cost_c + nb.length_mm / dfb_mm[static_cast<size_t>(b)];
       // Equal costs keep the earlier parent: the one that left the heap first.
       if (candidate < cost[static_cast<size_t>(b)]) {
         cost[static_cast<size_t>(b)] = candidate;
         tree.parent[static_cast<size_t>(b)] = c;
         tree.dfs_mm[static_cast<size_t>(b)] = tree.dfs_mm[static_cast<size_t>(c)] + static_cast<float>(nb.length_mm);
-        heap.push({candidate, static_cast<int32_t>(b)});
+        heap.push(candidate, static_cast<int32_t>(b));
       }
     }
   }

@@ -1,0 +1,80 @@
+#pragma once
+// The priority queue of the minimum-cost tree's Dijkstra (mcs_tree.cpp): a radix heap
+// (Ahuja, Mehlhorn, Orlin and Tarjan, 1990) over the bit patterns of the costs.
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cassert>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace skelnav::detail {
+
+/// Pops (cost, voxel) pairs in increasing order of cost, then of voxel: the order of a binary
+/// heap ordered so, so the tree does not depend on which of the two holds the queue. Monotone:
+/// a pushed cost must not be below the last popped one (Dijkstra's, whose edge costs are not
+/// negative). Costs are finite and not negative: their bit patterns, as unsigned integers,
+/// are ordered as they are. An entry moves to a lower bucket at most 64 times, in practice a
+/// few: O(1) amortised a push, O(64) a pop at worst; memory: 12 bytes an entry.
+class RadixHeap {
+ public:
+  bool empty() const { return size_ == 0; }
+
+  void push(double cost, int32_t voxel) {
+    const uint64_t key = std::bit_cast<uint64_t>(cost);
+    assert(cost >= 0 && key >= last_);
+    const int b = bucket_of(key);
+    if (b == 0) {
+      // Equal to the last cost popped (ties are rare): kept in descending voxel order.
+      auto& ties = buckets_[0];
+      const Entry e{key, voxel};
+      ties.insert(std::upper_bound(ties.begin(), ties.end(), e, [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; }), e);
+    } else {
+      buckets_[static_cast<size_t>(b)].push_back({key, voxel});
+    }
+    ++size_;
+  }
+
+  /// The smallest (cost, voxel). Not empty().
+  std::pair<double, int32_t> pop() {
+    assert(size_ > 0);
+    auto& ties = buckets_[0];
+    if (ties.empty()) {
+      // The first non-empty bucket holds the smallest cost: it becomes the last one, and the
+      // bucket's entries, all within its bit range, spread over the buckets below.
+      size_t b = 1;
+      while (buckets_[b].empty()) ++b;
+      auto& from = buckets_[b];
+      uint64_t smallest = from.front().key;
+      for (const Entry& e : from) smallest = std::min(smallest, e.key);
+      last_ = smallest;
+      for (const Entry& e : from) {
+        const int to = bucket_of(e.key);
+        assert(static_cast<size_t>(to) < b);  // the new last agrees with them above bit b - 1
+        buckets_[static_cast<size_t>(to)].push_back(e);
+      }
+      from.clear();
+      std::sort(ties.begin(), ties.end(), [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; });
+    }
+    const Entry e = ties.back();
+    ties.pop_back();
+    --size_;
+    return {std::bit_cast<double>(e.key), e.voxel};
+  }
+
+ private:
+  struct Entry {
+    uint64_t key;
+    int32_t voxel;
+  };
+  // 0: equal to the last popped; b >= 1: the highest bit in which it differs is bit b - 1.
+  int bucket_of(uint64_t key) const { return key == last_ ? 0 : 64 - std::countl_zero(key ^ last_); }
+
+  std::array<std::vector<Entry>, 65> buckets_;
+  uint64_t last_ = 0;
+  size_t size_ = 0;
+};
+
+}  // namespace skelnav::detail
