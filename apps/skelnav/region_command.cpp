@@ -43,7 +43,7 @@ void run_region(const RegionCommandOptions& o) {
   }
   check_outputs({o.output_mask, o.json_report}, o.common);
   const RunContext ctx = make_run_context(o.common);
-  const LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
+  const LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx, ScanNeed::grid_only);
   say(o.common, loaded.description);
   int64_t total = loaded.region.size();
   for (const Region& r : loaded.more_regions) total += r.size();

@@ -320,7 +320,8 @@ void require_one_component(const RegionOptions& o, const std::string& command) {
                    "`--mask components.nrrd --label N`");
 }
 
-LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o, const RunContext& ctx) {
+LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o, const RunContext& ctx,
+                                ScanNeed need) {
   const bool mask_mode = !o.mask_path.empty();
   const bool threshold_mode = !o.threshold.empty();
   const int modes = int(mask_mode) + int(threshold_mode) + int(o.auto_lumen);
@@ -368,8 +369,17 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   }
 
   LoadedScan out;
-  ScanAndNotes read = read_scan_and_notes(input, {.series_uid = o.series_uid}, ctx);
-  out.scan = std::move(read.scan);
+  std::vector<std::string> read_notes;
+  const bool grid_only = mask_mode && need == ScanNeed::grid_only;
+  if (grid_only) {
+    GeometryAndNotes header = read_scan_geometry(input, {.series_uid = o.series_uid});
+    out.scan.geometry = header.geometry;
+    read_notes = std::move(header.notes);
+  } else {
+    ScanAndNotes read = read_scan_and_notes(input, {.series_uid = o.series_uid}, ctx);
+    out.scan = std::move(read.scan);
+    read_notes = std::move(read.notes);
+  }
   const std::string finite_note = make_voxels_finite(out.scan);
   ctx.report("segmenting", 0.0);
 
@@ -390,8 +400,8 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
       ScalarVolume mask_copy;
       const bool same_file = std::filesystem::exists(o.mask_path) && std::filesystem::exists(input) &&
                              std::filesystem::equivalent(o.mask_path, input);
-      if (!same_file) mask_copy = read_scan(o.mask_path);
-      const ScalarVolume& mask = same_file ? out.scan : mask_copy;
+      if (!same_file || grid_only) mask_copy = read_scan(o.mask_path);
+      const ScalarVolume& mask = same_file && !grid_only ? out.scan : mask_copy;
       require_scan_grid(mask.geometry, out.scan.geometry, o.mask_path, input);
       s = region_from_mask(mask, mo);
       mask_values = distinct_nonzero_values(mask);
@@ -456,7 +466,7 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
     }
   }
   out.description += border_faces_note(out.region);
-  for (const std::string& note : read.notes) out.description += "\n  " + note;
+  for (const std::string& note : read_notes) out.description += "\n  " + note;
   if (!finite_note.empty()) out.description += "\n  " + finite_note;
   ctx.report("segmenting", 1.0);
   return out;

@@ -47,8 +47,12 @@ void add_region_options(CLI::App& sub, RegionOptions& options);
 /// how its region was made.
 std::string region_options_json(const RegionOptions& options);
 
+/// What a command needs of INPUT: its intensities (to segment, render), or only its grid when
+/// a --mask gives the region (skeleton, region: reading a large scan's voxels costs seconds).
+enum class ScanNeed { intensities, grid_only };
+
 struct LoadedScan {
-  ScalarVolume scan;        // the intensities (HU)
+  ScalarVolume scan;        // the intensities (HU); no voxels, the geometry only, for ScanNeed::grid_only with --mask
   Region region;            // the navigable region (the largest selected component); never empty
   std::string description;  // how the region was chosen and its size, one line per component
 
@@ -63,6 +67,7 @@ struct LoadedScan {
 void require_one_component(const RegionOptions& options, const std::string& command);
 
 /// Reads INPUT and builds the region; throws InputError with an actionable message.
-LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& options, const RunContext& ctx);
+LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& options, const RunContext& ctx,
+                                ScanNeed need = ScanNeed::intensities);
 
 }  // namespace skelnav::cli

@@ -226,7 +226,7 @@ void run_skeleton(const SkeletonCommandOptions& o) {
 
   const RunContext ctx = make_run_context(o.common);
   const auto t0 = Clock::now();
-  LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
+  LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx, ScanNeed::grid_only);
   const double read_s = seconds_since(t0);
   say(o.common, loaded.description);
   const bool voxel_given = !(o.source_ijk + o.source_mm + o.end_ijk + o.end_mm).empty();

@@ -213,6 +213,27 @@ TEST(SkeletonCommand, TreePhantomHasNoBranchesSideBySide) {
   EXPECT_EQ(s.paths.size(), 4u) << "the centerline and the truth's 3 branches";
 }
 
+// With --mask the region comes from the mask: of INPUT only the grid is read (its header), so
+// a scan whose voxel data is cut short gives the same skeleton, while a threshold, which needs
+// its values, refuses it.
+TEST(SkeletonCommand, AMaskNeedsOnlyTheScansGrid) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  ScalarVolume scan = read_scan(mask);
+  for (float& v : scan.voxels) v = v > 0 ? -1000.0f : 40.0f;
+  write_volume(scan, dir / "ct.nrrd", {.compress = false});
+  const auto whole = testing::run_cli("skeleton " + q(dir / "ct.nrrd") + " --mask " + q(mask) + " -o " + q(dir / "a.skel.json"));
+  ASSERT_EQ(whole.exit_status, 0) << whole.output;
+  fs::resize_file(dir / "ct.nrrd", fs::file_size(dir / "ct.nrrd") - 4000);  // a cut-off copy
+  const auto cut = testing::run_cli("skeleton " + q(dir / "ct.nrrd") + " --mask " + q(mask) + " -o " + q(dir / "b.skel.json"));
+  ASSERT_EQ(cut.exit_status, 0) << cut.output;
+  EXPECT_EQ(slurp(dir / "a.skel.json"), slurp(dir / "b.skel.json"));
+  const auto threshold = testing::run_cli("skeleton " + q(dir / "ct.nrrd") + " --threshold=-1100:-900 --seed 10,10,12 -o " +
+                                          q(dir / "c.skel.json"));
+  EXPECT_EQ(threshold.exit_status, 2) << threshold.output;
+  EXPECT_FALSE(fs::exists(dir / "c.skel.json"));
+}
+
 TEST(SkeletonCommand, ExistingOutputIsKeptUnlessForced) {
   const fs::path dir = testing::scratch_dir();
   const fs::path mask = write_u_tube(dir);

@@ -593,6 +593,12 @@ ScanAndNotes read_scan_and_notes(const fs::path& path, const ReadOptions& option
   return out;
 }
 
+GeometryAndNotes read_scan_geometry(const fs::path& path, const ReadOptions& options) {
+  ImageInfo info = read_image_info(path, options);
+  require_scalar_3d(info);
+  return {info.geometry, std::move(info.notes)};
+}
+
 bool stores_integers(const ImageInfo& info) {
   return info.component_type.rfind("int", 0) == 0 || info.component_type.rfind("uint", 0) == 0;
 }

@@ -47,6 +47,16 @@ struct ScanAndNotes {
 ScanAndNotes read_scan_and_notes(const std::filesystem::path& path, const ReadOptions& options = {},
                                  const RunContext& ctx = {});
 
+/// What read_scan_and_notes would give of `path` but its voxels: the geometry and the notes,
+/// from the header(s) only (a command that takes the region from a mask needs the scan's grid,
+/// not its values). Throws InputError as read_scan does for what a header shows; truncated
+/// voxel data, which is not read, is not noticed. Cost: read_image_info's.
+struct GeometryAndNotes {
+  Geometry geometry;
+  std::vector<std::string> notes;
+};
+GeometryAndNotes read_scan_geometry(const std::filesystem::path& path, const ReadOptions& options = {});
+
 /// Reads an integer mask or label image with its values exact as int64 (read_scan's floats
 /// merge labels above 2^24: 16777216 and 16777217 read alike). Cost: 8 bytes per voxel.
 /// Throws InputError as read_scan does, and for a file that stores floats (see stores_integers).
