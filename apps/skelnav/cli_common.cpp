@@ -129,8 +129,20 @@ RunContext make_run_context(const CommonOptions& options) {
   return ctx;
 }
 
-void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options) {
+void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options,
+                   const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
+  // An output that is an input (also through a link or another spelling of its path): even
+  // with --force, writing it would destroy what the run reads.
+  for (const std::string& p : paths) {
+    if (p.empty() || !fs::exists(p)) continue;
+    for (const std::string& in : inputs) {
+      std::error_code ec;
+      if (!in.empty() && fs::exists(in) && fs::equivalent(p, in, ec) && !ec)
+        throw InputError("output " + p + " is also an input of this run (" + in +
+                         "); writing it would destroy it: give the output another name");
+    }
+  }
   // Two outputs of one run with the same name: the later would silently replace the earlier.
   std::vector<fs::path> seen;
   for (const std::string& p : paths) {

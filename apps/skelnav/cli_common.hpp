@@ -51,10 +51,12 @@ bool stop_requested();
 /// Threads from the options; progress drawn on stderr when it is a terminal and not --quiet.
 RunContext make_run_context(const CommonOptions& options);
 
-/// Throws InputError when an output exists (without --force), its folder does not, or two
-/// outputs name the same file.
-/// Empty paths are skipped. Call before any work, so bad outputs fail fast.
-void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options);
+/// Throws InputError when an output exists (without --force), its folder does not, two
+/// outputs name the same file, or an output is one of the run's `inputs` (the scan, mask,
+/// skeleton, pose, script or transfer-function file: --force does not let a run overwrite
+/// what it reads). Empty paths are skipped. Call before any work, so bad outputs fail fast.
+void check_outputs(const std::vector<std::string>& paths, const CommonOptions& options,
+                   const std::vector<std::string>& inputs = {});
 
 /// Throws InputError unless `path` (skipped when empty) ends in `extension` (".png", ".mrk.json";
 /// ".json" also takes "x.poses.json"): "OPTION PATH: WHAT; give a name ending in EXTENSION".

@@ -72,7 +72,7 @@ std::string missed_text(const CoverageSummary& s, double min_patch_mm2) {
 void run_coverage(const CoverageCommandOptions& o) {
   if (!o.output.empty() && full_extension(o.output) != ".json")
     throw InputError("-o " + o.output + ": the report is JSON; give a name ending in .json");
-  check_outputs({o.output}, o.common);
+  check_outputs({o.output}, o.common, {o.input, o.region.mask_path, o.skeleton.path});
   const FlyDirection direction = parse_fly_direction(o.direction);
   CameraParams params;
   params.fov_deg = o.fov_deg;

@@ -119,7 +119,7 @@ void run_flythrough(const FlythroughOptions& o) {
                      "--size or write PNG frames to a folder instead");
   fs::path frames_dir;
   if (want_mp4) {
-    check_outputs({o.output}, o.common);
+    check_outputs({o.output}, o.common, {o.input, o.region.mask_path, o.skeleton.path, o.transfer.file});
     if (ffmpeg.empty()) {
       frames_dir = fs::path(o.output).replace_extension("").string() + "_frames";
       std::fprintf(stderr, "skelnav: ffmpeg not found on PATH; writing PNG frames to %s instead\n",

@@ -65,7 +65,7 @@ void run_navigate(const NavigateOptions& o) {
                      (extension == ".skel.json" || extension == ".mrk.json"
                           ? " but not in " + extension + " (that is another file kind), e.g. poses.json"
                           : ""));
-  check_outputs({o.output}, o.common);
+  check_outputs({o.output}, o.common, {o.input, o.region.mask_path, o.skeleton, o.script});
 
   // Parameters first: bad options fail before any heavy work.
   CameraParams params;

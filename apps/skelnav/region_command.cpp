@@ -41,7 +41,7 @@ void run_region(const RegionCommandOptions& o) {
   if (!o.json_report.empty() && full_extension(o.json_report) != ".json") {
     throw InputError("--json " + o.json_report + ": the report is JSON; give a name ending in .json");
   }
-  check_outputs({o.output_mask, o.json_report}, o.common);
+  check_outputs({o.output_mask, o.json_report}, o.common, {o.input, o.region.mask_path});
   const RunContext ctx = make_run_context(o.common);
   const LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx, ScanNeed::grid_only);
   say(o.common, loaded.description);

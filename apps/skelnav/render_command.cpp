@@ -131,7 +131,7 @@ void run_render(const RenderCommandOptions& o) {
   if (full_extension(o.output) != ".png") throw InputError("-o " + o.output + ": frames are PNG; give a name ending in .png");
   if (!o.overview.empty() && full_extension(o.overview) != ".png")
     throw InputError("--overview " + o.overview + ": give a name ending in .png");
-  check_outputs({o.output, o.overview}, o.common);
+  check_outputs({o.output, o.overview}, o.common, {o.input, o.region.mask_path, o.skeleton.path, o.pose, o.transfer.file});
   const auto [width, height] = parse_size(o.size);
   RenderOptions options;
   options.width = width;

@@ -217,7 +217,7 @@ void run_skeleton(const SkeletonCommandOptions& o) {
   require_extension(o.csv, "--csv", ".csv", "it is written as CSV");
   require_extension(o.preview, "--preview", ".png", "the preview is a PNG image");
   const std::vector<std::string> outputs{o.output, o.vtk, o.swc, o.markups, o.csv, o.preview, o.save_dfb, o.save_dfs};
-  check_outputs(outputs, o.common);
+  check_outputs(outputs, o.common, {o.input, o.region.mask_path});
 
   if ((!o.source_ijk.empty() || !o.source_mm.empty()) && !o.source_side.empty())
     throw InputError("--source-side chooses the source when none is given, but --source" +
@@ -238,7 +238,7 @@ void run_skeleton(const SkeletonCommandOptions& o) {
   for (size_t n = 2; n <= 1 + loaded.more_regions.size(); ++n) {
     std::vector<std::string> more;
     for (const std::string& p : outputs) more.push_back(component_path(p, n));
-    check_outputs(more, o.common);
+    check_outputs(more, o.common, {o.input, o.region.mask_path});
   }
   skeletonize_component(o, loaded.region, 1, ctx, read_s);
   for (size_t n = 0; n < loaded.more_regions.size(); ++n) skeletonize_component(o, loaded.more_regions[n], n + 2, ctx, 0);

@@ -80,7 +80,9 @@ int main(int argc, char** argv) {
     cli::require_extension(o.screenshot_path, "--screenshot", ".png", "the screenshot is a PNG image");
     cli::require_extension(o.state_path, "--state-out", ".json", "the camera state is JSON");
     cli::require_extension(o.findings_out, "--findings-out", ".json", "the findings are JSON");
-    cli::check_outputs({o.screenshot_path, o.state_path, o.findings_out}, o.common);
+    // (--findings-out may update --findings in place: that is the point of the pair.)
+    cli::check_outputs({o.screenshot_path, o.state_path, o.findings_out}, o.common,
+                       {o.scene.input, o.scene.region.mask_path, o.scene.skeleton_path, o.script_path, transfer.file});
     return viewer::run_viewer(o);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

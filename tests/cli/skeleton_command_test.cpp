@@ -247,6 +247,35 @@ TEST(SkeletonCommand, ExistingOutputIsKeptUnlessForced) {
   EXPECT_NO_THROW(read_skeleton_json(dir / "mine.skel.json"));
 }
 
+TEST(SkeletonCommand, ForceNeverOverwritesAnInput) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  ScalarVolume scan = read_scan(mask);
+  for (float& v : scan.voxels) v = v > 0 ? -1000.0f : 40.0f;
+  write_volume(scan, dir / "ct.nrrd");
+  const std::string before_scan = slurp(dir / "ct.nrrd"), before_mask = slurp(mask);
+  const std::string run = "skeleton " + q(dir / "ct.nrrd") + " --mask " + q(mask) + " -q --force -o " + q(dir / "s.skel.json");
+  // The scan, the mask (also by another spelling of its path) and, for render, the skeleton read.
+  for (const std::string& clobber : {" --save-dfb " + q(dir / "ct.nrrd"), " --save-dfs " + q(dir / "." / "u.nrrd")}) {
+    const auto r = testing::run_cli(run + clobber);
+    EXPECT_EQ(r.exit_status, 2) << clobber;
+    EXPECT_NE(r.output.find("is also an input of this run"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(slurp(dir / "ct.nrrd"), before_scan);
+  EXPECT_EQ(slurp(mask), before_mask);
+  EXPECT_FALSE(fs::exists(dir / "s.skel.json"));
+  ASSERT_EQ(testing::run_cli(run).exit_status, 0);
+  // (A skeleton file is read by its content, so one named like the frame is a skeleton too.)
+  fs::copy_file(dir / "s.skel.json", dir / "frame.png");
+  const std::string skeleton = slurp(dir / "frame.png");
+  const auto render = testing::run_cli("render " + q(dir / "ct.nrrd") + " --mask " + q(mask) + " --skeleton " +
+                                       q(dir / "frame.png") + " --at-dfs 5 --size 32x32 --force -o " +
+                                       q(dir / "frame.png"));
+  EXPECT_EQ(render.exit_status, 2) << render.output;
+  EXPECT_NE(render.output.find("is also an input of this run"), std::string::npos) << render.output;
+  EXPECT_EQ(slurp(dir / "frame.png"), skeleton);
+}
+
 TEST(SkeletonCommand, NavigationCommandsRefuseASkeletonOfAnotherGrid) {
   const fs::path dir = testing::scratch_dir();
   const fs::path mask = write_u_tube(dir);
