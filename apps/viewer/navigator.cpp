@@ -81,8 +81,7 @@ Navigator make_navigator(const Scene& scene, const NavigatorSettings& settings, 
   const FlightPath& path = scene.path;
   if (settings.start_at_source && !path.points_mm.empty()) {
     // The path runs from E to S: start at its last sample, looking back along it.
-    Vec3 view = -path.tangent_at(path.length_mm());
-    if (norm(view) == 0) view = nav.camera.view;
+    const Vec3 view = view_along_path(path, path.length_mm(), -1.0, nav.params);
     nav.camera = camera_state_at(camera_world(scene), nav.params, path.points_mm.back(), view);
     nav.camera.direction = PathDirection::away_from_source;
   }

@@ -68,6 +68,27 @@ TEST(CameraModel, InitialStateIsOnThePathLookingTowardTheSource) {
   EXPECT_NEAR(distance(s.up, Vec3{0, -1, 0}), 0.0, 1e-9);
 }
 
+// A path that starts with a hook (an end on the rim of a flat cap: a few mm across it, then
+// along the tube) is entered looking at the point look_ahead_mm on, not along the hook.
+TEST(CameraModel, TheFirstViewLooksAlongThePathNotAcrossAHookAtItsEnd) {
+  FlightPath path;
+  for (int i = 0; i <= 10; ++i) path.points_mm.push_back({0, 5.0 - 0.5 * i, 0});   // 5 mm across
+  for (int i = 1; i <= 100; ++i) path.points_mm.push_back({0.5 * i, 0, 0});        // 50 mm along x
+  path.arc_mm.push_back(0);
+  for (size_t i = 1; i < path.points_mm.size(); ++i)
+    path.arc_mm.push_back(path.arc_mm.back() + distance(path.points_mm[i - 1], path.points_mm[i]));
+  CameraParams p;
+  const Vec3 view = view_along_path(path, 0, +1, p);
+  EXPECT_NEAR(norm(view), 1.0, 1e-12);
+  EXPECT_NEAR(angle_deg(view, Vec3{10, -5, 0}), 0.0, 1e-6);  // toward (10, 0, 0), 15 mm along
+  EXPECT_GT(angle_deg(path.tangent_at(0), Vec3{1, 0, 0}), 80.0);  // what the local direction was
+  // From the other end, back along the path.
+  EXPECT_NEAR(angle_deg(view_along_path(path, path.length_mm(), -1, p), Vec3{-1, 0, 0}), 0.0, 1e-6);
+  // A path shorter than the look-ahead: toward its far end.
+  p.look_ahead_mm = 1000;
+  EXPECT_NEAR(angle_deg(view_along_path(path, 0, +1, p), Vec3{50, -5, 0}), 0.0, 1e-6);
+}
+
 TEST(CameraModel, HeldForwardReachesTheMaximumSpeedAndStopsAfterRelease) {
   auto w = camtest::make_tube_world({camtest::straight_axis({0, 0, 0}, {200, 0, 0})}, 6.0, {2, 2, 2});
   const CameraWorld world = w->world();

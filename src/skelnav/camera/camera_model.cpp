@@ -633,13 +633,20 @@ CameraState camera_state_at(const CameraWorld& world, const CameraParams& params
   return s;
 }
 
+Vec3 view_along_path(const FlightPath& path, double arc_mm, double sign, const CameraParams& params) {
+  const Vec3 from = path.point_at(arc_mm);
+  const Vec3 ahead = path.point_at(std::clamp(arc_mm + sign * params.look_ahead_mm, 0.0, path.length_mm()));
+  if (norm(ahead - from) > 1e-9) return normalized(ahead - from);
+  const Vec3 tangent = path.tangent_at(arc_mm) * sign;
+  return norm(tangent) > 0 ? tangent : Vec3{1, 0, 0};
+}
+
 CameraState initial_camera_state(const CameraWorld& world, const CameraParams& params) {
   const FlightPath& path = world.path;
   if (!path.points_mm.empty()) {
     const double sign = toward_source_sign(path);
     const double arc = sign > 0 ? 0.0 : path.length_mm();
-    Vec3 view = path.tangent_at(arc) * sign;
-    if (norm(view) == 0) view = Vec3{1, 0, 0};
+    const Vec3 view = view_along_path(path, arc, sign, params);
     CameraState s = camera_state_at(world, params, path.point_at(arc), view);
     s.arc_mm = arc;
     return s;

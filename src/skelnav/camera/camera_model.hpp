@@ -195,9 +195,15 @@ ResolvedCameraParams resolve_camera_params(const CameraWorld& world, const Camer
 /// step, rho, negative force, margin >= rho, rebase_pitch_deg not in (0, 89], ...).
 void validate_camera_params(const CameraParams& params);
 
+/// Where a camera at arc length arc_mm of `path`, flying toward increasing arc (sign +1) or
+/// decreasing (-1), looks first: toward the path point params.look_ahead_mm on, as the
+/// automatic view does in flight (not along the path's local direction, which at an end on
+/// the wall may run sideways across it); the tangent where that point is the camera's own.
+Vec3 view_along_path(const FlightPath& path, double arc_mm, double sign, const CameraParams& params);
+
 /// Manual mode at rest at the start of the flight path's far end from the source (the
-/// end E for a centerline), looking along the path toward the source, level with
-/// params.vertical. An empty path: at the region voxel of largest DFB (lowest index on
+/// end E for a centerline), looking along the path toward the source (view_along_path), level
+/// with params.vertical. An empty path: at the region voxel of largest DFB (lowest index on
 /// ties), looking along the frame's forward axis.
 CameraState initial_camera_state(const CameraWorld& world, const CameraParams& params);
 

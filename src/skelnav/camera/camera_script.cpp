@@ -288,7 +288,7 @@ CameraState start_of_flight(const CameraWorld& world, const CameraParams& params
   if (direction == PathDirection::toward_source || world.path.points_mm.empty()) return state;
   // Start at the other end, looking the other way.
   const double far_arc = state.arc_mm > 0 ? 0.0 : world.path.length_mm();
-  const Vec3 view = world.path.tangent_at(far_arc) * (far_arc > 0 ? -1.0 : 1.0);
+  const Vec3 view = view_along_path(world.path, far_arc, far_arc > 0 ? -1.0 : 1.0, params);
   state = camera_state_at(world, params, world.path.point_at(far_arc), view);
   state.arc_mm = far_arc;
   state.direction = direction;
