@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <string>
 
 #include "skelnav/core/error.hpp"
@@ -96,6 +97,27 @@ TEST_P(RoundTrip, FloatVolumeKeepsGeometryAndValues) {
   EXPECT_EQ(info.components, 1);
   EXPECT_EQ(info.dimension, 3);
   expect_same_geometry(info.geometry, original.geometry, tol);
+}
+
+// Every format keeps a NaN or infinite voxel as not finite (ITK 5.2's NIfTI reader alone made
+// them 0, which would pass for a real value: image_io sets them back from the file).
+TEST_P(RoundTrip, NonFiniteVoxelsStayNonFinite) {
+  const fs::path dir = testing::scratch_dir();
+  ScalarVolume v = ramp(oblique_geometry());
+  v.voxels[3] = std::numeric_limits<float>::quiet_NaN();
+  v.voxels[40] = std::numeric_limits<float>::infinity();
+  v.voxels[v.voxels.size() - 1] = -std::numeric_limits<float>::infinity();
+  const fs::path file = dir / ("nan" + GetParam());
+  write_volume(v, file);
+  const ScalarVolume back = read_scan(file);
+  ASSERT_EQ(back.voxels.size(), v.voxels.size());
+  for (size_t i = 0; i < v.voxels.size(); ++i) {
+    if (std::isfinite(v.voxels[i])) {
+      EXPECT_FLOAT_EQ(back.voxels[i], v.voxels[i]) << i;
+    } else {
+      EXPECT_FALSE(std::isfinite(back.voxels[i])) << i << " read as " << back.voxels[i];
+    }
+  }
 }
 
 TEST_P(RoundTrip, MaskKeepsGeometryAndValuesAsUint8) {

@@ -576,6 +576,10 @@ Volume<T> read_voxels(const ImageInfo& info, const fs::path& path, const ReadOpt
     const double added = nifti_header_fixes(path).intercept_added;
     if (added != 0)
       for (T& value : v.voxels) value = static_cast<T>(value - added);
+    // ITK read them as 0; what the file holds is not a number (for read_labels, which refuses
+    // float files, there are none).
+    if constexpr (std::is_floating_point_v<T>)
+      for (const int64_t at : nifti_non_finite_voxels(path)) v.voxels[static_cast<size_t>(at)] = std::numeric_limits<T>::quiet_NaN();
   }
   ctx.report("reading scan", 1.0);
   return v;

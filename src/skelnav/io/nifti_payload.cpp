@@ -172,6 +172,45 @@ NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
   return fixes;
 }
 
+std::vector<int64_t> nifti_non_finite_voxels(const fs::path& path) {
+  std::vector<int64_t> found;
+  const HeaderBytes h = read_header_bytes(path);
+  if (h.version == 0) return found;
+  const unsigned char* header = h.bytes.data();
+  const Payload p = payload_of(header, h.bytes.size());
+  const int datatype = h.version == 1 ? field<int16_t>(header, 70, h.swap) : field<int16_t>(header, 12, h.swap);
+  constexpr int kFloat32 = 16, kFloat64 = 64;
+  if (!p.known || (datatype != kFloat32 && datatype != kFloat64)) return found;
+  int64_t voxels = 1;
+  for (int a = 0; a < 3; ++a) {
+    const int64_t d = h.version == 1 ? field<int16_t>(header, 42 + 2 * static_cast<size_t>(a), h.swap)
+                                     : field<int64_t>(header, 24 + 8 * static_cast<size_t>(a), h.swap);
+    voxels *= std::max<int64_t>(1, d);
+  }
+  const size_t width = datatype == kFloat32 ? 4 : 8;
+  gzFile file = gzopen(path.c_str(), "rb");  // reads uncompressed files as they are
+  if (file == nullptr) return found;
+  gzbuffer(file, 1 << 20);
+  if (gzseek(file, static_cast<z_off_t>(p.offset), SEEK_SET) < 0) {
+    gzclose_r(file);
+    return found;
+  }
+  std::vector<unsigned char> chunk(width << 16);
+  for (int64_t first = 0; first < voxels;) {
+    const int64_t count = std::min<int64_t>(voxels - first, 1 << 16);
+    const int got = gzread(file, chunk.data(), static_cast<unsigned>(static_cast<size_t>(count) * width));
+    if (got < static_cast<int>(static_cast<size_t>(count) * width)) break;  // (check_nifti_payload says so)
+    for (int64_t v = 0; v < count; ++v) {
+      const size_t at = static_cast<size_t>(v) * width;
+      const double value = width == 4 ? field<float>(chunk.data(), at, h.swap) : field<double>(chunk.data(), at, h.swap);
+      if (!std::isfinite(value)) found.push_back(first + v);
+    }
+    first += count;
+  }
+  gzclose_r(file);
+  return found;
+}
+
 std::string nifti_sform_problem(const fs::path& path) {
   const HeaderBytes h = read_header_bytes(path);
   const unsigned char* header = h.bytes.data();

@@ -3,8 +3,10 @@
 // ITK's NIfTI reader does not fail on a truncated file: it fills what it could read and
 // returns, so a cut download or copy would be taken for a scan with part of it missing.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace skelnav {
 
@@ -25,6 +27,13 @@ struct NiftiHeaderFixes {
 
 /// The fixes for a single-file NIfTI-1 or NIfTI-2 file (none for anything else).
 NiftiHeaderFixes nifti_header_fixes(const std::filesystem::path& path);
+
+/// ITK 5.2's NIfTI reader turns every NaN and infinite float into 0 (its nifti_read_buffer;
+/// ITK 6 keeps them), so a non-finite voxel would pass for a real 0. The linear indices (i
+/// fastest, as the volume read) of the non-finite voxels of the first 3-D volume of a float32
+/// or float64 single-file NIfTI, ascending; empty for any other type or file. Cost: one more
+/// pass over (and decompression of) the voxel data of float files only.
+std::vector<int64_t> nifti_non_finite_voxels(const std::filesystem::path& path);
 
 /// Why ITK cannot take the orientation of a single-file NIfTI whose orientation is its sform
 /// alone (qform_code 0, sform_code > 0), for ITK's "orthonormal" refusal to say what to do:
