@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "skelnav/core/region_field.hpp"
+#include "skelnav/skeleton/path_length.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 #include "skeleton/tube_fixtures.hpp"
 
@@ -45,6 +46,26 @@ CurvedTube curved_tube() {
   t.dfb = brute_force_dfb_mm(t.region);
   t.centerline = skeletonize(t.region, t.dfb, {.levels = 0}).centerline();
   return t;
+}
+
+// On an oblique tube the voxel path is a staircase; the flight path is the smooth curve along
+// it (as long as the centerline's smoothed length, not the staircase's), and still no nearer
+// the wall than the voxel path is anywhere.
+TEST(FlightPath, AnObliqueTubesFlightPathDoesNotFollowTheStaircase) {
+  Geometry g;
+  g.dims = {90, 60, 50};
+  const Vec3 a{10, 10, 10}, b{80, 45, 38};
+  const std::vector<Vec3> axis = testing::segment_polyline(a, b, 300);
+  const Region region = Region::from_mask(rasterise_tubes(g, {{axis, [](double) { return 5.0; }}}));
+  const std::vector<float> dfb = brute_force_dfb_mm(region);
+  const SkeletonPath centerline = skeletonize(region, dfb, {.levels = 0}).centerline();
+  const FlightPath path = make_flight_path(centerline, region, dfb);
+  EXPECT_GT(centerline.length_mm(), 1.06 * path.length_mm());
+  EXPECT_NEAR(path.length_mm(), smoothed_length_mm(centerline), 0.02 * path.length_mm());
+  double voxel_path_min = 1e9;
+  for (const Vec3& p : centerline.xyz_mm)
+    voxel_path_min = std::min<double>(voxel_path_min, sample_region_field_mm(region, dfb, p));
+  for (const double r : path.radius_mm) EXPECT_GE(r, voxel_path_min - 1e-6);
 }
 
 TEST(FlightPath, IsEquallySpacedSmoothAndNoNearerTheWall) {

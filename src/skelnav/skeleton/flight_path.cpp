@@ -105,11 +105,23 @@ FlightPath make_flight_path(const SkeletonPath& path, const Region& region, std:
   for (int64_t m = 0; m < count; ++m)
     anchor_dfb[static_cast<size_t>(m)] = sample_region_field_mm(region, dfb_mm, anchors[static_cast<size_t>(m)]);
 
-  // 2. Smooth, then 3. pull back wherever the smoothed point is nearer the wall.
-  std::vector<Vec3> smoothed = smooth_gaussian(anchors, voxel_path.length() / std::max<int64_t>(1, count - 1), sigma_mm);
+  // 2. Smooth, then 3. pull back wherever the smoothed point is nearer the wall than the voxel
+  //    path anywhere within the smoothing window (not than its own anchor: the voxel path's
+  //    staircase touches the ridge of the DFB at every step, and holding the smooth curve to it
+  //    point by point would put the staircase back).
+  const double anchor_step = voxel_path.length() / std::max<int64_t>(1, count - 1);
+  std::vector<Vec3> smoothed = smooth_gaussian(anchors, anchor_step, sigma_mm);
+  const int64_t window = anchor_step > 0 ? static_cast<int64_t>(std::ceil(3 * sigma_mm / anchor_step)) : 0;
+  std::vector<double> required(static_cast<size_t>(count));
+  for (int64_t m = 0; m < count; ++m) {
+    double lowest = anchor_dfb[static_cast<size_t>(m)];
+    for (int64_t d = std::max<int64_t>(0, m - window); d <= std::min(count - 1, m + window); ++d)
+      lowest = std::min(lowest, anchor_dfb[static_cast<size_t>(d)]);
+    required[static_cast<size_t>(m)] = lowest;
+  }
   for (int64_t m = 0; m < count; ++m) {
     const size_t i = static_cast<size_t>(m);
-    smoothed[i] = pull_back(region, dfb_mm, anchors[i], smoothed[i], anchor_dfb[i]);
+    smoothed[i] = pull_back(region, dfb_mm, anchors[i], smoothed[i], required[i]);
   }
 
   // 4. Resample the smooth curve at equal arc length, carrying the anchor parameter;
@@ -122,8 +134,10 @@ FlightPath make_flight_path(const SkeletonPath& path, const Region& region, std:
         final_count == 1 ? 0.0 : smooth_curve.length() * static_cast<double>(f) / static_cast<double>(final_count - 1);
     const double u = smooth_curve.parameter_at(s);  // fractional index into anchors/smoothed
     const Vec3 anchor = interpolate(anchors, u);
-    const double required = sample_region_field_mm(region, dfb_mm, anchor);
-    const Vec3 point = pull_back(region, dfb_mm, anchor, interpolate(smoothed, u), required);
+    // (The anchor between two anchors has at least the lower of their DFBs less what the
+    // trilinear field dips between them; the windowed requirement is below both.)
+    const double need = std::min<double>(interpolate(required, u), sample_region_field_mm(region, dfb_mm, anchor));
+    const Vec3 point = pull_back(region, dfb_mm, anchor, interpolate(smoothed, u), need);
     out.points_mm.push_back(point);
     out.dfs_mm.push_back(interpolate(path.dfs_mm, interpolate(anchor_parameter, u)));
   }

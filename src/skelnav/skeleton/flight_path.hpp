@@ -1,8 +1,8 @@
 #pragma once
 // The camera's flight path: a skeleton path smoothed to sub-voxel precision and
 // resampled at equal arc length, never nearer the wall than the voxel path it
-// comes from (paper §3.2: "smoother navigation along the precomputed voxel-based
-// flight path").
+// comes from is within the smoothing window (paper §3.2: "smoother navigation along
+// the precomputed voxel-based flight path").
 
 #include <span>
 #include <vector>
@@ -38,7 +38,10 @@ struct FlightPathOptions {
 
 /// Smooths `path` and resamples it. `dfb_mm` is the region's DFB (one value per
 /// region voxel); each smoothed point is pulled back toward its voxel point until
-/// its interpolated DFB is at least the DFB of the voxel path there.
+/// its interpolated DFB is at least the lowest DFB of the voxel path within the
+/// smoothing window (3 sigma either side). Held to the DFB of its own voxel point, the
+/// curve would follow the voxel staircase, whose every step touches the DFB's ridge (an
+/// oblique tube's flight path was as long as the staircase, 8-15% over its axis).
 /// Cost: O(path points * smoothing window). A path of one point gives one sample.
 FlightPath make_flight_path(const SkeletonPath& path, const Region& region, std::span<const float> dfb_mm,
                             const FlightPathOptions& options = {});
