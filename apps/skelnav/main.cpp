@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // (As every other error reads, not CLI11's bare message.)
+    std::fprintf(stderr, "skelnav: error: %s\nRun with --help for more information.\n", e.what());
     return skelnav::kExitBadInput;
   } catch (const skelnav::InputError& e) {
     std::fprintf(stderr, "skelnav: error: %s\n", e.what());

@@ -99,8 +99,9 @@ std::string lines_for(const std::vector<ComponentReport>& components, const std:
     if (rank >= 0) text += rank == 0 ? "  [used: largest]" : "  [used: region " + std::to_string(rank + 1) + "]";
   }
   if (components.size() > listed.size()) {
-    text += "\n  ... and " + std::to_string(components.size() - listed.size()) + " smaller components (at most " +
-            std::to_string(listed.back().voxels) + " voxels each)";
+    // ("more", not "smaller": they may be as large as the last one listed.)
+    text += "\n  ... and " + count_text(static_cast<int64_t>(components.size() - listed.size()), "more component") +
+            " (at most " + count_text(listed.back().voxels, "voxel") + " each)";
   }
   return text;
 }
@@ -184,7 +185,8 @@ std::string make_voxels_finite(ScalarVolume& scan) {
   if (bad == 0 || !(lo <= hi)) return "";
   for (float& v : scan.voxels)
     if (!std::isfinite(v)) v = v > 0 ? hi : lo;
-  return "note: " + std::to_string(bad) + " voxels of the scan are NaN or infinite; read as its lowest value, " +
+  return "note: " + count_text(bad, "voxel") + " of the scan " + (bad == 1 ? "is" : "are") +
+         " NaN or infinite; read as its lowest value, " +
          number_text(lo) + " (+inf as its highest, " + number_text(hi) + ")";
 }
 

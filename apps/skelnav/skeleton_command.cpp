@@ -15,6 +15,7 @@
 #include "region_options.hpp"
 #include "skeleton_source.hpp"
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/image_io.hpp"
@@ -179,13 +180,17 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
     << format("%.1f", main.dfs_mm.front()) << " mm, radius " << format("%.2f", *std::min_element(main.radius_mm.begin(), main.radius_mm.end()))
     << ".." << format("%.2f", *std::max_element(main.radius_mm.begin(), main.radius_mm.end())) << " mm\n";
   s << "  branches:";
-  if (skeleton.max_level() == 0) s << " none";
-  for (int level = 1; level <= skeleton.max_level(); ++level) s << " level " << level << ": " << skeleton.branch_count(level);
-  const std::string& used = skeleton.options.at("min_branch_length_mm_used");
-  s << " (longer than " << (used.front() == '"' ? used.substr(1, used.size() - 2) : used + " mm") << ")\n";
+  if (options.levels == 0) {
+    s << " not searched (--levels 0)\n";
+  } else {
+    if (skeleton.max_level() == 0) s << " none";
+    for (int level = 1; level <= skeleton.max_level(); ++level) s << " level " << level << ": " << skeleton.branch_count(level);
+    const std::string& used = skeleton.options.at("min_branch_length_mm_used");
+    s << " (longer than " << (used.front() == '"' ? used.substr(1, used.size() - 2) : used + " mm") << ")\n";
+  }
   if (deeper_branches > 0)
-    s << "  note: --levels " << options.levels + 1 << " would find " << deeper_branches
-      << " more branches, off the deepest ones found; raise --levels to follow the tree further\n";
+    s << "  note: --levels " << options.levels + 1 << " would find " << count_text(deeper_branches, "more branch", "more branches")
+      << ", off the deepest ones found; raise --levels to follow the tree further\n";
   // The paper's cost counts voxels entered, whatever their size: on thick slices the tree runs
   // along them and grows stubs to the rims of flat ends (a straight tube at 0.7 x 0.7 x 2.5 mm
   // got 13 branches, none with length-over-dfb).

@@ -1,6 +1,7 @@
 #pragma once
 // Numbers for messages people read: "260.4", not std::to_string's "260.387756".
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -20,6 +21,12 @@ inline std::string vec_text(const Vec3& v, int digits = 6) {
   char text[192];
   std::snprintf(text, sizeof text, "(%.*g, %.*g, %.*g)", digits, v.x, digits, v.y, digits, v.z);
   return text;
+}
+
+/// "1 voxel", "2 voxels": a count with its noun, in the plural unless it is 1 (plural: the
+/// noun + "s" when not given).
+inline std::string count_text(int64_t count, const std::string& noun, const std::string& plural = {}) {
+  return std::to_string(count) + " " + (count == 1 ? noun : plural.empty() ? noun + "s" : plural);
 }
 
 }  // namespace skelnav
