@@ -52,6 +52,9 @@ class Region {
   bool contains_box_index(int64_t box_index) const {
     return (bits_[static_cast<size_t>(box_index >> 6)] >> (box_index & 63)) & 1u;
   }
+  /// Membership as bits over the box's linear index (bit b & 63 of word b >> 6), e.g. to copy
+  /// into a set of voxels not yet visited.
+  const std::vector<uint64_t>& box_bits() const { return bits_; }
   /// Region index of box voxel (i, j, k) given in box coordinates, -1 outside the region or box.
   int64_t region_index_box_ijk(int64_t i, int64_t j, int64_t k) const {
     if (i < 0 || j < 0 || k < 0 || i >= box_.dims[0] || j >= box_.dims[1] || k >= box_.dims[2]) return -1;

@@ -28,6 +28,10 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
   const auto nbrs = neighbours26(region.box_geometry());
   const int64_t n = region.size();
   detail::RadixHeap heap;
+  // Region voxels not reached yet (the region's bits, cleared as the search finds them).
+  std::vector<uint64_t> undiscovered = region.box_bits();
+  const int64_t box_source = region.box_index_of(tree.source);
+  undiscovered[static_cast<size_t>(box_source >> 6)] &= ~(uint64_t{1} << (box_source & 63));
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
   heap.push(1.0 / dfb_mm[static_cast<size_t>(tree.source)], static_cast<int32_t>(tree.source));
   const int64_t report_every = std::max<int64_t>(1, n / 100);
@@ -39,8 +43,13 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
     const int64_t box_c = region.box_index_of(c);
     const float dfs_c = tree.dfs_mm[static_cast<size_t>(c)];
     for (const Neighbour& nb : nbrs) {
-      const int64_t b = region.region_index(box_c + nb.offset);
-      if (b < 0 || b == tree.source || tree.parent[static_cast<size_t>(b)] >= 0) continue;
+      // Of a voxel's 26 neighbours all but about one were found before: one bit tells.
+      const int64_t box_b = box_c + nb.offset;
+      uint64_t& word = undiscovered[static_cast<size_t>(box_b >> 6)];
+      const uint64_t bit = uint64_t{1} << (box_b & 63);
+      if (!(word & bit)) continue;
+      word &= ~bit;
+      const int64_t b = region.region_index(box_b);
       tree.parent[static_cast<size_t>(b)] = c;
       tree.dfs_mm[static_cast<size_t>(b)] = dfs_c + static_cast<float>(nb.length_mm);
       heap.push(cost_c + 1.0 / dfb_mm[static_cast<size_t>(b)], static_cast<int32_t>(b));
