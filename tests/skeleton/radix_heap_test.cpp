@@ -27,7 +27,7 @@ TEST(RadixHeap, PopsInCostThenVoxelOrderLikeABinaryHeap) {
     std::uniform_int_distribution<int> small_step(0, 3);  // coarse costs: many exact ties, and 0 steps
     auto push = [&](double cost) {
       const int32_t v = voxel(random);
-      heap.push(cost, v);
+      heap.push(cost, v, 3 * int64_t{v} + 1);
       truth.emplace(cost, v);
     };
     push(0.0);
@@ -37,11 +37,13 @@ TEST(RadixHeap, PopsInCostThenVoxelOrderLikeABinaryHeap) {
       const auto expected = truth.top();
       truth.pop();
       const auto got = heap.pop();
-      ASSERT_EQ(got, expected) << "pop " << popped;
+      ASSERT_EQ(got.cost, expected.first) << "pop " << popped;
+      ASSERT_EQ(got.voxel, expected.second) << "pop " << popped;
+      ASSERT_EQ(got.box, 3 * int64_t{got.voxel} + 1) << "pop " << popped;  // the payload travels with it
       ++popped;
       // Like Dijkstra: new entries cost at least the popped one.
       if (popped < 20000)
-        for (int k = 0; k < 3; ++k) push(got.first + (coarse_costs ? 0.5 * small_step(random) : step(random)));
+        for (int k = 0; k < 3; ++k) push(got.cost + (coarse_costs ? 0.5 * small_step(random) : step(random)));
     }
     EXPECT_TRUE(heap.empty());
     EXPECT_GT(popped, 20000);

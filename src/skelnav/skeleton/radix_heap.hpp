@@ -13,32 +13,39 @@
 namespace skelnav::detail {
 
 /// Pops (cost, voxel) pairs in increasing order of cost, then of voxel: the order of a binary
-/// heap ordered so, so the tree does not depend on which of the two holds the queue. Monotone:
+/// heap ordered so, so the tree does not depend on which of the two holds the queue. Each
+/// carries a payload, `box` (the voxel's box index, which the search would otherwise look up
+/// at about a cache miss a voxel). Monotone:
 /// a pushed cost must not be below the last popped one (Dijkstra's, whose edge costs are not
 /// negative). Costs are finite and not negative: their bit patterns, as unsigned integers,
 /// are ordered as they are. An entry moves to a lower bucket at most 64 times, in practice a
-/// few: O(1) amortised a push, O(64) a pop at worst; memory: 12 bytes an entry.
+/// few: O(1) amortised a push, O(64) a pop at worst; memory: 24 bytes an entry.
 class RadixHeap {
  public:
   bool empty() const { return size_ == 0; }
 
-  void push(double cost, int32_t voxel) {
+  void push(double cost, int32_t voxel, int64_t box = 0) {
     const uint64_t key = std::bit_cast<uint64_t>(cost);
     assert(cost >= 0 && key >= last_);
     const int b = bucket_of(key);
     if (b == 0) {
       // Equal to the last cost popped (ties are rare): kept in descending voxel order.
       auto& ties = buckets_[0];
-      const Entry e{key, voxel};
+      const Entry e{key, box, voxel};
       ties.insert(std::upper_bound(ties.begin(), ties.end(), e, [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; }), e);
     } else {
-      buckets_[static_cast<size_t>(b)].push_back({key, voxel});
+      buckets_[static_cast<size_t>(b)].push_back({key, box, voxel});
     }
     ++size_;
   }
 
-  /// The smallest (cost, voxel). Not empty().
-  std::pair<double, int32_t> pop() {
+  /// The entry of smallest (cost, voxel). Not empty().
+  struct Popped {
+    double cost;
+    int32_t voxel;
+    int64_t box;
+  };
+  Popped pop() {
     assert(size_ > 0);
     auto& ties = buckets_[0];
     if (ties.empty()) {
@@ -61,12 +68,13 @@ class RadixHeap {
     const Entry e = ties.back();
     ties.pop_back();
     --size_;
-    return {std::bit_cast<double>(e.key), e.voxel};
+    return {std::bit_cast<double>(e.key), e.voxel, e.box};
   }
 
  private:
   struct Entry {
     uint64_t key;
+    int64_t box;
     int32_t voxel;
   };
   // 0: equal to the last popped; b >= 1: the highest bit in which it differs is bit b - 1.
