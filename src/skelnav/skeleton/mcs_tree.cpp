@@ -33,17 +33,16 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
   const int64_t box_source = region.box_index_of(tree.source);
   undiscovered[static_cast<size_t>(box_source >> 6)] &= ~(uint64_t{1} << (box_source & 63));
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
-  heap.push(1.0 / dfb_mm[static_cast<size_t>(tree.source)], static_cast<int32_t>(tree.source), box_source);
+  heap.push(1.0 / dfb_mm[static_cast<size_t>(tree.source)], static_cast<int32_t>(tree.source), box_source, 0.0f);
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   int64_t until_report = report_every;
   while (!heap.empty()) {
-    const auto [cost_c, c, box_c] = heap.pop();
+    const auto [cost_c, c, box_c, dfs_c] = heap.pop();
     tree.order.push_back(c);
     if (--until_report == 0) {  // (a countdown: a division per voxel cost more than the heap)
       until_report = report_every;
       ctx.report("minimum-cost tree", static_cast<double>(tree.order.size()) / static_cast<double>(n));
     }
-    const float dfs_c = tree.dfs_mm[static_cast<size_t>(c)];
     for (const Neighbour& nb : nbrs) {
       // Of a voxel's 26 neighbours all but about one were found before: one bit tells.
       const int64_t box_b = box_c + nb.offset;
@@ -53,8 +52,9 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
       word &= ~bit;
       const int64_t b = region.region_index(box_b);
       tree.parent[static_cast<size_t>(b)] = c;
-      tree.dfs_mm[static_cast<size_t>(b)] = dfs_c + static_cast<float>(nb.length_mm);
-      heap.push(cost_c + 1.0 / dfb_mm[static_cast<size_t>(b)], static_cast<int32_t>(b), box_b);
+      const float dfs_b = dfs_c + static_cast<float>(nb.length_mm);
+      tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
+      heap.push(cost_c + 1.0 / dfb_mm[static_cast<size_t>(b)], static_cast<int32_t>(b), box_b, dfs_b);
     }
   }
 }
@@ -73,7 +73,7 @@ void dijkstra_length_over_dfb(const Region& region, std::span<const float> dfb_m
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   int64_t until_report = report_every;
   while (!heap.empty()) {
-    const auto [cost_c, c, unused_box] = heap.pop();
+    const auto [cost_c, c, unused_box, unused_dfs] = heap.pop();
     if (settled[static_cast<size_t>(c)]) continue;
     settled[static_cast<size_t>(c)] = 1;
     tree.order.push_back(c);

@@ -14,8 +14,8 @@ namespace skelnav::detail {
 
 /// Pops (cost, voxel) pairs in increasing order of cost, then of voxel: the order of a binary
 /// heap ordered so, so the tree does not depend on which of the two holds the queue. Each
-/// carries a payload, `box` (the voxel's box index, which the search would otherwise look up
-/// at about a cache miss a voxel). Monotone:
+/// carries what the search needs of its voxel when it leaves the heap, `box` (its box index)
+/// and `dfs_mm`, which it would otherwise look up at about two cache misses a voxel. Monotone:
 /// a pushed cost must not be below the last popped one (Dijkstra's, whose edge costs are not
 /// negative). Costs are finite and not negative: their bit patterns, as unsigned integers,
 /// are ordered as they are. An entry moves to a lower bucket at most 64 times, in practice a
@@ -24,17 +24,17 @@ class RadixHeap {
  public:
   bool empty() const { return size_ == 0; }
 
-  void push(double cost, int32_t voxel, int64_t box = 0) {
+  void push(double cost, int32_t voxel, int64_t box = 0, float dfs_mm = 0) {
     const uint64_t key = std::bit_cast<uint64_t>(cost);
     assert(cost >= 0 && key >= last_);
     const int b = bucket_of(key);
     if (b == 0) {
       // Equal to the last cost popped (ties are rare): kept in descending voxel order.
       auto& ties = buckets_[0];
-      const Entry e{key, box, voxel};
+      const Entry e{key, box, voxel, dfs_mm};
       ties.insert(std::upper_bound(ties.begin(), ties.end(), e, [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; }), e);
     } else {
-      buckets_[static_cast<size_t>(b)].push_back({key, box, voxel});
+      buckets_[static_cast<size_t>(b)].push_back({key, box, voxel, dfs_mm});
     }
     ++size_;
   }
@@ -44,6 +44,7 @@ class RadixHeap {
     double cost;
     int32_t voxel;
     int64_t box;
+    float dfs_mm;
   };
   Popped pop() {
     assert(size_ > 0);
@@ -68,7 +69,7 @@ class RadixHeap {
     const Entry e = ties.back();
     ties.pop_back();
     --size_;
-    return {std::bit_cast<double>(e.key), e.voxel, e.box};
+    return {std::bit_cast<double>(e.key), e.voxel, e.box, e.dfs_mm};
   }
 
  private:
@@ -76,6 +77,7 @@ class RadixHeap {
     uint64_t key;
     int64_t box;
     int32_t voxel;
+    float dfs_mm;  // (in what would be padding)
   };
   // 0: equal to the last popped; b >= 1: the highest bit in which it differs is bit b - 1.
   int bucket_of(uint64_t key) const { return key == last_ ? 0 : 64 - std::countl_zero(key ^ last_); }
