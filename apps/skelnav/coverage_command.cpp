@@ -81,11 +81,12 @@ void run_coverage(const CoverageCommandOptions& o) {
 
   const RunContext ctx = make_run_context(o.common);
   require_one_component(o.region, "skelnav coverage");
+  std::optional<Skeleton> given_skeleton = read_given_skeleton(o.skeleton);
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const Region& region = loaded.region;
   const std::vector<float> dfb = distance_from_boundary_mm(region, ctx);
-  const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, region, dfb, o.common, ctx);
+  const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, std::move(given_skeleton), region, dfb, o.common, ctx);
   const FlightPath path = centerline_flight_path(skeleton, region, dfb);
   const WallSurface surface = extract_wall_surface(region, dfb);
   CoverageOptions co;

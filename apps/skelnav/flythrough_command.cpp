@@ -156,10 +156,12 @@ void run_flythrough(const FlythroughOptions& o) {
 
   const RunContext ctx = make_run_context(o.common);
   require_one_component(o.region, "skelnav flythrough");
+  std::optional<Skeleton> given_skeleton = read_given_skeleton(o.skeleton);
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
-  const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, loaded.region, dfb, o.common, ctx);
+  const Skeleton skeleton =
+      read_or_compute_skeleton(o.skeleton, std::move(given_skeleton), loaded.region, dfb, o.common, ctx);
   const FlightPath path = centerline_flight_path(skeleton, loaded.region, dfb);
   std::vector<std::string> notes;
   const std::vector<CameraFrame> frames =

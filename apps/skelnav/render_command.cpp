@@ -154,12 +154,13 @@ void run_render(const RenderCommandOptions& o) {
 
   const RunContext ctx = make_run_context(o.common);
   require_one_component(o.region, "skelnav render");
+  std::optional<Skeleton> given_skeleton = read_given_skeleton(o.skeleton);
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
   std::optional<Skeleton> skeleton;
   if (!o.skeleton.path.empty() || o.at_dfs_mm || !o.no_overlay)
-    skeleton = read_or_compute_skeleton(o.skeleton, loaded.region, dfb, o.common, ctx);
+    skeleton = read_or_compute_skeleton(o.skeleton, std::move(given_skeleton), loaded.region, dfb, o.common, ctx);
   std::optional<FlightPath> path;
   if (skeleton && !skeleton->paths.empty()) path = centerline_flight_path(*skeleton, loaded.region, dfb);
   if (o.at_dfs_mm) {

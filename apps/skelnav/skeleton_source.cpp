@@ -24,10 +24,19 @@ SourceSide parse_source_side(const std::string& text) {
   throw InputError("--source-side " + text + " is not valid: give farthest, lowest-slice or highest-slice");
 }
 
-Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& o, const Region& region, std::span<const float> dfb_mm,
-                                  const CommonOptions& common, const RunContext& ctx) {
+std::optional<Skeleton> read_given_skeleton(const SkeletonSourceOptions& o) {
+  if (o.path.empty()) return std::nullopt;
+  if (!o.source_side.empty())
+    throw InputError("--source-side chooses where a computed skeleton starts, but --skeleton " + o.path +
+                     " was given, whose source is fixed: drop one of them");
+  return read_skeleton_json(o.path);
+}
+
+Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& o, std::optional<Skeleton> given, const Region& region,
+                                  std::span<const float> dfb_mm, const CommonOptions& common, const RunContext& ctx) {
   const SourceSide side = parse_source_side(o.source_side);
-  if (o.path.empty()) {
+  if (!given && !o.path.empty()) given = read_given_skeleton(o);
+  if (!given) {
     SkeletonOptions options;
     options.source_side = side;
     Skeleton skeleton = skeletonize(region, dfb_mm, options, ctx);
@@ -44,10 +53,7 @@ Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& o, const Region& 
     say(common, line);
     return skeleton;
   }
-  if (!o.source_side.empty())
-    throw InputError("--source-side chooses where a computed skeleton starts, but --skeleton " + o.path +
-                     " was given, whose source is fixed: drop one of them");
-  Skeleton skeleton = read_skeleton_json(o.path);
+  Skeleton skeleton = std::move(*given);
   if (!same_grid(skeleton.volume, region.scan_geometry())) {
     const Index3& d = skeleton.volume.dims;
     throw InputError("--skeleton " + o.path + " was computed on another grid (" + std::to_string(d[0]) + "x" +

@@ -4,6 +4,7 @@
 // the paper's defaults and the source end --source-side chooses.
 
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -32,10 +33,15 @@ void add_skeleton_source_options(CLI::App& sub, SkeletonSourceOptions& options);
 /// InputError otherwise.
 SourceSide parse_source_side(const std::string& text);
 
-/// Reads the skeleton file (InputError when it was computed on another grid than the
-/// region's scan, or when --source-side was given with it), or skeletonizes the region and
-/// says (unless --quiet) which source it starts from.
-Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& options, const Region& region,
-                                  std::span<const float> dfb_mm, const CommonOptions& common, const RunContext& ctx);
+/// The --skeleton file, read before the scan (so that a bad file, or --source-side given with
+/// it, fails at once instead of after the read and the distance field); nullopt without one.
+std::optional<Skeleton> read_given_skeleton(const SkeletonSourceOptions& options);
+
+/// The given skeleton (from read_given_skeleton; InputError when it was computed on another
+/// grid than the region's scan), or, without one, the region skeletonized, saying (unless
+/// --quiet) which source it starts from.
+Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& options, std::optional<Skeleton> given,
+                                  const Region& region, std::span<const float> dfb_mm, const CommonOptions& common,
+                                  const RunContext& ctx);
 
 }  // namespace skelnav::cli

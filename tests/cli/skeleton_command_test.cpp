@@ -276,6 +276,23 @@ TEST(SkeletonCommand, ForceNeverOverwritesAnInput) {
   EXPECT_EQ(slurp(dir / "frame.png"), skeleton);
 }
 
+// A bad --skeleton file is found before the scan is read (and the distance field computed):
+// with a scan that could not be read at all, the error is still about the skeleton.
+TEST(SkeletonCommand, ABadSkeletonFileFailsBeforeTheScanIsRead) {
+  const fs::path dir = testing::scratch_dir();
+  std::ofstream(dir / "bad.skel.json") << "{\"format\": \"skelnav-skeleton\", \"version\": 1, \"paths\": []}";
+  std::ofstream(dir / "ct.nrrd") << "not a scan";
+  for (const std::string command : {"render", "flythrough", "coverage"}) {
+    std::string args = command + " " + q(dir / "ct.nrrd") + " --threshold=-1100:-900 --seed 1,1,1 --skeleton " +
+                       q(dir / "bad.skel.json");
+    args += command == "render" ? " --at-dfs 5 -o " + q(dir / "f.png") : command == "flythrough" ? " -o " + q(dir / "frames") : "";
+    const auto r = testing::run_cli(args);
+    EXPECT_EQ(r.exit_status, 2) << command << ": " << r.output;
+    EXPECT_NE(r.output.find("bad.skel.json"), std::string::npos) << command << ": " << r.output;
+    EXPECT_EQ(r.output.find("ct.nrrd"), std::string::npos) << command << ": " << r.output;
+  }
+}
+
 TEST(SkeletonCommand, NavigationCommandsRefuseASkeletonOfAnotherGrid) {
   const fs::path dir = testing::scratch_dir();
   const fs::path mask = write_u_tube(dir);
