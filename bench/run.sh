@@ -136,7 +136,7 @@ def load(n):
 c, p = load("colon.json"), load("peers.json")
 if c:
     st = {s["name"]: s["median_s"] for s in c["stages"]}
-    sk = sum(st.get(k, 0) for k in ("dfb", "tree", "centerline", "branches"))
+    sk = sum(st.get(k, 0) for k in ("dfb", "tree", "centerline + branches"))
     print(f"colon {c['region_voxels']:,} voxels, {c['threads']} threads: " +
           ", ".join(f"{k} {v:.3f} s" for k, v in st.items()) +
           f"; whole skeleton {sk:.3f} s (target 0.6), DFB target 0.15; peak extra {c['memory']['peak_extra_mb']:.0f} MB (target 300)")
