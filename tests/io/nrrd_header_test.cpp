@@ -66,6 +66,21 @@ TEST(Nrrd, DegenerateSpaceDirectionsAreRefused) {
   EXPECT_TRUE(contains(message_of(dir / "plane.nrrd"), "lie in one plane"));
 }
 
+TEST(Nrrd, ASpaceThatIsNoNrrdSpaceIsRefusedClearly) {
+  const fs::path dir = testing::scratch_dir();
+  const std::string dirs = "space directions: (1,0,0) (0,1,0) (0,0,1)\n";
+  write_text(dir / "odd.nrrd", tiny_nrrd("space: left-posterior\n" + dirs));
+  const std::string m = message_of(dir / "odd.nrrd");
+  EXPECT_TRUE(contains(m, "\"left-posterior\", which is not a NRRD space")) << m;
+  EXPECT_FALSE(contains(m, "itk")) << m;
+  EXPECT_THROW(read_image_info(dir / "odd.nrrd"), InputError);
+  // The names of the format, in any case, pass.
+  for (const std::string space : {"RAS", "lps", "scanner-xyz", "3D-right-handed", "Left-Posterior-Superior"}) {
+    write_text(dir / "named.nrrd", tiny_nrrd("space: " + space + "\n" + dirs));
+    EXPECT_NO_THROW(read_image_info(dir / "named.nrrd")) << space;
+  }
+}
+
 TEST(Nrrd, NoSpacingInTheHeaderIsReadAt1mmWithANote) {
   const fs::path dir = testing::scratch_dir();
   write_text(dir / "bare.nrrd", tiny_nrrd(""));

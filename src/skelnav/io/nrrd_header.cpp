@@ -7,12 +7,14 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 #include <optional>
 #include <sstream>
 #include <system_error>
@@ -126,8 +128,22 @@ std::string vector_text(const std::array<double, 3>& v) {
 
 // ---------------------------------------------------------------- 2. header
 
+// The NRRD format's space names (its specification, "space:"), any case; teem refuses others.
+bool is_nrrd_space(std::string name) {
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  static const std::set<std::string> kSpaces{
+      "right-anterior-superior", "ras", "left-anterior-superior", "las", "left-posterior-superior", "lps",
+      "right-anterior-superior-time", "rast", "left-anterior-superior-time", "last", "left-posterior-superior-time",
+      "lpst", "scanner-xyz", "scanner-xyz-time", "3d-right-handed", "3d-left-handed", "3d-right-handed-time",
+      "3d-left-handed-time"};
+  return kSpaces.count(name) > 0;
+}
+
 void refuse_misread_space(const NrrdFields& h, const fs::path& path) {
   if (const std::string* space = field(h, "space")) {
+    if (!is_nrrd_space(*space))
+      throw InputError(path.string() + " names NRRD space \"" + *space + "\", which is not a NRRD space; a 3-D scan's " +
+                       "header says e.g. \"space: left-posterior-superior\" (or RAS, scanner-xyz): fix the header");
     if (*space == "left-anterior-superior" || *space == "LAS")
       throw InputError(path.string() + " is in NRRD space " + *space +
                        ", which this build's ITK (5.2) reads mirrored; convert it to left-posterior-superior "
