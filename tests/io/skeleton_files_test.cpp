@@ -99,6 +99,16 @@ TEST(SkeletonJson, BadFilesAreClearErrors) {
   EXPECT_THROW(read_skeleton_json(dir / "future.skel.json"), InputError);
   std::ofstream(dir / "broken.skel.json") << R"({"format": "skelnav-skeleton", "version": 1, "volume": {}})";
   EXPECT_THROW(read_skeleton_json(dir / "broken.skel.json"), InputError);
+  // A point moved in xyz_mm but not in ijk (an edit): the two would disagree on where the path is.
+  Skeleton edited = two_path_skeleton();
+  edited.paths[1].xyz_mm[2] = edited.paths[1].xyz_mm[2] + Vec3{0, 0.5, 0};
+  write_skeleton_json(edited, dir / "edited.skel.json");
+  try {
+    read_skeleton_json(dir / "edited.skel.json");
+    ADD_FAILURE() << "an edited point was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("point 2 of path 1 has xyz_mm"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SkeletonJson, FailedWriteLeavesNoFile) {

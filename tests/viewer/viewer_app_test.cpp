@@ -336,6 +336,10 @@ TEST_F(ViewerApp, ReadsASkeletonFileAndRefusesOneOfAnotherGrid) {
   const CameraState expected = testing::replay_camera(scene, 3, 1.0 / 30, [](int) { return CameraInput{}; });
   EXPECT_EQ(vec3(read_json(dir / "state.json")["position_mm"]), expected.position_mm);
   scene.skeleton.volume.spacing_mm.x *= 2;
+  // (A skeleton of that grid: its points where its voxels are there.)
+  for (SkeletonPath& p : scene.skeleton.paths)
+    for (size_t i = 0; i < p.ijk.size(); ++i)
+      p.xyz_mm[i] = scene.skeleton.volume.index_to_mm({double(p.ijk[i][0]), double(p.ijk[i][1]), double(p.ijk[i][2])});
   write_skeleton_json(scene.skeleton, dir / "other.skel.json");
   r = run_viewer(*x_, scene_args(so, false) + " --skeleton " + quote((dir / "other.skel.json").string()) + " --frames 1");
   EXPECT_EQ(r.exit_status, 2) << r.output;

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
 
 namespace skelnav {
@@ -64,6 +65,23 @@ SkeletonPath path_from(const json& j) {
   return p;
 }
 
+// Each point's xyz_mm is the centre of its voxel ijk on the file's grid (tools use one or the
+// other: an edited or mismatched file would draw the path in one place and fly it in another).
+void require_points_at_their_voxels(const Skeleton& s) {
+  const double tolerance_mm = 1e-3 * s.volume.min_spacing_mm() + 1e-6;
+  for (const SkeletonPath& p : s.paths)
+    for (size_t i = 0; i < p.ijk.size(); ++i) {
+      const Index3& v = p.ijk[i];
+      const Vec3 centre = s.volume.index_to_mm({double(v[0]), double(v[1]), double(v[2])});
+      if (!(distance(centre, p.xyz_mm[i]) <= tolerance_mm))
+        throw InputError("point " + std::to_string(i) + " of path " + std::to_string(p.id) + " has xyz_mm " +
+                         vec_text(p.xyz_mm[i]) + ", but its voxel ijk (" + std::to_string(v[0]) + "," +
+                         std::to_string(v[1]) + "," + std::to_string(v[2]) + ") has its centre at " + vec_text(centre) +
+                         " on the file's grid: the file was edited or mixes two grids; write it again with "
+                         "`skelnav skeleton`");
+    }
+}
+
 }  // namespace
 
 void write_skeleton_json(const Skeleton& skeleton, const std::filesystem::path& path) {
@@ -109,6 +127,7 @@ Skeleton read_skeleton_json(const std::filesystem::path& path) {
     for (const auto& [key, value] : options.items()) s.options[key] = value.dump();
     for (const json& p : doc.at("paths")) s.paths.push_back(path_from(p));
     if (s.paths.empty()) throw InputError("it holds no path");
+    require_points_at_their_voxels(s);
     const json stats = doc.value("stats", json::object());
     s.region_voxels = stats.value("region_voxels", int64_t{0});
     // (Files of earlier versions hold the timings of the run that wrote them.)
