@@ -647,8 +647,10 @@ void write_itk(const Volume<T>& volume, const fs::path& path, Format format, con
   image->SetSpacing(spacing);
   image->SetOrigin(origin);
   image->SetDirection(direction);
-  image->Allocate();
-  std::memcpy(image->GetBufferPointer(), volume.voxels.data(), volume.voxels.size() * sizeof(T));
+  // The writer reads our voxels where they are (no second scan-sized buffer and copy; it
+  // does not write to them, so the const_cast is safe).
+  image->GetPixelContainer()->SetImportPointer(const_cast<T*>(volume.voxels.data()),
+                                               static_cast<itk::SizeValueType>(volume.voxels.size()), false);
 
   auto writer = itk::ImageFileWriter<Image>::New();
   writer->SetImageIO(make_io(format));
