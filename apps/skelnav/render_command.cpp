@@ -71,7 +71,7 @@ CameraPose read_pose(const std::string& path, int frame) {
   if (!in) throw InputError("cannot read pose file " + path + "; check the path");
   nlohmann::json doc;
   try {
-    in >> doc;
+    doc = nlohmann::json::parse(in);  // (strict: text after the JSON value is an error, unlike `in >> doc`)
   } catch (const nlohmann::json::exception& e) {
     throw InputError("pose file " + path + " is not valid JSON: " + e.what());
   }

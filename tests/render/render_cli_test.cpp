@@ -88,7 +88,10 @@ TEST(RenderCli, GoodPoseWritesAFrameAndBadPosesExitWithStatus2) {
   write_pose(dir / "outside.json", vec(f.axis_mm + Vec3{10, 500, 0}), "[1, 0, 0]");
   write_pose(dir / "zero.json", vec(f.axis_mm + Vec3{10, 0, 0}), "[0, 0, 0]");
   std::ofstream(dir / "nan.json") << "{\"position_mm\": [NaN, 0, 0], \"view\": [1, 0, 0]}\n";  // not even JSON
-  for (const char* name_c : {"outside", "zero", "nan"}) {
+  // A good pose followed by more text is not a JSON file either.
+  std::ofstream(dir / "trailing.json") << "{\"position_mm\": " << vec(f.axis_mm + Vec3{10, 0, 0})
+                                       << ", \"view\": [1, 0, 0], \"up\": [0, 1, 0]} garbage\n";
+  for (const char* name_c : {"outside", "zero", "nan", "trailing"}) {
     const std::string name = name_c;
     fs::path out = dir / name;
     out += ".png";
