@@ -727,6 +727,13 @@ int run_viewer(const ViewerOptions& options) {
   if (options.fps_given && script.fps && *script.fps != options.fps)
     throw InputError("--fps " + number_text(options.fps) + " contradicts the script's \"fps\": " +
                      number_text(*script.fps) + "; drop one of them");
+  if (options.frames > kMaxScriptFrame)
+    throw InputError("--frames " + std::to_string(options.frames) + " is more than " + std::to_string(kMaxScriptFrame) +
+                     " (over nine hours at 30 frames/s)");
+  if (options.frames >= 0 && !script.events.empty() && script.events.back().frame >= options.frames)
+    throw InputError("the script has events up to frame " + std::to_string(script.events.back().frame) + ", past the " +
+                     std::to_string(options.frames) + " frames of --frames: raise --frames to at least " +
+                     std::to_string(script.events.back().frame + 1) + " or leave it out (the script's length then)");
   for (const ScriptEvent& e : script.events)
     if (e.event.type == EventType::kPreset && e.event.text == "file" && !options.navigator.file_transfer)
       throw InputError("the script switches to the \"file\" transfer function at frame " + std::to_string(e.frame) +

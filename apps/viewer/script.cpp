@@ -45,6 +45,9 @@ MouseButton parse_button(const std::string& b, const std::string& where) {
   throw InputError(where + ": unknown button \"" + b + "\" (use left, middle or right)");
 }
 
+const std::set<std::string> kEventFields{"frame", "type", "x",     "y",      "inside", "button",
+                                         "key",   "name", "index", "window", "level",  "mm"};
+
 }  // namespace
 
 InputScript parse_input_script(const std::string& text, const std::string& where) {
@@ -57,8 +60,13 @@ InputScript parse_input_script(const std::string& text, const std::string& where
   InputScript script;
   const nlohmann::json* events = &j;
   if (j.is_object()) {
+    for (const auto& [key, value] : j.items())
+      if (key != "format" && key != "version" && key != "fps" && key != "events")
+        throw InputError(where + ": unknown field \"" + key + "\" (known: format, version, fps, events)");
     if (j.contains("format") && j["format"] != "skelnav-viewer-script")
       throw InputError(where + ": \"format\" must be \"skelnav-viewer-script\"");
+    if (j.contains("version") && j["version"] != 1)
+      throw InputError(where + ": \"version\" " + j["version"].dump() + " is not one this viewer reads (1)");
     if (j.contains("fps")) {
       if (!j["fps"].is_number() || j["fps"].get<double>() <= 0) throw InputError(where + ": \"fps\" must be > 0");
       script.fps = j["fps"].get<double>();
@@ -72,10 +80,20 @@ InputScript parse_input_script(const std::string& text, const std::string& where
     const std::string at = where + ", event " + std::to_string(n++);
     if (!e.is_object() || !e.contains("type") || !e["type"].is_string())
       throw InputError(at + " needs a \"type\" string");
+    // A misspelt field ("butt" for "button") would otherwise be dropped without a word.
+    for (const auto& [key, value] : e.items())
+      if (!kEventFields.count(key))
+        throw InputError(at + ": unknown field \"" + key + "\" (known: frame, type, x, y, inside, button, key, name, " +
+                         "index, window, level, mm)");
     try {
       ScriptEvent se;
-      se.frame = e.value("frame", 0);
-      if (se.frame < 0) throw InputError(at + ": \"frame\" must be >= 0");
+      if (e.contains("frame") && !e["frame"].is_number_integer())
+        throw InputError(at + ": \"frame\" must be a whole number (the frame it happens at, from 0)");
+      const int64_t frame = e.value("frame", int64_t{0});
+      if (frame < 0 || frame > kMaxScriptFrame)
+        throw InputError(at + ": \"frame\" " + std::to_string(frame) + " is not in 0.." + std::to_string(kMaxScriptFrame) +
+                         " (at 30 frames/s, over nine hours)");
+      se.frame = static_cast<int>(frame);
       ViewerEvent& ev = se.event;
       ev.type = parse_type(e["type"].get<std::string>(), at);
       ev.x = e.value("x", 0.0);
@@ -112,6 +130,8 @@ InputScript parse_input_script(const std::string& text, const std::string& where
           throw InputError(at + ": a window_level event needs \"window\" and \"level\" (HU)");
         ev.x = e["window"].get<double>();
         ev.y = e["level"].get<double>();
+        if (!(ev.x > 0) || !std::isfinite(ev.x) || !std::isfinite(ev.y))
+          throw InputError(at + ": a window_level event needs a \"window\" > 0 and a finite \"level\" (HU)");
       }
       if (ev.type == EventType::kRayLength) {
         if (!e.contains("mm") || !(e["mm"].get<double>() >= 0))

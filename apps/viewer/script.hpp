@@ -19,6 +19,10 @@
 
 namespace skelnav::viewer {
 
+/// The last frame a script may name (and --frames may ask for): as the fly-through's limit,
+/// over nine hours at 30 frames/s, so a typo cannot start a run without end.
+constexpr int kMaxScriptFrame = 1'000'000;
+
 struct ScriptEvent {
   int frame = 0;
   ViewerEvent event;
@@ -30,7 +34,8 @@ struct InputScript {
 };
 
 /// Parses script text; `where` names the source in messages. Throws InputError saying which
-/// event is wrong and why (unknown type, button or key; negative frame; missing field).
+/// event is wrong and why (unknown type, button, key or field; a frame (default 0) that is not
+/// whole, negative or past kMaxScriptFrame; a missing field; a version other than 1).
 InputScript parse_input_script(const std::string& text, const std::string& where = "script");
 InputScript read_input_script(const std::filesystem::path& path);
 

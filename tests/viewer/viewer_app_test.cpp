@@ -382,6 +382,13 @@ TEST_F(ViewerApp, BadInputExitsWithStatus2AndWritesNothing) {
                           quote((dir / "file.json").string()));
   EXPECT_EQ(r.exit_status, 2) << r.output;
   EXPECT_NE(r.output.find("no --transfer file"), std::string::npos) << r.output;
+  // Events past --frames are refused, not dropped.
+  std::ofstream(dir / "late.json") << R"([{"frame": 40, "type": "mark", "x": 0, "y": 0}])";
+  r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --frames 10 --script " +
+                          quote((dir / "late.json").string()) + " --findings-out " + quote((dir / "f.json").string()));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("past the 10 frames of --frames"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "f.json"));
   std::ofstream(dir / "bad.json") << R"([{"type": "fly"}])";
   r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --script " + quote((dir / "bad.json").string()));
   EXPECT_EQ(r.exit_status, 2) << r.output;

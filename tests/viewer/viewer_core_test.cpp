@@ -196,6 +196,18 @@ TEST(Script, BadScriptsSayWhatIsWrong) {
   EXPECT_NE(message(R"([{"type": "mouse_down", "button": "left", "x": 0.2, "y": 1.5}])").find("from -1 to 1"),
             std::string::npos);
   EXPECT_EQ(message(R"([{"type": "mouse_move", "x": 3, "y": 0, "inside": false}])"), "no error");
+  // A misspelt field, a fractional or far-off frame, a version of the future, a zero window.
+  EXPECT_NE(message(R"([{"frame": 0, "type": "mouse_down", "butt": "left"}])").find("unknown field \"butt\""),
+            std::string::npos);
+  EXPECT_NE(message(R"([{"frame": 1.5, "type": "double_click"}])").find("whole number"), std::string::npos);
+  EXPECT_NE(message(R"([{"frame": 100000000, "type": "double_click"}])").find("is not in 0..1000000"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"format": "skelnav-viewer-script", "version": 2, "events": []})").find("\"version\" 2"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"events": [], "speed": 3})").find("unknown field \"speed\""), std::string::npos);
+  EXPECT_NE(message(R"([{"type": "window_level", "window": 0, "level": 40}])").find("\"window\" > 0"),
+            std::string::npos);
+  EXPECT_EQ(message(R"([{"type": "double_click"}])"), "no error");  // frame 0
   EXPECT_THROW(read_input_script("/nonexistent/script.json"), InputError);
 }
 
