@@ -46,6 +46,7 @@ nlohmann::json summary_json(const CoverageSummary& s, int64_t frames) {
   nlohmann::json patches = nlohmann::json::array();
   for (const MissedPatch& p : s.missed)
     patches.push_back({{"area_mm2", p.area_mm2}, {"faces", p.faces}, {"centroid_mm", vec_json(p.centroid_mm)},
+                       {"on_wall_mm", vec_json(p.on_wall_mm)},
                        {"dfs_mm", p.dfs_mm}});
   return {{"frames", frames},
           {"percent_seen", s.percent_seen},

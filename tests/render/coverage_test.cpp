@@ -92,6 +92,12 @@ TEST(Coverage, StraightTubeNearFullBothWaysAndLessWithANarrowView) {
   // One way, the wall beside the first frame and the start cap are missed: one patch there.
   ASSERT_FALSE(sa.missed.empty());
   EXPECT_LT(sa.missed[0].centroid_mm.x - s.axis_point_mm.x, 20.0);
+  // The patch's point on the wall is one of its unseen faces; the centroid of a patch that
+  // wraps around the tube lies off the wall.
+  bool on_an_unseen_face = false;
+  for (int64_t f = 0; f < w.size(); ++f)
+    on_an_unseen_face |= !seen_a[static_cast<size_t>(f)] && w.centre_mm[static_cast<size_t>(f)] == sa.missed[0].on_wall_mm;
+  EXPECT_TRUE(on_an_unseen_face);
   // A narrower field of view sees less of the wall.
   const auto narrow = fly(s, 4, 119, 3, 30, true);
   const auto sn = summarize_coverage(w, s.region, seen_faces(w, s.region, s.dfb_mm, narrow, o), 5.0);

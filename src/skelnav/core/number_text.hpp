@@ -1,6 +1,7 @@
 #pragma once
 // Numbers for messages people read: "260.4", not std::to_string's "260.387756".
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -9,8 +10,10 @@
 
 namespace skelnav {
 
-/// Up to `digits` significant digits, no trailing zeros (printf's %g).
+/// Up to `digits` significant digits, no trailing zeros (printf's %g); a value within 1e-12 of
+/// 0 (the rounding left of an exact 0, as a DFS of 4e-14 mm) reads "0".
 inline std::string number_text(double value, int digits = 6) {
+  if (std::abs(value) < 1e-12) value = 0;
   char text[64];
   std::snprintf(text, sizeof text, "%.*g", digits, value);
   return text;

@@ -284,6 +284,19 @@ CoverageSummary summarize_coverage(const WallSurface& surface, const Region& reg
     ++a.faces;
     a.weighted += surface.centre_mm[static_cast<size_t>(i)] * w;
   }
+  // A point of each patch itself: its face nearest the centroid (the centroid of a curved patch,
+  // a ring around a fold or a bronchus's side, may lie off the wall, in the lumen or beyond it).
+  std::vector<int64_t> on_wall(static_cast<size_t>(surface.size()), -1);
+  std::vector<double> on_wall_distance(static_cast<size_t>(surface.size()), std::numeric_limits<double>::infinity());
+  for (int64_t i = 0; i < surface.size(); ++i) {
+    if (seen[static_cast<size_t>(i)]) continue;
+    const size_t root = static_cast<size_t>(find_root(parent, i));
+    const double d = distance(surface.centre_mm[static_cast<size_t>(i)], acc[root].weighted / acc[root].area);
+    if (d < on_wall_distance[root]) {
+      on_wall_distance[root] = d;
+      on_wall[root] = i;
+    }
+  }
   for (int64_t i = 0; i < surface.size(); ++i) {
     const Acc& a = acc[static_cast<size_t>(i)];
     if (a.faces == 0 || a.area < min_patch_mm2) continue;
@@ -291,10 +304,11 @@ CoverageSummary summarize_coverage(const WallSurface& surface, const Region& reg
     p.area_mm2 = a.area;
     p.faces = a.faces;
     p.centroid_mm = a.weighted / a.area;
+    p.on_wall_mm = surface.centre_mm[static_cast<size_t>(on_wall[static_cast<size_t>(i)])];
     if (!path_points_mm.empty() && path_points_mm.size() == path_dfs_mm.size()) {
       double best = std::numeric_limits<double>::infinity();
       for (size_t k = 0; k < path_points_mm.size(); ++k) {
-        const double d = distance(path_points_mm[k], p.centroid_mm);
+        const double d = distance(path_points_mm[k], p.on_wall_mm);
         if (d < best) {
           best = d;
           p.dfs_mm = path_dfs_mm[k];

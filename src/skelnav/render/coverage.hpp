@@ -67,8 +67,9 @@ std::vector<uint8_t> seen_faces(const WallSurface& surface, const Region& region
 struct MissedPatch {
   double area_mm2 = 0;
   int64_t faces = 0;
-  Vec3 centroid_mm;     // area-weighted mean of face centres
-  double dfs_mm = -1;   // DFS of the nearest path point (-1 when no path is given)
+  Vec3 centroid_mm;     // area-weighted mean of face centres (may lie off a curved patch)
+  Vec3 on_wall_mm;      // a point of the patch: the centre of its face nearest the centroid
+  double dfs_mm = -1;   // DFS of the path point nearest on_wall_mm (-1 when no path is given)
 };
 
 struct CoverageSummary {
