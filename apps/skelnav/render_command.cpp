@@ -150,7 +150,13 @@ void run_render(const RenderCommandOptions& o) {
   if (o.at_dfs_mm && o.frame >= 0)
     throw InputError("--frame picks a pose of a poses file (--pose); with --at-dfs drop --frame");
   std::optional<CameraPose> pose;
-  if (!o.pose.empty()) pose = read_pose(o.pose, o.frame);
+  if (!o.pose.empty()) {
+    pose = read_pose(o.pose, o.frame);
+    // (What the pose itself gets wrong is said before the scan is read; --fov replaces its fov.)
+    CameraPose shape = *pose;
+    if (o.fov_deg > 0) shape.fov_deg = o.fov_deg;
+    validate_pose_shape(shape);
+  }
 
   const RunContext ctx = make_run_context(o.common);
   require_one_component(o.region, "skelnav render");

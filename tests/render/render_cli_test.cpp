@@ -106,6 +106,12 @@ TEST(RenderCli, GoodPoseWritesAFrameAndBadPosesExitWithStatus2) {
                                    (dir / "o2.png").string()}))
                 .output.find("outside the scan"),
             std::string::npos);
+  // What is wrong with the pose itself is said before the scan is read (here it could not be).
+  std::ofstream(dir / "no_up.json") << "{\"position_mm\": [1, 2, 3], \"view\": [1, 0, 0], \"up\": [0, 0, 0]}";
+  r = testing::run_cli(join({"render", (dir / "missing.nrrd").string(), "--mask", f.mask.string(), "--pose",
+                             (dir / "no_up.json").string(), "-o", (dir / "u.png").string()}));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("up vector (0, 0, 0) is zero"), std::string::npos) << r.output;
 }
 
 TEST(RenderCli, MaxDistanceEndsTheRaysAndANegativeOneIsRefused) {

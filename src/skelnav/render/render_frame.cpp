@@ -28,7 +28,7 @@ namespace {
 
 // ---- 1. Validation ------------------------------------------------------------------------
 
-void validate_pose(const ScalarVolume& scan, const CameraPose& pose) {
+void validate_pose_shape(const CameraPose& pose) {
   if (!is_finite(pose.position_mm)) {
     throw InputError("camera position " + vec_text(pose.position_mm) + " is not a finite point; give x, y, z in mm");
   }
@@ -47,6 +47,10 @@ void validate_pose(const ScalarVolume& scan, const CameraPose& pose) {
     throw InputError("field of view " + number_text(pose.fov_deg) +
                      " degrees is outside (0, 120]; give fov_deg in the pose, or --fov, between 1 and 120");
   }
+}
+
+void validate_pose(const ScalarVolume& scan, const CameraPose& pose) {
+  validate_pose_shape(pose);
   const Geometry& g = scan.geometry;
   if (g.voxel_count() <= 0) throw InputError("the scan is empty; nothing to render");
   const Vec3 ijk = g.mm_to_index(pose.position_mm);

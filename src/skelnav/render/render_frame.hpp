@@ -141,6 +141,9 @@ struct FrameBuffers {
 /// position outside the scan's extent (all with the offending values and what to do).
 /// `up` need not be exactly orthogonal to view nor unit: it is orthonormalised.
 void validate_pose(const ScalarVolume& scan, const CameraPose& pose);
+/// validate_pose's checks that need no scan (all but the position's place), for a command to
+/// run before it reads the scan.
+void validate_pose_shape(const CameraPose& pose);
 
 /// Throws InputError for width/height outside [1, 8192], a negative or non-finite step, etc.
 void validate_render_options(const RenderOptions& options);
