@@ -400,10 +400,11 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
       mask_values = distinct_nonzero_values(labels);
     } else {
       ScalarVolume mask_copy;
-      const bool same_file = std::filesystem::exists(o.mask_path) && std::filesystem::exists(input) &&
+      // (The mask may be INPUT itself, read already unless only its grid was.)
+      const bool mask_read = !grid_only && std::filesystem::exists(o.mask_path) && std::filesystem::exists(input) &&
                              std::filesystem::equivalent(o.mask_path, input);
-      if (!same_file || grid_only) mask_copy = read_scan(o.mask_path);
-      const ScalarVolume& mask = same_file && !grid_only ? out.scan : mask_copy;
+      if (!mask_read) mask_copy = read_scan(o.mask_path);
+      const ScalarVolume& mask = mask_read ? out.scan : mask_copy;
       require_scan_grid(mask.geometry, out.scan.geometry, o.mask_path, input);
       s = region_from_mask(mask, mo);
       mask_values = distinct_nonzero_values(mask);

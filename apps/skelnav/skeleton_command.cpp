@@ -102,13 +102,12 @@ ScalarVolume scan_sized_field(const Region& region, std::span<const float> value
   // Region voxels come in box order, mostly several to a row: the row's scan offset is found
   // once per row, not with two divisions per voxel.
   const int64_t box_nx = region.box_dims()[0];
-  int64_t row_start = 0, row_end = 0;  // box indices of the current box row, [start, end)
-  int64_t scan_minus_box = 0;          // scan index - box index within that row
+  int64_t row_end = 0;         // the box index after the current box row
+  int64_t scan_minus_box = 0;  // scan index - box index within that row
   for (int64_t r = 0; r < region.size(); ++r) {
     const int64_t b = region.box_index_of(r);
     if (b >= row_end) {
-      row_start = b - b % box_nx;
-      row_end = row_start + box_nx;
+      row_end = b - b % box_nx + box_nx;
       scan_minus_box = region.scan_geometry().linear_index(region.scan_ijk_of(r)) - b;
     }
     field.voxels[static_cast<size_t>(b + scan_minus_box)] = values[static_cast<size_t>(r)];

@@ -45,8 +45,19 @@ MouseButton parse_button(const std::string& b, const std::string& where) {
   throw InputError(where + ": unknown button \"" + b + "\" (use left, middle or right)");
 }
 
+const std::set<std::string> kScriptFields{"format", "version", "fps", "events"};
 const std::set<std::string> kEventFields{"frame", "type", "x",     "y",      "inside", "button",
                                          "key",   "name", "index", "window", "level",  "mm"};
+
+// A field not in `known`: an error naming it and the known ones.
+void require_known_fields(const nlohmann::json& object, const std::set<std::string>& known, const std::string& at) {
+  for (const auto& [key, value] : object.items()) {
+    if (known.count(key)) continue;
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw InputError(at + ": unknown field \"" + key + "\" (known: " + list + ")");
+  }
+}
 
 }  // namespace
 
@@ -60,9 +71,7 @@ InputScript parse_input_script(const std::string& text, const std::string& where
   InputScript script;
   const nlohmann::json* events = &j;
   if (j.is_object()) {
-    for (const auto& [key, value] : j.items())
-      if (key != "format" && key != "version" && key != "fps" && key != "events")
-        throw InputError(where + ": unknown field \"" + key + "\" (known: format, version, fps, events)");
+    require_known_fields(j, kScriptFields, where);
     if (j.contains("format") && j["format"] != "skelnav-viewer-script")
       throw InputError(where + ": \"format\" must be \"skelnav-viewer-script\"");
     if (j.contains("version") && j["version"] != 1)
@@ -81,10 +90,7 @@ InputScript parse_input_script(const std::string& text, const std::string& where
     if (!e.is_object() || !e.contains("type") || !e["type"].is_string())
       throw InputError(at + " needs a \"type\" string");
     // A misspelt field ("butt" for "button") would otherwise be dropped without a word.
-    for (const auto& [key, value] : e.items())
-      if (!kEventFields.count(key))
-        throw InputError(at + ": unknown field \"" + key + "\" (known: frame, type, x, y, inside, button, key, name, " +
-                         "index, window, level, mm)");
+    require_known_fields(e, kEventFields, at);
     try {
       ScriptEvent se;
       if (e.contains("frame") && !e["frame"].is_number_integer())

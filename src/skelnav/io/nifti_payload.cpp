@@ -52,6 +52,8 @@ int single_file_version(const unsigned char* header, size_t bytes_read, bool& sw
 struct Payload {
   bool known = false;
   uint64_t offset = 0, voxel_bytes = 0;
+  int datatype = 0;              // NIfTI's code (16: float32, 64: float64, ...)
+  uint64_t volume_voxels = 0;    // of the first 3-D volume (dims 1..3)
 };
 
 Payload payload_of(const unsigned char* header, size_t bytes_read) {
@@ -65,9 +67,11 @@ Payload payload_of(const unsigned char* header, size_t bytes_read) {
   double offset = 0;
   if (version == 1) {
     for (int i = 0; i < 8; ++i) dims[i] = field<int16_t>(header, 40 + 2 * static_cast<size_t>(i), swap);
+    p.datatype = field<int16_t>(header, 70, swap);
     bits = field<int16_t>(header, 72, swap);
     offset = field<float>(header, 108, swap);
   } else {
+    p.datatype = field<int16_t>(header, 12, swap);
     bits = field<int16_t>(header, 14, swap);
     for (int i = 0; i < 8; ++i) dims[i] = field<int64_t>(header, 16 + 8 * static_cast<size_t>(i), swap);
     offset = static_cast<double>(field<int64_t>(header, 168, swap));
@@ -78,6 +82,7 @@ Payload payload_of(const unsigned char* header, size_t bytes_read) {
   for (int i = 1; i <= dims[0]; ++i) {
     if (dims[i] < 1 || voxels > (uint64_t{1} << 50) / static_cast<uint64_t>(dims[i])) return p;
     voxels *= static_cast<uint64_t>(dims[i]);
+    if (i == std::min<int64_t>(3, dims[0])) p.volume_voxels = voxels;
   }
   p.known = true;
   p.offset = static_cast<uint64_t>(offset);
@@ -176,18 +181,11 @@ std::vector<int64_t> nifti_non_finite_voxels(const fs::path& path) {
   std::vector<int64_t> found;
   const HeaderBytes h = read_header_bytes(path);
   if (h.version == 0) return found;
-  const unsigned char* header = h.bytes.data();
-  const Payload p = payload_of(header, h.bytes.size());
-  const int datatype = h.version == 1 ? field<int16_t>(header, 70, h.swap) : field<int16_t>(header, 12, h.swap);
+  const Payload p = payload_of(h.bytes.data(), h.bytes.size());
   constexpr int kFloat32 = 16, kFloat64 = 64;
-  if (!p.known || (datatype != kFloat32 && datatype != kFloat64)) return found;
-  int64_t voxels = 1;
-  for (int a = 0; a < 3; ++a) {
-    const int64_t d = h.version == 1 ? field<int16_t>(header, 42 + 2 * static_cast<size_t>(a), h.swap)
-                                     : field<int64_t>(header, 24 + 8 * static_cast<size_t>(a), h.swap);
-    voxels *= std::max<int64_t>(1, d);
-  }
-  const size_t width = datatype == kFloat32 ? 4 : 8;
+  if (!p.known || (p.datatype != kFloat32 && p.datatype != kFloat64)) return found;
+  const int64_t voxels = static_cast<int64_t>(p.volume_voxels);
+  const size_t width = p.datatype == kFloat32 ? 4 : 8;
   gzFile file = gzopen(path.c_str(), "rb");  // reads uncompressed files as they are
   if (file == nullptr) return found;
   gzbuffer(file, 1 << 20);

@@ -274,6 +274,7 @@ CoverageSummary summarize_coverage(const WallSurface& surface, const Region& reg
     double area = 0;
     int64_t faces = 0;
     Vec3 weighted;
+    Vec3 centroid() const { return weighted / area; }
   };
   std::vector<Acc> acc(static_cast<size_t>(surface.size()));
   for (int64_t i = 0; i < surface.size(); ++i) {
@@ -291,7 +292,7 @@ CoverageSummary summarize_coverage(const WallSurface& surface, const Region& reg
   for (int64_t i = 0; i < surface.size(); ++i) {
     if (seen[static_cast<size_t>(i)]) continue;
     const size_t root = static_cast<size_t>(find_root(parent, i));
-    const double d = distance(surface.centre_mm[static_cast<size_t>(i)], acc[root].weighted / acc[root].area);
+    const double d = distance(surface.centre_mm[static_cast<size_t>(i)], acc[root].centroid());
     if (d < on_wall_distance[root]) {
       on_wall_distance[root] = d;
       on_wall[root] = i;
@@ -303,7 +304,7 @@ CoverageSummary summarize_coverage(const WallSurface& surface, const Region& reg
     MissedPatch p;
     p.area_mm2 = a.area;
     p.faces = a.faces;
-    p.centroid_mm = a.weighted / a.area;
+    p.centroid_mm = a.centroid();
     p.on_wall_mm = surface.centre_mm[static_cast<size_t>(on_wall[static_cast<size_t>(i)])];
     if (!path_points_mm.empty() && path_points_mm.size() == path_dfs_mm.size()) {
       double best = std::numeric_limits<double>::infinity();
