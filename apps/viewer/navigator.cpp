@@ -219,7 +219,7 @@ void render_views(Navigator& nav, bool force_full, const RunContext& ctx) {
   const bool unchanged = nav.frame_pose && same_pose(*nav.frame_pose, pose) && !nav.dirty;
   if (!(unchanged && (nav.times.full_quality || !full))) {
     const auto t0 = std::chrono::steady_clock::now();
-    nav.frame = render_frame_buffers(render_scene(nav), pose, frame_options(nav, full), ctx);
+    render_frame_buffers_into(nav.frame, render_scene(nav), pose, frame_options(nav, full), ctx);
     nav.times.render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     nav.times.full_quality = full;
     nav.frame_pose = pose;

@@ -253,13 +253,16 @@ int main(int argc, char** argv) try {
       if (args.full_only && m != "full") continue;
       o.quality = m == "interactive" ? RenderQuality::interactive : RenderQuality::full;
       o.adaptive_refinement = m != "every_pixel";
-      render_frame(scene, pose, o, ctx);  // warm-up
+      // One frame's buffers for the warm-up and all runs, as a viewer keeps them (VTK keeps its
+      // own too).
+      FrameBuffers fb;
+      render_frame_buffers_into(fb, scene, pose, o, ctx);  // warm-up
       std::vector<double> ms, cpu;
       RenderStats stats;
       for (int r = 0; r < args.runs; ++r) {
         const auto t0 = std::chrono::steady_clock::now();
         const double c0 = process_cpu_ms();
-        const FrameBuffers fb = render_frame_buffers(scene, pose, o, ctx);
+        render_frame_buffers_into(fb, scene, pose, o, ctx);
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         cpu.push_back(process_cpu_ms() - c0);
         stats = fb.stats;

@@ -200,6 +200,34 @@ TEST(RenderFrame, IdenticalForOneAndTwoThreads) {
   }
 }
 
+TEST(RenderFrame, ReusedBuffersGiveTheFrameOfFreshOnes) {
+  // A viewer renders into the same buffers frame after frame, at full and interactive
+  // quality and after a resize: nothing of an earlier frame may show through.
+  const auto s = test::make_tube_scene(80, 40, {0.9, 0.9, 1.1}, 11.0);
+  const RenderScene scene{s.scan, s.region, s.dfb_mm, &s.skeleton};
+  FrameBuffers reused;
+  RenderOptions big = small_options(90, 70);
+  big.background = {0, 0, 255, 255};
+  render_frame_buffers_into(reused, scene, axis_pose(s, 20.0), big);
+  for (RenderQuality q : {RenderQuality::full, RenderQuality::interactive}) {
+    RenderOptions o = small_options(70, 50);
+    o.quality = q;
+    render_frame_buffers_into(reused, scene, axis_pose(s, 5.0), o);
+    const FrameBuffers fresh = render_frame_buffers(scene, axis_pose(s, 5.0), o);
+    EXPECT_EQ(reused.image.width, 70);
+    EXPECT_EQ(reused.image.height, 50);
+    EXPECT_EQ(reused.image.rgba, fresh.image.rgba);
+    EXPECT_EQ(reused.depth_mm, fresh.depth_mm);
+    EXPECT_EQ(reused.stats.rays, fresh.stats.rays);
+  }
+  // A bad pose leaves the last frame as it was.
+  const std::vector<uint8_t> before = reused.image.rgba;
+  CameraPose bad = axis_pose(s, 5.0);
+  bad.view = {0, 0, 0};
+  EXPECT_THROW(render_frame_buffers_into(reused, scene, bad, small_options(70, 50)), InputError);
+  EXPECT_EQ(reused.image.rgba, before);
+}
+
 TEST(RenderFrame, EveryPresetRendersSomethingAndBiopsyIsTranslucent) {
   const auto s = test::make_tube_scene(80, 40, {1, 1, 1}, 11.0);
   const RenderScene scene{s.scan, s.region, s.dfb_mm};

@@ -120,13 +120,17 @@ IndexTransform make_index_transform(const Geometry& g) {
 
 namespace {
 
-FrameBuffers cast_frame(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options, int width,
-                        int height, double step_factor, bool adaptive, const EmptySpaceMap* empty_space,
-                        const RunContext& ctx) {
+// Casts a width x height frame into fb, reusing its storage: the tiles write every pixel, so
+// the buffers are only resized (a frame of the same size allocates and clears nothing).
+void cast_frame(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options, int width, int height,
+                double step_factor, bool adaptive, const EmptySpaceMap* empty_space, const RunContext& ctx,
+                FrameBuffers& fb) {
   const detail::RayCaster caster(scene, pose, options, width, height, step_factor, empty_space);
-  FrameBuffers fb;
-  fb.image = Image(width, height, options.background);
-  fb.depth_mm.assign(static_cast<size_t>(width) * height, std::numeric_limits<float>::infinity());
+  fb.image.width = width;
+  fb.image.height = height;
+  fb.image.rgba.resize(4 * static_cast<size_t>(width) * static_cast<size_t>(height));
+  fb.depth_mm.resize(static_cast<size_t>(width) * static_cast<size_t>(height));
+  fb.stats = {};
   const int tiles_x = (width + detail::kTile - 1) / detail::kTile, tiles_y = (height + detail::kTile - 1) / detail::kTile;
   std::vector<RenderStats> tile_stats(static_cast<size_t>(tiles_x) * tiles_y);
   parallel_for(ctx, 0, static_cast<int64_t>(tile_stats.size()), [&](int64_t tile) {
@@ -146,13 +150,19 @@ FrameBuffers cast_frame(const RenderScene& scene, const CameraPose& pose, const 
     fb.stats.interpolated += st.interpolated;
     fb.stats.terminated += st.terminated;
   }
-  return fb;
 }
 
 }  // namespace
 
 FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options,
                                   const RunContext& ctx) {
+  FrameBuffers fb;
+  render_frame_buffers_into(fb, scene, pose, options, ctx);
+  return fb;
+}
+
+void render_frame_buffers_into(FrameBuffers& fb, const RenderScene& scene, const CameraPose& pose,
+                               const RenderOptions& options, const RunContext& ctx) {
   validate_render_options(options);
   validate_pose(scene.scan, pose);
   std::optional<EmptySpaceMap> own_space;
@@ -161,11 +171,11 @@ FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& po
     own_space = build_empty_space_map(scene.scan, scene.region, scene.dfb_mm, options.transfer, ctx);
     space = &*own_space;
   }
-  FrameBuffers fb;
   if (options.quality == RenderQuality::interactive && options.interactive_downscale > 1) {
     const int ds = options.interactive_downscale;
     const int w = std::max(1, (options.width + ds - 1) / ds), h = std::max(1, (options.height + ds - 1) / ds);
-    FrameBuffers low = cast_frame(scene, pose, options, w, h, 2.0, options.adaptive_refinement, space, ctx);
+    FrameBuffers low;
+    cast_frame(scene, pose, options, w, h, 2.0, options.adaptive_refinement, space, ctx, low);
     fb.image = resize_bilinear(low.image, options.width, options.height, ctx);
     // Depth from the low pixel each pixel lies in (interpolated across a silhouette, it would
     // place a wall where there is none).
@@ -180,7 +190,7 @@ FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& po
     });
     fb.stats = low.stats;
   } else {
-    fb = cast_frame(scene, pose, options, options.width, options.height, 1.0, options.adaptive_refinement, space, ctx);
+    cast_frame(scene, pose, options, options.width, options.height, 1.0, options.adaptive_refinement, space, ctx, fb);
   }
   if (options.draw_overlays) {
     if (scene.skeleton) draw_skeleton_overlay(fb, *scene.skeleton, pose, options.overlays);
@@ -193,7 +203,6 @@ FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& po
         6 * (8 * scale + margin) <= options.height)
       draw_text(fb.image, margin, margin, caption, {255, 255, 255, 255}, scale);
   }
-  return fb;
 }
 
 Image render_frame(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options,

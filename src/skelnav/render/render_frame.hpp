@@ -151,6 +151,11 @@ void validate_render_options(const RenderOptions& options);
 /// The frame, its depth buffer and counters. Validates pose and options first.
 FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options,
                                   const RunContext& ctx = {});
+/// render_frame_buffers() into `fb`, reusing its storage: for a viewer or a movie, whose frames
+/// keep their size, a full-quality frame then allocates (and page-faults in) no buffers. On an
+/// error fb is left as it was.
+void render_frame_buffers_into(FrameBuffers& fb, const RenderScene& scene, const CameraPose& pose,
+                               const RenderOptions& options, const RunContext& ctx = {});
 
 /// The frame only (render_frame_buffers(...).image).
 Image render_frame(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options,
