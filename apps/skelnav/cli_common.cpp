@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -11,7 +12,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <sstream>
+#include <string>
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
@@ -109,11 +113,23 @@ void cancel_on_stop_signals() {
 
 bool stop_requested() { return stop_signal.load() != 0; }
 
+// Progress lines into a log (stderr not a terminal): a line for a stage still running after
+// kLogLineInterval since its start or its last line, so a long movie or a paper-scale scan shows
+// it is alive, and a short run writes none.
+constexpr auto kLogLineInterval = std::chrono::seconds(5);
+
 RunContext make_run_context(const CommonOptions& options) {
   RunContext ctx;
   ctx.threads = options.threads;
   const bool draw = !options.quiet && isatty(STDERR_FILENO);
-  ctx.progress = [draw](std::string_view stage, double fraction) {
+  const bool log = !options.quiet && !draw;
+  struct LogState {
+    std::mutex mutex;
+    std::string stage;
+    std::chrono::steady_clock::time_point since;
+  };
+  auto state = std::make_shared<LogState>();
+  ctx.progress = [draw, log, state](std::string_view stage, double fraction) {
     if (stop_signal.load() != 0) {
       alarm(0);  // the run reached a report: it unwinds now, removing its temporary files
       return false;
@@ -123,6 +139,18 @@ RunContext make_run_context(const CommonOptions& options) {
                    static_cast<int>(fraction * 100 + 0.5));
       if (fraction >= 1.0) std::fprintf(stderr, "\n");
       std::fflush(stderr);
+    } else if (log) {
+      const std::lock_guard<std::mutex> lock(state->mutex);
+      const auto now = std::chrono::steady_clock::now();
+      if (stage != state->stage) {
+        state->stage = stage;
+        state->since = now;
+      } else if (fraction < 1.0 && now - state->since >= kLogLineInterval) {
+        std::fprintf(stderr, "skelnav: %.*s %d%%\n", static_cast<int>(stage.size()), stage.data(),
+                     static_cast<int>(fraction * 100));
+        std::fflush(stderr);
+        state->since = now;
+      }
     }
     return true;
   };

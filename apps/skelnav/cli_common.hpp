@@ -48,7 +48,8 @@ void cancel_on_stop_signals();
 /// the terminal's process group, failed because it got the same signal).
 bool stop_requested();
 
-/// Threads from the options; progress drawn on stderr when it is a terminal and not --quiet.
+/// Threads from the options; progress on stderr unless --quiet: drawn in place on a terminal,
+/// otherwise (a log) a line every 5 s for a stage that runs longer.
 RunContext make_run_context(const CommonOptions& options);
 
 /// Throws InputError when an output exists (without --force), its folder does not, two

@@ -161,6 +161,17 @@ void run_render(const RenderCommandOptions& o) {
   const RunContext ctx = make_run_context(o.common);
   require_one_component(o.region, "skelnav render");
   std::optional<Skeleton> given_skeleton = read_given_skeleton(o.skeleton);
+  if (o.at_dfs_mm) {
+    // (Said before the scan is read: a DFS outside a given centerline's range, or below 0.)
+    if (given_skeleton && !given_skeleton->paths.empty()) {
+      const std::vector<double>& dfs = given_skeleton->centerline().dfs_mm;
+      const auto [lo, hi] = std::minmax_element(dfs.begin(), dfs.end());
+      if (lo != dfs.end()) check_dfs_in_range(*o.at_dfs_mm, *lo, *hi);
+    } else if (!std::isfinite(*o.at_dfs_mm) || *o.at_dfs_mm < -1.0) {
+      throw InputError("--at-dfs " + number_text(*o.at_dfs_mm) + " mm: a DFS is a distance from the skeleton's "
+                       "source, 0 mm or more; give a value in the centerline's range");
+    }
+  }
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);

@@ -212,6 +212,18 @@ TEST(RenderCli, SourceSideChoosesTheEndOfAComputedSkeleton) {
   EXPECT_EQ(r.exit_status, 2) << r.output;
   EXPECT_NE(r.output.find("drop one of them"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "both.png"));
+  // An --at-dfs outside the given skeleton's centerline, or below 0, is said before the scan is
+  // read (here it could not be).
+  const std::string missing_scan = "render " + (dir / "missing.nrrd").string() + " --mask " +
+                                   (dir / "z_mask.nrrd").string() + " --size 32x32 -o " + (dir / "far.png").string();
+  r = testing::run_cli(missing_scan + " --skeleton " + (dir / "z.skel.json").string() + " --at-dfs 1000");
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("--at-dfs 1000 mm lies outside the centerline, whose DFS runs from 0 to"), std::string::npos)
+      << r.output;
+  r = testing::run_cli(missing_scan + " --at-dfs -5");
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("0 mm or more"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "far.png"));
 }
 
 // A region that is not air (its scan all soft tissue, as a collapsed colon): under the

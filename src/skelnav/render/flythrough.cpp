@@ -83,16 +83,20 @@ std::vector<CameraFrame> fly_through_frames(const Region& region, std::span<cons
   return frames;
 }
 
+void check_dfs_in_range(double dfs_mm, double lo_mm, double hi_mm) {
+  if (!std::isfinite(dfs_mm)) throw InputError("--at-dfs must be a finite distance in mm");
+  if (dfs_mm < lo_mm - 1.0 || dfs_mm > hi_mm + 1.0) {
+    throw InputError("--at-dfs " + number_text(dfs_mm) + " mm lies outside the centerline, whose DFS runs from " +
+                     number_text(lo_mm, 4) + " to " + number_text(hi_mm, 4) +
+                     " mm; give a value in that range (up to 1 mm beyond an end is taken as the end)");
+  }
+}
+
 CameraPose pose_at_dfs(const FlightPath& path, double dfs_mm, FlyDirection direction, double fov_deg,
                        double look_ahead_mm, const Vec3& vertical) {
   if (path.points_mm.empty()) throw InputError("the flight path is empty; no pose at a DFS");
-  if (!std::isfinite(dfs_mm)) throw InputError("--at-dfs must be a finite distance in mm");
   const auto [lo, hi] = std::minmax_element(path.dfs_mm.begin(), path.dfs_mm.end());
-  if (dfs_mm < *lo - 1.0 || dfs_mm > *hi + 1.0) {
-    throw InputError("--at-dfs " + number_text(dfs_mm) + " mm lies outside the centerline, whose DFS runs from " +
-                     number_text(*lo, 4) + " to " + number_text(*hi, 4) +
-                     " mm; give a value in that range (up to 1 mm beyond an end is taken as the end)");
-  }
+  check_dfs_in_range(dfs_mm, *lo, *hi);
   size_t best = 0;
   for (size_t i = 1; i < path.dfs_mm.size(); ++i)
     if (std::abs(path.dfs_mm[i] - dfs_mm) < std::abs(path.dfs_mm[best] - dfs_mm)) best = i;

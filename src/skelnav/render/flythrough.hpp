@@ -44,6 +44,10 @@ std::vector<CameraFrame> fly_through_frames(const Region& region, std::span<cons
                                             const CameraParams& params = {},
                                             std::vector<std::string>* notes = nullptr);
 
+/// InputError unless dfs_mm is finite and within [lo_mm - 1, hi_mm + 1] (a centerline's DFS
+/// range; the message gives it). pose_at_dfs's check, for a command to make before the scan is read.
+void check_dfs_in_range(double dfs_mm, double lo_mm, double hi_mm);
+
 /// The pose on the flight path at the sample whose DFS is nearest to dfs_mm, looking
 /// look_ahead_mm along the path (antegrade: toward increasing DFS; retrograde: decreasing),
 /// up as level as possible with params.vertical. InputError for an empty path or a DFS
