@@ -152,8 +152,8 @@ void validate_render_options(const RenderOptions& options);
 FrameBuffers render_frame_buffers(const RenderScene& scene, const CameraPose& pose, const RenderOptions& options,
                                   const RunContext& ctx = {});
 /// render_frame_buffers() into `fb`, reusing its storage: for a viewer or a movie, whose frames
-/// keep their size, a full-quality frame then allocates (and page-faults in) no buffers. On an
-/// error fb is left as it was.
+/// keep their size, a full-quality frame then allocates (and page-faults in) no buffers. A bad
+/// pose or bad options leave fb as it was (they are checked first).
 void render_frame_buffers_into(FrameBuffers& fb, const RenderScene& scene, const CameraPose& pose,
                                const RenderOptions& options, const RunContext& ctx = {});
 
