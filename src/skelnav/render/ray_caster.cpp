@@ -110,8 +110,10 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   const double min_spacing = std::min({g.spacing_mm.x, g.spacing_mm.y, g.spacing_mm.z});
   step_mm_ = (options.sample_step_mm > 0 ? options.sample_step_mm : 0.5 * min_spacing) * step_factor;
   shade_reuse_mm_ = static_cast<float>(min_spacing);
-  // Two voxel diagonals: a neighbour's first contribution may be a trilinear cell deeper.
-  neighbour_margin_mm_ = 2.0 * norm(g.spacing_mm);
+  // A voxel diagonal: a neighbour's first contribution may be a trilinear cell deeper. (Two
+  // diagonals, and none at all, gave the same benchmark frames, colon and chest, at 256x256 and
+  // 512x512; one diagonal is 3.5 steps or more, 3% less wall time than two.)
+  neighbour_margin_mm_ = norm(g.spacing_mm);
   eye_ijk_ = xf_.point(basis_.eye_mm);
   // Opacity corrected for the step: alpha = 1 - (1 - opacity)^(step / unit distance).
   const TransferFunction& tf = options.transfer;
