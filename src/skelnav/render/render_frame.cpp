@@ -151,7 +151,9 @@ void cast_frame(const RenderScene& scene, const CameraPose& pose, const RenderOp
   const std::vector<int64_t> order = tiles_centre_first(tiles_x, tiles_y);
   parallel_for(ctx, 0, static_cast<int64_t>(order.size()), [&](int64_t slot) {
     const int64_t tile = order[static_cast<size_t>(slot)];
-    detail::TileRenderer tiles(caster, options, width, height, adaptive);
+    // (One workspace per thread, kept across tiles and frames.)
+    thread_local detail::TileWorkspace workspace;
+    detail::TileRenderer tiles(caster, options, width, height, adaptive, workspace);
     // Counted locally: neighbouring tiles' counters share cache lines, and two threads
     // bumping them per ray would slow each other down.
     RenderStats counts;

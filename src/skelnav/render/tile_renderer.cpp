@@ -93,9 +93,13 @@ SplitPoints split_points(int lo, int hi, int half) {
 
 }  // namespace
 
-TileRenderer::TileRenderer(const RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive)
+TileRenderer::TileRenderer(const RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive,
+                           TileWorkspace& workspace)
     : caster_(caster), width_(width), height_(height), adaptive_(adaptive),
-      bg_{options.background.r / 255.0, options.background.g / 255.0, options.background.b / 255.0} {}
+      bg_{options.background.r / 255.0, options.background.g / 255.0, options.background.b / 255.0},
+      store_(workspace.store), state_(workspace.state), cells_(workspace.cells), split_(workspace.split),
+      failing_(workspace.failing), pending_(workspace.pending), dirs_(workspace.dirs), starts_(workspace.starts),
+      results_(workspace.results) {}
 
 void TileRenderer::render(int x0, int y0, FrameBuffers& fb, RenderStats& st) {
   x0_ = x0;
@@ -105,6 +109,9 @@ void TileRenderer::render(int x0, int y0, FrameBuffers& fb, RenderStats& st) {
   last_x_ = std::min(kTile, width_ - 1 - x0);
   last_y_ = std::min(kTile, height_ - 1 - y0);
   state_.fill(State::unknown);
+  pending_.clear();
+  dirs_.clear();
+  starts_.clear();
   for (auto& row : bundle_start_) row.fill(kUnknownStart);
   for (auto& row : group_start_) row.fill(kUnknownStart);
   stats_ = &st;

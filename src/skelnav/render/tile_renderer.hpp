@@ -24,22 +24,39 @@ struct TilePixel {
   float first_contribution_mm = std::numeric_limits<float>::infinity();  // traced pixels
 };
 
-/// Renders tiles of one frame: bundle starts, then either every pixel traced, or (adaptive)
-/// a coarse grid traced and refined where it does not predict the pixels between (see
-/// tile_renderer.cpp). One per thread; render() may be called for any number of tiles.
-class TileRenderer {
- public:
-  TileRenderer(const RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive);
-  /// The tile whose first pixel is (x0, y0): writes its pixels into fb, counts into st.
-  void render(int x0, int y0, FrameBuffers& fb, RenderStats& st);
-
- private:
+/// What a TileRenderer works in: a tile's pixels and work lists, about 70 KB. Its contents
+/// do not outlive a tile; kept (e.g. one per thread) so that a tile allocates and clears none
+/// of it.
+struct TileWorkspace {
   // What the tile store knows of a pixel (local coordinates 0..kTile: one more row and
   // column than the tile, shared with the next tile, so every pixel lies between corners).
   enum class State : uint8_t { unknown, requested, traced, filled_cell, filled };
   struct Cell {
     int x0, y0, x1, y1;  // local corners (traced)
   };
+  static constexpr size_t kPixels = (kTile + 1) * (kTile + 1);
+  std::array<TilePixel, kPixels> store;  // (not cleared: a pixel is read only once traced or filled)
+  std::array<State, kPixels> state{};
+  std::vector<Cell> cells, split, failing;
+  std::vector<std::pair<int, int>> pending;  // requested pixels, and their rays:
+  std::vector<Vec3> dirs;
+  std::vector<int64_t> starts;
+  std::vector<RayResult> results;
+};
+
+/// Renders tiles of one frame: bundle starts, then either every pixel traced, or (adaptive)
+/// a coarse grid traced and refined where it does not predict the pixels between (see
+/// tile_renderer.cpp). One per thread; render() may be called for any number of tiles.
+class TileRenderer {
+ public:
+  TileRenderer(const RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive,
+               TileWorkspace& workspace);
+  /// The tile whose first pixel is (x0, y0): writes its pixels into fb, counts into st.
+  void render(int x0, int y0, FrameBuffers& fb, RenderStats& st);
+
+ private:
+  using State = TileWorkspace::State;
+  using Cell = TileWorkspace::Cell;
 
   void render_every_pixel(RenderStats& st);
   void render_adaptive(RenderStats& st);
@@ -77,13 +94,14 @@ class TileRenderer {
   std::array<std::array<int64_t, kTile / kBundle>, kTile / kBundle> bundle_start_{};
   std::array<std::array<int64_t, kTile / kBundle / kGroup>, kTile / kBundle / kGroup> group_start_{};
   RenderStats* stats_ = nullptr;  // the tile's counters (render())
-  std::array<TilePixel, (kTile + 1) * (kTile + 1)> store_{};
-  std::array<State, (kTile + 1) * (kTile + 1)> state_{};
-  std::vector<Cell> cells_, split_, failing_;
-  std::vector<std::pair<int, int>> pending_;
-  std::vector<Vec3> dirs_;
-  std::vector<int64_t> starts_;
-  std::vector<RayResult> results_;
+  // The workspace's parts, under the names the tile code uses.
+  std::array<TilePixel, TileWorkspace::kPixels>& store_;
+  std::array<State, TileWorkspace::kPixels>& state_;
+  std::vector<Cell>&cells_, &split_, &failing_;
+  std::vector<std::pair<int, int>>& pending_;
+  std::vector<Vec3>& dirs_;
+  std::vector<int64_t>& starts_;
+  std::vector<RayResult>& results_;
 };
 
 }  // namespace skelnav::detail
