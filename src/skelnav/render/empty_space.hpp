@@ -25,6 +25,7 @@
 // plus padding, so this follows the region's extent, not the scan's). Identical output for
 // any ctx.threads.
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -54,16 +55,27 @@ struct EmptySpaceMap {
   /// are exact for a transfer function that is transparent up to above it (leaps_exact_for).
   float leap_region_max_hu = -std::numeric_limits<float>::infinity();
 
+  /// Per axis, where a box voxel or cell lies in the brick layout: address(i, j, k) =
+  /// brick_address[0][i] + brick_address[1][j] + brick_address[2][k] = 64 brick_of + in_brick
+  /// (the parts never carry into each other). Three loads and two additions for a position of
+  /// the ray caster, which looks up millions a second, instead of shifts and multiplications.
+  std::array<std::vector<int64_t>, 3> brick_address;
+
   /// Position of box voxel or cell (i, j, k) (box coordinates, in range) in the brick layout.
   int64_t brick_of(int64_t i, int64_t j, int64_t k) const {
     return (i >> 2) + brick_dims[0] * ((j >> 2) + brick_dims[1] * (k >> 2));
   }
   static int in_brick(int64_t i, int64_t j, int64_t k) { return static_cast<int>((i & 3) | (j & 3) << 2 | (k & 3) << 4); }
-  uint8_t leap_at(int64_t i, int64_t j, int64_t k) const {
-    return leap_quanta[static_cast<size_t>(64 * brick_of(i, j, k) + in_brick(i, j, k))];
+  /// 64 brick_of(i, j, k) + in_brick(i, j, k), from the tables: the index of a leap byte; its
+  /// bits above the sixth, a word of cell bits; its low six, the bit.
+  int64_t address(int64_t i, int64_t j, int64_t k) const {
+    return brick_address[0][static_cast<size_t>(i)] + brick_address[1][static_cast<size_t>(j)] +
+           brick_address[2][static_cast<size_t>(k)];
   }
+  uint8_t leap_at(int64_t i, int64_t j, int64_t k) const { return leap_quanta[static_cast<size_t>(address(i, j, k))]; }
   bool cell_transparent(int64_t i, int64_t j, int64_t k) const {
-    return (transparent_cells[static_cast<size_t>(brick_of(i, j, k))] >> in_brick(i, j, k)) & 1u;
+    const int64_t a = address(i, j, k);
+    return (transparent_cells[static_cast<size_t>(a >> 6)] >> (a & 63)) & 1u;
   }
 
   bool has_leaps() const { return !leap_quanta.empty(); }
@@ -80,7 +92,8 @@ struct EmptySpaceMap {
     return first_opaque_hu - 1e-3f * (1.0f + std::abs(first_opaque_hu));
   }
   bool neighbourhood_transparent(int64_t i, int64_t j, int64_t k) const {
-    return (transparent_neighbourhoods[static_cast<size_t>(brick_of(i, j, k))] >> in_brick(i, j, k)) & 1u;
+    const int64_t a = address(i, j, k);
+    return (transparent_neighbourhoods[static_cast<size_t>(a >> 6)] >> (a & 63)) & 1u;
   }
   bool has_transparent_cells() const { return !transparent_cells.empty(); }
   /// Bytes held (for memory reports).

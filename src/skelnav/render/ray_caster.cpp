@@ -320,6 +320,16 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
   float t = 0, px = 0, py = 0, pz = 0;
   const int64_t bnx = box_dims_[0], bny = box_dims_[1], bnz = box_dims_[2];
   const int64_t bx = box_min_[0], by = box_min_[1], bz = box_min_[2];
+  const int64_t *address_x = nullptr, *address_y = nullptr, *address_z = nullptr;  // EmptySpaceMap::address()
+  const uint8_t* leap_quanta = nullptr;
+  const uint64_t* cell_bits = nullptr;
+  if (space_) {
+    address_x = space_->brick_address[0].data();
+    address_y = space_->brick_address[1].data();
+    address_z = space_->brick_address[2].data();
+    leap_quanta = space_->leap_quanta.data();
+    cell_bits = space_->transparent_cells.data();
+  }
   int64_t leaps = 0, skipped = 0;
   bool sample_here = false;
   while (k <= k_end) {
@@ -341,7 +351,7 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
       if (in_box || (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) &&
                      static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
                      static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz))) {
-        const int32_t n = leap_steps_[space_->leap_at(i, j, kk)];
+        const int32_t n = leap_steps_[leap_quanta[address_x[i] + address_y[j] + address_z[kk]]];
         if (n > 0) {
           k += n;
           ++leaps;
@@ -359,7 +369,8 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
       if (in_box || (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) &&
                      static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
                      static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz))) {
-        const uint64_t word = space_->transparent_cells[static_cast<size_t>(space_->brick_of(i, j, kk))];
+        const int64_t address = address_x[i] + address_y[j] + address_z[kk];
+        const uint64_t word = cell_bits[address >> 6];
         if (word == ~uint64_t{0}) {
           // The whole 4 x 4 x 4 brick is transparent (e.g. lung air outside an airway): the ray
           // stays in it (a box) until it first crosses a face, so every position at least a step
@@ -377,7 +388,7 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
           skipped += n;
           continue;
         }
-        if ((word >> EmptySpaceMap::in_brick(i, j, kk)) & 1u) {
+        if ((word >> (address & 63)) & 1u) {
           ++k;
           ++skipped;
           continue;
