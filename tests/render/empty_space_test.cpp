@@ -69,6 +69,7 @@ TEST(EmptySpaceMap, CellsAndLeapsMatchBruteForce) {
             const Index3 v{lo[0] + i + (c & 1), lo[1] + j + ((c >> 1) & 1), lo[2] + k + ((c >> 2) & 1)};
             below = g.contains(v) && s.scan.at(v) < tf.first_opaque_hu;
           }
+          ASSERT_EQ(map.address(i, j, k), 64 * map.brick_of(i, j, k) + EmptySpaceMap::in_brick(i, j, k));
           ASSERT_EQ(map.cell_transparent(i, j, k), below) << "cell " << i << "," << j << "," << k;
           (below ? transparent : opaque) += 1;
           const int64_t r = s.region.region_index_box_ijk(i, j, k);
