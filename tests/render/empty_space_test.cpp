@@ -92,6 +92,23 @@ TEST(EmptySpaceMap, CellsAndLeapsMatchBruteForce) {
           neighbourhoods += all ? 1 : 0;
         }
     EXPECT_GT(neighbourhoods, 100);
+    // The ray caster's lookup by scan index, up to one past the scan's last voxel: a box voxel's
+    // own position, and the extra brick (no transparent cell, no leap) for any other.
+    int64_t outside = 0;
+    for (int64_t k = 0; k <= g.dims[2]; ++k)
+      for (int64_t j = 0; j <= g.dims[1]; ++j)
+        for (int64_t i = 0; i <= g.dims[0]; ++i) {
+          const Index3 v{i - lo[0], j - lo[1], k - lo[2]};
+          const bool in_box = v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < b[0] && v[1] < b[1] && v[2] < b[2];
+          const int64_t expected = in_box ? map.address(v[0], v[1], v[2]) : map.outside_address;
+          ASSERT_EQ(map.scan_address(i, j, k), expected) << "scan voxel " << i << "," << j << "," << k;
+          outside += in_box ? 0 : 1;
+        }
+    EXPECT_GT(outside, 0) << "the box should not cover the scan here";
+    ASSERT_EQ(map.leap_quanta.size(), static_cast<size_t>(map.outside_address + 64));
+    EXPECT_EQ(map.leap_quanta[static_cast<size_t>(map.outside_address)], 0);
+    EXPECT_EQ(map.transparent_cells.back(), 0u);
+    EXPECT_EQ(map.transparent_neighbourhoods.back(), 0u);
   }
 }
 

@@ -16,7 +16,7 @@ constexpr int64_t kVoxelsPerTask = 1 << 16;
 
 void fill_leap_quanta(EmptySpaceMap& map, const Region& region, std::span<const float> dfb_mm, const RunContext& ctx) {
   const Index3& b = map.brick_dims;
-  map.leap_quanta.assign(static_cast<size_t>(64 * b[0] * b[1] * b[2]), 0);
+  map.leap_quanta.assign(static_cast<size_t>(64 * (b[0] * b[1] * b[2] + 1)), 0);  // (+1: the extra brick)
   const int64_t n = region.size();
   const double per_quantum = 1.0 / map.quantum_mm;
   parallel_for(ctx, 0, (n + kVoxelsPerTask - 1) / kVoxelsPerTask, [&](int64_t task) {
@@ -67,7 +67,7 @@ void fill_exact_leaps(EmptySpaceMap& map, const ScalarVolume& scan, const Region
 std::vector<uint64_t> rows_to_bricks(const std::vector<uint64_t>& rows, const EmptySpaceMap& map, const RunContext& ctx) {
   const Index3& bd = map.brick_dims;
   const int64_t ny = map.box_dims[1], nz = map.box_dims[2], words = (map.box_dims[0] + 63) / 64;
-  std::vector<uint64_t> bricks(static_cast<size_t>(bd[0] * bd[1] * bd[2]), 0);
+  std::vector<uint64_t> bricks(static_cast<size_t>(bd[0] * bd[1] * bd[2] + 1), 0);  // (+1: the extra brick)
   parallel_for(ctx, 0, bd[2], [&](int64_t bk) {
     for (int64_t k = 4 * bk; k < std::min(nz, 4 * bk + 4); ++k)
       for (int64_t j = 0; j < ny; ++j) {
@@ -177,7 +177,16 @@ EmptySpaceMap build_empty_space_map(const ScalarVolume& scan, const Region& regi
     map.brick_address[static_cast<size_t>(a)].resize(static_cast<size_t>(map.box_dims[a]));
     for (int64_t i = 0; i < map.box_dims[a]; ++i)
       map.brick_address[static_cast<size_t>(a)][static_cast<size_t>(i)] = brick_stride * (i >> 2) + in_brick_stride * (i & 3);
+    std::vector<int64_t>& along_scan = map.scan_brick_address[static_cast<size_t>(a)];
+    along_scan.resize(static_cast<size_t>(scan.geometry.dims[a] + 1));
+    for (int64_t i = 0; i <= scan.geometry.dims[a]; ++i) {
+      const int64_t b = i - map.box_min_ijk[a];
+      along_scan[static_cast<size_t>(i)] = b >= 0 && b < map.box_dims[a]
+                                               ? map.brick_address[static_cast<size_t>(a)][static_cast<size_t>(b)]
+                                               : EmptySpaceMap::kOutsideBox;
+    }
   }
+  map.outside_address = 64 * map.brick_dims[0] * map.brick_dims[1] * map.brick_dims[2];
   if (region.empty()) return map;
   const Vec3& s = scan.geometry.spacing_mm;
   map.quantum_mm = 0.25 * std::min({s.x, s.y, s.z});

@@ -25,6 +25,7 @@
 // plus padding, so this follows the region's extent, not the scan's). Identical output for
 // any ctx.threads.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -47,9 +48,9 @@ struct EmptySpaceMap {
   Index3 box_dims{0, 0, 0};
   Index3 brick_dims{0, 0, 0};
   double quantum_mm = 0;                    // leap_quanta unit: a quarter of the smallest spacing
-  std::vector<uint8_t> leap_quanta;         // 64 per brick; empty: no DFB given (no leaping)
+  std::vector<uint8_t> leap_quanta;         // 64 per brick, and the extra brick's; empty: no DFB given (no leaping)
   float first_opaque_hu = 0;                // the transfer function's, for which the bits hold
-  std::vector<uint64_t> transparent_cells;  // one word per brick; empty: none marked
+  std::vector<uint64_t> transparent_cells;  // one word per brick, and the extra brick's (0); empty: none marked
   std::vector<uint64_t> transparent_neighbourhoods;  // one word per brick; empty with transparent_cells
   /// The largest scan value of the voxels whose cells leaps may cross (-inf: no leaps). Leaps
   /// are exact for a transfer function that is transparent up to above it (leaps_exact_for).
@@ -61,6 +62,16 @@ struct EmptySpaceMap {
   /// the ray caster, which looks up millions a second, instead of shifts and multiplications.
   std::array<std::vector<int64_t>, 3> brick_address;
 
+  /// For the ray caster, the same per scan index i in [0, scan dims[a]] (the last one past
+  /// the scan: a nearest voxel rounded up on its far face): brick_address of box index
+  /// i - box_min_ijk[a] inside the box, kOutsideBox outside it. Their sum, capped at
+  /// outside_address (scan_address()), is a layout position for any scan voxel or cell: its
+  /// own, or for one outside the box, the extra brick after the last, which holds no
+  /// transparent cell and no leap. So a ray needs no range test before a lookup.
+  std::array<std::vector<int64_t>, 3> scan_brick_address;
+  static constexpr int64_t kOutsideBox = int64_t{1} << 40;
+  int64_t outside_address = 0;  // 64 x the number of bricks of the box: the extra brick's
+
   /// Position of box voxel or cell (i, j, k) (box coordinates, in range) in the brick layout.
   int64_t brick_of(int64_t i, int64_t j, int64_t k) const {
     return (i >> 2) + brick_dims[0] * ((j >> 2) + brick_dims[1] * (k >> 2));
@@ -71,6 +82,12 @@ struct EmptySpaceMap {
   int64_t address(int64_t i, int64_t j, int64_t k) const {
     return brick_address[0][static_cast<size_t>(i)] + brick_address[1][static_cast<size_t>(j)] +
            brick_address[2][static_cast<size_t>(k)];
+  }
+  /// The layout position of scan voxel or cell (i, j, k) (scan index, within the tables).
+  int64_t scan_address(int64_t i, int64_t j, int64_t k) const {
+    return std::min(scan_brick_address[0][static_cast<size_t>(i)] + scan_brick_address[1][static_cast<size_t>(j)] +
+                        scan_brick_address[2][static_cast<size_t>(k)],
+                    outside_address);
   }
   uint8_t leap_at(int64_t i, int64_t j, int64_t k) const { return leap_quanta[static_cast<size_t>(address(i, j, k))]; }
   bool cell_transparent(int64_t i, int64_t j, int64_t k) const {

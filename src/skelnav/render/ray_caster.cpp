@@ -134,8 +134,10 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   max_t_ = options.max_distance_mm > 0 ? options.max_distance_mm : std::numeric_limits<double>::infinity();
   lo_ = {-0.5, -0.5, -0.5};
   hi_ = {g.dims[0] - 0.5, g.dims[1] - 0.5, g.dims[2] - 0.5};
-  // The boxes where step() needs no index test, shrunk by a hundredth of a voxel: far more than
-  // the float rounding of a position, so a position computed inside them is inside for sure.
+  // The box where the sampler needs no index test, shrunk by a hundredth of a voxel: far more
+  // than the float rounding of a position, so a position computed inside it is inside for sure.
+  // (The empty-space lookups need none: a position of the ray, within [lo_, hi_] but for that
+  // rounding, has its cell and nearest voxel within EmptySpaceMap::scan_brick_address.)
   constexpr double kSafety = 0.01;
   inside_lo_ = {1 + kSafety, 1 + kSafety, 1 + kSafety};
   inside_hi_ = {g.dims[0] - 2 - kSafety, g.dims[1] - 2 - kSafety, g.dims[2] - 2 - kSafety};
@@ -160,11 +162,6 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
     for (int a = 0; a < 3; ++a) {
       const double* row = &xf_.mm_to_ijk[static_cast<size_t>(3 * a)];
       max_index_per_mm_ = std::max(max_index_per_mm_, std::sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]));
-    }
-    // A position's cell (truncation) and nearest voxel (truncation of + 0.5) both in the box.
-    for (int a = 0; a < 3; ++a) {
-      box_lo_[a] = static_cast<double>(std::max<int64_t>(box_min_[a], 0)) + kSafety;
-      box_hi_[a] = static_cast<double>(box_min_[a] + box_dims_[a]) - 0.5 - kSafety;
     }
   }
   // Light and material; specular * (n.l)^shininess tabulated over n.l in [0, 1].
@@ -257,8 +254,9 @@ constexpr int kRefineEvaluations = 1;
 // float latencies of its own previous step, and the processor overlaps the independent steps
 // of the others. Each ray's arithmetic is the same whichever rays it is marched with.
 // Transparent samples do not end a step: switching rays after each of them cost more than
-// the overlap gained (about 6% of a frame). Positions where no index can leave the grids
-// (RayMarch::inside_lo.., box_lo..) are not tested.
+// the overlap gained (about 6% of a frame). Positions where the sampler's cell cannot leave
+// the scan (RayMarch::inside_lo..) are not tested; the empty-space map's lookups never are
+// (EmptySpaceMap::scan_address()).
 
 SKELNAV_FMA_CLONE
 bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
@@ -280,19 +278,13 @@ bool RayCaster::begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const {
   m.end_t = static_cast<float>(t1);
   m.k = std::max(k_start, static_cast<int64_t>(std::ceil(t0 / step_mm_)));
   m.k_end = static_cast<int64_t>(std::floor(t1 / step_mm_));
-  // The ranges without index tests. Their boxes are shrunk by far more than the rounding of a
-  // multiplication by the reciprocal, so they are clipped without dividing (12 divisions a
-  // ray fewer).
+  // The range without index tests. Its box is shrunk by far more than the rounding of a
+  // multiplication by the reciprocal, so it is clipped without dividing.
   const Vec3 inverse_d{1 / d.x, 1 / d.y, 1 / d.z};
   double a0 = t0, a1 = t1;
   if (clip_ray_to_box_by_reciprocal(eye_ijk_, inverse_d, inside_lo_, inside_hi_, a0, a1)) {
     m.inside_lo = static_cast<float>(a0);
     m.inside_hi = static_cast<float>(a1);
-  }
-  double b0 = t0, b1 = t1;
-  if (space_ && clip_ray_to_box_by_reciprocal(eye_ijk_, inverse_d, box_lo_, box_hi_, b0, b1)) {
-    m.box_lo = static_cast<float>(b0);
-    m.box_hi = static_cast<float>(b1);
   }
   return m.k <= m.k_end;
 }
@@ -308,29 +300,38 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
 // refinement), so the samples through a thin wall do not depend on where the fixed grid
 // happens to fall (which would draw wood-grain rings on the wall).
 
-// Leaps and steps over transparent cells from m.k to the next position that needs a sample
-// (m.k, at p). False at the ray's end (m.done set).
-[[gnu::always_inline]] inline bool RayCaster::next_sample_position(RayMarch& m, SamplePosition& p) const {
-  // The loop keeps its state in locals (registers): most positions of a ray end here.
+// Leaps and steps over transparent cells from m.k, and samples the positions between them,
+// up to the first sample at or above first_opaque_hu (m.k, at p, with its value), or, near the
+// scan's border, up to the next position to sample (p.hu NaN). A sample below it is
+// transparent (the table is not looked up for it, so it is never composited) and is only
+// remembered for the surface refinement. False at the ray's end (m.done set).
+[[gnu::always_inline]] inline bool RayCaster::next_opaque_sample(RayMarch& m, SamplePosition& p) const {
+  // The loop keeps its state in locals (registers): most positions of a ray end here, and
+  // most of its samples too (about 60% of them lie in air, in the cells along the wall).
   const float step = static_cast<float>(step_mm_);
   int64_t k = m.k, next_leap_check = m.next_leap_check;
   const int64_t k_end = m.k_end;
   const float ex = m.ex, ey = m.ey, ez = m.ez, dx = m.dx, dy = m.dy, dz = m.dz, phase = m.phase, end_t = m.end_t;
-  const float box_lo = m.box_lo, box_hi = m.box_hi;
-  float t = 0, px = 0, py = 0, pz = 0;
-  const int64_t bnx = box_dims_[0], bny = box_dims_[1], bnz = box_dims_[2];
-  const int64_t bx = box_min_[0], by = box_min_[1], bz = box_min_[2];
-  const int64_t *address_x = nullptr, *address_y = nullptr, *address_z = nullptr;  // EmptySpaceMap::address()
+  const float inside_lo = m.inside_lo, inside_hi = m.inside_hi;
+  const float foh = first_opaque_hu_;
+  // EmptySpaceMap::scan_address(), its parts in locals.
+  const int64_t *address_x = nullptr, *address_y = nullptr, *address_z = nullptr;
+  int64_t outside_address = 0;
   const uint8_t* leap_quanta = nullptr;
   const uint64_t* cell_bits = nullptr;
   if (space_) {
-    address_x = space_->brick_address[0].data();
-    address_y = space_->brick_address[1].data();
-    address_z = space_->brick_address[2].data();
+    address_x = space_->scan_brick_address[0].data();
+    address_y = space_->scan_brick_address[1].data();
+    address_z = space_->scan_brick_address[2].data();
+    outside_address = space_->outside_address;
     leap_quanta = space_->leap_quanta.data();
     cell_bits = space_->transparent_cells.data();
   }
-  int64_t leaps = 0, skipped = 0;
+  float t = 0, px = 0, py = 0, pz = 0, hu = std::numeric_limits<float>::quiet_NaN();
+  // What take_sample() needs of the sample at k - 1 (RayMarch::prev_hu ..).
+  float prev_hu = m.prev_hu;
+  bool prev_known = m.prev_known, prev_transparent = m.prev_transparent;
+  int64_t leaps = 0, skipped = 0, samples = 0;
   bool sample_here = false;
   while (k <= k_end) {
     t = static_cast<float>(k) * step + phase;
@@ -338,46 +339,39 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
     px = ex + dx * t;
     py = ey + dy * t;
     pz = ez + dz * t;
-    if (!space_) {
-      sample_here = true;
-      break;
-    }
-    // (in_box: the indices below are in the box without testing them.)
-    const bool in_box = t >= box_lo && t <= box_hi;
-    if (leaping_ && k >= next_leap_check) {
-      // Nearest voxel (box coordinates; positions are >= -0.5, so truncation rounds).
-      const int64_t i = static_cast<int64_t>(px + 0.5f) - bx, j = static_cast<int64_t>(py + 0.5f) - by,
-                    kk = static_cast<int64_t>(pz + 0.5f) - bz;
-      if (in_box || (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) &&
-                     static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
-                     static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz))) {
-        const int32_t n = leap_steps_[leap_quanta[address_x[i] + address_y[j] + address_z[kk]]];
+    if (space_) {
+      if (leaping_ && k >= next_leap_check) {
+        // Nearest voxel (positions are >= -0.5, so truncation rounds).
+        const int64_t address = std::min(address_x[static_cast<int32_t>(px + 0.5f)] +
+                                             address_y[static_cast<int32_t>(py + 0.5f)] +
+                                             address_z[static_cast<int32_t>(pz + 0.5f)],
+                                         outside_address);
+        const int32_t n = leap_steps_[leap_quanta[address]];
         if (n > 0) {
           k += n;
           ++leaps;
+          prev_known = false;
+          prev_transparent = true;
           continue;
         }
+        // Too near the wall to leap: look again a few steps on (kRayLeapRecheckSteps).
+        next_leap_check = k + kRayLeapRecheckSteps;
       }
-      // Too near the wall to leap: look again a few steps on (kRayLeapRecheckSteps).
-      next_leap_check = k + kRayLeapRecheckSteps;
-    }
-    if (skipping_cells_ && (in_box || (px >= 0 && py >= 0 && pz >= 0))) {
-      // The cell the sampler will interpolate in: it truncates the same floats.
-      const int64_t i = static_cast<int64_t>(static_cast<int32_t>(px)) - bx,
-                    j = static_cast<int64_t>(static_cast<int32_t>(py)) - by,
-                    kk = static_cast<int64_t>(static_cast<int32_t>(pz)) - bz;
-      if (in_box || (static_cast<uint64_t>(i) < static_cast<uint64_t>(bnx) &&
-                     static_cast<uint64_t>(j) < static_cast<uint64_t>(bny) &&
-                     static_cast<uint64_t>(kk) < static_cast<uint64_t>(bnz))) {
-        const int64_t address = address_x[i] + address_y[j] + address_z[kk];
+      if (skipping_cells_) {
+        // The cell the sampler will interpolate in: it truncates the same floats. (A position
+        // less than half a voxel before the first voxel is in cell 0 too: the clamping sampler
+        // takes it on the cell's face.)
+        const int32_t i = static_cast<int32_t>(px), j = static_cast<int32_t>(py), kk = static_cast<int32_t>(pz);
+        const int64_t address = std::min(address_x[i] + address_y[j] + address_z[kk], outside_address);
         const uint64_t word = cell_bits[address >> 6];
         if (word == ~uint64_t{0}) {
           // The whole 4 x 4 x 4 brick is transparent (e.g. lung air outside an airway): the ray
           // stays in it (a box) until it first crosses a face, so every position at least a step
           // short of that crossing is skipped (a step is thousands of times the rounding of t).
-          const float face_x = static_cast<float>(bx + (i & ~int64_t{3})) + (dx > 0 ? 4.0f : 0.0f);
-          const float face_y = static_cast<float>(by + (j & ~int64_t{3})) + (dy > 0 ? 4.0f : 0.0f);
-          const float face_z = static_cast<float>(bz + (kk & ~int64_t{3})) + (dz > 0 ? 4.0f : 0.0f);
+          const int64_t bx = box_min_[0], by = box_min_[1], bz = box_min_[2];
+          const float face_x = static_cast<float>(bx + ((i - bx) & ~int64_t{3})) + (dx > 0 ? 4.0f : 0.0f);
+          const float face_y = static_cast<float>(by + ((j - by) & ~int64_t{3})) + (dy > 0 ? 4.0f : 0.0f);
+          const float face_z = static_cast<float>(bz + ((kk - bz) & ~int64_t{3})) + (dz > 0 ? 4.0f : 0.0f);
           float exit_t = end_t;
           if (dx != 0) exit_t = std::min(exit_t, t + (face_x - px) / dx);
           if (dy != 0) exit_t = std::min(exit_t, t + (face_y - py) / dy);
@@ -386,44 +380,73 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
           const int64_t n = std::max<int64_t>(1, k_exit - k + 1);
           k += n;
           skipped += n;
+          prev_known = false;
+          prev_transparent = true;
           continue;
         }
         if ((word >> (address & 63)) & 1u) {
           ++k;
           ++skipped;
+          prev_known = false;
+          prev_transparent = true;
           continue;
         }
       }
     }
-    sample_here = true;
-    break;
-  }
-  if (leaps + skipped > 0) {
-    m.prev_known = false;
-    m.prev_transparent = true;
+    // Near the scan's border the sample is left to take_sample(): the clamping sampler is a
+    // call, around which this loop would have to keep its state in memory.
+    if (!(t >= inside_lo && t <= inside_hi)) {
+      sample_here = true;
+      break;
+    }
+    hu = sampler_.sample_inside(px, py, pz);
+    ++samples;
+    if (hu >= foh) {
+      sample_here = true;
+      break;
+    }
+    prev_hu = hu;
+    prev_known = true;
+    prev_transparent = true;
+    ++k;
   }
   m.k = k;
   m.next_leap_check = next_leap_check;
+  m.prev_hu = prev_hu;
+  m.prev_known = prev_known;
+  m.prev_transparent = prev_transparent;
   m.leaps += leaps;
   m.skipped += skipped;
+  m.samples += samples;
   if (!sample_here) {
     m.done = true;
     return false;
   }
-  p = {t, px, py, pz};
+  p = {t, px, py, pz, hu};
   return true;
 }
 
-// The sample at m.k (position p), with the surface refinement, shading and compositing it may
-// need. True when it ends the step: it refined the surface, composited, or ended the ray.
+// The sample at m.k (position p, at or above first_opaque_hu), with the surface refinement,
+// shading and compositing it may need. True when it ends the step: it refined the surface,
+// composited, or ended the ray.
 [[gnu::always_inline]] inline bool RayCaster::take_sample(RayMarch& m, const SamplePosition& p) const {
   const float step = static_cast<float>(step_mm_);
   const float t = p.t, px = p.x, py = p.y, pz = p.z;
   const float foh = first_opaque_hu_;
   const bool inside = t >= m.inside_lo && t <= m.inside_hi;
-  const float hu = inside ? sampler_.sample_inside(px, py, pz) : sampler_.sample(px, py, pz);
-  ++m.samples;
-  if (refine_ && hu >= foh && m.prev_transparent && m.k > 0) {
+  float hu = p.hu;
+  if (std::isnan(hu)) {  // near the scan's border: not sampled yet
+    hu = sampler_.sample(px, py, pz);
+    ++m.samples;
+    if (!(hu >= foh)) {  // transparent (as in next_opaque_sample, NaN is)
+      m.prev_hu = hu;
+      m.prev_known = true;
+      m.prev_transparent = true;
+      ++m.k;
+      return false;
+    }
+  }
+  if (refine_ && m.prev_transparent && m.k > 0) {
     // Entering the opaque range: find the crossing of first_opaque_hu between the previous
     // sample and this one, and restart the sample grid half a step past it.
     const float ta = static_cast<float>(m.k - 1) * step + m.phase;  // as the sample at k - 1 was placed
@@ -467,58 +490,56 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
   m.prev_hu = hu;
   m.prev_known = true;
   m.prev_transparent = true;
-  if (hu >= foh) {
-    float tt = (hu - table_hu_min_) * table_scale_;
-    tt = tt < 0 ? 0 : (tt > TransferFunction::kTableSize - 1 ? TransferFunction::kTableSize - 1 : tt);
-    const auto& e = table_[static_cast<size_t>(tt + 0.5f)];
-    const float alpha = e[3];
-    if (alpha > 0) {
-      m.prev_transparent = false;
-      float cr = e[0], cg = e[1], cb = e[2];
-      if (options_.shading) {
-        const bool shaded_before = m.shade_t > -std::numeric_limits<float>::infinity();
-        if (!(shaded_before && t - m.shade_t < shade_reuse_mm_)) {
-          // (Otherwise reuse the shading computed less than a voxel back along this ray: the
-          // wall's normal hardly turns within a voxel.)
-          m.shade_t = t;
-          const Vec3 grad_ijk =
-              inside ? sampler_.central_gradient_inside(px, py, pz) : sampler_.central_gradient(px, py, pz);
-          const Vec3 grad = xf_.gradient_to_mm(grad_ijk);  // 2x HU/mm
-          const float gx = static_cast<float>(grad.x), gy = static_cast<float>(grad.y), gz = static_cast<float>(grad.z);
-          const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
-          // Shaded in proportion to how much of a surface the sample is on: fully at an
-          // interface, hardly in homogeneous tissue, whose gradient is noise and whose random
-          // normals would otherwise speckle a translucent view.
-          const float surface = std::min(1.0f, 0.5f * gn * inverse_surface_gradient_);
-          const float unshaded = material_.ambient + material_.diffuse;
-          m.lit = unshaded;
-          m.spec = 0;
-          if (surface > 0) {
-            // Headlight: the light comes along the view ray.
-            const float ndotl = std::min(1.0f, std::abs(gx * m.view_x + gy * m.view_y + gz * m.view_z) / gn);
-            m.lit = unshaded + surface * (material_.ambient + material_.diffuse * ndotl - unshaded);
-            m.spec = surface * specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5f)];
-          }
+  float tt = (hu - table_hu_min_) * table_scale_;
+  tt = tt < 0 ? 0 : (tt > TransferFunction::kTableSize - 1 ? TransferFunction::kTableSize - 1 : tt);
+  const auto& e = table_[static_cast<size_t>(tt + 0.5f)];
+  const float alpha = e[3];
+  if (alpha > 0) {
+    m.prev_transparent = false;
+    float cr = e[0], cg = e[1], cb = e[2];
+    if (options_.shading) {
+      const bool shaded_before = m.shade_t > -std::numeric_limits<float>::infinity();
+      if (!(shaded_before && t - m.shade_t < shade_reuse_mm_)) {
+        // (Otherwise reuse the shading computed less than a voxel back along this ray: the
+        // wall's normal hardly turns within a voxel.)
+        m.shade_t = t;
+        const Vec3 grad_ijk =
+            inside ? sampler_.central_gradient_inside(px, py, pz) : sampler_.central_gradient(px, py, pz);
+        const Vec3 grad = xf_.gradient_to_mm(grad_ijk);  // 2x HU/mm
+        const float gx = static_cast<float>(grad.x), gy = static_cast<float>(grad.y), gz = static_cast<float>(grad.z);
+        const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
+        // Shaded in proportion to how much of a surface the sample is on: fully at an
+        // interface, hardly in homogeneous tissue, whose gradient is noise and whose random
+        // normals would otherwise speckle a translucent view.
+        const float surface = std::min(1.0f, 0.5f * gn * inverse_surface_gradient_);
+        const float unshaded = material_.ambient + material_.diffuse;
+        m.lit = unshaded;
+        m.spec = 0;
+        if (surface > 0) {
+          // Headlight: the light comes along the view ray.
+          const float ndotl = std::min(1.0f, std::abs(gx * m.view_x + gy * m.view_y + gz * m.view_z) / gn);
+          m.lit = unshaded + surface * (material_.ambient + material_.diffuse * ndotl - unshaded);
+          m.spec = surface * specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5f)];
         }
-        cr = cr * m.lit + m.spec;
-        cg = cg * m.lit + m.spec;
-        cb = cb * m.lit + m.spec;
       }
-      const float w = (1 - m.a) * alpha;
-      m.r += w * cr;
-      m.g += w * cg;
-      m.b += w * cb;
-      m.a += w;
-      if (!std::isfinite(m.first_contribution_mm)) m.first_contribution_mm = t;
-      if (m.a >= hit_alpha_ && !std::isfinite(m.depth_mm)) m.depth_mm = t;
-      if (m.a >= stop_alpha_) {
-        m.terminated = true;
-        m.done = true;
-        return true;
-      }
-      ++m.k;
+      cr = cr * m.lit + m.spec;
+      cg = cg * m.lit + m.spec;
+      cb = cb * m.lit + m.spec;
+    }
+    const float w = (1 - m.a) * alpha;
+    m.r += w * cr;
+    m.g += w * cg;
+    m.b += w * cb;
+    m.a += w;
+    if (!std::isfinite(m.first_contribution_mm)) m.first_contribution_mm = t;
+    if (m.a >= hit_alpha_ && !std::isfinite(m.depth_mm)) m.depth_mm = t;
+    if (m.a >= stop_alpha_) {
+      m.terminated = true;
+      m.done = true;
       return true;
     }
+    ++m.k;
+    return true;
   }
   ++m.k;
   return false;
@@ -528,7 +549,7 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
 // transparent samples before it do not end the step), or to its end (m.done set).
 [[gnu::always_inline]] inline void RayCaster::step(RayMarch& m) const {
   SamplePosition p;
-  while (next_sample_position(m, p) && !take_sample(m, p)) {
+  while (next_opaque_sample(m, p) && !take_sample(m, p)) {
   }
 }
 

@@ -111,10 +111,9 @@ struct RayMarch {
   float view_x = 0, view_y = 0, view_z = 0;  // direction (unit, mm): the headlight
   float t0 = 0, end_t = 0;                   // ray segment inside the scan (mm)
   double t1 = 0;
-  // Where no index test is needed (mm along the ray; empty when lo > hi): positions inside
-  // the scan at least a voxel from its border (sampler and gradient), and positions whose
-  // cell and nearest voxel lie in the empty-space map's box (leaps and skips).
-  float inside_lo = 1, inside_hi = 0, box_lo = 1, box_hi = 0;
+  // Where the sampler needs no index test (mm along the ray; empty when lo > hi): positions
+  // inside the scan at least a voxel from its border (sampler and gradient).
+  float inside_lo = 1, inside_hi = 0;
   int64_t k = 0, k_end = 0, next_leap_check = 0;  // sample index: t = k * step + phase
   float phase = 0;
   float shade_t = -std::numeric_limits<float>::infinity(), lit = 1, spec = 0;  // last shading computed
@@ -157,8 +156,9 @@ class RayCaster {
   bool begin(RayMarch& m, const Vec3& dir_mm, int64_t k_start) const;  // false: nothing to march
   struct SamplePosition {
     float t, x, y, z;  // mm along the ray; scan index
+    float hu;          // the scan's value there (NaN: not sampled yet)
   };
-  bool next_sample_position(RayMarch& m, SamplePosition& p) const;
+  bool next_opaque_sample(RayMarch& m, SamplePosition& p) const;
   bool take_sample(RayMarch& m, const SamplePosition& p) const;
   void step(RayMarch& m) const;
   void finish(const RayMarch& m, RayResult& out, RenderStats& stats) const;
@@ -171,7 +171,7 @@ class RayCaster {
   double step_mm_ = 1, max_t_ = 0, leap_margin_mm_ = 0, neighbour_margin_mm_ = 0;
   float shade_reuse_mm_ = 1;
   Vec3 eye_ijk_, lo_, hi_;
-  Vec3 inside_lo_, inside_hi_, box_lo_, box_hi_;  // the boxes of RayMarch::inside_lo.., box_lo.. (scan index)
+  Vec3 inside_lo_, inside_hi_;  // the box of RayMarch::inside_lo.. (scan index)
   std::vector<std::array<float, 4>> table_;
   float table_hu_min_ = 0, table_scale_ = 1, first_opaque_hu_ = 0, hit_alpha_ = 0.5f, stop_alpha_ = 0.98f;
   bool refine_ = false;
