@@ -305,7 +305,11 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
 // scan's border, up to the next position to sample (p.hu NaN). A sample below it is
 // transparent (the table is not looked up for it, so it is never composited) and is only
 // remembered for the surface refinement. False at the ray's end (m.done set).
+// kLeapingAndSkipping: leaping_ and skipping_cells_ are known to be on (the usual frame), so
+// the loop does not test them at every position.
+template <bool kLeapingAndSkipping>
 [[gnu::always_inline]] inline bool RayCaster::next_opaque_sample(RayMarch& m, SamplePosition& p) const {
+  const bool leaping = kLeapingAndSkipping || leaping_, skipping = kLeapingAndSkipping || skipping_cells_;
   // The loop keeps its state in locals (registers): most positions of a ray end here, and
   // most of its samples too (about 60% of them lie in air, in the cells along the wall).
   const float step = static_cast<float>(step_mm_);
@@ -339,8 +343,8 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
     px = ex + dx * t;
     py = ey + dy * t;
     pz = ez + dz * t;
-    if (space_) {
-      if (leaping_ && k >= next_leap_check) {
+    if (leaping || skipping) {
+      if (leaping && k >= next_leap_check) {
         // Nearest voxel (positions are >= -0.5, so truncation rounds).
         const int64_t address = std::min(address_x[static_cast<int32_t>(px + 0.5f)] +
                                              address_y[static_cast<int32_t>(py + 0.5f)] +
@@ -357,7 +361,7 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
         // Too near the wall to leap: look again a few steps on (kRayLeapRecheckSteps).
         next_leap_check = k + kRayLeapRecheckSteps;
       }
-      if (skipping_cells_) {
+      if (skipping) {
         // The cell the sampler will interpolate in: it truncates the same floats. (A position
         // less than half a voxel before the first voxel is in cell 0 too: the clamping sampler
         // takes it on the cell's face.)
@@ -549,7 +553,12 @@ float RayCaster::sample_at(const RayMarch& m, float t) const {
 // transparent samples before it do not end the step), or to its end (m.done set).
 [[gnu::always_inline]] inline void RayCaster::step(RayMarch& m) const {
   SamplePosition p;
-  while (next_opaque_sample(m, p) && !take_sample(m, p)) {
+  if (leaping_ && skipping_cells_) {
+    while (next_opaque_sample<true>(m, p) && !take_sample(m, p)) {
+    }
+  } else {
+    while (next_opaque_sample<false>(m, p) && !take_sample(m, p)) {
+    }
   }
 }
 

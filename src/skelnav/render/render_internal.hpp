@@ -158,6 +158,7 @@ class RayCaster {
     float t, x, y, z;  // mm along the ray; scan index
     float hu;          // the scan's value there (NaN: not sampled yet)
   };
+  template <bool kLeapingAndSkipping>
   bool next_opaque_sample(RayMarch& m, SamplePosition& p) const;
   bool take_sample(RayMarch& m, const SamplePosition& p) const;
   void step(RayMarch& m) const;
