@@ -39,7 +39,7 @@ namespace {
 }  // namespace
 
 [[gnu::always_inline]] inline float ScanSampler::sample_inside(float x, float y, float z) const {
-  const int64_t i = static_cast<int32_t>(x), j = static_cast<int32_t>(y), k = static_cast<int32_t>(z);
+  const int64_t i = static_cast<int64_t>(x), j = static_cast<int64_t>(y), k = static_cast<int64_t>(z);
   return trilinear(voxels + i + nx * j + nxy * k, 1, nx, nxy, x - static_cast<float>(i), y - static_cast<float>(j),
                    z - static_cast<float>(k));
 }
@@ -346,9 +346,9 @@ template <bool kLeapingAndSkipping>
     if (leaping || skipping) {
       if (leaping && k >= next_leap_check) {
         // Nearest voxel (positions are >= -0.5, so truncation rounds).
-        const int64_t address = std::min(address_x[static_cast<int32_t>(px + 0.5f)] +
-                                             address_y[static_cast<int32_t>(py + 0.5f)] +
-                                             address_z[static_cast<int32_t>(pz + 0.5f)],
+        const int64_t address = std::min(address_x[static_cast<int64_t>(px + 0.5f)] +
+                                             address_y[static_cast<int64_t>(py + 0.5f)] +
+                                             address_z[static_cast<int64_t>(pz + 0.5f)],
                                          outside_address);
         const int32_t n = leap_steps_[leap_quanta[address]];
         if (n > 0) {
@@ -365,7 +365,7 @@ template <bool kLeapingAndSkipping>
         // The cell the sampler will interpolate in: it truncates the same floats. (A position
         // less than half a voxel before the first voxel is in cell 0 too: the clamping sampler
         // takes it on the cell's face.)
-        const int32_t i = static_cast<int32_t>(px), j = static_cast<int32_t>(py), kk = static_cast<int32_t>(pz);
+        const int64_t i = static_cast<int64_t>(px), j = static_cast<int64_t>(py), kk = static_cast<int64_t>(pz);
         const int64_t address = std::min(address_x[i] + address_y[j] + address_z[kk], outside_address);
         const uint64_t word = cell_bits[address >> 6];
         if (word == ~uint64_t{0}) {
