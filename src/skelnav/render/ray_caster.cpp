@@ -496,7 +496,8 @@ template <bool kLeapingAndSkipping>
   m.prev_transparent = true;
   float tt = (hu - table_hu_min_) * table_scale_;
   tt = tt < 0 ? 0 : (tt > TransferFunction::kTableSize - 1 ? TransferFunction::kTableSize - 1 : tt);
-  const auto& e = table_[static_cast<size_t>(tt + 0.5f)];
+  // (Through a signed integer: float to unsigned 64-bit is a sequence of instructions.)
+  const auto& e = table_[static_cast<size_t>(static_cast<int64_t>(tt + 0.5f))];
   const float alpha = e[3];
   if (alpha > 0) {
     m.prev_transparent = false;
@@ -523,7 +524,7 @@ template <bool kLeapingAndSkipping>
           // Headlight: the light comes along the view ray.
           const float ndotl = std::min(1.0f, std::abs(gx * m.view_x + gy * m.view_y + gz * m.view_z) / gn);
           m.lit = unshaded + surface * (material_.ambient + material_.diffuse * ndotl - unshaded);
-          m.spec = surface * specular_table_[static_cast<size_t>(ndotl * (kSpecularTable - 1) + 0.5f)];
+          m.spec = surface * specular_table_[static_cast<size_t>(static_cast<int64_t>(ndotl * (kSpecularTable - 1) + 0.5f))];
         }
       }
       cr = cr * m.lit + m.spec;
