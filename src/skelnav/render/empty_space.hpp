@@ -13,12 +13,14 @@
 //  * transparent_cells, one bit per box cell: cell (i, j, k) spans voxels i..i+1, j..j+1,
 //    k..k+1, and its bit is set when all 8 corner values lie below the transfer function's
 //    first non-transparent HU. A trilinear sample inside such a cell is a convex combination
-//    of its corners, so it is transparent: the ray caster steps over it without sampling, and
-//    the frame is exactly the one it would render without the bits. Cells with a corner on
-//    the box's last layer or outside the scan are never marked.
+//    of its corners, so it is transparent. Cells with a corner on the box's last layer or
+//    outside the scan are never marked.
 //  * transparent_neighbourhoods, one bit per box cell: set when the cell and its 26 neighbours
-//    are transparent cells. Rays that lie within a cell of each other (a bundle of neighbouring
-//    rays, not far from the eye) step over such a position together.
+//    are transparent cells. A ray steps over a position in such a cell without sampling (the
+//    frame is exactly the one it would render without the bits), and rays that lie within a
+//    cell of each other (a bundle of neighbouring rays, not far from the eye) step over it
+//    together. (A transparent cell with other neighbours, in the shell along the wall, is
+//    sampled: see ray_caster.cpp.)
 //
 // Cost: one pass over the box (bits: one compare per voxel, then 64 cells per word
 // operation); memory: 1 byte + 2 bits per box voxel (rounded up to whole bricks) (the box is the region's bounding box

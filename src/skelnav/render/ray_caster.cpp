@@ -322,14 +322,14 @@ template <bool kLeapingAndSkipping>
   const int64_t *address_x = nullptr, *address_y = nullptr, *address_z = nullptr;
   int64_t outside_address = 0;
   const uint8_t* leap_quanta = nullptr;
-  const uint64_t* cell_bits = nullptr;
+  const uint64_t* neighbourhood_bits = nullptr;
   if (space_) {
     address_x = space_->scan_brick_address[0].data();
     address_y = space_->scan_brick_address[1].data();
     address_z = space_->scan_brick_address[2].data();
     outside_address = space_->outside_address;
     leap_quanta = space_->leap_quanta.data();
-    cell_bits = space_->transparent_cells.data();
+    neighbourhood_bits = space_->transparent_neighbourhoods.data();
   }
   float t = 0, px = 0, py = 0, pz = 0, hu = std::numeric_limits<float>::quiet_NaN();
   // What take_sample() needs of the sample at k - 1 (RayMarch::prev_hu ..).
@@ -364,14 +364,18 @@ template <bool kLeapingAndSkipping>
       if (skipping) {
         // The cell the sampler will interpolate in: it truncates the same floats. (A position
         // less than half a voxel before the first voxel is in cell 0 too: the clamping sampler
-        // takes it on the cell's face.)
+        // takes it on the cell's face.) It is stepped over only when its 26 neighbours are
+        // transparent too: in the shell of cells along the wall, transparent and not in short
+        // runs, the outcome of a test at each position is mispredicted at the end of every run
+        // and costs more than the sample it saves (3% of the benchmark frames, both scenes).
         const int64_t i = static_cast<int64_t>(px), j = static_cast<int64_t>(py), kk = static_cast<int64_t>(pz);
         const int64_t address = std::min(address_x[i] + address_y[j] + address_z[kk], outside_address);
-        const uint64_t word = cell_bits[address >> 6];
+        const uint64_t word = neighbourhood_bits[address >> 6];
         if (word == ~uint64_t{0}) {
-          // The whole 4 x 4 x 4 brick is transparent (e.g. lung air outside an airway): the ray
-          // stays in it (a box) until it first crosses a face, so every position at least a step
-          // short of that crossing is skipped (a step is thousands of times the rounding of t).
+          // The whole 4 x 4 x 4 brick is transparent, and its neighbours (e.g. lung air outside
+          // an airway): the ray stays in it (a box) until it first crosses a face, so every
+          // position at least a step short of that crossing is skipped (a step is thousands of
+          // times the rounding of t).
           const int64_t bx = box_min_[0], by = box_min_[1], bz = box_min_[2];
           const float face_x = static_cast<float>(bx + ((i - bx) & ~int64_t{3})) + (dx > 0 ? 4.0f : 0.0f);
           const float face_y = static_cast<float>(by + ((j - by) & ~int64_t{3})) + (dy > 0 ? 4.0f : 0.0f);
