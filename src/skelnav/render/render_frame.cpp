@@ -95,6 +95,8 @@ CameraBasis make_camera_basis(const CameraPose& pose, int width, int height) {
   b.tan_half_h = b.tan_half_v * width / height;
   b.width = width;
   b.height = height;
+  b.x_scale = 2.0 * b.tan_half_h / width;
+  b.y_scale = 2.0 * b.tan_half_v / height;
   return b;
 }
 

@@ -21,10 +21,13 @@ struct CameraBasis {
   double tan_half_v = 1, tan_half_h = 1;
   int width = 1, height = 1;
   Vec3 ray(double x_px, double y_px) const {  // unit, mm (inline: one per traced pixel)
-    const double sx = (2.0 * x_px / width - 1.0) * tan_half_h;
-    const double sy = (2.0 * y_px / height - 1.0) * tan_half_v;
-    return normalized(view + right * sx + down * sy);
+    // (Multiplications by per-frame scales and the norm's reciprocal: a divider's worth of
+    // time less per ray than dividing by the size and the norm.)
+    const double sx = x_px * x_scale - tan_half_h, sy = y_px * y_scale - tan_half_v;
+    const Vec3 d = view + right * sx + down * sy;
+    return d * (1.0 / norm(d));
   }
+  double x_scale = 2, y_scale = 2;  // 2 tan_half_h / width, 2 tan_half_v / height
   std::optional<ProjectedPoint> project(const Vec3& xyz_mm) const;
 };
 CameraBasis make_camera_basis(const CameraPose& pose, int width, int height);
