@@ -12,3 +12,6 @@ skelnav_module(phantom DEPS skelnav_core)
 skelnav_module(skeleton DEPS skelnav_distance)
 skelnav_module(camera DEPS skelnav_skeleton nlohmann_json::nlohmann_json)
 skelnav_module(render DEPS skelnav_camera skelnav_io)
+# The ray caster's square roots need not set errno (no result changes; a test and a library
+# call fewer after each).
+target_compile_options(skelnav_render PRIVATE -fno-math-errno)
