@@ -12,6 +12,7 @@ skelnav_module(phantom DEPS skelnav_core)
 skelnav_module(skeleton DEPS skelnav_distance)
 skelnav_module(camera DEPS skelnav_skeleton nlohmann_json::nlohmann_json)
 skelnav_module(render DEPS skelnav_camera skelnav_io)
-# The ray caster's square roots need not set errno (no result changes; a test and a library
-# call fewer after each).
-target_compile_options(skelnav_render PRIVATE -fno-math-errno)
+# The ray caster's square roots need not set errno, nor its float operations keep the
+# exceptions they could raise (nothing reads either): square roots inline without an errno path,
+# and float code free to be if-converted. The same frames, about 2% less time one thread.
+target_compile_options(skelnav_render PRIVATE -fno-math-errno -fno-trapping-math)
