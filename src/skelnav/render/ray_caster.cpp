@@ -183,6 +183,12 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
 // benchmark's airway and colon frames, the same frames).
 constexpr int64_t kLeapRecheckSteps = 4;
 constexpr int64_t kRayLeapRecheckSteps = 16;
+// Likewise a ray that found its cell's neighbourhood not transparent (the shell of cells along
+// the wall, where it samples every position) looks the neighbourhood up again only 16 steps
+// on; the positions between are sampled, transparent or not (the same frames; 2% less time on
+// both benchmark scenes than a lookup at every position; looking again after 4 or 8 steps gains
+// less, after 32 no more).
+constexpr int64_t kRayCellRecheckSteps = 16;
 
 // Leaps along the bundle's axis ray a from sample k_from on. Every ray r of the bundle is within
 // spread * t of a at distance t (|r - a| <= spread for unit directions), so from an axis point
@@ -313,7 +319,7 @@ template <bool kLeapingAndSkipping>
   // The loop keeps its state in locals (registers): most positions of a ray end here, and
   // most of its samples too (about 60% of them lie in air, in the cells along the wall).
   const float step = static_cast<float>(step_mm_);
-  int64_t k = m.k, next_leap_check = m.next_leap_check;
+  int64_t k = m.k, next_leap_check = m.next_leap_check, next_cell_check = m.next_cell_check;
   const int64_t k_end = m.k_end;
   const float ex = m.ex, ey = m.ey, ez = m.ez, dx = m.dx, dy = m.dy, dz = m.dz, phase = m.phase, end_t = m.end_t;
   const float inside_lo = m.inside_lo, inside_hi = m.inside_hi;
@@ -361,7 +367,7 @@ template <bool kLeapingAndSkipping>
         // Too near the wall to leap: look again a few steps on (kRayLeapRecheckSteps).
         next_leap_check = k + kRayLeapRecheckSteps;
       }
-      if (skipping) {
+      if (skipping && k >= next_cell_check) {
         // The cell the sampler will interpolate in: it truncates the same floats. (A position
         // less than half a voxel before the first voxel is in cell 0 too: the clamping sampler
         // takes it on the cell's face.) It is stepped over only when its 26 neighbours are
@@ -399,6 +405,8 @@ template <bool kLeapingAndSkipping>
           prev_transparent = true;
           continue;
         }
+        // In the shell: sample on, and look again a few steps on (kRayCellRecheckSteps).
+        next_cell_check = k + kRayCellRecheckSteps;
       }
     }
     // Near the scan's border the sample is left to take_sample(): the clamping sampler is a
@@ -420,6 +428,7 @@ template <bool kLeapingAndSkipping>
   }
   m.k = k;
   m.next_leap_check = next_leap_check;
+  m.next_cell_check = next_cell_check;
   m.prev_hu = prev_hu;
   m.prev_known = prev_known;
   m.prev_transparent = prev_transparent;

@@ -117,7 +117,7 @@ struct RayMarch {
   // Where the sampler needs no index test (mm along the ray; empty when lo > hi): positions
   // inside the scan at least a voxel from its border (sampler and gradient).
   float inside_lo = 1, inside_hi = 0;
-  int64_t k = 0, k_end = 0, next_leap_check = 0;  // sample index: t = k * step + phase
+  int64_t k = 0, k_end = 0, next_leap_check = 0, next_cell_check = 0;  // sample index: t = k * step + phase
   float phase = 0;
   float shade_t = -std::numeric_limits<float>::infinity(), lit = 1, spec = 0;  // last shading computed
   float prev_hu = 0;
