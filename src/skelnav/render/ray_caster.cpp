@@ -157,8 +157,10 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
       }
       leaping_ = leap_steps_[255] > 0;
     }
-    skipping_cells_ = space_->has_transparent_cells() && space_->first_opaque_hu == tf.first_opaque_hu;
-    stepping_bundles_ = skipping_cells_ && !space_->transparent_neighbourhoods.empty();
+    // (Rays, alone and in bundles, step over positions by the neighbourhood bits: see
+    // next_opaque_sample and bundle_start.)
+    skipping_cells_ = space_->has_transparent_cells() && !space_->transparent_neighbourhoods.empty() &&
+                      space_->first_opaque_hu == tf.first_opaque_hu;
     for (int a = 0; a < 3; ++a) {
       const double* row = &xf_.mm_to_ijk[static_cast<size_t>(3 * a)];
       max_index_per_mm_ = std::max(max_index_per_mm_, std::sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]));
@@ -205,13 +207,13 @@ constexpr double kBundleReach = 0.99;  // of a cell: room for the float rounding
 
 SKELNAV_FMA_CLONE
 int64_t RayCaster::bundle_start(const Vec3& axis_dir_mm, double spread, int64_t k_from, RenderStats& stats) const {
-  if (!leaping_ && !stepping_bundles_) return 0;
+  if (!leaping_ && !skipping_cells_) return 0;
   const Vec3 d = xf_.vector(axis_dir_mm);
   double t0 = 0, t1 = max_t_;
   if (!clip_ray_to_box(eye_ijk_, d, lo_, hi_, t0, t1) || t0 > 0) return 0;  // only from a camera inside the scan
-  const double reach_t = !stepping_bundles_ ? 0
-                         : spread > 0       ? kBundleReach / (spread * max_index_per_mm_)
-                                            : std::numeric_limits<double>::infinity();
+  const double reach_t = !skipping_cells_ ? 0
+                         : spread > 0     ? kBundleReach / (spread * max_index_per_mm_)
+                                          : std::numeric_limits<double>::infinity();
   const Vec3 e = eye_ijk_ - to_vec3(box_min_);  // box coordinates
   int64_t k = k_from, leaps = 0, steps = 0, next_leap_check = leaping_ ? k_from : std::numeric_limits<int64_t>::max();
   while (true) {

@@ -181,7 +181,7 @@ class RayCaster {
   bool refine_ = false;
   const EmptySpaceMap* space_ = nullptr;
   Index3 box_min_{0, 0, 0}, box_dims_{0, 0, 0};
-  bool leaping_ = false, skipping_cells_ = false, stepping_bundles_ = false;
+  bool leaping_ = false, skipping_cells_ = false;
   double max_index_per_mm_ = 0;  // the largest change of a scan index per mm of movement
   std::array<int32_t, 256> leap_steps_{};  // whole steps a leap may take, per leap_quanta value
   PhongMaterial material_;
