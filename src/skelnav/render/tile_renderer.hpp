@@ -24,9 +24,8 @@ struct TilePixel {
   float first_contribution_mm = std::numeric_limits<float>::infinity();  // traced pixels
 };
 
-/// What a TileRenderer works in: a tile's pixels and work lists, about 70 KB. Its contents
-/// do not outlive a tile; kept (e.g. one per thread) so that a tile allocates and clears none
-/// of it.
+/// What a TileRenderer works in: a tile's pixels (55 KB) and work lists. Its contents do not
+/// outlive a tile; kept (one per thread) so that a tile allocates and clears none of it.
 struct TileWorkspace {
   // What the tile store knows of a pixel (local coordinates 0..kTile: one more row and
   // column than the tile, shared with the next tile, so every pixel lies between corners).
@@ -46,7 +45,8 @@ struct TileWorkspace {
 
 /// Renders tiles of one frame: bundle starts, then either every pixel traced, or (adaptive)
 /// a coarse grid traced and refined where it does not predict the pixels between (see
-/// tile_renderer.cpp). One per thread; render() may be called for any number of tiles.
+/// tile_renderer.cpp). Cheap to make, its storage being the workspace (one per tile in
+/// render_frame.cpp); render() may be called for any number of tiles.
 class TileRenderer {
  public:
   TileRenderer(const RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive,
