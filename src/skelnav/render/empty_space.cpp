@@ -168,15 +168,16 @@ EmptySpaceMap build_empty_space_map(const ScalarVolume& scan, const Region& regi
   EmptySpaceMap map;
   map.box_min_ijk = region.box_min_ijk();
   map.box_dims = region.box_dims();
+  for (int a = 0; a < 3; ++a) map.brick_dims[a] = (map.box_dims[a] + 3) / 4;
   for (int a = 0; a < 3; ++a) {
-    map.brick_dims[a] = (map.box_dims[a] + 3) / 4;
-    // Along axis a: a brick is 64 entries, a brick row brick_dims[0] bricks, and so on; within
-    // the brick, x counts 1, y 4 and z 16.
-    const int64_t brick_stride = a == 0 ? 64 : a == 1 ? 64 * map.brick_dims[0] : 64 * map.brick_dims[0] * map.brick_dims[1];
-    const int64_t in_brick_stride = int64_t{1} << (2 * a);
+    // 64 brick_of + in_brick is a sum of one part per axis; the tables hold each axis's part.
     map.brick_address[static_cast<size_t>(a)].resize(static_cast<size_t>(map.box_dims[a]));
-    for (int64_t i = 0; i < map.box_dims[a]; ++i)
-      map.brick_address[static_cast<size_t>(a)][static_cast<size_t>(i)] = brick_stride * (i >> 2) + in_brick_stride * (i & 3);
+    for (int64_t i = 0; i < map.box_dims[a]; ++i) {
+      Index3 v{0, 0, 0};
+      v[static_cast<size_t>(a)] = i;
+      map.brick_address[static_cast<size_t>(a)][static_cast<size_t>(i)] =
+          64 * map.brick_of(v[0], v[1], v[2]) + EmptySpaceMap::in_brick(v[0], v[1], v[2]);
+    }
     std::vector<int64_t>& along_scan = map.scan_brick_address[static_cast<size_t>(a)];
     along_scan.resize(static_cast<size_t>(scan.geometry.dims[a] + 1));
     for (int64_t i = 0; i <= scan.geometry.dims[a]; ++i) {
