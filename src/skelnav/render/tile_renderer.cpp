@@ -4,7 +4,8 @@
 //   2. a cell whose corners agree has its centre traced; when the centre is what the corners
 //      predict, the cell is smooth and all its pixels are filled bilinearly; every other cell
 //      is split in four (its centre traced, then its edge midpoints from a little before the
-//      nearest first contribution of corners and centre), from side 8 to 4 to 2, except a cell
+//      nearest first contribution of corners and centre; below side 8, the centre too from a
+//      little before its corners'), from side 8 to 4 to 2, except a cell
 //      on one smooth gradient (all its rays hit; its colour changes too fast for the corners
 //      to agree) whose centre and edge midpoints are all what its corners predict: its four
 //      quarters are filled bilinearly from those nine rays;
@@ -176,15 +177,23 @@ void TileRenderer::render_adaptive(RenderStats& st) {
     for (const Cell& c : cells_)
       if (c.x1 - c.x0 == size && c.y1 - c.y0 == size && corners_agree(c)) request(c.x0 + size / 2, c.y0 + size / 2);
     trace(st);
-    // The cells left are split in four. Their centres first, from the bundle's start: in a
-    // cell whose corners disagreed, the centre is the probe for what lies nearer than them.
+    // The cells left are split in four. Their centres first. In a cell of the coarse grid
+    // whose corners disagreed, the centre is the probe for what lies nearer than them, traced
+    // from the bundle's start. A smaller cell's corners include such a probe, and its centre
+    // (2.8 pixels from them in a cell of 4) lies nearer traced rays than the coarse cell's edge
+    // midpoints (4 pixels): it starts near its corners' first contribution as those do.
     split_.clear();
     failing_.clear();
     for (const Cell& c : cells_) {
       if (try_fill(c, size)) continue;
       failing_.push_back(c);
       const SplitPoints xs = split_points(c.x0, c.x1, size / 2), ys = split_points(c.y0, c.y1, size / 2);
-      if (xs.size() == 3 && ys.size() == 3 && !traced(xs[1], ys[1])) request(xs[1], ys[1]);
+      if (xs.size() == 3 && ys.size() == 3 && !traced(xs[1], ys[1])) {
+        float first = std::numeric_limits<float>::infinity();
+        if (size < kCoarse)
+          for (const TilePixel* p : corners(c)) first = std::min(first, p->first_contribution_mm);
+        request(xs[1], ys[1], first);
+      }
     }
     trace(st);
     // Then the edge midpoints, from a little before the nearest first contribution of the
