@@ -117,14 +117,12 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
   eye_ijk_ = xf_.point(basis_.eye_mm);
   // Opacity corrected for the step: alpha = 1 - (1 - opacity)^(step / unit distance).
   const TransferFunction& tf = options.transfer;
-  table_.resize(tf.table.size());
+  // (Copied, then only the entries strictly between empty and opaque corrected, most of a
+  // table being either: 1 - 1^x is 0 and 1 - 0^x is 1 exactly.)
+  table_ = tf.table;
   const double exponent = step_mm_ / tf.unit_distance_mm;
-  for (size_t i = 0; i < tf.table.size(); ++i) {
-    const auto& e = tf.table[i];
-    // (No pow for the empty and opaque entries, most of a table: 1 - 1^x is 0 exactly.)
-    const double a = e[3] >= 1 ? 1.0 : e[3] <= 0 ? 0.0 : 1.0 - std::pow(1.0 - e[3], exponent);
-    table_[i] = {e[0], e[1], e[2], static_cast<float>(a)};
-  }
+  for (auto& e : table_)
+    if (e[3] > 0 && e[3] < 1) e[3] = static_cast<float>(1.0 - std::pow(1.0 - e[3], exponent));
   table_hu_min_ = tf.hu_min;
   table_scale_ = tf.table_scale;
   first_opaque_hu_ = tf.first_opaque_hu;
@@ -166,14 +164,12 @@ RayCaster::RayCaster(const RenderScene& scene, const CameraPose& pose, const Ren
       max_index_per_mm_ = std::max(max_index_per_mm_, std::sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]));
     }
   }
-  // Light and material; specular * (n.l)^shininess tabulated over n.l in [0, 1].
+  // Light and material (specular * (n.l)^shininess tabulated over n.l in [0, 1]: the transfer
+  // function's table).
   material_ = tf.material;
+  specular_table_ = tf.specular_table.data();
   // (0: every sample with a gradient is a full surface.)
   inverse_surface_gradient_ = material_.surface_gradient_hu_mm > 0 ? 1.0f / material_.surface_gradient_hu_mm : 1e30f;
-  specular_table_.resize(kSpecularTable);
-  for (int i = 0; i < kSpecularTable; ++i)
-    specular_table_[static_cast<size_t>(i)] = static_cast<float>(
-        material_.specular * std::pow(static_cast<double>(i) / (kSpecularTable - 1), static_cast<double>(material_.shininess)));
 }
 
 // ---- 3. A bundle of rays ------------------------------------------------------------------
@@ -539,7 +535,7 @@ template <bool kLeapingAndSkipping>
           // Headlight: the light comes along the view ray.
           const float ndotl = std::min(1.0f, std::abs(gx * m.view_x + gy * m.view_y + gz * m.view_z) / gn);
           m.lit = unshaded + surface * (material_.ambient + material_.diffuse * ndotl - unshaded);
-          m.spec = surface * specular_table_[static_cast<size_t>(static_cast<int64_t>(ndotl * (kSpecularTable - 1) + 0.5f))];
+          m.spec = surface * specular_table_[static_cast<int64_t>(ndotl * (kSpecularTable - 1) + 0.5f)];
         }
       }
       cr = cr * m.lit + m.spec;

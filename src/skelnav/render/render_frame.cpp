@@ -73,8 +73,9 @@ void validate_render_options(const RenderOptions& o) {
   if (!std::isfinite(o.leap_margin_mm) || o.leap_margin_mm < 0) throw InputError("leap margin must be >= 0 mm");
   if (!std::isfinite(o.max_distance_mm) || o.max_distance_mm < 0) throw InputError("max distance must be >= 0 mm");
   if (o.interactive_downscale < 1 || o.interactive_downscale > 16) throw InputError("interactive downscale must be 1..16");
-  if (o.transfer.table.size() != TransferFunction::kTableSize) {
-    throw InputError("the transfer function has no lookup table; build it with make_transfer_function");
+  if (o.transfer.table.size() != TransferFunction::kTableSize ||
+      o.transfer.specular_table.size() != TransferFunction::kSpecularTableSize) {
+    throw InputError("the transfer function has no lookup tables; build it with make_transfer_function");
   }
   if (!(o.hit_alpha > 0 && o.hit_alpha <= 1) || !(o.early_termination_alpha > 0 && o.early_termination_alpha <= 1)) {
     throw InputError("hit and early-termination opacities must lie in (0, 1]");

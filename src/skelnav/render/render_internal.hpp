@@ -186,8 +186,8 @@ class RayCaster {
   std::array<int32_t, 256> leap_steps_{};  // whole steps a leap may take, per leap_quanta value
   PhongMaterial material_;
   float inverse_surface_gradient_ = 0;  // 1 / material_.surface_gradient_hu_mm
-  static constexpr int kSpecularTable = 1024;
-  std::vector<float> specular_table_;
+  static constexpr int kSpecularTable = TransferFunction::kSpecularTableSize;
+  const float* specular_table_ = nullptr;  // options_.transfer's
 };
 
 /// Draws a 3-D polyline as splatted disks, depth tested against fb.depth_mm; where hidden, it is

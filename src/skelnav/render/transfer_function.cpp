@@ -61,6 +61,11 @@ TransferFunction make_transfer_function(std::vector<TransferPoint> points, const
     const double hu = tf.hu_min + (static_cast<double>(tf.hu_max) - tf.hu_min) * i / (TransferFunction::kTableSize - 1);
     tf.table[static_cast<size_t>(i)] = evaluate(tf.points, hu);
   }
+  tf.specular_table.resize(TransferFunction::kSpecularTableSize);
+  for (int i = 0; i < TransferFunction::kSpecularTableSize; ++i)
+    tf.specular_table[static_cast<size_t>(i)] = static_cast<float>(
+        material.specular * std::pow(static_cast<double>(i) / (TransferFunction::kSpecularTableSize - 1),
+                                     static_cast<double>(material.shininess)));
   // Lowest value that reads as non-transparent through the table.
   tf.first_opaque_hu = std::numeric_limits<float>::infinity();
   for (int i = 0; i < TransferFunction::kTableSize; ++i) {

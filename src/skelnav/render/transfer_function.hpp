@@ -57,6 +57,11 @@ struct TransferFunction {
     return table[static_cast<size_t>(t + 0.5f)];
   }
   float table_scale = 0;  // (kTableSize - 1) / (hu_max - hu_min)
+  // The material's specular term, specular * x^shininess, at x = i / (kSpecularTableSize - 1)
+  // (filled by make_transfer_function: a renderer reads it per shaded sample; built per frame,
+  // its 1024 powers were a serial step before the frame's threads start).
+  static constexpr int kSpecularTableSize = 1024;
+  std::vector<float> specular_table;
 };
 
 /// Builds the function from control points (any order; sorted by hu, equal hu keep their order).
