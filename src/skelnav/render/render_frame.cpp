@@ -152,6 +152,12 @@ void cast_frame(const RenderScene& scene, const CameraPose& pose, const RenderOp
   const int tiles_x = (width + detail::kTile - 1) / detail::kTile, tiles_y = (height + detail::kTile - 1) / detail::kTile;
   std::vector<RenderStats> tile_stats(static_cast<size_t>(tiles_x) * tiles_y);
   const std::vector<int64_t> order = tiles_centre_first(tiles_x, tiles_y);
+  std::optional<detail::SharedCoarseRays> coarse;
+  if (adaptive) {
+    std::vector<int64_t> rank(order.size());
+    for (size_t slot = 0; slot < order.size(); ++slot) rank[static_cast<size_t>(order[slot])] = static_cast<int64_t>(slot);
+    coarse.emplace(width, height, std::move(rank));
+  }
   parallel_for(ctx, 0, static_cast<int64_t>(order.size()), [&](int64_t slot) {
     const int64_t tile = order[static_cast<size_t>(slot)];
     // (One workspace per thread, kept across tiles and frames.)
@@ -160,7 +166,8 @@ void cast_frame(const RenderScene& scene, const CameraPose& pose, const RenderOp
     // Counted locally: neighbouring tiles' counters share cache lines, and two threads
     // bumping them per ray would slow each other down.
     RenderStats counts;
-    tiles.render(static_cast<int>(tile % tiles_x) * detail::kTile, static_cast<int>(tile / tiles_x) * detail::kTile, fb, counts);
+    tiles.render(static_cast<int>(tile % tiles_x) * detail::kTile, static_cast<int>(tile / tiles_x) * detail::kTile, fb, counts,
+                 coarse ? &*coarse : nullptr);
     tile_stats[static_cast<size_t>(tile)] = counts;
   });
   for (const RenderStats& st : tile_stats) {

@@ -35,9 +35,10 @@
 // Threads: 64 x 64 pixel tiles in parallel (parallel_for); 8 x 8 bundles of rays share their
 // first leaps and their steps over the wall's transparent shell, and two rays are marched in
 // turn. Every pixel depends only on rays of its own tile (and fixed neighbours), never on
-// scheduling, so the output is identical for any ctx.threads. Cost: O(pixels * samples per
-// ray); with leaping a ray in the lumen costs O(log(distance) + wall samples). Memory: the
-// image + depth (+ the EmptySpaceMap when the scene brings none).
+// scheduling, so the output is identical for any ctx.threads (a coarse ray on the border of
+// two tiles is traced once for both, and gives the same pixel whichever traces it). Cost:
+// O(pixels * samples per ray); with leaping a ray in the lumen costs O(log(distance) + wall
+// samples). Memory: the image + depth (+ the EmptySpaceMap when the scene brings none).
 
 #include <cstdint>
 #include <limits>

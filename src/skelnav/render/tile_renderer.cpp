@@ -16,7 +16,9 @@
 // kDepthTolerance of the nearer (or all rays miss). Smooth wall passes; silhouettes, fold
 // edges, highlights and the depth jumps that hide overlays are traced.
 // Every decision uses rays of this tile's store only (its pixels and one more row and column,
-// shared with the next tile), never of other tiles: the frame does not depend on scheduling.
+// shared with the next tile): the frame does not depend on scheduling. The coarse rays on the
+// shared rows and columns are traced once for the tiles that share them (SharedCoarseRays)
+// and give the same pixels as each tile's own.
 
 #include "skelnav/render/tile_renderer.hpp"
 
@@ -28,7 +30,7 @@
 namespace skelnav::detail {
 namespace {
 
-constexpr int kCoarse = 8;  // coarse grid spacing (pixels): cells of 8, 4, then 2
+constexpr int kCoarse = kCoarsePixels;  // coarse grid spacing (pixels): cells of 8, 4, then 2
 static_assert(std::has_single_bit(static_cast<unsigned>(kCoarse)), "cells are halved down to 2");
 constexpr int kColourTolerance = 8;
 // A silhouette (a fold in front of the wall beyond) is a depth jump of tens of per cent; a
@@ -94,15 +96,60 @@ SplitPoints split_points(int lo, int hi, int half) {
 
 }  // namespace
 
+SharedCoarseRays::SharedCoarseRays(int width, int height, std::vector<int64_t> rank)
+    : width_(width), height_(height), tiles_x_((width + kTile - 1) / kTile),
+      columns_((width - 1) / kCoarse + ((width - 1) % kCoarse != 0 ? 2 : 1)), rank_(std::move(rank)) {
+  const int rows = (height - 1) / kCoarse + ((height - 1) % kCoarse != 0 ? 2 : 1);
+  const size_t n = static_cast<size_t>(columns_) * static_cast<size_t>(rows);
+  pixels_.resize(n);
+  published_ = std::make_unique<std::atomic<bool>[]>(n);  // (all false)
+}
+
+bool SharedCoarseRays::owns(int tile, int x, int y) const {
+  // The tiles whose stores hold (x, y): its own, and on a tile border the tiles before it,
+  // whose stores reach one column and row further. (A tile one pixel wide or high traces
+  // every pixel, no coarse grid: TileRenderer::render.)
+  int owner = -1;
+  for (const int tx : {x / kTile, x % kTile == 0 ? x / kTile - 1 : -1})
+    for (const int ty : {y / kTile, y % kTile == 0 ? y / kTile - 1 : -1}) {
+      if (tx < 0 || ty < 0 || width_ - 1 - tx * kTile <= 0 || height_ - 1 - ty * kTile <= 0) continue;
+      const int t = tx + tiles_x_ * ty;
+      if (owner < 0 || rank_[static_cast<size_t>(t)] < rank_[static_cast<size_t>(owner)]) owner = t;
+    }
+  return owner == tile;
+}
+
+size_t SharedCoarseRays::index(int x, int y) const {
+  // A coarse point lies on a multiple of kCoarse or on the last column (row).
+  const int i = x % kCoarse == 0 ? x / kCoarse : columns_ - 1;
+  const int j = y % kCoarse == 0 ? y / kCoarse : (height_ - 1) / kCoarse + 1;
+  return static_cast<size_t>(i) + static_cast<size_t>(columns_) * static_cast<size_t>(j);
+}
+
+bool SharedCoarseRays::take(int x, int y, TilePixel& out) const {
+  const size_t i = index(x, y);
+  if (!published_[i].load(std::memory_order_acquire)) return false;
+  out = pixels_[i];
+  return true;
+}
+
+void SharedCoarseRays::publish(int x, int y, const TilePixel& traced) {
+  const size_t i = index(x, y);
+  pixels_[i] = traced;
+  published_[i].store(true, std::memory_order_release);
+}
+
 TileRenderer::TileRenderer(const RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive,
                            TileWorkspace& workspace)
     : caster_(caster), width_(width), height_(height), adaptive_(adaptive),
       bg_{options.background.r / 255.0, options.background.g / 255.0, options.background.b / 255.0},
       store_(workspace.store), state_(workspace.state), cells_(workspace.cells), split_(workspace.split),
-      failing_(workspace.failing), pending_(workspace.pending), dirs_(workspace.dirs), starts_(workspace.starts),
+      failing_(workspace.failing), pending_(workspace.pending), to_publish_(workspace.to_publish),
+      unowned_(workspace.unowned), dirs_(workspace.dirs), starts_(workspace.starts),
       results_(workspace.results) {}
 
-void TileRenderer::render(int x0, int y0, FrameBuffers& fb, RenderStats& st) {
+void TileRenderer::render(int x0, int y0, FrameBuffers& fb, RenderStats& st, SharedCoarseRays* coarse) {
+  coarse_ = coarse;
   x0_ = x0;
   y0_ = y0;
   w_ = std::min(kTile, width_ - x0);
@@ -157,9 +204,7 @@ void TileRenderer::render_adaptive(RenderStats& st) {
   if (cx.back() != last_x_) cx.push_back(last_x_);
   for (int y = 0; y <= last_y_; y += kCoarse) cy.push_back(y);
   if (cy.back() != last_y_) cy.push_back(last_y_);
-  for (const int y : cy)
-    for (const int x : cx) request(x, y);
-  trace(st);
+  trace_coarse_grid(cx, cy, st);
   cells_.clear();
   for (size_t j = 0; j + 1 < cy.size(); ++j)
     for (size_t i = 0; i + 1 < cx.size(); ++i) cells_.push_back({cx[i], cy[j], cx[i + 1], cy[j + 1]});
@@ -231,6 +276,36 @@ void TileRenderer::render_adaptive(RenderStats& st) {
   // Cells of side 2 or less: the pixels between their corners.
   for (const Cell& c : cells_) fill_between_corners(c);
   trace(st);
+}
+
+// The coarse grid's pixels. Those on the tile's borders that another tile owns are copied
+// once it has published them, else traced here uncounted (that tile counts them); those this
+// tile owns are traced, counted and published.
+void TileRenderer::trace_coarse_grid(const std::vector<int>& cx, const std::vector<int>& cy, RenderStats& st) {
+  to_publish_.clear();
+  unowned_.clear();
+  const int tile = x0_ / kTile + (width_ + kTile - 1) / kTile * (y0_ / kTile);
+  for (const int y : cy)
+    for (const int x : cx) {
+      if (!coarse_) {
+        request(x, y);
+      } else if (coarse_->owns(tile, x0_ + x, y0_ + y)) {
+        request(x, y);
+        to_publish_.push_back({x, y});
+      } else if (coarse_->take(x0_ + x, y0_ + y, at(x, y))) {
+        state(x, y) = State::traced;
+      } else {
+        unowned_.push_back({x, y});
+      }
+    }
+  trace(st);
+  for (const auto& [x, y] : to_publish_) coarse_->publish(x0_ + x, y0_ + y, at(x, y));
+  if (unowned_.empty()) return;
+  // Traced again here, counted by their owner. (Their bundles are this tile's last, whose
+  // starts its own coarse rays above needed: nothing else is computed for them.)
+  for (const auto& [x, y] : unowned_) request(x, y);
+  RenderStats uncounted;
+  trace(uncounted);
 }
 
 bool TileRenderer::try_fill(const Cell& c, int size) {

@@ -4,8 +4,10 @@
 // interface.
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -13,15 +15,40 @@
 
 namespace skelnav::detail {
 
-constexpr int kTile = 64;   // pixels per tile side: the unit of work of a thread
-constexpr int kBundle = 8;  // pixels per bundle side: rays that share their first leaps and steps
-constexpr int kGroup = 4;   // bundles per group side: bundles that share their first leaps
+constexpr int kTile = 64;         // pixels per tile side: the unit of work of a thread
+constexpr int kBundle = 8;        // pixels per bundle side: rays that share their first leaps and steps
+constexpr int kGroup = 4;         // bundles per group side: bundles that share their first leaps
+constexpr int kCoarsePixels = 8;  // the coarse grid's spacing: the refinement's first rays
 
 /// A traced or interpolated pixel: composed colour and depth.
 struct TilePixel {
   uint8_t rgb[3] = {0, 0, 0};
   float depth_mm = std::numeric_limits<float>::infinity();
   float first_contribution_mm = std::numeric_limits<float>::infinity();  // traced pixels
+};
+
+/// The coarse rays of a frame (every kCoarsePixels-th pixel in x and y, and the last column
+/// and row) on the borders of its tiles: a tile's last coarse row and column are the next
+/// tiles' first. Each is traced, counted and published by one tile, its owner: of the tiles
+/// whose stores hold it, the first in the order the tiles are taken. Another tile copies it
+/// once published, or else traces its own copy, not counted: the same pixel, since a ray's
+/// samples lie at the same distances from any start before which all are transparent. So
+/// neither the frame nor its counts depend on the threads; one thread traces every such ray
+/// once. Thread safe.
+class SharedCoarseRays {
+ public:
+  /// rank[t]: when tile t (row-major, kTile pixels) is taken.
+  SharedCoarseRays(int width, int height, std::vector<int64_t> rank);
+  bool owns(int tile, int x, int y) const;        // whether `tile` owns the coarse point at pixel (x, y)
+  bool take(int x, int y, TilePixel& out) const;  // false when not published yet
+  void publish(int x, int y, const TilePixel& traced);
+
+ private:
+  size_t index(int x, int y) const;
+  int width_, height_, tiles_x_, columns_;  // frame pixels and tiles per row; grid points per row
+  std::vector<int64_t> rank_;
+  std::vector<TilePixel> pixels_;
+  std::unique_ptr<std::atomic<bool>[]> published_;
 };
 
 /// What a TileRenderer works in: a tile's pixels (55 KB) and work lists. Its contents do not
@@ -38,6 +65,7 @@ struct TileWorkspace {
   std::array<State, kPixels> state{};
   std::vector<Cell> cells, split, failing;
   std::vector<std::pair<int, int>> pending;  // requested pixels, and their rays:
+  std::vector<std::pair<int, int>> to_publish, unowned;  // coarse pixels (SharedCoarseRays)
   std::vector<Vec3> dirs;
   std::vector<int64_t> starts;
   std::vector<RayResult> results;
@@ -52,13 +80,16 @@ class TileRenderer {
   TileRenderer(const RayCaster& caster, const RenderOptions& options, int width, int height, bool adaptive,
                TileWorkspace& workspace);
   /// The tile whose first pixel is (x0, y0): writes its pixels into fb, counts into st.
-  void render(int x0, int y0, FrameBuffers& fb, RenderStats& st);
+  /// coarse: the frame's shared coarse rays (nullptr: the tile traces all of its own).
+  void render(int x0, int y0, FrameBuffers& fb, RenderStats& st, SharedCoarseRays* coarse = nullptr);
 
  private:
   using State = TileWorkspace::State;
   using Cell = TileWorkspace::Cell;
 
   void render_every_pixel(RenderStats& st);
+  /// The coarse grid's rays, those on the tile's borders shared through coarse_ (see the .cpp).
+  void trace_coarse_grid(const std::vector<int>& cx, const std::vector<int>& cy, RenderStats& st);
   void render_adaptive(RenderStats& st);
   int64_t bundle_start(int bx, int by);  // the first sample of bundle (bx, by)'s rays
   /// The first sample of the rays through pixels [px0, px0 + side]^2 (clipped to the frame),
@@ -88,6 +119,7 @@ class TileRenderer {
   int width_, height_;
   bool adaptive_;
   double bg_[3];
+  SharedCoarseRays* coarse_ = nullptr;
   int x0_ = 0, y0_ = 0, w_ = 0, h_ = 0;   // tile origin; pixels of this tile (<= kTile)
   int last_x_ = 0, last_y_ = 0;          // last local column / row known (<= kTile)
   static constexpr int64_t kUnknownStart = -1;  // a bundle start not computed yet
@@ -99,6 +131,7 @@ class TileRenderer {
   std::array<State, TileWorkspace::kPixels>& state_;
   std::vector<Cell>&cells_, &split_, &failing_;
   std::vector<std::pair<int, int>>& pending_;
+  std::vector<std::pair<int, int>>&to_publish_, &unowned_;
   std::vector<Vec3>& dirs_;
   std::vector<int64_t>& starts_;
   std::vector<RayResult>& results_;
