@@ -65,10 +65,11 @@ struct TileWorkspace {
   std::array<State, kPixels> state{};
   std::vector<Cell> cells, split, failing;
   std::vector<std::pair<int, int>> pending;  // requested pixels, and their rays:
-  std::vector<std::pair<int, int>> to_publish, unowned;  // coarse pixels (SharedCoarseRays)
   std::vector<Vec3> dirs;
   std::vector<int64_t> starts;
   std::vector<RayResult> results;
+  // Coarse pixels the tile publishes, and those it traces for itself (SharedCoarseRays).
+  std::vector<std::pair<int, int>> to_publish, unowned;
 };
 
 /// Renders tiles of one frame: bundle starts, then either every pixel traced, or (adaptive)
