@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "render_fixtures.hpp"
 #include "skelnav/core/error.hpp"
@@ -193,17 +195,25 @@ TEST(RenderFrame, AFrameDoesNotDependOnHowTheScanAxesAreStored) {
 TEST(RenderFrame, IdenticalForOneAndTwoThreads) {
   const auto s = test::make_tube_scene(80, 40, {0.9, 0.9, 1.1}, 11.0);
   const RenderScene scene{s.scan, s.region, s.dfb_mm, &s.skeleton};
-  for (RenderQuality q : {RenderQuality::full, RenderQuality::interactive}) {
-    RenderOptions o = small_options(70, 50);
-    o.quality = q;
-    o.overlays.caption = "DFS 12.5 mm";
-    RunContext one, two;
-    one.threads = 1;
-    two.threads = 2;
-    const Image a = render_frame(scene, axis_pose(s, 5.0), o, one);
-    const Image b = render_frame(scene, axis_pose(s, 5.0), o, two);
-    EXPECT_EQ(a.rgba, b.rgba);
-  }
+  // (201 x 137: 4 x 3 tiles, the last ones 9 pixels wide and high, sharing coarse rays.)
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{70, 50}, {201, 137}})
+    for (RenderQuality q : {RenderQuality::full, RenderQuality::interactive}) {
+      RenderOptions o = small_options(w, h);
+      o.quality = q;
+      o.overlays.caption = "DFS 12.5 mm";
+      RunContext one, two;
+      one.threads = 1;
+      two.threads = 2;
+      const FrameBuffers a = render_frame_buffers(scene, axis_pose(s, 5.0), o, one);
+      const FrameBuffers b = render_frame_buffers(scene, axis_pose(s, 5.0), o, two);
+      EXPECT_EQ(a.image.rgba, b.image.rgba) << w << "x" << h;
+      EXPECT_EQ(a.depth_mm, b.depth_mm) << w << "x" << h;
+      // What the frame counts does not depend on the threads either.
+      EXPECT_EQ(a.stats.rays, b.stats.rays) << w << "x" << h;
+      EXPECT_EQ(a.stats.samples, b.stats.samples) << w << "x" << h;
+      EXPECT_EQ(a.stats.leaps, b.stats.leaps) << w << "x" << h;
+      EXPECT_EQ(a.stats.interpolated, b.stats.interpolated) << w << "x" << h;
+    }
 }
 
 TEST(RenderFrame, ReusedBuffersGiveTheFrameOfFreshOnes) {
