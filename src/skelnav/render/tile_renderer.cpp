@@ -94,13 +94,15 @@ SplitPoints split_points(int lo, int hi, int half) {
   return {{lo, hi, hi}, 2};
 }
 
+// Coarse points along a side of `pixels`: every kCoarse-th pixel and the last.
+int coarse_points(int pixels) { return (pixels - 1) / kCoarse + ((pixels - 1) % kCoarse != 0 ? 2 : 1); }
+
 }  // namespace
 
 SharedCoarseRays::SharedCoarseRays(int width, int height, std::vector<int64_t> rank)
-    : width_(width), height_(height), tiles_x_((width + kTile - 1) / kTile),
-      columns_((width - 1) / kCoarse + ((width - 1) % kCoarse != 0 ? 2 : 1)), rank_(std::move(rank)) {
-  const int rows = (height - 1) / kCoarse + ((height - 1) % kCoarse != 0 ? 2 : 1);
-  const size_t n = static_cast<size_t>(columns_) * static_cast<size_t>(rows);
+    : width_(width), height_(height), tiles_x_((width + kTile - 1) / kTile), columns_(coarse_points(width)),
+      rows_(coarse_points(height)), rank_(std::move(rank)) {
+  const size_t n = static_cast<size_t>(columns_) * static_cast<size_t>(rows_);
   pixels_.resize(n);
   published_ = std::make_unique<std::atomic<bool>[]>(n);  // (all false)
 }
@@ -122,7 +124,7 @@ bool SharedCoarseRays::owns(int tile, int x, int y) const {
 size_t SharedCoarseRays::index(int x, int y) const {
   // A coarse point lies on a multiple of kCoarse or on the last column (row).
   const int i = x % kCoarse == 0 ? x / kCoarse : columns_ - 1;
-  const int j = y % kCoarse == 0 ? y / kCoarse : (height_ - 1) / kCoarse + 1;
+  const int j = y % kCoarse == 0 ? y / kCoarse : rows_ - 1;
   return static_cast<size_t>(i) + static_cast<size_t>(columns_) * static_cast<size_t>(j);
 }
 

@@ -45,7 +45,8 @@ class SharedCoarseRays {
 
  private:
   size_t index(int x, int y) const;
-  int width_, height_, tiles_x_, columns_;  // frame pixels and tiles per row; grid points per row
+  int width_, height_, tiles_x_;  // frame pixels; tiles per row
+  int columns_, rows_;            // coarse points per row and column
   std::vector<int64_t> rank_;
   std::vector<TilePixel> pixels_;
   std::unique_ptr<std::atomic<bool>[]> published_;
