@@ -73,7 +73,9 @@ void run_region(const RegionCommandOptions& o) {
                     {"threshold", o.region.threshold},
                     {"seed_ijk", o.region.seed_ijk},
                     {"seed_mm", o.region.seed_mm},
-                    {"connectivity", o.region.connectivity},
+                    {"airway", o.region.airway},
+                    {"airway_window", loaded.airway_window},
+                    {"connectivity", connectivity_of(o.region)},
                     {"auto_lumen", o.region.auto_lumen},
                     {"air_max_hu", o.region.air_max_hu},
                     {"all_components", o.region.all_components},
@@ -104,7 +106,7 @@ void run_region(const RegionCommandOptions& o) {
 void add_region_command(CLI::App& app) {
   auto options = std::make_shared<RegionCommandOptions>();
   CLI::App* sub = app.add_subcommand(
-      "region", "Build the navigable region (mask, threshold + seed, or automatic lumen) and report its components");
+      "region", "Build the navigable region (mask, threshold + seed, airway + seed, or automatic lumen) and report its components");
   sub->add_option("input", options->input, "The scan: a DICOM folder, .nii/.nii.gz, .nrrd/.nhdr or .mha/.mhd")
       ->required();
   sub->add_option("-o,--output", options->output_mask,

@@ -15,6 +15,7 @@
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/image_info.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "skelnav/segment/airway_region.hpp"
 #include "skelnav/segment/fill_holes.hpp"
 #include "skelnav/segment/navigable_region.hpp"
 
@@ -23,7 +24,7 @@ namespace {
 
 const char* kModes =
     "choose exactly one region mode: --mask FILE [--label N], --threshold LO:HI with --seed I,J,K (or "
-    "--seed-mm X,Y,Z), or --auto-lumen";
+    "--seed-mm X,Y,Z), --airway with --seed I,J,K (or --seed-mm X,Y,Z), or --auto-lumen";
 
 double parse_number(const std::string& text, const std::string& option, const std::string& whole) {
   errno = 0;
@@ -69,12 +70,13 @@ std::string lines_for(const std::vector<ComponentReport>& components, const std:
   std::string text;
   const size_t n = components.size();
   const ComponentReport& largest = selected.front();
+  const std::string connectivity = std::to_string(connectivity_of(o));
   if (n == 1) {
-    text = what + ": 1 component (" + std::to_string(o.connectivity) + "-connected), " +
+    text = what + ": 1 component (" + connectivity + "-connected), " +
            describe_component(largest);
     return text;
   }
-  text = what + ": " + std::to_string(n) + " components (" + std::to_string(o.connectivity) + "-connected); ";
+  text = what + ": " + std::to_string(n) + " components (" + connectivity + "-connected); ";
   if (!o.all_components) {
     text += "using the largest (" + std::to_string(largest.voxels) +
             " voxels); pass --all-components to keep every component of at least --min-component-voxels (" +
@@ -115,10 +117,14 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
   sub.add_option("--threshold", o.threshold,
                  "Window LO:HI (HU) of the structure, with --seed; e.g. -1024:-950 for airways")
       ->group(g);
-  sub.add_option("--seed", o.seed_ijk, "Seed voxel I,J,K (indices) inside the structure, with --threshold")
+  sub.add_flag("--airway", o.airway,
+               "Airway tree from --seed in the trachea, its window's upper end chosen automatically below the "
+               "first leak into the lungs (docs/segmentation.md)")
       ->group(g);
-  sub.add_option("--seed-mm", o.seed_mm, "Seed point X,Y,Z (mm, LPS), with --threshold")->group(g);
-  sub.add_option("--connectivity", o.connectivity, "Voxel connectivity of components: 6 or 26")
+  sub.add_option("--seed", o.seed_ijk, "Seed voxel I,J,K (indices) inside the structure, with --threshold or --airway")
+      ->group(g);
+  sub.add_option("--seed-mm", o.seed_mm, "Seed point X,Y,Z (mm, LPS), with --threshold or --airway")->group(g);
+  sub.add_option("--connectivity", o.connectivity, "Voxel connectivity of components: 6 or 26 (default 26; 6 for --airway)")
       ->check(CLI::IsMember({6, 26}))
       ->group(g);
   sub.add_flag("--auto-lumen", o.auto_lumen,
@@ -128,7 +134,7 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
       ->check(finite_in(-1e6, 1e6))
       ->group(g);
   sub.add_flag("--keep-holes", o.keep_holes,
-               "With --threshold/--auto-lumen: keep enclosed holes (by default they join the region)")
+               "With --threshold/--airway/--auto-lumen: keep enclosed holes (by default they join the region)")
       ->group(g);
   sub.add_flag("--fill-holes", o.fill_holes,
                "With --mask: add the voxels the mask encloses (holes) to the region (by default a mask is taken as it is)")
@@ -144,18 +150,22 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
       ->group(g);
 }
 
-std::string region_options_json(const RegionOptions& o) {
+int connectivity_of(const RegionOptions& o) { return o.connectivity.value_or(o.airway ? 6 : 26); }
+
+std::string region_options_json(const RegionOptions& o, const std::string& airway_window) {
   nlohmann::json j = nlohmann::json::object();
   if (!o.mask_path.empty()) j["mask"] = o.mask_path;
   if (o.label) j["label"] = *o.label;
   if (!o.threshold.empty()) j["threshold"] = o.threshold;
   if (!o.seed_ijk.empty()) j["seed"] = o.seed_ijk;
   if (!o.seed_mm.empty()) j["seed_mm"] = o.seed_mm;
+  if (o.airway) j["airway"] = true;
+  if (!airway_window.empty()) j["airway_window"] = airway_window;
   if (o.auto_lumen) {
     j["auto_lumen"] = true;
     j["air_max"] = o.air_max_hu;
   }
-  j["connectivity"] = o.connectivity;
+  j["connectivity"] = connectivity_of(o);
   if (o.mask_path.empty()) j["keep_holes"] = o.keep_holes;
   if (o.fill_holes) j["fill_holes"] = true;
   if (o.all_components) {
@@ -326,29 +336,35 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
                                 ScanNeed need) {
   const bool mask_mode = !o.mask_path.empty();
   const bool threshold_mode = !o.threshold.empty();
-  const int modes = int(mask_mode) + int(threshold_mode) + int(o.auto_lumen);
+  const bool airway_mode = o.airway;
+  const bool seeded_mode = threshold_mode || airway_mode;
+  const int modes = int(mask_mode) + int(threshold_mode) + int(airway_mode) + int(o.auto_lumen);
   const bool has_seed = !o.seed_ijk.empty(), has_seed_mm = !o.seed_mm.empty();
-  if ((has_seed || has_seed_mm) && !threshold_mode) {
-    throw InputError("--seed/--seed-mm need --threshold LO:HI (the window of the structure's values)");
+  if ((has_seed || has_seed_mm) && !seeded_mode) {
+    throw InputError("--seed/--seed-mm need --threshold LO:HI (the window of the structure's values) or --airway "
+                     "(the window chosen from the seed)");
   }
   if (modes == 0) throw InputError(std::string("no navigable region given; ") + kModes);
   if (modes > 1) {
     std::string given;
     if (mask_mode) given += " --mask";
     if (threshold_mode) given += " --threshold";
+    if (airway_mode) given += " --airway";
     if (o.auto_lumen) given += " --auto-lumen";
     throw InputError("several region modes given (" + given.substr(1) + "); " + kModes);
   }
   if (o.label && !mask_mode) throw InputError("--label needs --mask FILE (the label file)");
-  if (threshold_mode && has_seed == has_seed_mm) {
+  if (seeded_mode && has_seed == has_seed_mm) {
     throw InputError(has_seed ? "give either --seed or --seed-mm, not both"
-                              : "--threshold needs a seed inside the structure: --seed I,J,K or --seed-mm X,Y,Z");
+                     : airway_mode
+                         ? "--airway needs a seed in the trachea's air: --seed I,J,K or --seed-mm X,Y,Z"
+                         : "--threshold needs a seed inside the structure: --seed I,J,K or --seed-mm X,Y,Z");
   }
   if (!o.auto_lumen && o.air_max_hu != -800) throw InputError("--air-max is for --auto-lumen only");
   if (mask_mode && o.keep_holes)
     throw InputError("--keep-holes is for --threshold and --auto-lumen; a --mask is taken as it is, holes and all");
   if (!mask_mode && o.fill_holes)
-    throw InputError("--fill-holes is for --mask; --threshold and --auto-lumen fill holes already (--keep-holes keeps them)");
+    throw InputError("--fill-holes is for --mask; --threshold, --airway and --auto-lumen fill holes already (--keep-holes keeps them)");
   if (!o.all_components && o.min_component_voxels != RegionOptions{}.min_component_voxels)
     throw InputError("--min-component-voxels is for --all-components (without it the largest component is used)");
 
@@ -361,7 +377,9 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
     seed.lo = static_cast<float>(w[0]);
     seed.hi = static_cast<float>(w[1]);
     if (!(seed.lo <= seed.hi)) throw InputError("--threshold " + o.threshold + " is empty: LO must be <= HI");
-    seed.connectivity = o.connectivity;
+  }
+  if (seeded_mode) {
+    seed.connectivity = connectivity_of(o);
     if (has_seed) seed.seed_ijk = parse_seed_ijk(o.seed_ijk);
     if (has_seed_mm) {
       const std::vector<double> p =
@@ -385,9 +403,9 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   const std::string finite_note = make_voxels_finite(out.scan);
   ctx.report("segmenting", 0.0);
 
-  const ComponentChoice choice{o.connectivity, o.all_components, o.min_component_voxels};
+  const ComponentChoice choice{connectivity_of(o), o.all_components, o.min_component_voxels};
   Segmentation s;
-  std::string what, mask_note;
+  std::string what, mask_note, airway_note;
   if (mask_mode) {
     // 32- and 64-bit integer labels are read as integers: through a float, labels above 2^24
     // would merge. Narrower ones are exact as floats, at half the memory of int64.
@@ -419,6 +437,24 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
     const Index3& q = seed.seed_ijk;
     what = "window " + o.threshold + " from seed (" + std::to_string(q[0]) + "," + std::to_string(q[1]) + "," +
            std::to_string(q[2]) + ")";
+  } else if (airway_mode) {
+    if (seed_mm) seed.seed_ijk = seed_ijk_from_mm(out.scan.geometry, *seed_mm);
+    AirwayOptions ao;
+    ao.seed_ijk = seed.seed_ijk;
+    ao.connectivity = seed.connectivity;
+    ao.fill_holes = !o.keep_holes;
+    AirwayResult a = airway_from_seed(out.scan, ao);
+    s = std::move(a.segmentation);
+    out.mode = "airway";
+    out.airway_window = number_text(a.lower_hu) + ":" + number_text(a.upper_hu);
+    const Index3& q = seed.seed_ijk;
+    what = "airway window " + out.airway_window + " HU from seed (" + std::to_string(q[0]) + "," +
+           std::to_string(q[1]) + "," + std::to_string(q[2]) + ")";
+    airway_note = "\n  window " + a.reason;
+    if (a.holes_filled + a.slice_holes_filled > 0)
+      airway_note += "\n  closed " + std::to_string(a.slice_holes_filled) + " voxels in holes of its slices and " +
+                     std::to_string(a.holes_filled) +
+                     " enclosed non-region voxels (noise inside the lumen); --keep-holes keeps them";
   } else {
     AutoLumenOptions ao;
     ao.air_max = static_cast<float>(o.air_max_hu);
@@ -441,13 +477,13 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
     out.description = lines_for(s.components, s.selected, what, o);
     out.components = s.components;
   }
-  out.description += mask_note;
+  out.description += mask_note + airway_note;
   out.selected = s.selected;
   out.region = std::move(s.regions.front());
   for (size_t i = 1; i < s.regions.size(); ++i) out.more_regions.push_back(std::move(s.regions[i]));
   // A window leaves noise specks inside a lumen as enclosed holes, each capping the DFB
   // around it; close them unless asked not to. A given mask is taken as it is.
-  if (!mask_mode && !o.keep_holes) {
+  if (!mask_mode && !airway_mode && !o.keep_holes) {
     int64_t filled = fill_holes_in_place(out.region);
     for (Region& r : out.more_regions) filled += fill_holes_in_place(r);
     if (filled > 0) {

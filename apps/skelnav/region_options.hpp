@@ -4,12 +4,14 @@
 //   --mask FILE [--label N]            nonzero voxels (or label N) of a mask/label file
 //   --threshold LO:HI --seed X,Y,Z     connected component holding the seed (voxel ijk)
 //                     --seed-mm X,Y,Z  (the same, physical LPS mm)
-//   --connectivity 6|26
+//   --airway --seed X,Y,Z              the airway tree from a seed in the trachea, its window
+//            (or --seed-mm X,Y,Z)      chosen automatically (segment/airway_region.hpp)
+//   --connectivity 6|26                (default 26; 6 for --airway)
 //   --auto-lumen [--air-max HU]        air inside the body (docs/segmentation.md)
 //   --all-components [--min-component-voxels N]
 //                                      keep every component (one Region each) instead of the largest
 //   --series UID                       DICOM series to read
-// Exactly one mode (--mask, --threshold, --auto-lumen) must be given.
+// Exactly one mode (--mask, --threshold, --airway, --auto-lumen) must be given.
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
@@ -30,7 +32,8 @@ struct RegionOptions {
   std::string threshold;       // "LO:HI" in the scan's units (HU)
   std::string seed_ijk;        // "X,Y,Z"
   std::string seed_mm;         // "X,Y,Z"
-  int connectivity = 26;
+  std::optional<int> connectivity;  // 6 or 26; unset: the mode's default (connectivity_of)
+  bool airway = false;         // --airway: the window chosen from the seed (segment/airway_region.hpp)
   bool auto_lumen = false;
   double air_max_hu = -800;    // --auto-lumen: air is <= this
   bool all_components = false;
@@ -42,10 +45,15 @@ struct RegionOptions {
 
 void add_region_options(CLI::App& sub, RegionOptions& options);
 
+/// The connectivity the region is built with: --connectivity, else 6 for --airway (it resists
+/// leaks through thin walls) and 26 for the other modes.
+int connectivity_of(const RegionOptions& options);
+
 /// The options that chose the region, as a JSON object of the options given (e.g.
 /// {"threshold": "-1024:-950", "seed": "256,200,40", "connectivity": 26}), for a file to say
-/// how its region was made.
-std::string region_options_json(const RegionOptions& options);
+/// how its region was made. With --airway, `airway_window` (LoadedScan::airway_window) is
+/// recorded too, as "airway_window": "LO:HI".
+std::string region_options_json(const RegionOptions& options, const std::string& airway_window = "");
 
 /// What a command needs of INPUT: its intensities (to segment, render), or only its grid when
 /// a --mask gives the region (skeleton, region: reading a large scan's voxels costs seconds).
@@ -57,7 +65,8 @@ struct LoadedScan {
   std::string description;  // how the region was chosen and its size, one line per component
 
   std::vector<Region> more_regions;          // --all-components: the other selected components, largest first
-  std::string mode;                          // "mask", "label", "threshold", "auto-lumen"
+  std::string mode;                          // "mask", "label", "threshold", "airway", "auto-lumen"
+  std::string airway_window;                 // --airway: the window chosen, "LO:HI" (HU); else empty
   std::vector<ComponentReport> components;   // every component found (by label)
   std::vector<ComponentReport> selected;     // region, then more_regions
 };

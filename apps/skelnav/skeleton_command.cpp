@@ -116,7 +116,7 @@ ScalarVolume scan_sized_field(const Region& region, std::span<const float> value
 }
 
 void skeletonize_component(const SkeletonCommandOptions& o, const Region& region, size_t component,
-                           const RunContext& ctx, double read_s) {
+                           const RunContext& ctx, double read_s, const std::string& airway_window) {
   auto out = [&](const std::string& p) { return component_path(p, component); };
   std::map<std::string, double> stage_mb;
 
@@ -134,7 +134,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   if (source >= 0) options.source = source;
   if (end >= 0) options.end = end;
   options.source_side = parse_source_side(o.source_side);
-  options.edge_cost = o.edge_cost == "length-over-dfb" ? EdgeCost::kLengthOverDfb : EdgeCost::kInverseDfb;
+  options.edge_cost = *parse_edge_cost(o.edge_cost);  // (checked by CLI11 against the known names)
   options.min_branch_length_mm = o.min_branch_length_mm;
   options.tip_clearance_ratio = o.tip_clearance_ratio;
   options.levels = o.levels;
@@ -158,7 +158,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   skeleton.timings_s["read_and_region"] = read_s;
   skeleton.timings_s["edt"] = dfb_s;
   skeleton.options["input"] = nlohmann::json(o.input).dump();
-  skeleton.options["region"] = region_options_json(o.region);
+  skeleton.options["region"] = region_options_json(o.region, airway_window);
   if (o.region.all_components) skeleton.options["component"] = std::to_string(component);
   skeleton.options["min_branch_length_mm"] = std::to_string(o.min_branch_length_mm);
 
@@ -257,8 +257,9 @@ void run_skeleton(const SkeletonCommandOptions& o) {
     for (const std::string& p : outputs) more.push_back(component_path(p, n));
     check_outputs(more, o.common, {o.input, o.region.mask_path});
   }
-  skeletonize_component(o, loaded.region, 1, ctx, read_s);
-  for (size_t n = 0; n < loaded.more_regions.size(); ++n) skeletonize_component(o, loaded.more_regions[n], n + 2, ctx, 0);
+  skeletonize_component(o, loaded.region, 1, ctx, read_s, loaded.airway_window);
+  for (size_t n = 0; n < loaded.more_regions.size(); ++n)
+    skeletonize_component(o, loaded.more_regions[n], n + 2, ctx, 0, loaded.airway_window);
 }
 
 }  // namespace

@@ -1,0 +1,211 @@
+// --airway (region_options.hpp, segment/airway_region.hpp) through the command line: a
+// generated airway tube in noisy parenchyma, the chosen window in the report and the
+// skeleton file, every bad seed (exit 2, a message, no file), and the chest CT's trachea:
+// no false branch inside it and a radius near its lumen's (against --threshold=-1024:-950).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "skelnav/io/image_io.hpp"
+#include "skelnav/io/skeleton_json.hpp"
+#include "testing/test_support.hpp"
+
+namespace skelnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// A tube of noisy air (-960 +-40 HU) along z through noisy parenchyma (-850 +-40 HU), in soft
+// tissue (40 HU) at the in-plane border.
+fs::path write_tube_scan(const fs::path& dir) {
+  Geometry g;
+  g.dims = {32, 32, 24};
+  g.spacing_mm = {0.8, 0.8, 1.0};
+  ScalarVolume s(g, 40.0f);
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 2; j < g.dims[1] - 2; ++j)
+      for (int64_t i = 2; i < g.dims[0] - 2; ++i) {
+        const int64_t l = g.linear_index(i, j, k);
+        const double r2 = (i - 16.0) * (i - 16.0) + (j - 16.0) * (j - 16.0);
+        const float n = static_cast<float>((l * 7919 + 13) % 81 - 40);  // -40..40, a fixed pattern
+        s.voxels[static_cast<size_t>(l)] = (r2 <= 25 ? -960.0f : -850.0f) + n;
+      }
+  const fs::path p = dir / "tube.nii.gz";
+  write_volume(s, p);
+  return p;
+}
+
+TEST(AirwayCommand, ReportsTheChosenWindow) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path scan = write_tube_scan(dir);
+  const auto r = testing::run_cli("region " + q(scan) + " --airway --seed 16,16,12 -o " + q(dir / "m.nrrd") +
+                                  " --json " + q(dir / "r.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "airway window -1024:")) << r.output;
+  EXPECT_TRUE(contains(r.output, "(6-connected)")) << r.output;
+  EXPECT_TRUE(contains(r.output, "a leak")) << r.output;
+  std::ifstream f(dir / "r.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["mode"], "airway");
+  EXPECT_EQ(j["options"]["airway"], true);
+  EXPECT_EQ(j["options"]["connectivity"], 6);
+  const std::string window = j["options"]["airway_window"];
+  EXPECT_EQ(window.rfind("-1024:", 0), 0u) << window;
+  // The tube: 81 voxels a slice (radius 5) x 24 slices, nothing of the parenchyma.
+  EXPECT_EQ(j["region_voxels"], 81 * 24) << r.output;
+  // The skeleton file says how its region was made, window included.
+  const auto s = testing::run_cli("skeleton " + q(scan) + " --airway --seed 16,16,12 -q -o " + q(dir / "t.skel.json"));
+  ASSERT_EQ(s.exit_status, 0) << s.output;
+  const Skeleton skel = read_skeleton_json(dir / "t.skel.json");
+  const nlohmann::json region = nlohmann::json::parse(skel.options.at("region"));
+  EXPECT_EQ(region["airway"], true);
+  EXPECT_EQ(region["airway_window"], window);
+  EXPECT_EQ(region["seed"], "16,16,12");
+}
+
+TEST(AirwayCommand, BadSeedsAreInputErrors) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path scan = write_tube_scan(dir);
+  struct Case {
+    std::string name, args, expected;
+  };
+  const Case cases[] = {
+      {"seed in tissue", " --airway --seed 0,0,3", "not in air"},
+      {"seed outside", " --airway --seed 16,16,40", "outside the volume"},
+      {"seed-mm outside", " --airway --seed-mm 500,0,0", "outside the volume"},
+      {"no seed", " --airway", "--airway needs a seed"},
+      {"two seeds", " --airway --seed 16,16,12 --seed-mm 0,0,0", "not both"},
+      {"with a window", " --airway --threshold=-1024:-900 --seed 16,16,12", "several region modes"},
+  };
+  for (const Case& c : cases) {
+    const auto r = testing::run_cli("region " + q(scan) + c.args + " -o " + q(dir / "m.nrrd"));
+    EXPECT_EQ(r.exit_status, 2) << c.name << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, c.expected)) << c.name << ": " << r.output;
+    EXPECT_FALSE(fs::exists(dir / "m.nrrd")) << c.name;
+  }
+  const auto tissue = testing::run_cli("region " + q(scan) + " --airway --seed 0,0,3");
+  EXPECT_TRUE(contains(tissue.output, "40 HU")) << tissue.output;
+}
+
+// The components of the region's axial slice k (4-connected pixel counts, largest first).
+std::vector<int64_t> slice_areas(const ScalarVolume& m, int64_t k) {
+  const int64_t nx = m.geometry.dims[0], ny = m.geometry.dims[1];
+  std::vector<uint8_t> seen(static_cast<size_t>(nx * ny), 0);
+  std::vector<int64_t> areas;
+  for (int64_t start = 0; start < nx * ny; ++start) {
+    if (seen[static_cast<size_t>(start)] || m.at(start % nx, start / nx, k) == 0) continue;
+    std::vector<int64_t> stack{start};
+    seen[static_cast<size_t>(start)] = 1;
+    int64_t n = 0;
+    while (!stack.empty()) {
+      const int64_t p = stack.back();
+      stack.pop_back();
+      ++n;
+      const int64_t i = p % nx, j = p / nx;
+      const int64_t next[4][2] = {{i - 1, j}, {i + 1, j}, {i, j - 1}, {i, j + 1}};
+      for (const auto& c : next) {
+        if (c[0] < 0 || c[1] < 0 || c[0] >= nx || c[1] >= ny) continue;
+        const int64_t r = c[0] + nx * c[1];
+        if (seen[static_cast<size_t>(r)] || m.at(c[0], c[1], k) == 0) continue;
+        seen[static_cast<size_t>(r)] = 1;
+        stack.push_back(r);
+      }
+    }
+    areas.push_back(n);
+  }
+  std::sort(areas.rbegin(), areas.rend());
+  return areas;
+}
+
+struct TracheaReport {
+  int64_t carina_k = -1;          // the highest slice where the trachea's cross-section is two bronchi
+  int64_t bronchus_k = -1;        // the highest slice (off the top) holding a second component of 10+ pixels
+  int paths = 0;
+  int branches_in_trachea = 0;    // attached between 10 slices above bronchus_k and 6 below the top
+  double skeleton_radius_mm = 0;  // max DFB of the centerline in the trachea
+  double lumen_radius_mm = 0;     // median equivalent radius sqrt(area / pi) of its slices there
+  std::string output;
+};
+
+// `trachea_from_k` >= 0: the trachea's lowest slice, as found on another region (a striped
+// lumen's slices break into pieces that are not bronchi).
+TracheaReport trachea_of(const fs::path& dir, const std::string& mode, int64_t trachea_from_k = -1) {
+  const fs::path ct = testing::shared_data("lidc-idri-0314-chest-ct/dicom");
+  TracheaReport t;
+  const auto r = testing::run_cli("skeleton " + q(ct) + " " + mode + " --seed 240,236,260 --source-side highest-slice -f -o " +
+                                  q(dir / "a.skel.json"));
+  const auto m = testing::run_cli("region " + q(ct) + " " + mode + " --seed 240,236,260 -q -f -o " + q(dir / "a.nrrd"));
+  t.output = r.output + m.output;
+  if (r.exit_status != 0 || m.exit_status != 0) return t;
+  const ScalarVolume mask = read_scan(dir / "a.nrrd");
+  const Skeleton s = read_skeleton_json(dir / "a.skel.json");
+  const int64_t top = mask.geometry.dims[2] - 1;
+  // The carina: going down from the top, the first slice whose two largest components each
+  // hold a third of the slice above's largest.
+  // Above it, a bronchus may leave the trachea (here one of the right lung's, at k = 199-214:
+  // a real branch): the trachea is taken from 10 slices above the highest slice holding a
+  // second component of at least 10 pixels.
+  int64_t above = 0;
+  const int64_t hi = top - 6;  // off the scan's cut through the neck
+  for (int64_t k = top; k > 0 && t.carina_k < 0; --k) {
+    const std::vector<int64_t> a = slice_areas(mask, k);
+    if (a.size() >= 2 && 3 * a[1] >= above && 3 * a[0] >= above && above > 0) t.carina_k = k;
+    if (t.bronchus_k < 0 && k < hi && a.size() >= 2 && a[1] >= 10) t.bronchus_k = k;
+    if (!a.empty()) above = a[0];
+  }
+  const int64_t lo = trachea_from_k >= 0 ? trachea_from_k : t.bronchus_k + 10;
+  if (lo > hi) return t;
+  t.paths = static_cast<int>(s.paths.size());
+  for (size_t p = 1; p < s.paths.size(); ++p) {
+    const auto& b = s.paths[p];
+    const int64_t k = s.paths[static_cast<size_t>(*b.parent)].ijk[static_cast<size_t>(*b.parent_index)][2];
+    t.branches_in_trachea += k >= lo && k <= hi;
+  }
+  const auto& c = s.centerline();
+  for (size_t n = 0; n < c.ijk.size(); ++n)
+    if (c.ijk[n][2] >= lo && c.ijk[n][2] <= hi) t.skeleton_radius_mm = std::max(t.skeleton_radius_mm, double(c.radius_mm[n]));
+  std::vector<double> r_eq;
+  const double pixel = mask.geometry.spacing_mm.x * mask.geometry.spacing_mm.y;
+  for (int64_t k = lo; k <= hi; ++k) r_eq.push_back(std::sqrt(double(slice_areas(mask, k).at(0)) * pixel / M_PI));
+  std::sort(r_eq.begin(), r_eq.end());
+  t.lumen_radius_mm = r_eq[r_eq.size() / 2];
+  return t;
+}
+
+TEST(AirwayCommand, ChestCtTracheaHasNoFalseBranches) {
+  SKELNAV_REQUIRE_SHARED_DATA("lidc-idri-0314-chest-ct/dicom");
+  const fs::path dir = testing::scratch_dir();
+  const TracheaReport after = trachea_of(dir, "--airway");
+  ASSERT_GT(after.carina_k, 0) << after.output;
+  ASSERT_GT(after.bronchus_k, after.carina_k) << after.output;
+  ASSERT_LT(after.bronchus_k + 10, 250) << after.output;  // at least 2 cm of trachea
+  const TracheaReport before = trachea_of(dir, "--threshold=-1024:-950", after.bronchus_k + 10);
+  std::cout << "carina slice " << after.carina_k << ", trachea from slice " << after.bronchus_k + 10 << "; --airway: " << after.paths << " paths, "
+            << after.branches_in_trachea << " branches in the trachea, radius " << after.skeleton_radius_mm
+            << " mm (skeleton) vs " << after.lumen_radius_mm << " mm (slices); -1024:-950: " << before.paths
+            << " paths, " << before.branches_in_trachea << " in the trachea, radius " << before.skeleton_radius_mm
+            << " vs " << before.lumen_radius_mm << " mm\n";
+  EXPECT_TRUE(contains(after.output, "airway window -1024:")) << after.output;
+  EXPECT_EQ(after.branches_in_trachea, 0) << after.output;
+  EXPECT_GE(before.branches_in_trachea, 3);  // the striped lumen the airway mode replaces
+  // The trachea's slices are oblique ellipses (it tilts about 35 degrees from the axis): their
+  // equivalent radius overstates its radius by about 10%, the DFB understates it by the wall's
+  // noise dents. Within 25% of each other, and far from the striped lumen's 6.4 mm.
+  EXPECT_GT(after.skeleton_radius_mm, 0.75 * after.lumen_radius_mm);
+  EXPECT_GT(after.skeleton_radius_mm, before.skeleton_radius_mm + 0.8);
+  EXPECT_GT(after.lumen_radius_mm, 7.5);
+  EXPECT_LT(after.lumen_radius_mm, 11.0);
+  // Into both lungs: the tree has its segmental bronchi.
+  EXPECT_GE(after.paths, 8);
+}
+
+}  // namespace
+}  // namespace skelnav
