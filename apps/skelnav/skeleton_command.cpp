@@ -134,7 +134,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   if (source >= 0) options.source = source;
   if (end >= 0) options.end = end;
   options.source_side = parse_source_side(o.source_side);
-  options.edge_cost = *parse_edge_cost(o.edge_cost);  // (checked by CLI11 against the known names)
+  options.edge_cost = o.edge_cost == "length-over-dfb" ? EdgeCost::kLengthOverDfb : EdgeCost::kInverseDfb;
   options.min_branch_length_mm = o.min_branch_length_mm;
   options.tip_clearance_ratio = o.tip_clearance_ratio;
   options.levels = o.levels;
