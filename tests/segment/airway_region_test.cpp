@@ -15,6 +15,7 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "skelnav/segment/fill_holes.hpp"
 #include "testing/test_support.hpp"
 
 namespace skelnav {
@@ -40,8 +41,8 @@ float noise(int64_t index, int amplitude) {
 }
 
 // A straight airway tube along z (radius 6 voxels, centred at (20, 20)) through lung
-// parenchyma; both noisy. A 1-voxel-thick patch of wall (soft tissue) nowhere: the tube's air
-// touches the parenchyma directly, the hardest case for a leak.
+// parenchyma; both noisy. No wall: the tube's air touches the parenchyma directly, the
+// hardest case for a leak.
 struct TubePhantom {
   ScalarVolume scan;
   double radius_vox = 6;
@@ -350,10 +351,21 @@ TEST(ChestCt, AirwayModeFindsALeakFreeSmoothTree) {
   // The hand-picked window it replaces: holes in the trachea's slices.
   const Segmentation striped =
       region_from_seed(ct, {.lo = -1024, .hi = -950, .seed_ijk = {240, 236, 260}, .connectivity = 26});
-  const MaskVolume striped_mask = striped.regions[0].to_scan_mask();
+  // (with its enclosed holes filled, as the CLI's threshold mode does)
+  const MaskVolume striped_mask = fill_region_holes(striped.regions[0]).region.to_scan_mask();
   int64_t striped_holes = 0;
   for (int64_t k = 205; k <= 264; ++k) striped_holes += slice_shape(striped_mask, k).holes;
   EXPECT_GT(striped_holes, 50);
+  // For docs/segmentation.md: the trachea's slices k = 224-268 with holes, each way.
+  int striped_slices = 0, striped_pixels = 0, airway_slices = 0;
+  for (int64_t k = 224; k <= 268; ++k) {
+    const int64_t h = slice_shape(striped_mask, k).holes;
+    striped_slices += h > 0;
+    striped_pixels += static_cast<int>(h);
+    airway_slices += slice_shape(mask, k).holes > 0;
+  }
+  std::cout << "trachea slices 224-268 with holes: --airway " << airway_slices << ", -1024:-950 " << striped_slices
+            << " (" << striped_pixels << " pixels)\n";
 }
 
 }  // namespace
