@@ -37,7 +37,7 @@ struct RegionOptions {
   bool auto_lumen = false;
   double air_max_hu = -800;    // --auto-lumen: air is <= this
   bool all_components = false;
-  bool keep_holes = false;     // --threshold/--auto-lumen: keep enclosed cavities (noise specks) out of the region
+  bool keep_holes = false;     // --threshold/--airway/--auto-lumen: keep enclosed cavities (noise specks) out of the region
   bool fill_holes = false;     // --mask: add the mask's enclosed cavities to the region
   int64_t min_component_voxels = 1000;  // --all-components: smaller components are only reported
   std::string series_uid;

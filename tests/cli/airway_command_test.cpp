@@ -61,6 +61,13 @@ TEST(AirwayCommand, ReportsTheChosenWindow) {
   EXPECT_EQ(window.rfind("-1024:", 0), 0u) << window;
   // The tube: 81 voxels a slice (radius 5) x 24 slices, nothing of the parenchyma.
   EXPECT_EQ(j["region_voxels"], 81 * 24) << r.output;
+  // --seed-mm: the same voxel (16,16,12) as a point in mm gives the same region.
+  const auto mm = testing::run_cli("region " + q(scan) + " --airway --seed-mm 12.8,12.8,12 --json " + q(dir / "mm.json"));
+  ASSERT_EQ(mm.exit_status, 0) << mm.output;
+  std::ifstream fm(dir / "mm.json");
+  const nlohmann::json jm = nlohmann::json::parse(fm);
+  EXPECT_EQ(jm["region_voxels"], j["region_voxels"]);
+  EXPECT_EQ(jm["options"]["airway_window"], window);
   // The skeleton file says how its region was made, window included.
   const auto s = testing::run_cli("skeleton " + q(scan) + " --airway --seed 16,16,12 -q -o " + q(dir / "t.skel.json"));
   ASSERT_EQ(s.exit_status, 0) << s.output;
