@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "skelnav/core/vec3.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/io/skeleton_json.hpp"
 #include "testing/test_support.hpp"
@@ -132,13 +134,135 @@ std::vector<int64_t> slice_areas(const ScalarVolume& m, int64_t k) {
   return areas;
 }
 
+// The lumen on planes perpendicular to the trachea's axis (its axial slices are oblique: it
+// tilts about 43 degrees from the slice normal). The axis: a least-squares line through the
+// centroids (mm) of the largest component of axial slices lo..hi. Each plane through the axis
+// at slice k is sampled every 0.25 mm (nearest voxel); the component holding the sample
+// nearest the axis gives the equivalent radius sqrt(area / pi) and the inscribed radius (the
+// largest distance from one of its samples to a sample outside it).
+struct Lumen {
+  double tilt_deg = 0;
+  double max_equivalent_mm = 0, median_equivalent_mm = 0, max_inscribed_mm = 0;
+};
+
+Lumen perpendicular_lumen(const ScalarVolume& m, int64_t lo, int64_t hi) {
+  const int64_t nx = m.geometry.dims[0], ny = m.geometry.dims[1], nz = m.geometry.dims[2];
+  const double sx = m.geometry.spacing_mm.x, sy = m.geometry.spacing_mm.y, sz = m.geometry.spacing_mm.z;
+  std::vector<std::array<double, 3>> centres;  // (z, x, y) mm
+  for (int64_t k = lo; k <= hi; ++k) {
+    // The largest 4-connected component's centroid (slice_areas counts; here its pixels).
+    std::vector<int64_t> label(static_cast<size_t>(nx * ny), 0), best;
+    for (int64_t start = 0; start < nx * ny; ++start) {
+      if (label[static_cast<size_t>(start)] || m.at(start % nx, start / nx, k) == 0) continue;
+      std::vector<int64_t> comp, stack{start};
+      label[static_cast<size_t>(start)] = 1;
+      while (!stack.empty()) {
+        const int64_t p = stack.back();
+        stack.pop_back();
+        comp.push_back(p);
+        const int64_t i = p % nx, j = p / nx;
+        const int64_t next[4][2] = {{i - 1, j}, {i + 1, j}, {i, j - 1}, {i, j + 1}};
+        for (const auto& c : next) {
+          if (c[0] < 0 || c[1] < 0 || c[0] >= nx || c[1] >= ny) continue;
+          const int64_t r = c[0] + nx * c[1];
+          if (label[static_cast<size_t>(r)] || m.at(c[0], c[1], k) == 0) continue;
+          label[static_cast<size_t>(r)] = 1;
+          stack.push_back(r);
+        }
+      }
+      if (comp.size() > best.size()) best = std::move(comp);
+    }
+    double x = 0, y = 0;
+    for (int64_t p : best) x += static_cast<double>(p % nx) * sx, y += static_cast<double>(p / nx) * sy;
+    centres.push_back({static_cast<double>(k) * sz, x / static_cast<double>(best.size()), y / static_cast<double>(best.size())});
+  }
+  double mz = 0, mx = 0, my = 0;
+  for (const auto& c : centres) mz += c[0], mx += c[1], my += c[2];
+  const double n = static_cast<double>(centres.size());
+  mz /= n, mx /= n, my /= n;
+  double szz = 0, szx = 0, szy = 0;
+  for (const auto& c : centres) szz += (c[0] - mz) * (c[0] - mz), szx += (c[0] - mz) * (c[1] - mx), szy += (c[0] - mz) * (c[2] - my);
+  const Vec3 d = normalized(Vec3{szx / szz, szy / szz, 1.0});
+  const Vec3 u = normalized(cross(d, Vec3{1, 0, 0}));
+  const Vec3 v = cross(d, u);
+  Lumen lumen;
+  lumen.tilt_deg = std::acos(d.z) * 180 / M_PI;
+  constexpr double h = 0.25;
+  constexpr int R = 64;  // +-16 mm
+  std::vector<double> equivalent;
+  for (int64_t k = lo + 4; k <= hi - 4; k += 2) {
+    const double z = static_cast<double>(k) * sz;
+    const Vec3 c{mx + szx / szz * (z - mz), my + szy / szz * (z - mz), z};
+    const int W = 2 * R + 1;
+    std::vector<uint8_t> in(static_cast<size_t>(W * W), 0);
+    for (int b = 0; b < W; ++b)
+      for (int a = 0; a < W; ++a) {
+        const Vec3 p = c + (a - R) * h * u + (b - R) * h * v;
+        const int64_t i = std::llround(p.x / sx), j = std::llround(p.y / sy), kk = std::llround(p.z / sz);
+        in[static_cast<size_t>(a + W * b)] =
+            i >= 0 && j >= 0 && kk >= 0 && i < nx && j < ny && kk < nz && m.at(i, j, kk) != 0;
+      }
+    int start = -1;
+    double nearest = 1e30;
+    for (int q = 0; q < W * W; ++q) {
+      const double r2 = double((q % W - R) * (q % W - R) + (q / W - R) * (q / W - R));
+      if (in[static_cast<size_t>(q)] && r2 < nearest) nearest = r2, start = q;
+    }
+    if (start < 0) continue;
+    std::vector<uint8_t> comp(in.size(), 0);
+    std::vector<int> stack{start}, members;
+    comp[static_cast<size_t>(start)] = 1;
+    while (!stack.empty()) {
+      const int q = stack.back();
+      stack.pop_back();
+      members.push_back(q);
+      const int a = q % W, b = q / W;
+      const int next[4][2] = {{a - 1, b}, {a + 1, b}, {a, b - 1}, {a, b + 1}};
+      for (const auto& e : next) {
+        if (e[0] < 0 || e[1] < 0 || e[0] >= W || e[1] >= W) continue;
+        const int r = e[0] + W * e[1];
+        if (!in[static_cast<size_t>(r)] || comp[static_cast<size_t>(r)]) continue;
+        comp[static_cast<size_t>(r)] = 1;
+        stack.push_back(r);
+      }
+    }
+    std::vector<int> rim;
+    for (int q = 0; q < W * W; ++q) {
+      if (comp[static_cast<size_t>(q)]) continue;
+      const int a = q % W, b = q / W;
+      const int next[4][2] = {{a - 1, b}, {a + 1, b}, {a, b - 1}, {a, b + 1}};
+      for (const auto& e : next)
+        if (e[0] >= 0 && e[1] >= 0 && e[0] < W && e[1] < W && comp[static_cast<size_t>(e[0] + W * e[1])]) {
+          rim.push_back(q);
+          break;
+        }
+    }
+    double inscribed2 = 0;
+    for (const int q : members) {
+      double d2 = 1e30;
+      for (const int r : rim) {
+        const double da = q % W - r % W, db = q / W - r / W;
+        d2 = std::min(d2, da * da + db * db);
+      }
+      inscribed2 = std::max(inscribed2, d2);
+    }
+    equivalent.push_back(std::sqrt(static_cast<double>(members.size()) * h * h / M_PI));
+    lumen.max_inscribed_mm = std::max(lumen.max_inscribed_mm, std::sqrt(inscribed2) * h);
+  }
+  std::sort(equivalent.begin(), equivalent.end());
+  lumen.max_equivalent_mm = equivalent.back();
+  lumen.median_equivalent_mm = equivalent[equivalent.size() / 2];
+  return lumen;
+}
+
 struct TracheaReport {
   int64_t carina_k = -1;          // the highest slice where the trachea's cross-section is two bronchi
   int64_t bronchus_k = -1;        // the highest slice (off the top) holding a second component of 10+ pixels
   int paths = 0;
   int branches_in_trachea = 0;    // attached between 10 slices above bronchus_k and 6 below the top
   double skeleton_radius_mm = 0;  // max DFB of the centerline in the trachea
-  double lumen_radius_mm = 0;     // median equivalent radius sqrt(area / pi) of its slices there
+  double lumen_radius_mm = 0;     // median equivalent radius sqrt(area / pi) of its axial slices there
+  Lumen perpendicular;            // the same on planes perpendicular to its axis
   std::string output;
 };
 
@@ -184,6 +308,7 @@ TracheaReport trachea_of(const fs::path& dir, const std::string& mode, int64_t t
   for (int64_t k = lo; k <= hi; ++k) r_eq.push_back(std::sqrt(double(slice_areas(mask, k).at(0)) * pixel / M_PI));
   std::sort(r_eq.begin(), r_eq.end());
   t.lumen_radius_mm = r_eq[r_eq.size() / 2];
+  t.perpendicular = perpendicular_lumen(mask, lo, hi);
   return t;
 }
 
@@ -199,16 +324,26 @@ TEST(AirwayCommand, ChestCtTracheaHasNoFalseBranches) {
             << after.branches_in_trachea << " branches in the trachea, radius " << after.skeleton_radius_mm
             << " mm (skeleton) vs " << after.lumen_radius_mm << " mm (slices); -1024:-950: " << before.paths
             << " paths, " << before.branches_in_trachea << " in the trachea, radius " << before.skeleton_radius_mm
-            << " vs " << before.lumen_radius_mm << " mm\n";
+            << " vs " << before.lumen_radius_mm << " mm\n"
+            << "perpendicular to the trachea's axis (tilted " << after.perpendicular.tilt_deg
+            << " degrees): equivalent radius max " << after.perpendicular.max_equivalent_mm << " median "
+            << after.perpendicular.median_equivalent_mm << " mm, inscribed max " << after.perpendicular.max_inscribed_mm
+            << " mm\n";
   EXPECT_TRUE(contains(after.output, "airway window -1024:")) << after.output;
   EXPECT_EQ(after.branches_in_trachea, 0) << after.output;
   EXPECT_GE(before.branches_in_trachea, 3);  // the striped lumen the airway mode replaces
-  // The trachea's slices are oblique ellipses (it tilts about 35 degrees from the axis): their
-  // equivalent radius overstates its radius by about 10%, the DFB understates it by the wall's
-  // noise dents. Within 25% of each other, and far from the striped lumen's 6.4 mm.
-  EXPECT_GT(after.skeleton_radius_mm, 0.75 * after.lumen_radius_mm);
-  EXPECT_GT(after.skeleton_radius_mm, before.skeleton_radius_mm + 0.8);
-  EXPECT_GT(after.lumen_radius_mm, 7.5);
+  // The trachea's radius: the centerline's largest DFB there against the lumen on planes
+  // perpendicular to its axis (axial slices are oblique ellipses and overstate it): within
+  // 10% of the largest equivalent radius and of the largest inscribed radius there. The
+  // striped lumen's skeleton falls short by a quarter.
+  const Lumen& lumen = after.perpendicular;
+  EXPECT_GT(after.skeleton_radius_mm, 0.9 * lumen.max_equivalent_mm);
+  EXPECT_LT(after.skeleton_radius_mm, 1.1 * lumen.max_equivalent_mm);
+  EXPECT_NEAR(after.skeleton_radius_mm, lumen.max_inscribed_mm, 0.1 * lumen.max_inscribed_mm);
+  EXPECT_LT(before.skeleton_radius_mm, 0.8 * lumen.max_inscribed_mm);
+  EXPECT_GT(lumen.median_equivalent_mm, 6.5);
+  EXPECT_LT(lumen.median_equivalent_mm, 10.0);
+  EXPECT_GT(after.lumen_radius_mm, 7.5);  // axial slices: about 9 mm
   EXPECT_LT(after.lumen_radius_mm, 11.0);
   // Into both lungs: the tree has its segmental bronchi.
   EXPECT_GE(after.paths, 8);
