@@ -345,8 +345,27 @@ TEST(AirwayCommand, ChestCtTracheaHasNoFalseBranches) {
   EXPECT_LT(lumen.median_equivalent_mm, 10.0);
   EXPECT_GT(after.lumen_radius_mm, 7.5);  // axial slices: about 9 mm
   EXPECT_LT(after.lumen_radius_mm, 11.0);
-  // Into both lungs: the tree has its segmental bronchi.
+  // Into both lungs: the tree has its segmental bronchi. Three levels of branches end in
+  // 21 tips below the carina in the right lung (low i) and 26 in the left.
   EXPECT_GE(after.paths, 8);
+  const fs::path ct = testing::shared_data("lidc-idri-0314-chest-ct/dicom");
+  const auto deep = testing::run_cli("skeleton " + q(ct) + " --airway --seed 240,236,260 --source-side highest-slice " +
+                                     "--levels 3 -q -f -o " + q(dir / "l3.skel.json"));
+  ASSERT_EQ(deep.exit_status, 0) << deep.output;
+  const Skeleton tree = read_skeleton_json(dir / "l3.skel.json");
+  int right = 0, left = 0, in_trachea = 0;
+  for (const auto& p : tree.paths) {
+    const auto& tip = p.ijk.front();
+    if (tip[2] < after.carina_k) (tip[0] < 236 ? right : left) += 1;
+    if (!p.parent) continue;
+    const int64_t k = tree.paths[static_cast<size_t>(*p.parent)].ijk[static_cast<size_t>(*p.parent_index)][2];
+    in_trachea += k >= after.bronchus_k + 10 && k <= 268;
+  }
+  std::cout << "--levels 3: " << tree.paths.size() << " paths, tips below the carina " << right << " right, " << left
+            << " left; " << in_trachea << " attached in the trachea\n";
+  EXPECT_GE(right, 10);
+  EXPECT_GE(left, 10);
+  EXPECT_EQ(in_trachea, 0);
 }
 
 }  // namespace
