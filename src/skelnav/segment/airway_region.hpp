@@ -3,8 +3,9 @@
 // window chosen automatically (issue 25, item 4).
 //
 // Why: a hand-picked window either stripes the lumen (its air is noisy: on the shared chest
-// CT the trachea's air sits near -960 HU, so -1024:-950 leaves noise holes and stripes) or
-// leaks into the lung parenchyma through the thin, partial-volume bronchial walls.
+// CT half the trachea's air around the seed is clipped at -1000 HU and the rest scatters up
+// to about -900, so -1024:-950 leaves noise holes and stripes) or leaks into the lung
+// parenchyma through the thin, partial-volume bronchial walls (docs/segmentation.md).
 //
 // How: a flood ordered by intensity (a "water level" rising from the seed): voxels are popped
 // in increasing HU (ties: lower scan index) from a priority queue holding the region's
@@ -25,14 +26,13 @@
 // [lower_hu, the last sampled level before the leak's onset]: the steps just before the
 // jump that grew faster than onset_factor x the flattest growth since settling belong to
 // the leak (in a phantom tube whose air touches parenchyma directly, the parenchyma's air
-// percolates towards the lumen over five steps before it jumps). The flood stops as soon as the
-// leaking step holds leak_factor times the previous step's voxels, so it never pops more
-// than about leak_factor x the airway, wherever the lungs are.
+// percolates towards the lumen over five steps before it jumps). The flood stops as soon as
+// the leaking step holds leak_factor times the voxels it is compared with, so it never pops
+// more than about leak_factor x the airway, wherever the lungs are.
 //
 // Connectivity: 6 by default. A 26-connected flood crosses a one-voxel wall through its
-// edges and corners, so it leaks at a lower level (on the chest CT: 26-connected, -900 HU
-// leaks into the lungs; 6-connected it does not) and the chosen window would be lower and
-// the lumen noisier.
+// edges and corners, so it leaks at a lower level (on the chest CT at -916 HU, 6-connected
+// at -892) and the chosen window is lower (-924 against -896 HU) and the lumen noisier.
 //
 // After the window, unless fill_holes is false: (1) the holes of the region's slices, in
 // axial, then coronal, then sagittal slices of its box: background pixels that the region
@@ -46,9 +46,9 @@
 //
 // Units: HU (the scan's units); seed in voxel indices (ijk).
 // Cost: O(F log F) time, F = voxels popped + frontier: at most about leak_factor x the
-// chosen region plus its boundary (never the lungs); memory one bit per scan voxel (zeroed, not walked) plus
-// 16 bytes per popped or frontier voxel, plus one byte per box voxel and O(box voxels) time
-// for the slice holes and fill_region_holes. Serial;
+// chosen region plus its boundary (never the lungs; on the chest CT 99,000 voxels popped).
+// Memory: one bit per scan voxel (zeroed, not walked), 16 bytes per popped or frontier
+// voxel, and for the holes one byte per box voxel and O(box voxels) time. Serial;
 // deterministic (ties by index). The scan is not modified. `voxels_tested` of the result's
 // segmentation counts the voxels whose value was looked at (the work counter).
 //
