@@ -26,3 +26,8 @@ add_executable(skelnav-render-bench ${CMAKE_CURRENT_SOURCE_DIR}/render/render_be
 target_compile_options(skelnav-render-bench PRIVATE ${SKELNAV_WARNINGS})
 target_link_libraries(skelnav-render-bench PRIVATE skelnav_render skelnav_skeleton skelnav_segment skelnav_phantom
                       skelnav_io nlohmann_json::nlohmann_json)
+
+# Centerline offsets from the axis of bent-tube phantoms, per edge cost (docs/accuracy.md).
+add_executable(skelnav-centerline-offsets ${CMAKE_CURRENT_SOURCE_DIR}/accuracy/centerline_offsets.cpp)
+target_compile_options(skelnav-centerline-offsets PRIVATE ${SKELNAV_WARNINGS})
+target_link_libraries(skelnav-centerline-offsets PRIVATE skelnav_skeleton skelnav_phantom nlohmann_json::nlohmann_json)

@@ -37,7 +37,7 @@ struct SkeletonCommandOptions {
   RegionOptions region;
   std::string source_ijk, source_mm, end_ijk, end_mm;
   std::string source_side;  // empty: not given (farthest)
-  std::string edge_cost = "inverse-dfb";
+  std::string edge_cost = to_string(EdgeCost::kInverseDfbSquared);
   double min_branch_length_mm = 0;
   double tip_clearance_ratio = 2.0;
   int levels = 1;
@@ -134,7 +134,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   if (source >= 0) options.source = source;
   if (end >= 0) options.end = end;
   options.source_side = parse_source_side(o.source_side);
-  options.edge_cost = o.edge_cost == "length-over-dfb" ? EdgeCost::kLengthOverDfb : EdgeCost::kInverseDfb;
+  options.edge_cost = *parse_edge_cost(o.edge_cost);  // (checked by CLI11 against the known names)
   options.min_branch_length_mm = o.min_branch_length_mm;
   options.tip_clearance_ratio = o.tip_clearance_ratio;
   options.levels = o.levels;
@@ -290,9 +290,13 @@ void add_skeleton_command(CLI::App& app) {
   sub->add_option("--levels", o->levels, "Branch levels: 0 centerline only, 1 first-level skeleton (paper), 2+ recursive")
       ->check(CLI::Range(0, kMaxLevels))
       ->capture_default_str();
+  std::vector<std::string> cost_names;
+  for (EdgeCost c : all_edge_costs()) cost_names.push_back(to_string(c));
   sub->add_option("--edge-cost", o->edge_cost,
-                  "'inverse-dfb' (paper: 1/dfb of the voxel entered) or 'length-over-dfb' (edge length / dfb)")
-      ->check(CLI::IsMember({"inverse-dfb", "length-over-dfb"}))
+                  "'inverse-dfb-squared' (1/dfb^2 of the voxel entered: keeps to the axis through bends), "
+                  "'inverse-dfb' (the paper: 1/dfb), 'length-over-dfb' or 'length-over-dfb-squared' (edge length / "
+                  "dfb or dfb^2: slower); docs/accuracy.md has their offsets")
+      ->check(CLI::IsMember(cost_names))
       ->capture_default_str();
   sub->add_option("-o,--output", o->output, "Skeleton file (*.skel.json)")->required();
   sub->add_option("--vtk", o->vtk, "Also write VTK legacy polydata (.vtk) for ParaView");

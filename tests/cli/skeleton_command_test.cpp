@@ -88,9 +88,10 @@ TEST(SkeletonCommand, WritesEveryOutputAndASummary) {
   EXPECT_GT(png.width, 100);
 }
 
-TEST(SkeletonCommand, ThickSlicesWithThePapersCostGetANote) {
-  // A straight tube (radius 5 mm, 80 mm long) on 0.7 x 0.7 x 2.5 mm voxels: the paper's cost
-  // grows stubs to the rims of its flat ends; length-over-dfb does not, and gets no note.
+TEST(SkeletonCommand, ThickSlicesAndFlatEndsGrowNoStubs) {
+  // A straight tube (radius 5 mm, 80 mm long) on 0.7 x 0.7 x 2.5 mm voxels. With its ends on
+  // the rims of the flat cuts, the paper's cost grew stubs to them (12 branches); with the ends
+  // at the centres of the cuts, no cost does.
   const fs::path dir = testing::scratch_dir();
   Geometry g;
   g.dims = {92, 92, 40};
@@ -103,16 +104,20 @@ TEST(SkeletonCommand, ThickSlicesWithThePapersCostGetANote) {
         if (x * x + y * y <= 25 && z >= 10 && z <= 90) mask.at(i, j, k) = 1;
       }
   write_volume(mask, dir / "tube.nrrd");
-  auto r = testing::run_cli("skeleton " + q(dir / "tube.nrrd") + " --mask " + q(dir / "tube.nrrd") + " -o " +
-                            q(dir / "a.skel.json"));
-  ASSERT_EQ(r.exit_status, 0) << r.output;
-  EXPECT_NE(r.output.find("note: the voxels are 3.6x longer along one axis than another"), std::string::npos)
-      << r.output;
-  r = testing::run_cli("skeleton " + q(dir / "tube.nrrd") + " --mask " + q(dir / "tube.nrrd") +
-                       " --edge-cost length-over-dfb -o " + q(dir / "b.skel.json"));
-  ASSERT_EQ(r.exit_status, 0) << r.output;
-  EXPECT_NE(r.output.find("branches: none"), std::string::npos) << r.output;
-  EXPECT_EQ(r.output.find("note: the voxels are"), std::string::npos) << r.output;
+  const std::string base = "skeleton " + q(dir / "tube.nrrd") + " --mask " + q(dir / "tube.nrrd");
+  for (const std::string cost : {"", " --edge-cost inverse-dfb", " --edge-cost length-over-dfb"}) {
+    const auto r = testing::run_cli(base + cost + " --force -o " + q(dir / "b.skel.json"));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    EXPECT_NE(r.output.find("branches: none"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("note: the voxels are"), std::string::npos) << r.output;
+    const Skeleton s = read_skeleton_json(dir / "b.skel.json");
+    // The axis is x = y = 32 mm: voxel 45.7 (i, j); the cuts are the slices k = 4 and 36.
+    for (const Index3& end : {s.source_ijk, s.end_ijk}) {
+      EXPECT_NEAR(end[0], 45.7, 1.0) << cost;
+      EXPECT_NEAR(end[1], 45.7, 1.0) << cost;
+      EXPECT_TRUE(end[2] == 4 || end[2] == 36) << cost << " k " << end[2];
+    }
+  }
 }
 
 TEST(SkeletonCommand, SameOutputForOneAndTwoThreads) {

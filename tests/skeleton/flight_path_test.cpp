@@ -29,6 +29,19 @@ double max_turn_rad(const std::vector<Vec3>& points, size_t stride) {
   return worst;
 }
 
+// The lowest DFB along the voxel polyline (its segments sampled, not only its voxel centres:
+// the trilinear field dips between two centres, and the flight path's anchors lie on the
+// segments).
+double lowest_dfb_along(const Region& region, const std::vector<float>& dfb, const std::vector<Vec3>& polyline) {
+  double lowest = 1e9;
+  for (size_t i = 0; i < polyline.size(); ++i)
+    for (int t = 0; t < (i + 1 < polyline.size() ? 16 : 1); ++t) {
+      const Vec3 p = i + 1 < polyline.size() ? polyline[i] + (polyline[i + 1] - polyline[i]) * (t / 16.0) : polyline[i];
+      lowest = std::min<double>(lowest, sample_region_field_mm(region, dfb, p));
+    }
+  return lowest;
+}
+
 struct CurvedTube {
   Region region;
   std::vector<float> dfb;
@@ -62,9 +75,7 @@ TEST(FlightPath, AnObliqueTubesFlightPathDoesNotFollowTheStaircase) {
   const FlightPath path = make_flight_path(centerline, region, dfb);
   EXPECT_GT(centerline.length_mm(), 1.06 * path.length_mm());
   EXPECT_NEAR(path.length_mm(), smoothed_length_mm(centerline), 0.02 * path.length_mm());
-  double voxel_path_min = 1e9;
-  for (const Vec3& p : centerline.xyz_mm)
-    voxel_path_min = std::min<double>(voxel_path_min, sample_region_field_mm(region, dfb, p));
+  const double voxel_path_min = lowest_dfb_along(region, dfb, centerline.xyz_mm);
   for (const double r : path.radius_mm) EXPECT_GE(r, voxel_path_min - 1e-6);
 }
 
@@ -81,9 +92,8 @@ TEST(FlightPath, IsEquallySpacedSmoothAndNoNearerTheWall) {
   }
   // Never nearer the wall than the voxel path: compare with the DFB at the nearest
   // point of the voxel polyline (the anchor it was pulled toward lies next to it).
-  double voxel_path_min = 1e9, flight_min = 1e9;
-  for (const Vec3& p : t.centerline.xyz_mm)
-    voxel_path_min = std::min<double>(voxel_path_min, sample_region_field_mm(t.region, t.dfb, p));
+  const double voxel_path_min = lowest_dfb_along(t.region, t.dfb, t.centerline.xyz_mm);
+  double flight_min = 1e9;
   for (size_t i = 0; i < path.points_mm.size(); ++i) {
     const float dfb = sample_region_field_mm(t.region, t.dfb, path.points_mm[i]);
     EXPECT_GT(dfb, 0.0f);

@@ -83,8 +83,8 @@ TEST(PathLength, DegeneratePathsAndHeldEnds) {
 
 TEST(PathLength, TheSkeletonOfAnObliqueTubeMeasuresAsItsAxis) {
   // A tube of radius 5 mm with round ends (every point within 5 mm of the segment a-b) along
-  // an oblique axis, 1 mm voxels: its centerline runs along the axis from end wall to end
-  // wall, |b - a| + 2 radii, less up to a voxel at each end.
+  // an oblique axis, 1 mm voxels: its centerline runs along the axis from the centre of one
+  // end's half ball to the other's, |b - a|.
   Geometry g;
   g.dims = {110, 70, 60};
   const Vec3 a{10, 10, 10}, b{100, 50, 48};
@@ -93,9 +93,9 @@ TEST(PathLength, TheSkeletonOfAnObliqueTubeMeasuresAsItsAxis) {
   const Region region = Region::from_mask(rasterise_tubes(g, {{axis, [&](double) { return radius; }}}));
   const std::vector<float> dfb = brute_force_dfb_mm(region);
   const SkeletonPath centerline = skeletonize(region, dfb, {.levels = 0}).centerline();
-  const double truth = distance(a, b) + 2 * radius;
-  EXPECT_GT(centerline.length_mm(), 1.05 * truth);
-  EXPECT_NEAR(smoothed_length_mm(centerline), truth - 1, 0.02 * truth);
+  const double truth = distance(a, b);
+  EXPECT_GT(centerline.length_mm(), 1.05 * truth);  // the staircase
+  EXPECT_NEAR(smoothed_length_mm(centerline), truth, 0.02 * truth);
 }
 
 }  // namespace

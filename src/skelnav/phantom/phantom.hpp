@@ -44,6 +44,7 @@
 // InputError; so does a seed whose layout fails every retry (none of seeds 0-15 does).
 
 #include <cstdint>
+#include <functional>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -111,6 +112,28 @@ struct RibcagePhantomOptions {
   int ribs = 24;           // even, 2..26: ribs/2 left-right pairs along the spine
   double noise_hu = 20.0;
 };
+
+/// A single tube bending through a chain of arcs (bent_tube_phantom.cpp), for centerline
+/// accuracy through bends, radius changes, folds and thick slices. The grid is the axis's
+/// box plus the largest radius and 3 voxels, at `spacing_mm`; the tube is air (-1000 HU) in
+/// soft tissue (40 HU). Truth: one curve from the source end to the far end. Rounded ends
+/// (the tube's cap is a half ball about the axis's end point) unless flat_ends, which cuts
+/// the tube across the axis at both end points.
+struct BentTubePhantomOptions {
+  uint32_t seed = 0;               // tilts of the bends out of their plane
+  Vec3 spacing_mm{0.7, 0.7, 1.6};
+  double radius_mm = 8;            // at the source end; [1, 40]
+  double radius_ratio = 1;         // radius at the far end / at the source end (smooth); [0.2, 5]
+  double bend_ratio = 2;           // bend radius / tube radius there; [1.2, 20]
+  double turn_deg = 110;           // each bend turns so much; [0, 170]
+  int bends = 6;                   // [0, 20]
+  double run_radii = 3;            // straight run before, between and after the bends, in radii
+  double fold_depth = 0;           // haustral folds: relative constriction of the radius, [0, 0.8)
+  double fold_period_radii = 3;    // distance between folds, in local radii (>= 1)
+  bool flat_ends = false;
+  double noise_hu = 0;
+};
+Phantom make_bent_tube_phantom(const BentTubePhantomOptions& options = {}, const RunContext& ctx = {});
 
 Phantom make_colon_phantom(const ColonPhantomOptions& options = {}, const RunContext& ctx = {});
 Phantom make_tree_phantom(const TreePhantomOptions& options = {}, const RunContext& ctx = {});

@@ -20,11 +20,18 @@ McsTree empty_tree(int64_t n, int64_t source) {
   return tree;
 }
 
-// The paper's cost: every edge into B weighs 1/dfb(B), so the first discovery of B
-// (from the first of its neighbours to leave the heap) already has its final cost.
-// Each voxel is pushed exactly once; no decrease-key, no stale entries.
-void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, McsTree& tree,
-                          const RunContext& ctx) {
+// Costs that depend only on the voxel entered, 1/dfb(B)^Power: the first discovery of B
+// (from the first of its neighbours to leave the heap) already has its final cost. Each
+// voxel is pushed exactly once; no decrease-key, no stale entries.
+template <int Power>
+double inverse_power(float dfb_mm) {
+  const double d = dfb_mm;
+  if constexpr (Power == 1) return 1.0 / d;
+  else return 1.0 / (d * d);
+}
+
+template <int Power>
+void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, McsTree& tree, const RunContext& ctx) {
   const auto nbrs = neighbours26(region.box_geometry());
   const int64_t n = region.size();
   detail::RadixHeap heap;
@@ -33,7 +40,8 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
   const int64_t box_source = region.box_index_of(tree.source);
   undiscovered[static_cast<size_t>(box_source >> 6)] &= ~(uint64_t{1} << (box_source & 63));
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
-  heap.push(1.0 / dfb_mm[static_cast<size_t>(tree.source)], static_cast<int32_t>(tree.source), box_source, 0.0f);
+  heap.push(inverse_power<Power>(dfb_mm[static_cast<size_t>(tree.source)]), static_cast<int32_t>(tree.source),
+            box_source, 0.0f);
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   int64_t until_report = report_every;
   while (!heap.empty()) {
@@ -54,44 +62,64 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
       tree.parent[static_cast<size_t>(b)] = c;
       const float dfs_b = dfs_c + static_cast<float>(nb.length_mm);
       tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
-      heap.push(cost_c + 1.0 / dfb_mm[static_cast<size_t>(b)], static_cast<int32_t>(b), box_b, dfs_b);
+      heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<int32_t>(b), box_b, dfs_b);
     }
   }
 }
 
-// Edge weights that depend on the edge: the textbook Dijkstra with lazy deletion.
-void dijkstra_length_over_dfb(const Region& region, std::span<const float> dfb_mm, McsTree& tree,
+// Edge weights that depend on the edge, |B - C| / dfb(B)^power: Dijkstra with lazy deletion.
+// What a relaxation reads of B, its cost so far and its weight per mm, sits in one 8-byte
+// record. The voxels settled are bits over the box (as `undiscovered` above), so the about
+// 13 of 26 neighbours already settled cost one bit test each, not a region-index lookup;
+// each heap entry carries its box index and DFS, so a pop needs no lookup either.
+struct CostAndWeight {
+  float cost;           // lowest cost found so far (+inf: not reached)
+  float weight_per_mm;  // 1 / dfb^power
+};
+
+void dijkstra_length_weighted(const Region& region, std::span<const float> dfb_mm, int power, McsTree& tree,
                               const RunContext& ctx) {
   const auto nbrs = neighbours26(region.box_geometry());
   const int64_t n = region.size();
-  std::vector<double> cost(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
-  std::vector<uint8_t> settled(static_cast<size_t>(n), 0);
+  std::vector<CostAndWeight> state(static_cast<size_t>(n));
+  for (size_t v = 0; v < state.size(); ++v) {
+    const double inv = 1.0 / dfb_mm[v];
+    double w = inv;
+    for (int p = 1; p < power; ++p) w *= inv;
+    state[v] = {std::numeric_limits<float>::infinity(), static_cast<float>(w)};
+  }
+  std::vector<uint64_t> unsettled = region.box_bits();
   detail::RadixHeap heap;
-  cost[static_cast<size_t>(tree.source)] = 0;
+  state[static_cast<size_t>(tree.source)].cost = 0;
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
-  heap.push(0.0, static_cast<int32_t>(tree.source));
+  heap.push(0.0, static_cast<int32_t>(tree.source), region.box_index_of(tree.source), 0.0f);
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   int64_t until_report = report_every;
   while (!heap.empty()) {
-    const auto [cost_c, c, unused_box, unused_dfs] = heap.pop();
-    if (settled[static_cast<size_t>(c)]) continue;
-    settled[static_cast<size_t>(c)] = 1;
+    const auto [cost_c, c, box_c, dfs_c] = heap.pop();
+    uint64_t& word_c = unsettled[static_cast<size_t>(box_c >> 6)];
+    const uint64_t bit_c = uint64_t{1} << (box_c & 63);
+    if (!(word_c & bit_c)) continue;  // a stale entry: c was settled at a lower cost
+    word_c &= ~bit_c;
     tree.order.push_back(c);
     if (--until_report == 0) {  // (a countdown: a division per voxel cost more than the heap)
       until_report = report_every;
       ctx.report("minimum-cost tree", static_cast<double>(tree.order.size()) / static_cast<double>(n));
     }
-    const int64_t box_c = region.box_index_of(c);
+    const auto cost_from_c = static_cast<float>(cost_c);
     for (const Neighbour& nb : nbrs) {
-      const int64_t b = region.region_index(box_c + nb.offset);
-      if (b < 0 || settled[static_cast<size_t>(b)]) continue;
-      const double candidate = cost_c + nb.length_mm / dfb_mm[static_cast<size_t>(b)];
+      const int64_t box_b = box_c + nb.offset;
+      if (!((unsettled[static_cast<size_t>(box_b >> 6)] >> (box_b & 63)) & 1u)) continue;
+      const int64_t b = region.region_index(box_b);
+      CostAndWeight& sb = state[static_cast<size_t>(b)];
+      const float candidate = cost_from_c + static_cast<float>(nb.length_mm) * sb.weight_per_mm;
       // Equal costs keep the earlier parent: the one that left the heap first.
-      if (candidate < cost[static_cast<size_t>(b)]) {
-        cost[static_cast<size_t>(b)] = candidate;
+      if (candidate < sb.cost) {
+        sb.cost = candidate;
         tree.parent[static_cast<size_t>(b)] = c;
-        tree.dfs_mm[static_cast<size_t>(b)] = tree.dfs_mm[static_cast<size_t>(c)] + static_cast<float>(nb.length_mm);
-        heap.push(candidate, static_cast<int32_t>(b));
+        const float dfs_b = dfs_c + static_cast<float>(nb.length_mm);
+        tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
+        heap.push(candidate, static_cast<int32_t>(b), box_b, dfs_b);
       }
     }
   }
@@ -106,9 +134,11 @@ McsTree build_mcs_tree(const Region& region, std::span<const float> dfb_mm, int6
   assert(region.size() < std::numeric_limits<int32_t>::max());
   McsTree tree = empty_tree(region.size(), source);
   if (cost == EdgeCost::kInverseDfb)
-    dijkstra_inverse_dfb(region, dfb_mm, tree, ctx);
+    dijkstra_inverse_dfb<1>(region, dfb_mm, tree, ctx);
+  else if (cost == EdgeCost::kInverseDfbSquared)
+    dijkstra_inverse_dfb<2>(region, dfb_mm, tree, ctx);
   else
-    dijkstra_length_over_dfb(region, dfb_mm, tree, ctx);
+    dijkstra_length_weighted(region, dfb_mm, dfb_power(cost), tree, ctx);
   ctx.report("minimum-cost tree", 1.0);
   return tree;
 }
@@ -120,8 +150,36 @@ std::vector<int64_t> trace_to_source(const McsTree& tree, int64_t end) {
   return path;
 }
 
+int dfb_power(EdgeCost cost) {
+  switch (cost) {
+    case EdgeCost::kInverseDfb:
+    case EdgeCost::kLengthOverDfb: return 1;
+    default: return 2;
+  }
+}
+
+bool weighs_step_length(EdgeCost cost) {
+  return cost == EdgeCost::kLengthOverDfb || cost == EdgeCost::kLengthOverDfbSquared;
+}
+
 std::string to_string(EdgeCost cost) {
-  return cost == EdgeCost::kInverseDfb ? "inverse-dfb" : "length-over-dfb";
+  switch (cost) {
+    case EdgeCost::kInverseDfb: return "inverse-dfb";
+    case EdgeCost::kInverseDfbSquared: return "inverse-dfb-squared";
+    case EdgeCost::kLengthOverDfb: return "length-over-dfb";
+    default: return "length-over-dfb-squared";
+  }
+}
+
+std::vector<EdgeCost> all_edge_costs() {
+  return {EdgeCost::kInverseDfbSquared, EdgeCost::kInverseDfb, EdgeCost::kLengthOverDfb,
+          EdgeCost::kLengthOverDfbSquared};
+}
+
+std::optional<EdgeCost> parse_edge_cost(std::string_view name) {
+  for (EdgeCost c : all_edge_costs())
+    if (to_string(c) == name) return c;
+  return std::nullopt;
 }
 
 std::string to_string(SourceSide side) {

@@ -12,6 +12,7 @@
 
 #include "skelnav/core/neighbourhood.hpp"
 #include "skelnav/core/number_text.hpp"
+#include "skelnav/skeleton/path_ends.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 
 namespace skelnav {
@@ -30,27 +31,6 @@ std::string json_string(std::string text) {
 int64_t deepest_voxel(std::span<const float> dfb_mm) {
   // First maximum in region order: deterministic.
   return std::max_element(dfb_mm.begin(), dfb_mm.end()) - dfb_mm.begin();
-}
-
-// Last voxel dequeued by a breadth-first search in 26-neighbour steps: one of the
-// farthest in steps, deterministic since neighbours are visited in a fixed order.
-int64_t farthest_by_steps(const Region& region, int64_t start) {
-  const auto nbrs = neighbours26(region.box_geometry());
-  std::vector<uint8_t> seen(static_cast<size_t>(region.size()), 0);
-  std::vector<int32_t> queue;
-  queue.reserve(static_cast<size_t>(region.size()));
-  queue.push_back(static_cast<int32_t>(start));
-  seen[static_cast<size_t>(start)] = 1;
-  for (size_t head = 0; head < queue.size(); ++head) {
-    const int64_t box_c = region.box_index_of(queue[head]);
-    for (const Neighbour& nb : nbrs) {
-      const int64_t b = region.region_index(box_c + nb.offset);
-      if (b < 0 || seen[static_cast<size_t>(b)]) continue;
-      seen[static_cast<size_t>(b)] = 1;
-      queue.push_back(static_cast<int32_t>(b));
-    }
-  }
-  return queue.back();
 }
 
 int64_t max_dfs_voxel(const McsTree& tree) {
@@ -186,7 +166,11 @@ int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, So
   assert(!region.empty());
   int64_t chosen = -1;
   if (side == SourceSide::kFarthest) {
-    chosen = farthest_by_steps(region, deepest_voxel(dfb_mm));
+    // The far end of the tree from the deepest voxel is an end of the region (the tree's
+    // DFS follows the lumen's axis, in mm, whatever the voxels' shape: a search in steps
+    // ended 14-29 mm short of a tube's end on 1.6-2 mm slices).
+    const McsTree from_deepest = build_mcs_tree(region, dfb_mm, deepest_voxel(dfb_mm), cost, ctx);
+    chosen = max_dfs_voxel(from_deepest);
   } else {
     // Slices across the index axis closest to the patient's head-foot axis (LPS z: superior),
     // taken at the end the anatomy asks for, whichever way the volume is stored.
@@ -213,7 +197,17 @@ int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, So
       if (d < best) best = d, chosen = r;
     }
   }
-  if (tree_from_source) *tree_from_source = build_mcs_tree(region, dfb_mm, chosen, cost, ctx);
+  McsTree tree = build_mcs_tree(region, dfb_mm, chosen, cost, ctx);
+  std::vector<int64_t> end_path = trace_to_source(tree, max_dfs_voxel(tree));
+  std::reverse(end_path.begin(), end_path.end());  // from the chosen voxel inward
+  // That end voxel lies on the wall of its end (the farthest voxel of a rounded end, the
+  // bottom of the lowest slice's dome): the source is where the axis ends.
+  const int64_t on_axis = axis_end_of_path(region, dfb_mm, end_path);
+  if (on_axis >= 0 && on_axis != chosen) {
+    chosen = on_axis;
+    if (tree_from_source) tree = build_mcs_tree(region, dfb_mm, chosen, cost, ctx);
+  }
+  if (tree_from_source) *tree_from_source = std::move(tree);
   return chosen;
 }
 
@@ -222,7 +216,13 @@ Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_
   Skeleton skeleton;
   skeleton.volume = region.scan_geometry();
   skeleton.region_voxels = region.size();
-  const int64_t end = options.end ? *options.end : max_dfs_voxel(tree);
+  // The far end: the voxel of largest DFS lies on the wall of its end; the path ends where
+  // the axis does (a given end stays as given).
+  int64_t end = options.end ? *options.end : max_dfs_voxel(tree);
+  if (!options.end) {
+    const int64_t on_axis = axis_end_of_path(region, dfb_mm, trace_to_source(tree, end));
+    if (on_axis >= 0 && !trace_to_source(tree, on_axis).empty()) end = on_axis;
+  }
   skeleton.source_ijk = region.scan_ijk_of(tree.source);
   skeleton.end_ijk = region.scan_ijk_of(end);
 

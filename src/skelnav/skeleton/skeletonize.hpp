@@ -12,6 +12,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "skelnav/core/region.hpp"
@@ -20,11 +21,32 @@
 
 namespace skelnav {
 
-/// How an edge C -> B is weighted.
+/// How an edge C -> B is weighted. Measured on bent-tube phantoms (bends of 1.5-5 tube
+/// radii, haustral folds, a radius changing 3x, slices up to 2 mm; docs/accuracy.md), the
+/// voxel centerline's mean offset from the true axis, over the floor (the axis rounded to
+/// voxel centres), and the tree's time on the paper-scale colon:
+///   inverse-dfb-squared   0.88-1.11 x the floor   1.2-1.3 x the paper's time   (default)
+///   inverse-dfb           1.12-1.73 x             1                            (paper)
+///   length-over-dfb       0.97-1.33 x             2.4 x
+///   length-over-dfb-squared 0.88-0.95 x           3.8 x
+/// The paper's 1/dfb is too weak a pull to the axis against the path's length: in wide
+/// lumens the path cuts the inside of bends (4-5 mm excursions in a tube of radius 7-12 mm).
+/// Squaring it makes a step off the axis by d cost about 2d/R more instead of d/R, which
+/// keeps the path on the ridge of the DFB for any bend wider than about 1.5 radii, while
+/// the cost still depends only on the voxel entered, so the search stays the paper's fast one.
 enum class EdgeCost {
-  kInverseDfb,        // paper: 1 / dfb(B), whatever the edge's length (default)
-  kLengthOverDfb,     // alternative: |B - C| / dfb(B), a true path integral of 1/dfb
+  kInverseDfbSquared,     // 1 / dfb(B)^2, whatever the edge's length (default)
+  kInverseDfb,            // the paper: 1 / dfb(B), whatever the edge's length
+  kLengthOverDfb,         // |B - C| / dfb(B), a true path integral of 1/dfb
+  kLengthOverDfbSquared,  // |B - C| / dfb(B)^2
 };
+/// The power of 1/dfb in a cost (1 or 2).
+int dfb_power(EdgeCost cost);
+/// Whether a cost multiplies by the step's length |B - C| (a slower search: a voxel's cost
+/// can drop after it was first found).
+bool weighs_step_length(EdgeCost cost);
+/// Every cost, the default first.
+std::vector<EdgeCost> all_edge_costs();
 
 /// The minimum-cost spanning tree from a source voxel. Indices are region indices.
 /// Memory: 12 bytes per region voxel.
@@ -35,13 +57,14 @@ struct McsTree {
   std::vector<int32_t> order;       // reached region indices in the order they left the heap
 };
 
-/// Dijkstra from `source` over the 26-neighbour graph of the region. With the
-/// paper's cost every voxel's cost is final when first discovered (all edges into a
-/// voxel weigh the same), so each voxel enters the heap once: O(N log N) time.
+/// Dijkstra from `source` over the 26-neighbour graph of the region. With the costs
+/// that ignore the step's length every voxel's cost is final when first discovered (all
+/// edges into a voxel weigh the same), so each voxel enters the heap once: O(N) time with the
+/// radix heap; the length-weighted costs push a voxel about 2.3 times.
 /// Voxels not connected to the source stay unreached (parent -1, dfs -1).
 /// `dfb_mm` holds one positive value per region voxel. Serial (Dijkstra is).
 McsTree build_mcs_tree(const Region& region, std::span<const float> dfb_mm, int64_t source,
-                       EdgeCost cost = EdgeCost::kInverseDfb, const RunContext& ctx = {});
+                       EdgeCost cost = EdgeCost::kInverseDfbSquared, const RunContext& ctx = {});
 
 /// Which end of the region an automatic source prefers.
 enum class SourceSide {
@@ -65,7 +88,7 @@ struct SkeletonOptions {
   /// the tube. 0 gives the paper's pure length test.
   double tip_clearance_ratio = 2.0;
   int levels = 1;                        // 0: centerline only; 1: the paper's first-level skeleton
-  EdgeCost edge_cost = EdgeCost::kInverseDfb;
+  EdgeCost edge_cost = EdgeCost::kInverseDfbSquared;
 };
 
 /// The automatic source.
@@ -100,6 +123,8 @@ Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_
                                const SkeletonOptions& options = {}, const RunContext& ctx = {});
 
 std::string to_string(EdgeCost cost);
+/// The cost named as in to_string (the CLI's --edge-cost); none for an unknown name.
+std::optional<EdgeCost> parse_edge_cost(std::string_view name);
 std::string to_string(SourceSide side);
 
 }  // namespace skelnav

@@ -1,0 +1,35 @@
+#pragma once
+// Where a path through a lumen should end: on the lumen's axis, not on its wall.
+//
+// The MCS tree's farthest voxel from the source (the end E, an automatic source, a branch
+// tip) lies on the wall of its end: on the rim of a rounded end (8-13 mm off the axis in a
+// colon), in a corner of a flat cut. axis_end_of_path moves such an end to where the axis
+// ends, in two steps:
+//   1. Back along the path to where its DFB stops rising (the top of the ramp up from the
+//      wall): the centre of a rounded end's half ball, or the apex of the cone of balls that
+//      touch both a flat cut and the wall.
+//   2. Ahead of that point, out of the end along the lumen's direction (taken from the path
+//      farther in, clear of the end's own turn): the region voxels there form the end's cap;
+//      its farthest layer across the axis is a small disc at the tip of a dome, but the whole
+//      lumen at a flat cut. At a cut the end is the centre of that layer (the cut's centre);
+//      at a rounded end, the centre of the layer through the point of step 1.
+// An end voxel on the scan's first or last slice (along any index axis) is a cut where the
+// lumen leaves the scan: the end is the centre of the region's voxels on that slice around it.
+// Units: mm. Cost: O(path points within a few radii of the end + the slab's voxels).
+// Deterministic (ties: the smaller region index). A path of one voxel is its own end.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "skelnav/core/region.hpp"
+
+namespace skelnav {
+
+/// `path` lists region voxels from the end to be placed (path[0]) inward; returns the region
+/// voxel where the axis ends (see above). It may lie off the path (step 2), never outside
+/// the region. Tolerances are half the largest voxel spacing (the DFB's own error at voxel
+/// centres), so the result does not depend on the scan's resolution beyond it.
+int64_t axis_end_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path);
+
+}  // namespace skelnav
