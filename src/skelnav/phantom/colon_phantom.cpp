@@ -64,10 +64,14 @@ double layout_violation(const Vec3& p, double e, const Geometry& g) {
 // --- drawing the axis --------------------------------------------------------------------
 struct Attempt {
   PhantomCurve curve;
+  std::vector<detail::Pocket> pockets;
   std::string failure;  // empty: passed every check
 };
 
-Attempt draw_colon(const ColonPhantomOptions& o, const Geometry& g, PhantomRng& rng, double step) {
+// rng draws the layout; variant_rng the bulges and pockets (so the defaults draw what they
+// drew before the variants existed).
+Attempt draw_colon(const ColonPhantomOptions& o, const Geometry& g, PhantomRng& rng, PhantomRng& variant_rng,
+                   double step) {
   std::vector<TubeKnot> knots;
   for (const auto& t : kTemplate) {
     const Vec3 jitter = rng.uniform_vec(6.0);
@@ -96,6 +100,14 @@ Attempt draw_colon(const ColonPhantomOptions& o, const Geometry& g, PhantomRng& 
   // Checks on the unfolded radius (folds only shrink the tube).
   PhantomCurve unfolded = a.curve;
   unfolded.radius_mm = base_radius;
+  if (o.bulges > 0) {  // bulges widen the unfolded tube; the folded one by the same factor
+    detail::add_bulges(unfolded, o.bulges, o.bulge_amplitude, variant_rng);
+    for (size_t i = 0; i < s.size(); ++i) {
+      const double factor = unfolded.radius_mm[i] / base_radius[i];
+      a.curve.radius_mm[i] *= factor;
+      base_radius[i] = unfolded.radius_mm[i];
+    }
+  }
   const double length = a.curve.length_mm();
   if (length < 1350 || length > 2100) {
     a.failure = "length " + std::to_string(length) + " mm";
@@ -117,6 +129,10 @@ Attempt draw_colon(const ColonPhantomOptions& o, const Geometry& g, PhantomRng& 
     a.failure = "touches itself";
     return a;
   }
+  a.pockets = detail::place_pockets({a.curve}, {unfolded}, o.pockets, o.pocket_depth, nullptr, 2 * o.wall_mm + 4,
+                                    variant_rng, [&](const Vec3& c, double rho) {
+                                      return layout_violation(c, rho + o.wall_mm, g) <= 0;
+                                    });
   return a;
 }
 
@@ -130,12 +146,19 @@ Phantom make_colon_phantom(const ColonPhantomOptions& o, const RunContext& ctx) 
         "colon phantom options out of range: need 0 < wall_mm <= 10, 0 <= fold_depth < 0.8, fold_period_mm >= 10, "
         "0.5 <= radius_factor <= 1.2, noise_hu >= 0");
   }
+  if (o.pockets < 0 || o.pockets > 60 || !(o.pocket_depth > 0 && o.pocket_depth <= 1) || o.bulges < 0 ||
+      o.bulges > 60 || !(o.bulge_amplitude > 0 && o.bulge_amplitude <= 0.6)) {
+    throw InputError(
+        "colon phantom variants out of range: need 0 <= pockets <= 60, 0 < pocket_depth <= 1, 0 <= bulges <= 60, "
+        "0 < bulge_amplitude <= 0.6");
+  }
   const double step = std::min(0.25, 0.5 * g.min_spacing_mm());
   Attempt a;
   std::string failures;
   for (uint32_t attempt = 0; attempt < 64; ++attempt) {
     PhantomRng rng(uint64_t{o.seed} * 0x100000001B3ull + attempt * 0x9E3779B97F4A7C15ull + 0xC0100ull);
-    a = draw_colon(o, g, rng, step);
+    PhantomRng variant_rng(uint64_t{o.seed} * 0x100000001B3ull + attempt * 0x9E3779B97F4A7C15ull + 0xB0B5ull);
+    a = draw_colon(o, g, rng, variant_rng, step);
     if (a.failure.empty()) break;
     failures = a.failure;
     if (std::getenv("SKELNAV_PHANTOM_DEBUG")) std::fprintf(stderr, "colon attempt %u: %s\n", attempt, failures.c_str());
@@ -152,11 +175,16 @@ Phantom make_colon_phantom(const ColonPhantomOptions& o, const RunContext& ctx) 
   ph.scale = o.scale;
   ph.truth.curves.push_back(std::move(a.curve));
   detail::fill_truth_ends(ph.truth);
+  for (const detail::Pocket& pocket : a.pockets) {
+    ph.truth.pockets_mm.push_back(pocket.centre_mm);
+    ph.truth.pocket_radius_mm.push_back(pocket.radius_mm);
+  }
 
   const float h = detail::partial_volume_half_width_mm(g);
   const float wall = static_cast<float>(o.wall_mm);
   ph.ct = ScalarVolume(g, std::numeric_limits<float>::infinity());
   detail::rasterize_tubes(ph.truth.curves, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data(), ctx);
+  detail::rasterize_balls(ph.truth.pockets_mm, ph.truth.pocket_radius_mm, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data());
 
   // --- HU model: background per (i, j), the same on every slice ---------------------------
   const int64_t nx = g.dims[0], ny = g.dims[1];

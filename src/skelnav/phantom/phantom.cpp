@@ -110,6 +110,16 @@ std::string phantom_truth_json(const Phantom& phantom) {
   vec_list(out, phantom.truth.tips_mm);
   out += ",\n\"tips_ijk\": ";
   vec_list(out, to_ijk(phantom.truth.tips_mm));
+  out += ",\n\"pockets_mm\": ";
+  vec_list(out, phantom.truth.pockets_mm);
+  out += ",\n\"pockets_ijk\": ";
+  vec_list(out, to_ijk(phantom.truth.pockets_mm));
+  out += ",\n\"pocket_radius_mm\": [";
+  for (size_t i = 0; i < phantom.truth.pocket_radius_mm.size(); ++i) {
+    if (i) out += ',';
+    num(out, phantom.truth.pocket_radius_mm[i]);
+  }
+  out += ']';
   out += ",\n\"curves\": [\n";
   for (size_t c = 0; c < phantom.truth.curves.size(); ++c) {
     const PhantomCurve& curve = phantom.truth.curves[c];

@@ -40,7 +40,11 @@
 // background plus O(tube volume) for the tubes (each segment is drawn only in the slab of
 // voxels that project onto it), threaded over slices. Scale-1 colon: 94M voxels, 470 MB
 // (float CT + byte mask), about 3 s of CPU. Thread safety: pure functions.
-// Bad options (kind, scale outside (0, 4], levels/ribs/wall out of range) throw
+// Variants (issue 25): wall noise, bulges and side pockets on the tree, pockets and bulges
+// on the colon, all off by default; bulges are part of the truth radius, the noise is
+// not (the truth radius is the unperturbed wall's); pockets are listed in
+// truth.pockets_mm. Cost: the noise about doubles the tree's tube rasterisation.
+// Bad options (kind, scale outside (0, 4], levels/ribs/wall/variants out of range) throw
 // InputError; so does a seed whose layout fails every retry (none of seeds 0-15 does).
 
 #include <cstdint>
@@ -71,6 +75,11 @@ struct PhantomTruth {
   std::vector<Vec3> tips_mm;         // free ends of every branch and the far end of curves[0]
   Vec3 source_mm;                    // first point of curves[0]
   Vec3 end_mm;                       // last point of curves[0]
+  // Blind side pockets (the side_pockets / pockets options): dead ends that are not
+  // branches, so not tips. Ball centre (mm) and radius (mm); a pocket reaches its depth
+  // beyond the wall, its centre lies at most 0.4 of its depth outside the wall.
+  std::vector<Vec3> pockets_mm;
+  std::vector<double> pocket_radius_mm;  // same length as pockets_mm
 };
 
 struct Phantom {
@@ -95,6 +104,11 @@ struct ColonPhantomOptions {
   double wall_mm = 3.0;         // colon wall thickness (0, 10]
   double fold_depth = 0.35;     // haustral folds: relative constriction of the radius, [0, 0.8)
   double fold_period_mm = 30.0; // distance between folds (about +-15% per seed), >= 10
+  // Hard walls for branch detection (issue 25); off by default (see TreePhantomOptions).
+  int pockets = 0;               // blind pockets along the colon, 2 local radii or more off both ends; [0, 60]
+  double pocket_depth = 0.5;     // how far a pocket reaches beyond the (folded) wall, in local radii; (0, 1]
+  int bulges = 0;                // local widenings along the colon, each 1-2 radii long; [0, 60]
+  double bulge_amplitude = 0.35; // relative widening at a bulge's centre (each U(0.6, 1) of it); (0, 0.6]
 };
 
 struct TreePhantomOptions {
@@ -104,6 +118,16 @@ struct TreePhantomOptions {
   double noise_hu = 20.0;
   double trunk_radius_mm = 10.0; // each level multiplies it by about 0.7-0.8; [4, 14]
   double wall_mm = 2.0;
+  // Hard walls for branch detection (issue 25); all off by default (the defaults give the
+  // same phantom as before they existed). A variant that makes the layout fail is retried
+  // with the next sub-seed like any other.
+  double wall_noise = 0;         // smooth random radial wall perturbation, relative to the local radius: the
+                                 // wall lies within (1 +- wall_noise) r; harmonics of 1-3 radii along the
+                                 // axis and 0-3 turns around it; [0, 0.3]
+  int bulges = 0;                // local widenings per truth curve, each 1-2 radii long; [0, 20]
+  double bulge_amplitude = 0.35; // relative widening at a bulge's centre (each U(0.6, 1) of it); (0, 0.6]
+  int side_pockets = 0;          // blind pockets per truth curve (dead ends that are not branches); [0, 20]
+  double pocket_depth = 0.5;     // how far a pocket reaches beyond the wall, in local radii; (0, 1]
 };
 
 struct RibcagePhantomOptions {

@@ -284,6 +284,7 @@ struct RasterSegment {
   Vec3 a, u;             // start, unit direction
   double length = 0;     // mm
   double ra = 0, rb = 0; // radii at the ends
+  double s0 = 0;         // arc length (mm) of the curve at a
   double margin_lo = 0, margin_hi = 0;  // slab extension before a / after b (mm)
   Index3 lo{0, 0, 0}, hi{-1, -1, -1};   // voxel box (inclusive)
 };
@@ -291,7 +292,7 @@ struct RasterSegment {
 }  // namespace
 
 void rasterize_tubes(const std::vector<PhantomCurve>& curves, double outer_mm, const Geometry& grid, float* sd,
-                     const RunContext& ctx) {
+                     const RunContext& ctx, const WallFactor& wall_factor) {
   const double seg_len = grid.min_spacing_mm();
   const double max_spacing = std::max({grid.spacing_mm.x, grid.spacing_mm.y, grid.spacing_mm.z});
   std::vector<RasterSegment> segments;
@@ -317,6 +318,7 @@ void rasterize_tubes(const std::vector<PhantomCurve>& curves, double outer_mm, c
       seg.u = (b - seg.a) / seg.length;
       seg.ra = curve.radius_mm[picks[q]];
       seg.rb = curve.radius_mm[picks[q + 1]];
+      seg.s0 = s[picks[q]];
       segments.push_back(seg);
     }
     // Slab margins: the free ends get a full cap; interior joints cover the wedge
@@ -375,10 +377,25 @@ void rasterize_tubes(const std::vector<PhantomCurve>& curves, double outer_mm, c
     std::vector<float> nearest(static_cast<size_t>(nx * ny), inf), own(static_cast<size_t>(nx * ny), inf);
     int current = -1;
     int64_t blo[2] = {nx, ny}, bhi[2] = {-1, -1};  // touched box (i, j) of the current curve
+    // With a wall factor: the nearest segment and its parameter per voxel, the signed
+    // distance computed once per voxel and curve at the flush.
+    const bool perturbed = static_cast<bool>(wall_factor);
+    std::vector<int32_t> near_seg(perturbed ? static_cast<size_t>(nx * ny) : 0, -1);
+    std::vector<float> near_t(perturbed ? static_cast<size_t>(nx * ny) : 0, 0.f);
     const auto flush = [&] {
       for (int64_t j = blo[1]; j <= bhi[1]; ++j) {
         for (int64_t i = blo[0]; i <= bhi[0]; ++i) {
           const int64_t v = i + nx * j;
+          if (perturbed && near_seg[static_cast<size_t>(v)] >= 0) {
+            const RasterSegment& seg = segments[static_cast<size_t>(near_seg[static_cast<size_t>(v)])];
+            const double t = near_t[static_cast<size_t>(v)];
+            const Vec3 x = grid.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
+            const Vec3 offset = x - (seg.a + seg.u * t);
+            const double r = seg.ra + (seg.rb - seg.ra) * t / seg.length;
+            own[static_cast<size_t>(v)] =
+                static_cast<float>(norm(offset) - r * (1 + wall_factor(seg.curve, seg.s0 + t, offset)));
+            near_seg[static_cast<size_t>(v)] = -1;
+          }
           slice[v] = std::min(slice[v], own[static_cast<size_t>(v)]);
           own[static_cast<size_t>(v)] = inf;
           nearest[static_cast<size_t>(v)] = inf;
@@ -409,6 +426,8 @@ void rasterize_tubes(const std::vector<PhantomCurve>& curves, double outer_mm, c
         blo[1] = std::min(blo[1], j), bhi[1] = std::max(bhi[1], j);
         float* own_row = own.data() + nx * j;
         float* near_row = nearest.data() + nx * j;
+        int32_t* seg_row = perturbed ? near_seg.data() + nx * j : nullptr;
+        float* t_row = perturbed ? near_t.data() + nx * j : nullptr;
         for (int64_t i = ilo; i <= ihi; ++i) {
           const Vec3 w = w0 + step_i * static_cast<double>(i);
           const double t = std::clamp(dot(w, seg.u), 0.0, seg.length);
@@ -416,12 +435,43 @@ void rasterize_tubes(const std::vector<PhantomCurve>& curves, double outer_mm, c
           if (d < near_row[i]) {
             near_row[i] = d;
             own_row[i] = static_cast<float>(d - (seg.ra + dr * t));
+            if (seg_row) seg_row[i] = q, t_row[i] = static_cast<float>(t);
           }
         }
       }
     }
     flush();
   });
+}
+
+void rasterize_balls(const std::vector<Vec3>& centres_mm, const std::vector<double>& radii_mm, double outer_mm,
+                     const Geometry& grid, float* sd) {
+  const int64_t nx = grid.dims[0], ny = grid.dims[1];
+  for (size_t b = 0; b < centres_mm.size(); ++b) {
+    const Vec3& c = centres_mm[b];
+    const double reach = radii_mm[b] + outer_mm;
+    Vec3 ilo{1e300, 1e300, 1e300}, ihi{-1e300, -1e300, -1e300};
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 q{c.x + ((corner & 1) ? reach : -reach), c.y + ((corner & 2) ? reach : -reach),
+                   c.z + ((corner & 4) ? reach : -reach)};
+      const Vec3 ijk = grid.mm_to_index(q);
+      for (int ax = 0; ax < 3; ++ax) ilo[ax] = std::min(ilo[ax], ijk[ax]), ihi[ax] = std::max(ihi[ax], ijk[ax]);
+    }
+    Index3 lo, hi;
+    for (int ax = 0; ax < 3; ++ax) {
+      lo[ax] = std::max<int64_t>(0, static_cast<int64_t>(std::floor(ilo[ax])));
+      hi[ax] = std::min<int64_t>(grid.dims[ax] - 1, static_cast<int64_t>(std::ceil(ihi[ax])));
+    }
+    for (int64_t k = lo[2]; k <= hi[2]; ++k)
+      for (int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (int64_t i = lo[0]; i <= hi[0]; ++i) {
+          const double d = distance(grid.index_to_mm({static_cast<double>(i), static_cast<double>(j),
+                                                      static_cast<double>(k)}), c);
+          if (d > reach) continue;
+          float& v = sd[i + nx * (j + ny * k)];
+          v = std::min(v, static_cast<float>(d - radii_mm[b]));
+        }
+  }
 }
 
 // --- final pass ---------------------------------------------------------------------

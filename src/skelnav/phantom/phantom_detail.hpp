@@ -103,8 +103,84 @@ Geometry scaled_grid(const Index3& dims1, const Vec3& spacing1_mm, double scale)
 /// row, so the cost follows the tube volume, not the scan. Needs a radius of curvature
 /// larger than r + outer_mm (see min_bend_ratio). Threaded over slices; the result does
 /// not depend on the thread count.
+///
+/// With a wall_factor f, the tube of curve c is {x : |x - axis(s*)| < r(s*) (1 + f(c, s*, x - axis(s*)))}
+/// (s* the arc length of the nearest axis point, mm; the offset in mm): a radial wall
+/// perturbation. f must be pure (called from several threads) and outer_mm must cover the
+/// widest perturbation. Without it the result is exactly the unperturbed one.
+using WallFactor = std::function<double(int curve, double s_mm, const Vec3& offset_mm)>;
 void rasterize_tubes(const std::vector<PhantomCurve>& curves, double outer_mm, const Geometry& grid, float* sd,
-                     const RunContext& ctx);
+                     const RunContext& ctx, const WallFactor& wall_factor = {});
+
+/// Lowers sd to the signed distance to each ball (|x - centre| - radius) within radius +
+/// outer_mm of its centre: blind pockets unioned with the tubes. Serial, O(ball volumes).
+void rasterize_balls(const std::vector<Vec3>& centres_mm, const std::vector<double>& radii_mm, double outer_mm,
+                     const Geometry& grid, float* sd);
+
+// --- wall variants (wall_variants.cpp): noise, bulges, pockets ---------------------------
+/// Parallel-transport frames along a curve: arc length, unit tangent and two normals at each point.
+struct CurveFrames {
+  std::vector<double> s_mm;
+  std::vector<Vec3> tangent, n1, n2;
+  /// Index of the point nearest arc length s (binary search).
+  size_t index_at(double s) const;
+};
+CurveFrames parallel_transport_frames(const PhantomCurve& curve);
+
+/// A smooth random radial perturbation of the walls of a set of curves, in [-amplitude,
+/// amplitude] (relative to the local radius): per curve, a sum of 6 harmonics
+/// cos(m theta + 2 pi u / lambda + phase) with m in 0..3 around the axis (theta in the
+/// curve's parallel-transport frame), lambda in 1..3 local radii along it (u = the arc
+/// length in local radii), seeded weights and phases. The angular terms fade towards the
+/// axis's extension beyond a free end (weight = the offset's share perpendicular to the
+/// tangent), so a cap stays continuous. Pure: safe from several threads.
+class WallNoise {
+ public:
+  WallNoise(const std::vector<PhantomCurve>& curves, double amplitude, uint64_t seed);
+  /// The relative perturbation at arc length s of curve c, at the given offset from the axis (mm).
+  double operator()(int curve, double s_mm, const Vec3& offset_mm) const;
+  /// The same at an angle in the curve's frame, perpendicular to the axis.
+  double at_angle(int curve, double s_mm, double theta) const;
+  double amplitude() const { return amplitude_; }
+  const CurveFrames& frames(int curve) const { return frames_[static_cast<size_t>(curve)]; }
+
+ private:
+  struct Harmonic {
+    int m;
+    double inv_lambda, phase, weight;
+  };
+  double sum(int curve, double s_mm, double theta, double angular_weight) const;
+  double amplitude_;
+  std::vector<CurveFrames> frames_;
+  std::vector<std::vector<double>> u_;  // arc length in local radii at each point
+  std::vector<std::vector<Harmonic>> harmonics_;
+};
+
+/// Multiplies the radius of a curve by 1 + a cos^2(pi/2 (s - s_b) / L) within L of each of
+/// `count` bulge centres s_b: a = amplitude * U(0.6, 1), L = U(0.5, 1) * r(s_b) (so a bulge
+/// is 1-2 radii long), s_b at least L + r from both ends (a short curve gets fewer).
+void add_bulges(PhantomCurve& curve, int count, double amplitude, PhantomRng& rng);
+
+/// A blind pocket: a ball unioned with the lumen.
+struct Pocket {
+  Vec3 centre_mm;
+  double radius_mm = 0;
+  int curve = 0;
+  double s_mm = 0;
+};
+
+/// Places up to `per_curve` pockets on every curve: at arc length s (at least 2 local radii
+/// from both ends) and angle theta (uniform), depth D = depth_radii * r(s): the ball's
+/// radius rho = U(0.6, 1) D, its centre at r(s) (1 + noise) + D - rho from the axis, so it
+/// reaches D beyond the wall and its mouth is 0.9-2 D wide. A candidate is kept only if its
+/// ball plus clearance_mm stays clear of every other tube of clearance_curves (the same
+/// curves, with the widest radii: radius x (1 + noise amplitude)) and of its own curve
+/// farther than 3 (r + D) along it, and `allowed(centre, rho)`; 20 tries per pocket, then
+/// it is skipped. Deterministic.
+std::vector<Pocket> place_pockets(const std::vector<PhantomCurve>& curves, const std::vector<PhantomCurve>& clearance_curves,
+                                  int per_curve, double depth_radii, const WallNoise* noise, double clearance_mm,
+                                  PhantomRng& rng,
+                                  const std::function<bool(const Vec3& centre_mm, double radius_mm)>& allowed);
 
 // --- final pass ------------------------------------------------------------------------
 /// 65536 samples of a unit Gaussian (Box-Muller on a fixed stream); voxel v of a phantom

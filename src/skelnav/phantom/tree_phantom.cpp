@@ -6,7 +6,7 @@
 // the curve it leaves, as a branch to its own farthest tip.
 //
 // Sections: segments (the bifurcating tubes) · checks · longest-path decomposition ·
-// HU model · make_tree_phantom.
+// variants (bulges, wall noise, side pockets) · make_tree_phantom.
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "skelnav/core/error.hpp"
@@ -95,17 +96,20 @@ std::vector<Segment> grow_tree(const TreePhantomOptions& o, const Geometry& g, P
 }
 
 // --- checks --------------------------------------------------------------------------------
-std::string check_tree(const std::vector<Segment>& segs, const TreePhantomOptions& o, const Geometry& g) {
-  // 8 mm inside the physical extent (the same at every scale, so the anatomy is too).
+// Whether a ball of radius e around p leaves the body's lung (or comes within 8 mm of the
+// physical extent's top or bottom: the same at every scale, so the anatomy is too).
+bool leaves_body(const Vec3& p, double e, const Geometry& g) {
   const double zlo = g.origin_mm.z - 0.5 * g.spacing_mm.z + 8;
   const double zhi = g.origin_mm.z + (static_cast<double>(g.dims[2]) - 0.5) * g.spacing_mm.z - 8;
+  const double qx = (std::abs(p.x) + e) / (kBodyA - kSkin), qy = (std::abs(p.y) + e) / (kBodyB - kSkin);
+  return qx * qx + qy * qy > 1 || p.z - e < zlo || p.z + e > zhi;
+}
+
+std::string check_tree(const std::vector<Segment>& segs, const TreePhantomOptions& o, const Geometry& g) {
   std::vector<PhantomCurve> curves;
   for (const Segment& s : segs) {
     for (size_t i = 0; i < s.curve.points_mm.size(); i += 4) {
-      const Vec3& p = s.curve.points_mm[i];
-      const double e = s.curve.radius_mm[i] + o.wall_mm + 2;
-      const double qx = (std::abs(p.x) + e) / (kBodyA - kSkin), qy = (std::abs(p.y) + e) / (kBodyB - kSkin);
-      if (qx * qx + qy * qy > 1 || p.z - e < zlo || p.z + e > zhi) return "leaves the body";
+      if (leaves_body(s.curve.points_mm[i], s.curve.radius_mm[i] + o.wall_mm + 2, g)) return "leaves the body";
     }
     if (detail::min_bend_ratio(s.curve, 4.0, o.wall_mm) < 1.1) return "bend too tight";
     curves.push_back(s.curve);
@@ -155,6 +159,40 @@ PhantomTruth decompose(const std::vector<Segment>& segs) {
   return truth;
 }
 
+// --- variants --------------------------------------------------------------------------------
+bool has_variants(const TreePhantomOptions& o) { return o.wall_noise > 0 || o.bulges > 0 || o.side_pockets > 0; }
+
+struct Variants {
+  std::optional<detail::WallNoise> noise;
+  std::vector<detail::Pocket> pockets;
+};
+
+// Bulges into the truth radii, then the checks again on the widest walls (radius x (1 +
+// noise)), then the noise and the pockets; a failure names what touched.
+std::string apply_variants(PhantomTruth& truth, Variants& v, const TreePhantomOptions& o, const Geometry& g,
+                           uint32_t attempt) {
+  const uint64_t seed = uint64_t{o.seed} * 0x100000001B3ull + attempt * 0x9E3779B97F4A7C15ull + 0xB0B5ull;
+  PhantomRng rng(seed);
+  for (PhantomCurve& c : truth.curves) detail::add_bulges(c, o.bulges, o.bulge_amplitude, rng);
+  std::vector<PhantomCurve> widest = truth.curves;
+  for (PhantomCurve& c : widest) {
+    for (double& r : c.radius_mm) r *= 1 + o.wall_noise;
+    for (size_t i = 0; i < c.points_mm.size(); i += 4) {
+      if (leaves_body(c.points_mm[i], c.radius_mm[i] + o.wall_mm + 2, g)) return "a bulge leaves the body";
+    }
+  }
+  if (o.bulges > 0 || o.wall_noise > 0) {
+    if (detail::clearance_deficit_mm(widest, o.wall_mm, 3.0, 1.5, 2.5) > 0) return "bulges or noise touch";
+  }
+  v.noise.reset();
+  if (o.wall_noise > 0) v.noise.emplace(truth.curves, o.wall_noise, seed + 1);
+  v.pockets = detail::place_pockets(truth.curves, truth.curves, o.side_pockets, o.pocket_depth, v.noise ? &*v.noise : nullptr,
+                                    2 * o.wall_mm + 2, rng, [&](const Vec3& c, double rho) {
+                                      return !leaves_body(c, rho + o.wall_mm + 2, g);
+                                    });
+  return {};
+}
+
 }  // namespace
 
 Phantom make_tree_phantom(const TreePhantomOptions& o, const RunContext& ctx) {
@@ -164,6 +202,16 @@ Phantom make_tree_phantom(const TreePhantomOptions& o, const RunContext& ctx) {
       !(o.noise_hu >= 0)) {
     throw InputError("tree phantom options out of range: need 4 <= trunk_radius_mm <= 14, 0 < wall_mm <= 5, noise_hu >= 0");
   }
+  if (!(o.wall_noise >= 0 && o.wall_noise <= 0.3) || o.bulges < 0 || o.bulges > 20 ||
+      !(o.bulge_amplitude > 0 && o.bulge_amplitude <= 0.6) || o.side_pockets < 0 || o.side_pockets > 20 ||
+      !(o.pocket_depth > 0 && o.pocket_depth <= 1)) {
+    throw InputError(
+        "tree phantom variants out of range: need 0 <= wall_noise <= 0.3, 0 <= bulges <= 20, 0 < bulge_amplitude <= 0.6, "
+        "0 <= side_pockets <= 20, 0 < pocket_depth <= 1");
+  }
+  const bool variants = has_variants(o);
+  PhantomTruth truth;
+  Variants v;
   const double step = std::min(0.25, 0.5 * g.min_spacing_mm());
   std::vector<Segment> segs;
   std::string failure = "none";
@@ -171,6 +219,10 @@ Phantom make_tree_phantom(const TreePhantomOptions& o, const RunContext& ctx) {
     PhantomRng rng(uint64_t{o.seed} * 0x100000001B3ull + attempt * 0x9E3779B97F4A7C15ull + 0x7EEull);
     segs = grow_tree(o, g, rng, step);
     failure = check_tree(segs, o, g);
+    if (failure.empty() && variants) {
+      truth = decompose(segs);
+      failure = apply_variants(truth, v, o, g, attempt);
+    }
     if (std::getenv("SKELNAV_PHANTOM_DEBUG")) std::fprintf(stderr, "tree attempt %u: %s\n", attempt, failure.c_str());
   }
   if (!failure.empty()) {
@@ -181,12 +233,26 @@ Phantom make_tree_phantom(const TreePhantomOptions& o, const RunContext& ctx) {
   ph.kind = "tree";
   ph.seed = o.seed;
   ph.scale = o.scale;
-  ph.truth = decompose(segs);
+  ph.truth = variants ? std::move(truth) : decompose(segs);
 
   const float h = detail::partial_volume_half_width_mm(g);
   const float wall = static_cast<float>(o.wall_mm);
   ph.ct = ScalarVolume(g, std::numeric_limits<float>::infinity());
-  detail::rasterize_tubes(ph.truth.curves, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data(), ctx);
+  if (v.noise) {
+    double r_max = 0;
+    for (const PhantomCurve& c : ph.truth.curves)
+      for (const double r : c.radius_mm) r_max = std::max(r_max, r);
+    const detail::WallNoise& noise = *v.noise;
+    detail::rasterize_tubes(ph.truth.curves, o.wall_mm + 2.0 * h + o.wall_noise * r_max, g, ph.ct.voxels.data(), ctx,
+                            [&noise](int c, double s, const Vec3& offset) { return noise(c, s, offset); });
+  } else {
+    detail::rasterize_tubes(ph.truth.curves, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data(), ctx);
+  }
+  for (const detail::Pocket& pocket : v.pockets) {
+    ph.truth.pockets_mm.push_back(pocket.centre_mm);
+    ph.truth.pocket_radius_mm.push_back(pocket.radius_mm);
+  }
+  detail::rasterize_balls(ph.truth.pockets_mm, ph.truth.pocket_radius_mm, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data());
 
   const int64_t nx = g.dims[0], ny = g.dims[1];
   std::vector<float> background(static_cast<size_t>(nx * ny));
