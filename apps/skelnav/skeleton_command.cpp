@@ -30,7 +30,7 @@
 namespace skelnav::cli {
 namespace {
 
-constexpr int kMaxLevels = 16;  // --levels
+constexpr int kMaxLevels = kAllLevels;  // --levels
 
 struct SkeletonCommandOptions {
   std::string input;
@@ -39,8 +39,9 @@ struct SkeletonCommandOptions {
   std::string source_side;  // empty: not given (farthest)
   std::string edge_cost = to_string(EdgeCost::kInverseDfbSquared);
   double min_branch_length_mm = 0;
-  double tip_clearance_ratio = 2.0;
-  int levels = 1;
+  double min_branch_salience = SkeletonOptions{}.min_branch_salience;
+  double tip_clearance_ratio = SkeletonOptions{}.tip_clearance_ratio;
+  int levels = SkeletonOptions{}.levels;
   std::string output, vtk, swc, markups, csv, preview, save_dfb, save_dfs;
   CommonOptions common;
 };
@@ -137,6 +138,7 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   options.edge_cost = *parse_edge_cost(o.edge_cost);  // (checked by CLI11 against the known names)
   options.min_branch_length_mm = o.min_branch_length_mm;
   options.tip_clearance_ratio = o.tip_clearance_ratio;
+  options.min_branch_salience = o.min_branch_salience;
   options.levels = o.levels;
 
   McsTree tree;  // for --save-dfs, and for the look one level deeper below
@@ -197,8 +199,11 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   } else {
     if (skeleton.max_level() == 0) s << " none";
     for (int level = 1; level <= skeleton.max_level(); ++level) s << " level " << level << ": " << skeleton.branch_count(level);
-    const std::string& used = skeleton.options.at("min_branch_length_mm_used");
-    s << " (longer than " << (used.front() == '"' ? used.substr(1, used.size() - 2) : used + " mm") << ")\n";
+    if (options.min_branch_length_mm > 0)
+      s << " (longer than " << format("%g", options.min_branch_length_mm) << " mm)\n";
+    else
+      s << " (tips standing out of their parent's lumen by more than " << format("%g", options.min_branch_salience)
+        << " x their radius)\n";
   }
   if (deeper_branches > 0)
     s << "  note: --levels " << options.levels + 1 << " would find " << count_text(deeper_branches, "more branch", "more branches")
@@ -279,17 +284,24 @@ void add_skeleton_command(CLI::App& app) {
                   "default farthest")
       ->check(CLI::IsMember(kSourceSideNames));
   sub->add_option("--min-branch-length", o->min_branch_length_mm,
-                  "Keep a branch when dfs(T) - dfs(B) exceeds this (mm); 0: twice the radius where it attaches")
+                  "The paper's test: keep a branch when dfs(T) - dfs(B) exceeds this (mm); 0: the salience test "
+                  "instead (--min-branch-salience)")
+      ->check(non_negative())
+      ->capture_default_str();
+  sub->add_option("--min-branch-salience", o->min_branch_salience,
+                  "Keep a branch when its tip, on its axis, lies out of the inscribed balls of the paths found so "
+                  "far by more than this many of its own radii (scale-free; pockets and bulges stay below 1)")
       ->check(non_negative())
       ->capture_default_str();
   sub->add_option("--tip-clearance", o->tip_clearance_ratio,
-                  "A branch tip must lie farther than this many local radii from every path already found (0: the "
-                  "paper's pure length test)")
+                  "Also: a branch's farthest voxel must lie farther than this many local radii from every path "
+                  "already found (0: off)")
       ->check(non_negative())
       ->capture_default_str();
-  sub->add_option("--levels", o->levels, "Branch levels: 0 centerline only, 1 first-level skeleton (paper), 2+ recursive")
-      ->check(CLI::Range(0, kMaxLevels))
-      ->capture_default_str();
+  sub->add_option("--levels", o->levels,
+                  "Branch levels: 0 centerline only, 1 first-level skeleton (paper), N at most N; default: all, to "
+                  "the tree's last level")
+      ->check(CLI::Range(0, kMaxLevels));
   std::vector<std::string> cost_names;
   for (EdgeCost c : all_edge_costs()) cost_names.push_back(to_string(c));
   sub->add_option("--edge-cost", o->edge_cost,

@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
   app.add_option("--source-side", source_side,
                  "When computing the skeleton: farthest (default) | lowest-slice | highest-slice (as skelnav skeleton)")
       ->check(CLI::IsMember(cli::kSourceSideNames));
-  app.add_option("--levels", o.scene.levels, "Branch levels when computing the skeleton")->check(CLI::Range(0, 8));
+  app.add_option("--levels", o.scene.levels, "Branch levels when computing the skeleton (default: all)")
+      ->check(CLI::Range(0, kAllLevels));
   std::string start = "end";
   app.add_option("--start", start, "Where the camera starts: end (the far end E, flying toward the source) | source")
       ->check(CLI::IsMember({"end", "source"}));

@@ -21,7 +21,7 @@ struct SceneOptions {
   std::string skeleton_path;       // *.skel.json; empty: compute the skeleton
   cli::RegionOptions region;       // how the navigable region is chosen
   SourceSide source_side = SourceSide::kFarthest;  // when computing the skeleton
-  int levels = 1;                  // branch levels when computing the skeleton
+  int levels = SkeletonOptions{}.levels;  // branch levels when computing the skeleton (default: all)
 };
 
 struct Scene {

@@ -30,6 +30,7 @@
 #include "skelnav/core/region.hpp"
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/phantom/phantom.hpp"
+#include "skelnav/phantom/tip_scores.hpp"
 #include "skelnav/skeleton/flight_path.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 
@@ -184,9 +185,7 @@ int main(int argc, char** argv) {
     SkeletonOptions so;
     so.source = region_index_near(region, g, p.truth.source_mm);
     so.end = region_index_near(region, g, p.truth.end_mm);
-    int levels = 0;
-    for (const PhantomCurve& c : p.truth.curves) levels = std::max(levels, c.level);
-    so.levels = std::max(1, levels);
+    // Everything else at the defaults: every level, the salience test.
     const Skeleton sk = skeletonize(region, dfb, so, ctx);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const SkeletonPath& centerline = sk.centerline();
@@ -218,35 +217,12 @@ int main(int argc, char** argv) {
         }
       }
     }
-    // Tips: skeleton ends vs truth tips, one-to-one, nearest pairs first.
+    // Tips: skeleton ends vs truth tips, one-to-one, nearest pairs first (tip_scores.hpp).
     std::vector<Vec3> ends{centerline.xyz_mm.front()};  // E (the centerline runs E -> S)
     for (size_t i = 1; i < sk.paths.size(); ++i) ends.push_back(sk.paths[i].xyz_mm.front());
-    struct Pair {
-      double d;
-      size_t truth, ours;
-    };
-    std::vector<Pair> pairs;
-    std::vector<double> tip_radius;
-    for (size_t t = 0; t < p.truth.tips_mm.size(); ++t) {
-      const double r = p.truth.curves[t].radius_mm.back();
-      tip_radius.push_back(r + 2 * max_spacing);
-      for (size_t e = 0; e < ends.size(); ++e) {
-        const double d = distance(p.truth.tips_mm[t], ends[e]);
-        if (d <= r + 2 * max_spacing) pairs.push_back({d, t, e});
-      }
-    }
-    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
-      return a.d != b.d ? a.d < b.d : a.truth != b.truth ? a.truth < b.truth : a.ours < b.ours;
-    });
-    std::vector<uint8_t> truth_used(p.truth.tips_mm.size(), 0), ours_used(ends.size(), 0);
-    size_t matched = 0;
-    for (const Pair& q : pairs) {
-      if (truth_used[q.truth] || ours_used[q.ours]) continue;
-      truth_used[q.truth] = ours_used[q.ours] = 1;
-      ++matched;
-    }
-    const double recall = static_cast<double>(matched) / static_cast<double>(p.truth.tips_mm.size());
-    const double precision = static_cast<double>(matched) / static_cast<double>(ends.size());
+    const TipScores tips = score_tips(ends, p.truth.tips_mm, truth_tip_radii_mm(p.truth), max_spacing);
+    const auto matched = static_cast<size_t>(tips.matched);
+    const double recall = tips.recall, precision = tips.precision;
 
     nlohmann::json j;
     j["kind"] = kind;

@@ -193,10 +193,12 @@ TEST(SkeletonCommand, SaysWhenMoreLevelsWouldFindMoreBranches) {
   ASSERT_EQ(r.exit_status, 0) << r.output;
   const std::string base = "skeleton " + q(dir / "rc.nrrd") + " --mask " + q(dir / "rc_mask.nrrd") +
                            " --source-side lowest-slice";
-  r = testing::run_cli(base + " -o " + q(dir / "one.skel.json"));
+  // A level limit that stops short of the tree's last level gets the note; the default (every
+  // level) does not need one.
+  r = testing::run_cli(base + " --levels 1 -o " + q(dir / "one.skel.json"));
   ASSERT_EQ(r.exit_status, 0) << r.output;
   EXPECT_NE(r.output.find("note: --levels 2 would find"), std::string::npos) << r.output;
-  r = testing::run_cli(base + " --levels 16 -o " + q(dir / "all.skel.json"));
+  r = testing::run_cli(base + " -o " + q(dir / "all.skel.json"));
   ASSERT_EQ(r.exit_status, 0) << r.output;
   EXPECT_EQ(r.output.find("would find"), std::string::npos) << r.output;
   EXPECT_GT(read_skeleton_json(dir / "all.skel.json").paths.size(), read_skeleton_json(dir / "one.skel.json").paths.size());

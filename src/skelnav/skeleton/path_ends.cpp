@@ -155,11 +155,19 @@ int64_t border_cut_centre(const Region& region, int64_t v, int axis, double reac
 
 }  // namespace
 
+// DFB at voxel centres is off the true distance by up to half a voxel either way.
+double dfb_slack_mm(const Region& region) {
+  const Vec3& s = region.scan_geometry().spacing_mm;
+  return 0.5 * std::max({s.x, s.y, s.z});
+}
+
+size_t ramp_top_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path) {
+  return path.size() < 2 ? 0 : ramp_top(region, dfb_mm, path, dfb_slack_mm(region));
+}
+
 int64_t axis_end_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path) {
   if (path.size() < 2) return path.empty() ? -1 : path[0];
-  const Vec3& s = region.scan_geometry().spacing_mm;
-  // DFB at voxel centres is off the true distance by up to half a voxel either way.
-  const double slack_mm = 0.5 * std::max({s.x, s.y, s.z});
+  const double slack_mm = dfb_slack_mm(region);
   const size_t top = ramp_top(region, dfb_mm, path, slack_mm);
   const double radius = radius_beyond(region, dfb_mm, path, top);
   if (const int axis = border_axis(region, path[0]); axis >= 0)

@@ -32,4 +32,10 @@ namespace skelnav {
 /// centres), so the result does not depend on the scan's resolution beyond it.
 int64_t axis_end_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path);
 
+/// Step 1 alone: the index in `path` where its DFB stops rising (cheap: O(path points within
+/// a few radii of the end), no look at the region around it). For a side sub-tree of the MCS
+/// tree it is the centre of the branch's end ball when the sub-tree is a tube of its own, and
+/// lies back in the parent's lumen when it is a pocket (whose DFB rises on into the parent).
+size_t ramp_top_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path);
+
 }  // namespace skelnav

@@ -73,36 +73,47 @@ enum class SourceSide {
   kHighestSlice,  // the centre of the region's most superior slice (e.g. the trachea leaving a chest CT)
 };
 
+/// SkeletonOptions::levels that follows a tree to its last level.
+inline constexpr int kAllLevels = 64;
+
 struct SkeletonOptions {
   std::optional<int64_t> source;         // region index of S; automatic when absent
   std::optional<int64_t> end;            // region index of E; the voxel of maximum DFS when absent
   SourceSide source_side = SourceSide::kFarthest;
-  /// A branch is kept when dfs(T) - dfs(B) exceeds this (mm). <= 0: automatic, twice
-  /// the DFB at the attachment voxel C, i.e. longer than the tube it grows from is
-  /// wide (side sub-trees that merely reach the wall are about one radius long).
+  /// > 0: the paper's length test, a branch is kept when dfs(T) - dfs(B) exceeds this (mm).
+  /// <= 0 (default): the salience test instead (branches.hpp): the branch's tip, placed on
+  /// its axis, lies out of the inscribed balls of the paths found so far by more than
+  /// min_branch_salience times its own radius: scale-free, so the same test serves a colon
+  /// (its haustral pockets and bulges are no deeper than wide: no branch) and an airway tree.
   double min_branch_length_mm = 0;
-  /// Our addition to the paper's length test: a tip T must also lie outside the tube
-  /// of the paths found so far, |T - Q| > ratio * dfb(Q) for every path point Q. The
-  /// MCS tree has side sub-trees that run alongside a path near its ends and in
-  /// bulges; their length can pass any small threshold, but their tips stay inside
-  /// the tube. 0 gives the paper's pure length test.
-  double tip_clearance_ratio = 2.0;
-  int levels = 1;                        // 0: centerline only; 1: the paper's first-level skeleton
+  double min_branch_salience = 1.0;
+  /// Our first addition to the paper's length test: the tip T must also lie outside the
+  /// tube of the paths found so far, |T - Q| > ratio * dfb(Q) for every path point Q. 0
+  /// (default): off, the salience test covers it; the paper's pure length test with
+  /// min_branch_length_mm > 0 and this 0.
+  double tip_clearance_ratio = 0;
+  /// Branch levels: 0 centerline only; 1 the paper's first-level skeleton; the default
+  /// follows the tree to its last level (a level that finds no branch ends the search).
+  int levels = kAllLevels;
   EdgeCost edge_cost = EdgeCost::kInverseDfbSquared;
 };
 
 /// The automatic source.
-/// kFarthest: two sweeps of farthest points. A breadth-first search (26-neighbour
-/// steps) from the voxel of largest DFB ends at A, an end of the region; S = A, and
-/// the MCS tree from A then reaches the other end as its voxel of largest DFS.
+/// kFarthest: two sweeps of farthest points. The MCS tree from the voxel of largest DFB
+/// reaches an end of the region as its voxel of largest DFS, A; the tree from A then
+/// reaches the other end.
 /// kLowestSlice / kHighestSlice: on the region's most inferior (superior) slice, the voxel
-/// nearest the centroid of that slice's region voxels: e.g. the bottom of the rectum
+/// nearest the centroid of that slice's region voxels, A: e.g. the bottom of the rectum
 /// in a supine abdominal CT, or the centre of the trachea where it leaves a chest CT.
 /// Slices are across the index axis closest to the patient's head-foot axis (LPS z), so a
 /// volume stored feet-first or acquired coronally picks the same anatomy.
+/// A lies on the wall of its end (the rim of a rounded end, the bottom of a dome): S is
+/// where the axis ends there, axis_end_of_path (path_ends.hpp) along the tree path from A
+/// inward (a cut at the scan's border stays on it).
 /// Ties: the smallest region index.
 /// `tree_from_source`, when given, receives the MCS tree from S.
-/// Cost: O(N) + one MCS tree when tree_from_source is given.
+/// Cost: one MCS tree to find S (from the deepest voxel, or from A), one more from S when
+/// tree_from_source is given (unless S = A); O(N) each.
 int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, SourceSide side, EdgeCost cost,
                          const RunContext& ctx = {}, McsTree* tree_from_source = nullptr);
 
