@@ -101,7 +101,21 @@ Attempt draw_colon(const ColonPhantomOptions& o, const Geometry& g, PhantomRng& 
   PhantomCurve unfolded = a.curve;
   unfolded.radius_mm = base_radius;
   if (o.bulges > 0) {  // bulges widen the unfolded tube; the folded one by the same factor
-    detail::add_bulges(unfolded, o.bulges, o.bulge_amplitude, variant_rng);
+    // A bulge that would leave the body or fold the inner side of a bend (the test of
+    // min_bend_ratio below, per point) is dropped: the big ascending colon leaves little room.
+    const size_t n = s.size(), w = std::max<size_t>(1, static_cast<size_t>(std::round(6.0 / (s.back() / (n - 1)))));
+    std::vector<double> bend_radius(n, std::numeric_limits<double>::infinity());
+    for (size_t i = w; i + w < n; ++i) {
+      const Vec3 u = unfolded.points_mm[i] - unfolded.points_mm[i - w], v = unfolded.points_mm[i + w] - unfolded.points_mm[i];
+      const double angle = std::acos(std::clamp(dot(normalized(u), normalized(v)), -1.0, 1.0));
+      if (angle > 1e-9) bend_radius[i] = 0.5 * (norm(u) + norm(v)) / angle;
+    }
+    detail::add_bulges(unfolded, o.bulges, o.bulge_amplitude, variant_rng, [&](size_t i, double r) {
+      const size_t lo = i >= w ? i - w : 0, hi = std::min(n - 1, i + w);
+      for (size_t q = lo; q <= hi; ++q)
+        if (bend_radius[q] < 1.2 * (r + o.wall_mm)) return false;
+      return layout_violation(unfolded.points_mm[i], r + o.wall_mm, g) <= 0;
+    });
     for (size_t i = 0; i < s.size(); ++i) {
       const double factor = unfolded.radius_mm[i] / base_radius[i];
       a.curve.radius_mm[i] *= factor;

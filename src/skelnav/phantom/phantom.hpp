@@ -107,7 +107,8 @@ struct ColonPhantomOptions {
   // Hard walls for branch detection (issue 25); off by default (see TreePhantomOptions).
   int pockets = 0;               // blind pockets along the colon, 2 local radii or more off both ends; [0, 60]
   double pocket_depth = 0.5;     // how far a pocket reaches beyond the (folded) wall, in local radii; (0, 1]
-  int bulges = 0;                // local widenings along the colon, each 1-2 radii long; [0, 60]
+  int bulges = 0;                // local widenings along the colon, each 1-2 radii long (one that would
+                                 // leave the body is dropped); [0, 60]
   double bulge_amplitude = 0.35; // relative widening at a bulge's centre (each U(0.6, 1) of it); (0, 0.6]
 };
 

@@ -158,8 +158,11 @@ class WallNoise {
 
 /// Multiplies the radius of a curve by 1 + a cos^2(pi/2 (s - s_b) / L) within L of each of
 /// `count` bulge centres s_b: a = amplitude * U(0.6, 1), L = U(0.5, 1) * r(s_b) (so a bulge
-/// is 1-2 radii long), s_b at least L + r from both ends (a short curve gets fewer).
-void add_bulges(PhantomCurve& curve, int count, double amplitude, PhantomRng& rng);
+/// is 1-2 radii long), s_b at least L + r from both ends (a short curve gets fewer). With
+/// `allowed`, a bulge is dropped when allowed(point index, widened radius) fails anywhere
+/// along it (the draws stay the same).
+void add_bulges(PhantomCurve& curve, int count, double amplitude, PhantomRng& rng,
+                const std::function<bool(size_t index, double radius_mm)>& allowed = {});
 
 /// A blind pocket: a ball unioned with the lumen.
 struct Pocket {

@@ -103,7 +103,8 @@ double WallNoise::operator()(int curve, double s_mm, const Vec3& offset_mm) cons
 double WallNoise::at_angle(int curve, double s_mm, double theta) const { return sum(curve, s_mm, theta, 1); }
 
 // --- bulges --------------------------------------------------------------------------------
-void add_bulges(PhantomCurve& curve, int count, double amplitude, PhantomRng& rng) {
+void add_bulges(PhantomCurve& curve, int count, double amplitude, PhantomRng& rng,
+                const std::function<bool(size_t, double)>& allowed) {
   if (count <= 0 || curve.points_mm.size() < 2) return;
   const std::vector<double> s = arc_lengths(curve);
   const std::vector<double> base = curve.radius_mm;
@@ -121,12 +122,16 @@ void add_bulges(PhantomCurve& curve, int count, double amplitude, PhantomRng& rn
     const double sb = margin + fraction * (total - 2 * margin);
     const size_t ib = static_cast<size_t>(std::lower_bound(s.begin(), s.end(), sb) - s.begin());
     const double length = half * base[std::min(ib, base.size() - 1)];
-    for (size_t i = 0; i < s.size(); ++i) {
+    std::vector<double> next = factor;
+    bool ok = true;
+    for (size_t i = 0; i < s.size() && ok; ++i) {
       const double x = (s[i] - sb) / length;
       if (std::abs(x) >= 1) continue;
       const double c = std::cos(0.5 * std::numbers::pi * x);
-      factor[i] += a * c * c;
+      next[i] += a * c * c;
+      ok = !allowed || allowed(i, base[i] * next[i]);
     }
+    if (ok) factor = std::move(next);
   }
   for (size_t i = 0; i < s.size(); ++i) curve.radius_mm[i] = base[i] * factor[i];
 }
