@@ -31,3 +31,9 @@ target_link_libraries(skelnav-render-bench PRIVATE skelnav_render skelnav_skelet
 add_executable(skelnav-centerline-offsets ${CMAKE_CURRENT_SOURCE_DIR}/accuracy/centerline_offsets.cpp)
 target_compile_options(skelnav-centerline-offsets PRIVATE ${SKELNAV_WARNINGS})
 target_link_libraries(skelnav-centerline-offsets PRIVATE skelnav_skeleton skelnav_phantom nlohmann_json::nlohmann_json)
+
+# Branch tips of the skeleton on hard phantoms (noise, bulges, pockets; issue 25).
+add_executable(skelnav-branch-accuracy ${CMAKE_CURRENT_SOURCE_DIR}/accuracy/branch_accuracy.cpp)
+target_compile_options(skelnav-branch-accuracy PRIVATE ${SKELNAV_WARNINGS})
+target_link_libraries(skelnav-branch-accuracy PRIVATE skelnav_skeleton skelnav_phantom skelnav_io
+                      nlohmann_json::nlohmann_json)
