@@ -11,7 +11,7 @@
 // with score_tips (tip_scores.hpp: one-to-one, within tip radius + 2 largest spacings); a
 // false tip "in a pocket" lies within a truth pocket's radius + 2 spacings of its centre.
 // Output: a Markdown table on stdout, a summary per variant, --json FILE with every case
-// (and the positions of its false and missed tips).
+// (and its false tips -- position, nearest truth axis point and pocket -- and missed tips).
 //
 // Sections: options · cases · one case · main.
 
@@ -155,6 +155,29 @@ struct Result {
 
 nlohmann::json point(const Vec3& p) { return {p.x, p.y, p.z}; }
 
+// Where an end lies against the truth, for debugging a false tip: its nearest truth axis
+// point (curve, arc length, distance, radius there) and the distance to the nearest pocket.
+nlohmann::json where(const PhantomTruth& truth, const Vec3& p) {
+  double best = 1e300, s_best = 0, r_best = 0, s = 0;
+  int64_t curve = -1;
+  for (size_t c = 0; c < truth.curves.size(); ++c) {
+    const PhantomCurve& k = truth.curves[c];
+    s = 0;
+    for (size_t i = 0; i < k.points_mm.size(); ++i) {
+      if (i) s += distance(k.points_mm[i - 1], k.points_mm[i]);
+      const double d = distance(p, k.points_mm[i]);
+      if (d < best) best = d, s_best = s, r_best = k.radius_mm[i], curve = static_cast<int64_t>(c);
+    }
+  }
+  double pocket = 1e300;
+  for (const Vec3& q : truth.pockets_mm) pocket = std::min(pocket, distance(p, q));
+  nlohmann::json j = {{"nearest_curve", curve}, {"curve_level", curve >= 0 ? truth.curves[static_cast<size_t>(curve)].level : -1},
+                      {"s_mm", s_best}, {"curve_length_mm", curve >= 0 ? truth.curves[static_cast<size_t>(curve)].length_mm() : 0.0},
+                      {"axis_distance_mm", best}, {"radius_there_mm", r_best}};
+  if (!truth.pockets_mm.empty()) j["nearest_pocket_mm"] = pocket;
+  return j;
+}
+
 Result run_case(const Case& c, const Options& o, const RunContext& ctx) {
   const Phantom p = c.colon ? make_colon_phantom(c.colon_options, ctx) : make_tree_phantom(c.tree, ctx);
   const Geometry& g = p.ct.geometry;
@@ -182,7 +205,8 @@ Result run_case(const Case& c, const Options& o, const RunContext& ctx) {
     r.false_in_pockets += pocket >= 0;
     const int level = e == 0 ? 0 : sk.paths[static_cast<size_t>(e)].level;
     false_tips.push_back({{"end", e}, {"path_level", level}, {"xyz_mm", point(ends[static_cast<size_t>(e)])},
-                          {"pocket", pocket >= 0 ? nlohmann::json(pocket) : nlohmann::json(nullptr)}});
+                          {"pocket", pocket >= 0 ? nlohmann::json(pocket) : nlohmann::json(nullptr)},
+                          {"truth", where(p.truth, ends[static_cast<size_t>(e)])}});
   }
   for (const int64_t t : r.scores.unmatched_truth) {
     missed.push_back({{"tip", t}, {"xyz_mm", point(p.truth.tips_mm[static_cast<size_t>(t)])},
