@@ -1,6 +1,6 @@
 // The tube rasteriser (phantom_detail.hpp) against brute force: for every voxel, the
 // signed distance to the surface of the tube around the nearest axis point, over all
-// segments of the polyline; and thread-count independence.
+// segments of the polyline; thread-count independence; the wall factor (noise).
 
 #include <gtest/gtest.h>
 
@@ -88,6 +88,50 @@ TEST(TubeRaster, SameForAnyThreadCount) {
   detail::rasterize_tubes(curves, 2.0, g, one.data(), serial);
   detail::rasterize_tubes(curves, 2.0, g, two.data(), par);
   EXPECT_TRUE(one == two);
+}
+
+// A wall factor f scales the radius at the nearest axis point by (1 + f): a constant f
+// gives the tubes of radius r (1 + f) (to float rounding), the same for any thread count;
+// a pure angular f (WallNoise) stays within its amplitude.
+TEST(TubeRaster, WallFactorScalesTheRadiusAtTheNearestAxisPoint) {
+  const auto curves = test_curves();
+  const Geometry g = test_grid();
+  const float inf = std::numeric_limits<float>::infinity();
+  for (const double f : {0.0, 0.2, -0.25}) {
+    std::vector<float> perturbed(static_cast<size_t>(g.voxel_count()), inf), scaled = perturbed;
+    detail::rasterize_tubes(curves, 3.0, g, perturbed.data(), {}, [f](int, double, const Vec3&) { return f; });
+    auto wider = curves;
+    for (PhantomCurve& c : wider)
+      for (double& r : c.radius_mm) r *= 1 + f;
+    detail::rasterize_tubes(wider, 3.0 - 6 * f, g, scaled.data(), {});  // reaches every voxel compared (sd < 2)
+    int64_t inside = 0;
+    for (size_t v = 0; v < perturbed.size(); ++v) {
+      if (!(perturbed[v] < 2.0f)) continue;
+      ASSERT_NEAR(perturbed[v], scaled[v], 1e-4) << "f " << f << " voxel " << v;
+      inside += perturbed[v] < 0;
+    }
+    EXPECT_GT(inside, 500);
+  }
+  const detail::WallNoise noise(curves, 0.3, 7);
+  const detail::WallFactor factor = [&noise](int c, double s, const Vec3& o) { return noise(c, s, o); };
+  std::vector<float> one(static_cast<size_t>(g.voxel_count()), inf), two = one;
+  RunContext serial, par;
+  serial.threads = 1;
+  par.threads = 2;
+  detail::rasterize_tubes(curves, 5.0, g, one.data(), serial, factor);
+  detail::rasterize_tubes(curves, 5.0, g, two.data(), par, factor);
+  EXPECT_TRUE(one == two);
+  double lo = 0, hi = 0;
+  for (int c = 0; c < 2; ++c)
+    for (double s = 0; s < curves[static_cast<size_t>(c)].length_mm(); s += 0.7)
+      for (double theta = 0; theta < 6.3; theta += 0.3) {
+        const double v = noise.at_angle(c, s, theta);
+        lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+  EXPECT_GE(lo, -0.3);
+  EXPECT_LE(hi, 0.3);
+  EXPECT_LT(lo, -0.1);  // and it does perturb
+  EXPECT_GT(hi, 0.1);
 }
 
 TEST(TubeCurves, SplineResampleAndClearance) {
