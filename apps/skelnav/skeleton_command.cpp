@@ -205,6 +205,9 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
       s << " (tips standing out of their parent's lumen by more than " << format("%g", options.min_branch_salience)
         << " x their radius)\n";
   }
+  if (!skeleton.links.empty())
+    s << "  loops: " << count_text(static_cast<int>(skeleton.links.size()), "link", "links")
+      << " where the spanning tree cut a loop of the region (paths that meet through the lumen)\n";
   if (deeper_branches > 0)
     s << "  note: --levels " << options.levels + 1 << " would find " << count_text(deeper_branches, "more branch", "more branches")
       << ", off the deepest ones found; raise --levels to follow the tree further\n";

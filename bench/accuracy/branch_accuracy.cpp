@@ -42,6 +42,7 @@ using namespace skelnav;
 // --- options -----------------------------------------------------------------------
 struct Options {
   std::optional<int> levels;  // SkeletonOptions::levels; the default when absent
+  std::optional<double> salience;  // SkeletonOptions::min_branch_salience; the default when absent
   std::string json;
   std::string filter;         // only cases whose name contains this
   int threads = 0;
@@ -60,6 +61,7 @@ Options parse(int argc, char** argv) {
       return argv[++a];
     };
     if (k == "--levels") o.levels = std::stoi(value());
+    else if (k == "--salience") o.salience = std::stod(value());
     else if (k == "--json") o.json = value();
     else if (k == "--filter") o.filter = value();
     else if (k == "--threads") o.threads = std::stoi(value());
@@ -188,11 +190,13 @@ Result run_case(const Case& c, const Options& o, const RunContext& ctx) {
   SkeletonOptions so;
   so.source = region_index_near(region, g, p.truth.source_mm);
   if (o.levels) so.levels = *o.levels;
+  if (o.salience) so.min_branch_salience = *o.salience;
   const Skeleton sk = skeletonize(region, dfb, so, ctx);
   Result r;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::vector<Vec3> ends{sk.centerline().xyz_mm.front()};  // E (the centerline runs E -> S)
-  for (size_t i = 1; i < sk.paths.size(); ++i) ends.push_back(sk.paths[i].xyz_mm.front());
+  std::vector<Vec3> ends;  // E and the branch tips (the centerline runs E -> S), but not the ends of a loop's cut
+  for (size_t i = 0; i < sk.paths.size(); ++i)
+    if (!sk.end_is_linked(i)) ends.push_back(sk.paths[i].xyz_mm.front());
   r.scores = score_tips(ends, p.truth.tips_mm, truth_tip_radii_mm(p.truth), max_spacing);
   r.region_voxels = region.size();
   r.truth_tips = static_cast<int64_t>(p.truth.tips_mm.size());

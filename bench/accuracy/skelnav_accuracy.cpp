@@ -218,8 +218,9 @@ int main(int argc, char** argv) {
       }
     }
     // Tips: skeleton ends vs truth tips, one-to-one, nearest pairs first (tip_scores.hpp).
-    std::vector<Vec3> ends{centerline.xyz_mm.front()};  // E (the centerline runs E -> S)
-    for (size_t i = 1; i < sk.paths.size(); ++i) ends.push_back(sk.paths[i].xyz_mm.front());
+    std::vector<Vec3> ends;  // E and the branch tips (the centerline runs E -> S), but not the ends of a loop's cut
+    for (size_t i = 0; i < sk.paths.size(); ++i)
+    if (!sk.end_is_linked(i)) ends.push_back(sk.paths[i].xyz_mm.front());
     const TipScores tips = score_tips(ends, p.truth.tips_mm, truth_tip_radii_mm(p.truth), max_spacing);
     const auto matched = static_cast<size_t>(tips.matched);
     const double recall = tips.recall, precision = tips.precision;

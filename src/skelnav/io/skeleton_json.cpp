@@ -65,6 +65,34 @@ SkeletonPath path_from(const json& j) {
   return p;
 }
 
+json link_json(const SkeletonLink& l) {
+  json ijk = json::array(), xyz = json::array();
+  for (const Index3& v : l.ijk) ijk.push_back(idx(v));
+  for (const Vec3& v : l.xyz_mm) xyz.push_back(vec(v));
+  return {{"path_a", l.path_a}, {"index_a", l.index_a}, {"path_b", l.path_b}, {"index_b", l.index_b},
+          {"ijk", ijk},         {"xyz_mm", xyz},        {"radius_mm", l.radius_mm}};
+}
+
+SkeletonLink link_from(const json& j, const std::vector<SkeletonPath>& paths) {
+  SkeletonLink l;
+  l.path_a = j.at("path_a").get<int>();
+  l.index_a = j.at("index_a").get<int64_t>();
+  l.path_b = j.at("path_b").get<int>();
+  l.index_b = j.at("index_b").get<int64_t>();
+  for (const json& v : j.at("ijk")) l.ijk.push_back(to_idx(v));
+  for (const json& v : j.at("xyz_mm")) l.xyz_mm.push_back(to_vec(v));
+  l.radius_mm = j.at("radius_mm").get<std::vector<double>>();
+  const auto valid = [&](int path, int64_t index) {
+    return path >= 0 && static_cast<size_t>(path) < paths.size() && index >= 0 &&
+           static_cast<size_t>(index) < paths[static_cast<size_t>(path)].ijk.size();
+  };
+  if (!valid(l.path_a, l.index_a) || !valid(l.path_b, l.index_b))
+    throw InputError("a link names a path point that does not exist");
+  if (l.ijk.empty() || l.xyz_mm.size() != l.ijk.size() || l.radius_mm.size() != l.ijk.size())
+    throw InputError("a link has empty or mismatched ijk/xyz_mm/radius_mm arrays");
+  return l;
+}
+
 // Each point's xyz_mm is the centre of its voxel ijk on the file's grid (tools use one or the
 // other: an edited or mismatched file would draw the path in one place and fly it in another).
 void require_points_at_their_voxels(const Skeleton& s) {
@@ -92,6 +120,8 @@ void write_skeleton_json(const Skeleton& skeleton, const std::filesystem::path& 
   }
   json paths = json::array();
   for (const SkeletonPath& p : skeleton.paths) paths.push_back(path_json(p));
+  json links = json::array();
+  for (const SkeletonLink& l : skeleton.links) links.push_back(link_json(l));
   const json doc = {{"format", "skelnav-skeleton"},
                     {"version", 1},
                     {"volume", geometry_json(skeleton.volume)},
@@ -99,6 +129,7 @@ void write_skeleton_json(const Skeleton& skeleton, const std::filesystem::path& 
                     {"end_ijk", idx(skeleton.end_ijk)},
                     {"options", options},
                     {"paths", paths},
+                    {"links", links},
                     // (No timings: the same input and options give the same file, byte for byte.)
                     {"stats", {{"region_voxels", skeleton.region_voxels}}}};
   write_file_atomically(path, [&](const std::filesystem::path& temporary) {
@@ -127,6 +158,8 @@ Skeleton read_skeleton_json(const std::filesystem::path& path) {
     for (const auto& [key, value] : options.items()) s.options[key] = value.dump();
     for (const json& p : doc.at("paths")) s.paths.push_back(path_from(p));
     if (s.paths.empty()) throw InputError("it holds no path");
+    // (Files written before links existed have none.)
+    for (const json& l : doc.value("links", json::array())) s.links.push_back(link_from(l, s.paths));
     require_points_at_their_voxels(s);
     const json stats = doc.value("stats", json::object());
     s.region_voxels = stats.value("region_voxels", int64_t{0});

@@ -126,12 +126,28 @@ void branches_of(const Region& region, std::span<const float> dfb_mm, const McsT
     to_attachment.push_back(k.c);
     const size_t top = std::min(ramp_top_of_path(region, dfb_mm, to_attachment), voxels.size() - 1);
     const int64_t tip_on_axis = voxels[top];
+    bool loop_side = false;
     if (!paper_length_test &&
         !stands_out(region.mm_of(tip_on_axis), 1.0,
-                    options.min_branch_salience * dfb_mm[static_cast<size_t>(tip_on_axis)]))
-      continue;
-    PathVoxels branch{placed_branch(region, dfb_mm, tree, std::move(voxels), top, k.c, on_path), 0,
-                      parent_path.level + 1, static_cast<int>(parent)};
+                    options.min_branch_salience * dfb_mm[static_cast<size_t>(tip_on_axis)])) {
+      // A tip inside another path's lumen is no branch's end, unless the sub-tree runs long
+      // out of every lumen on its way there: one side of a loop the tree cut (a ring's other
+      // half ends beside the centerline's end). Its voxels sampled about every radius.
+      double outside_mm = 0, since_sample = 0;
+      for (size_t i = voxels.size(); i-- > 1;) {
+        since_sample += distance(region.mm_of(voxels[i]), region.mm_of(voxels[i - 1]));
+        const double r = dfb_mm[static_cast<size_t>(voxels[i])];
+        if (since_sample < r) continue;
+        if (stands_out(region.mm_of(voxels[i]), 1.0, options.min_branch_salience * r)) outside_mm += since_sample;
+        since_sample = 0;
+      }
+      loop_side = outside_mm > 2 * (options.min_branch_salience + 1) * dfb_mm[static_cast<size_t>(k.c)];
+      if (!loop_side) continue;
+    }
+    if (loop_side) voxels.erase(voxels.begin(), voxels.begin() + static_cast<std::ptrdiff_t>(top));
+    PathVoxels branch{loop_side ? std::move(voxels)
+                                : placed_branch(region, dfb_mm, tree, std::move(voxels), top, k.c, on_path),
+                      0, parent_path.level + 1, static_cast<int>(parent)};
     for (int64_t v : branch.voxels) on_path[static_cast<size_t>(v)] = 1;
     branch.voxels.push_back(k.c);
     accepted.push_back(std::move(branch));

@@ -9,9 +9,9 @@
 // every inscribed ball of those paths (centre Q, radius dfb(Q)) by more than
 // `min_branch_salience` times its own radius there:
 //     min over Q of (|T' - Q| - dfb(Q))  >  salience * dfb(T').
-// A haustral pocket, a bulge or a bump of the wall is as deep as it is wide or less: its tip's
-// ball lies within one of its own radii of the parent's balls. A branch is a tube at least
-// twice as long as wide beyond its parent's wall. With a minimum length given, the paper's
+// A haustral pocket, a bulge or a bump of the wall is about as deep as it is wide: its tip's
+// ball lies within one or two of its own radii of the parent's balls. A branch (default
+// salience 2) is a tube that reaches at least three of its radii beyond its parent's balls. With a minimum length given, the paper's
 // test instead: dfs(T) - dfs(B) > that length.
 //
 // Candidates are accepted longest first: in a wide tube the tree runs in parallel chains,

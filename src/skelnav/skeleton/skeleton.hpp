@@ -33,12 +33,27 @@ struct SkeletonPath {
   }
 };
 
+/// A loop the spanning tree cut: two paths that meet through the lumen where their tree
+/// paths meet only far away (a vessel network's circle of Willis, two walls of a colon that
+/// touch in the scan). The link runs through the lumen from point index_a of path_a to
+/// point index_b of path_b; its voxels are 26-connected, from the first to the second.
+struct SkeletonLink {
+  int path_a = 0;
+  int64_t index_a = 0;
+  int path_b = 0;
+  int64_t index_b = 0;
+  std::vector<Index3> ijk;
+  std::vector<Vec3> xyz_mm;
+  std::vector<double> radius_mm;  // DFB at each point
+};
+
 struct Skeleton {
   Geometry volume;                       // geometry of the scan the indices refer to
   Index3 source_ijk{0, 0, 0};
   Index3 end_ijk{0, 0, 0};
   std::map<std::string, std::string> options;   // everything that shaped the result (JSON values as text)
   std::vector<SkeletonPath> paths;       // paths[0]: main centerline from E to S; branches: tip -> attachment
+  std::vector<SkeletonLink> links;       // loops the tree cut (none in a region without loops)
   int64_t region_voxels = 0;
   std::map<std::string, double> timings_s;
 
@@ -46,6 +61,18 @@ struct Skeleton {
   /// Number of branch paths of a level (>= 1).
   int branch_count(int level) const {
     return static_cast<int>(std::count_if(paths.begin(), paths.end(), [&](const SkeletonPath& p) { return p.level == level; }));
+  }
+  /// Whether path p's first point (a branch's tip, or E for path 0) ends at a link: a loop the
+  /// tree cut, not a free end of the lumen (a link's point on that path lies within two radii
+  /// of it). Tips to count against an anatomy are the ends that are not.
+  bool end_is_linked(size_t p) const {
+    const SkeletonPath& path = paths.at(p);
+    for (const SkeletonLink& l : links)
+      for (const auto& [on, index] : {std::pair{l.path_a, l.index_a}, std::pair{l.path_b, l.index_b}})
+        if (static_cast<size_t>(on) == p &&
+            distance(path.xyz_mm[static_cast<size_t>(index)], path.xyz_mm.front()) <= 2 * path.radius_mm.front() + 1e-9)
+          return true;
+    return false;
   }
   int max_level() const {
     int m = 0;

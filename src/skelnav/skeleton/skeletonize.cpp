@@ -13,6 +13,7 @@
 #include "skelnav/core/neighbourhood.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/skeleton/branches.hpp"
+#include "skelnav/skeleton/loop_closures.hpp"
 #include "skelnav/skeleton/path_ends.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 
@@ -152,6 +153,7 @@ Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_
         std::find(parent.voxels.begin(), parent.voxels.end(), branch.voxels.back()) - parent.voxels.begin();
     skeleton.paths.push_back(std::move(path));
   }
+  skeleton.links = detail::find_loop_closures(region, dfb_mm, tree, all);
   skeleton.timings_s["branches"] = seconds_since(t0);
   skeleton.options["levels"] = std::to_string(options.levels);
   skeleton.options["tip_clearance_ratio"] = std::to_string(options.tip_clearance_ratio);

@@ -85,8 +85,12 @@ struct SkeletonOptions {
   /// its axis, lies out of the inscribed balls of the paths found so far by more than
   /// min_branch_salience times its own radius: scale-free, so the same test serves a colon
   /// (its haustral pockets and bulges are no deeper than wide: no branch) and an airway tree.
+  /// 2: a branch stands out of its parent's lumen by at least 3 of its radii. On 62 hard
+  /// phantoms (skelnav-branch-accuracy: trees of 2-4 levels with wall noise, bulges, pockets one
+  /// radius deep; colons with deep folds, pockets, bulges) 1 gave 18 false tips, 1.5 gave 4,
+  /// 2 gave 1 and missed 1 real tip (docs/accuracy.md).
   double min_branch_length_mm = 0;
-  double min_branch_salience = 1.0;
+  double min_branch_salience = 2.0;
   /// Our first addition to the paper's length test: the tip T must also lie outside the
   /// tube of the paths found so far, |T - Q| > ratio * dfb(Q) for every path point Q. 0
   /// (default): off, the salience test covers it; the paper's pure length test with

@@ -1,0 +1,34 @@
+#pragma once
+// Loops of the region that the spanning tree cut (issue 25, item 5). A tree has no loops: a
+// vessel network's circle of Willis, or two loops of a colon whose walls touch in the scan,
+// come out as two dead ends that nearly touch. Each voxel of the region hangs off the
+// skeleton where its tree path first meets a path (its anchor). Two neighbouring voxels u, v
+// whose anchors a, b are far apart along the skeleton but near through the lumen close a
+// loop:
+//     skeleton distance(a, b)  >  2 * (tree distance u->a + |u - v| + tree distance v->b
+//                                      + dfb(a) + dfb(b)),
+// i.e. going round by the skeleton is more than twice as long as the short way through u-v,
+// plus the two lumens' radii (scale-free: adjacent voxels in one tube, or at a junction,
+// never pass it). Of the contacts of one loop (a whole surface of them) the one with the
+// shortest way through is kept; contacts whose anchors both lie within two radii of a kept
+// link's are the same loop.
+//
+// Cost: O(N) over 13 neighbours a voxel, the skeleton distance only where anchors differ
+// by more than the threshold along one path or lie on two paths. Deterministic.
+
+#include <span>
+#include <vector>
+
+#include "skelnav/core/region.hpp"
+#include "skelnav/skeleton/branches.hpp"
+#include "skelnav/skeleton/skeleton.hpp"
+#include "skelnav/skeleton/skeletonize.hpp"
+
+namespace skelnav::detail {
+
+/// The links closing the tree's loops between `paths` (as extract_branches returns them;
+/// path ids are their indices). Links run from the lower path id to the higher.
+std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
+                                             const std::vector<PathVoxels>& paths);
+
+}  // namespace skelnav::detail
