@@ -16,6 +16,7 @@ import sys
 TARGETS = {"dfb_s": 0.15, "skeleton_s": 0.6, "extra_mb": 300.0}
 SKELETON_STAGES = ["dfb", "tree", "centerline + branches"]
 EXTRA_STAGES = {"auto source": " (extra: automatic S; not in the totals)",
+                "tree, the paper's cost": " (extra: inverse-dfb, the default before issue 25; not in the totals)",
                 "of which centerline": " (part of the row above)", "of which branches": " (part of the row above)"}
 
 
@@ -126,6 +127,12 @@ def main():
         mem = colon["memory"]
         w(f"| **whole skeleton** (dfb + tree + centerline + branches) | **{fmt_s(sk_total)}** | **{fmt_s(sk_cpu)}** | |")
         w("")
+        tree_now, tree_paper = stage(colon, "tree"), stage(colon, "tree, the paper's cost")
+        if tree_now and tree_paper:
+            w(f"The tree stage with the default cost (inverse-dfb-squared) took {tree_now / tree_paper:.2f} x the "
+              f"time of the same tree with the paper's inverse-dfb, measured in this run (issue 25's target: no "
+              f"slower; docs/accuracy.md has the offsets each cost gives).")
+            w("")
         w("| target (paper-scale colon, this machine) | goal | measured, wall | met? | CPU time (all threads) |")
         w("|---|---:|---:|:---:|---:|")
 

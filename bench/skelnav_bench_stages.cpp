@@ -14,6 +14,8 @@
 //   centerline + branches   skeletonize_with_tree (its own split is reported too)
 //   write    write_skeleton_json
 //   auto source (extra, not in the totals): automatic_source, when S is not given
+//   tree, the paper's cost (extra): build_mcs_tree with EdgeCost::kInverseDfb, the default
+//            before issue 25, for the ratio of the default's tree to it
 // Every stage runs `--repeats` times; the JSON holds every run and the median, both
 // wall clock and process CPU time.
 // Memory: before the timed runs, one untimed pass of region..write runs with the
@@ -224,6 +226,9 @@ Outcome pipeline(const Options& o, const Case& c, const ScalarVolume& ct, const 
     write_skeleton_json(sk, skel_path);
   });
   if (t) stage(6, [&] { automatic_source(region, dfb, SourceSide::kFarthest, so.edge_cost, ctx); });
+  // The same tree with the paper's cost, the default before issue 25: the target is a default
+  // no slower than it, measured in the same run.
+  if (t) stage(9, [&] { tree = build_mcs_tree(region, dfb, *so.source, EdgeCost::kInverseDfb, ctx); });
   out.centerline_mm = sk.centerline().length_mm();
   for (int level = 1; level <= sk.max_level(); ++level) out.branches += sk.branch_count(level);
   return out;
@@ -237,7 +242,7 @@ int run(const Options& o) {
   std::vector<StageTimes> t{{"read", {}, {}},        {"region", {}, {}},     {"dfb", {}, {}},
                             {"tree", {}, {}},        {"centerline + branches", {}, {}},
                             {"write", {}, {}},       {"auto source", {}, {}}, {"of which centerline", {}, {}},
-                            {"of which branches", {}, {}}};
+                            {"of which branches", {}, {}}, {"tree, the paper's cost", {}, {}}};
 
   // The input CT: read from disk (colon) or the one in memory (tube).
   ScalarVolume read_ct;
