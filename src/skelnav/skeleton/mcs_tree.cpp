@@ -1,7 +1,10 @@
 // Minimum-cost spanning tree (paper §2.2): Dijkstra over the region's 26-neighbour
 // graph with the DFB cost, accumulating the distance from source.
 
+#include <array>
+#include <bit>
 #include <cassert>
+#include <cmath>
 #include <limits>
 
 #include "skelnav/core/neighbourhood.hpp"
@@ -32,7 +35,25 @@ double inverse_power(float dfb_mm) {
 
 template <int Power>
 void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, McsTree& tree, const RunContext& ctx) {
-  const auto nbrs = neighbours26(region.box_geometry());
+  // The 9 rows of a voxel's 3x3x3 neighbourhood: the offset of each row's middle voxel and the
+  // lengths of the steps to its three voxels (i - 1, i, i + 1).
+  struct Row {
+    int64_t offset;
+    std::array<float, 3> length_mm;
+  };
+  std::array<Row, 9> rows{};
+  {
+    const Geometry& g = region.box_geometry();
+    size_t r = 0;
+    for (int dk = -1; dk <= 1; ++dk)
+      for (int dj = -1; dj <= 1; ++dj, ++r) {
+        rows[r].offset = g.dims[0] * (dj + g.dims[1] * dk);
+        for (int di = -1; di <= 1; ++di) {
+          const double x = di * g.spacing_mm.x, y = dj * g.spacing_mm.y, z = dk * g.spacing_mm.z;
+          rows[r].length_mm[static_cast<size_t>(di + 1)] = static_cast<float>(std::sqrt(x * x + y * y + z * z));
+        }
+      }
+  }
   const int64_t n = region.size();
   detail::RadixHeap heap;
   // Region voxels not reached yet (the region's bits, cleared as the search finds them).
@@ -51,18 +72,26 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
       until_report = report_every;
       ctx.report("minimum-cost tree", static_cast<double>(tree.order.size()) / static_cast<double>(n));
     }
-    for (const Neighbour& nb : nbrs) {
-      // Of a voxel's 26 neighbours all but about one were found before: one bit tells.
-      const int64_t box_b = box_c + nb.offset;
-      uint64_t& word = undiscovered[static_cast<size_t>(box_b >> 6)];
-      const uint64_t bit = uint64_t{1} << (box_b & 63);
-      if (!(word & bit)) continue;
-      word &= ~bit;
-      const int64_t b = region.region_index(box_b);
-      tree.parent[static_cast<size_t>(b)] = c;
-      const float dfs_b = dfs_c + static_cast<float>(nb.length_mm);
-      tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
-      heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<int32_t>(b), box_b, dfs_b);
+    // Of a voxel's 26 neighbours all but about one were found before: the three bits of each
+    // of its 9 rows tell at once (a row's test, not a neighbour's, and fewer mispredictions).
+    for (const Row& row : rows) {
+      const int64_t first = box_c + row.offset - 1;
+      const size_t w = static_cast<size_t>(first >> 6);
+      const int shift = static_cast<int>(first & 63);
+      uint64_t bits = undiscovered[w] >> shift;
+      if (shift > 61) bits |= undiscovered[w + 1] << (64 - shift);
+      bits &= 7;  // (the centre row's middle bit is c itself, discovered)
+      while (bits) {
+        const int di = std::countr_zero(bits);
+        bits &= bits - 1;
+        const int64_t box_b = first + di;
+        undiscovered[static_cast<size_t>(box_b >> 6)] &= ~(uint64_t{1} << (box_b & 63));
+        const int64_t b = region.region_index(box_b);
+        tree.parent[static_cast<size_t>(b)] = c;
+        const float dfs_b = dfs_c + row.length_mm[static_cast<size_t>(di)];
+        tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
+        heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<int32_t>(b), box_b, dfs_b);
+      }
     }
   }
 }
