@@ -88,6 +88,44 @@ TEST(SkeletonJson, RoundTripKeepsEverything) {
   EXPECT_FALSE(doc["stats"].contains("timings_s"));
 }
 
+TEST(SkeletonJson, LinksRoundTripAndAreDrawnByTheExports) {
+  const fs::path dir = testing::scratch_dir();
+  Skeleton s = two_path_skeleton();
+  SkeletonLink link{1, 0, 0, 4, {{7, 4, 3}, {6, 4, 4}, {5, 4, 5}}, {}, {1.0, 1.5, 2.0}};
+  for (const Index3& v : link.ijk) link.xyz_mm.push_back(s.volume.index_to_mm(to_vec3(v)));
+  s.links = {link};
+  write_skeleton_json(s, dir / "l.skel.json");
+  const Skeleton r = read_skeleton_json(dir / "l.skel.json");
+  ASSERT_EQ(r.links.size(), 1u);
+  EXPECT_EQ(r.links[0].path_a, 1);
+  EXPECT_EQ(r.links[0].index_b, 4);
+  EXPECT_EQ(r.links[0].ijk, link.ijk);
+  EXPECT_EQ(r.links[0].radius_mm, link.radius_mm);
+  // The branch's tip (its first point) ends at the link: not a free end; E (path 0's first
+  // point, 4 points from the link's other end) is.
+  EXPECT_TRUE(r.end_is_linked(1));
+  EXPECT_FALSE(r.end_is_linked(0));
+  // A file without "links" (written before they existed) reads with none.
+  {
+    auto doc = nlohmann::json::parse(slurp(dir / "l.skel.json"));
+    doc.erase("links");
+    std::ofstream(dir / "old.skel.json") << doc.dump();
+    EXPECT_TRUE(read_skeleton_json(dir / "old.skel.json").links.empty());
+    // A link naming a point that does not exist is refused.
+    doc["links"] = nlohmann::json::parse(slurp(dir / "l.skel.json"))["links"];
+    doc["links"][0]["index_a"] = 99;
+    std::ofstream(dir / "bad.skel.json") << doc.dump();
+    EXPECT_THROW(read_skeleton_json(dir / "bad.skel.json"), InputError);
+  }
+  // The exports draw it: a VTK cell of level -1, a magenta markups curve, CSV rows of path -1.
+  write_skeleton_vtk(s, dir / "l.vtk");
+  EXPECT_NE(slurp(dir / "l.vtk").find("LINES 3 "), std::string::npos);
+  write_skeleton_markups(s, dir / "l.mrk.json");
+  EXPECT_NE(slurp(dir / "l.mrk.json").find("\"Link-1\""), std::string::npos);
+  write_skeleton_csv(s, dir / "l.csv");
+  EXPECT_NE(slurp(dir / "l.csv").find("\n-1,-1,1,0,7,4,3,"), std::string::npos);
+}
+
 TEST(SkeletonJson, BadFilesAreClearErrors) {
   const fs::path dir = testing::scratch_dir();
   EXPECT_THROW(read_skeleton_json(dir / "missing.skel.json"), InputError);
