@@ -2,7 +2,7 @@
 // salience test, level by level.
 //
 //   subtree_tips       the voxel of largest DFS under every voxel
-//   standing_out_mm    how far a point lies outside the balls of some paths
+//   covered            whether a point lies within some ball of some paths
 //   placed_branch      a candidate's voxels with its tip moved onto its axis
 //   branches_of        the candidates off one path, tested and accepted longest first
 //   extract_branches   level by level
@@ -37,15 +37,36 @@ std::vector<int32_t> subtree_tips(const McsTree& tree) {
   return tip;
 }
 
-// min over the points Q of `paths` of |t - Q| - ratio * dfb(Q): > 0 when t lies outside every
-// ball (ratio 1: the inscribed balls). O(path points).
-double standing_out_mm(const Region& region, std::span<const float> dfb_mm, const std::vector<PathVoxels>& paths,
-                       const Vec3& t, double ratio) {
-  double least = std::numeric_limits<double>::infinity();
-  for (const PathVoxels& path : paths)
+// Whether t lies within `by_mm` of some ball of `paths` (centre Q, radius ratio * dfb(Q)):
+// |t - Q| <= ratio * dfb(Q) + by_mm. Stops at the first such ball; `near` (a path and an index)
+// is looked at first, outward from the index: a candidate that is no branch is covered by the
+// balls next to its attachment. O(path points) at worst.
+struct PathPoint {
+  const PathVoxels* path = nullptr;
+  size_t index = 0;
+};
+bool covered(const Region& region, std::span<const float> dfb_mm, const std::vector<PathVoxels>& paths,
+             const Vec3& t, double ratio, double by_mm, PathPoint near = {}) {
+  const auto hit = [&](int64_t q) {
+    const double reach = ratio * dfb_mm[static_cast<size_t>(q)] + by_mm;
+    if (reach < 0) return false;
+    const Vec3 d = t - region.mm_of(q);
+    return dot(d, d) <= reach * reach;
+  };
+  if (near.path) {
+    const auto& v = near.path->voxels;
+    for (size_t step = 0; step < v.size(); ++step) {
+      if (near.index + step < v.size() && hit(v[near.index + step])) return true;
+      if (step > 0 && step <= near.index && hit(v[near.index - step])) return true;
+      if (near.index + step >= v.size() && step > near.index) break;
+    }
+  }
+  for (const PathVoxels& path : paths) {
+    if (&path == near.path) continue;
     for (int64_t q : path.voxels)
-      least = std::min(least, distance(t, region.mm_of(q)) - ratio * dfb_mm[static_cast<size_t>(q)]);
-  return least;
+      if (hit(q)) return true;
+  }
+  return false;
 }
 
 // The candidate's voxels from its tip T to the attachment C (excluded).
@@ -88,7 +109,8 @@ void branches_of(const Region& region, std::span<const float> dfb_mm, const McsT
   const auto nbrs = neighbours26(region.box_geometry());
   const bool paper_length_test = options.min_branch_length_mm > 0;
   struct Candidate {
-    size_t order;  // position in the scan of the parent path: the numbering
+    size_t order;        // position in the scan of the parent path: the numbering
+    size_t order_index;  // index of C in the parent path
     int64_t c, t;
     double length_mm;
   };
@@ -106,19 +128,22 @@ void branches_of(const Region& region, std::span<const float> dfb_mm, const McsT
       // The salience test's cheap bound: a sub-tree no longer than the radius at C cannot
       // reach past C's own ball.
       const double threshold = paper_length_test ? options.min_branch_length_mm : dfb_mm[static_cast<size_t>(c)];
-      if (len > threshold) candidates.push_back({candidates.size(), c, t, len});
+      if (len > threshold) candidates.push_back({candidates.size(), index, c, t, len});
     }
   }
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const Candidate& a, const Candidate& b) { return a.length_mm > b.length_mm; });
   std::vector<PathVoxels> accepted;
   std::vector<size_t> accepted_order;
+  // Out of every ball (ratio * dfb) of the paths so far by more than by_mm; the parent's balls
+  // next to the candidate's attachment first.
+  size_t attachment_index = 0;
   const auto stands_out = [&](const Vec3& point, double ratio, double by_mm) {
-    return standing_out_mm(region, dfb_mm, known, point, ratio) > by_mm &&
-           standing_out_mm(region, dfb_mm, found, point, ratio) > by_mm &&
-           standing_out_mm(region, dfb_mm, accepted, point, ratio) > by_mm;
+    return !covered(region, dfb_mm, known, point, ratio, by_mm, {&parent_path, attachment_index}) &&
+           !covered(region, dfb_mm, found, point, ratio, by_mm) && !covered(region, dfb_mm, accepted, point, ratio, by_mm);
   };
   for (const Candidate& k : candidates) {
+    attachment_index = k.order_index;
     // (The paper's extension kept from before: the raw tip outside tip_clearance_ratio balls.)
     if (options.tip_clearance_ratio > 0 && !stands_out(region.mm_of(k.t), options.tip_clearance_ratio, 0)) continue;
     std::vector<int64_t> voxels = candidate_voxels(tree, k.t, k.c);

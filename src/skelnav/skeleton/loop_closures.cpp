@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "skelnav/core/neighbourhood.hpp"
+#include "skelnav/core/parallel.hpp"
 
 namespace skelnav::detail {
 namespace {
@@ -107,7 +108,7 @@ SkeletonLink make_link(const Region& region, std::span<const float> dfb_mm, cons
 }  // namespace
 
 std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
-                                             const std::vector<PathVoxels>& paths) {
+                                             const std::vector<PathVoxels>& paths, const RunContext& ctx) {
   if (paths.empty() || paths[0].voxels.empty()) return {};
   const std::vector<Anchor> anchor = anchors(region, tree, paths);
   const SkeletonDistance skeleton_distance(tree, paths);
@@ -115,36 +116,45 @@ std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<con
   const auto point = [&](const Anchor& a) {
     return paths[static_cast<size_t>(a.path)].voxels[static_cast<size_t>(a.index)];
   };
-  std::vector<Contact> contacts;
-  for (int64_t u = 0; u < region.size(); ++u) {
-    const Anchor au = anchor[static_cast<size_t>(u)];
-    if (au.path < 0) continue;
-    const int64_t box_u = region.box_index_of(u);
-    for (const Neighbour& nb : nbrs) {
-      if (nb.offset < 0) continue;  // each pair once
-      const int64_t v = region.region_index(box_u + nb.offset);
-      if (v < 0) continue;
-      const Anchor av = anchor[static_cast<size_t>(v)];
-      if (av.path < 0 || (av.path == au.path && av.index == au.index)) continue;
-      const int64_t pa = point(au), pb = point(av);
-      const double radii = dfb_mm[static_cast<size_t>(pa)] + dfb_mm[static_cast<size_t>(pb)];
-      const double through = (tree.dfs_mm[static_cast<size_t>(u)] - tree.dfs_mm[static_cast<size_t>(pa)]) +
-                             nb.length_mm +
-                             (tree.dfs_mm[static_cast<size_t>(v)] - tree.dfs_mm[static_cast<size_t>(pb)]);
-      const double threshold = 2 * (through + radii);
-      // Cheap first: along one path the skeleton distance is the DFS difference.
-      if (av.path == au.path &&
-          std::abs(tree.dfs_mm[static_cast<size_t>(pa)] - tree.dfs_mm[static_cast<size_t>(pb)]) <= threshold)
-        continue;
-      if (skeleton_distance(au, av) <= threshold) continue;
-      Contact c{au, av, u, v, through};
-      if (std::make_pair(c.b.path, c.b.index) < std::make_pair(c.a.path, c.a.index)) {
-        std::swap(c.a, c.b);
-        std::swap(c.u, c.v);
+  // Threads take blocks of voxels; the contacts are gathered in block order, then sorted by a
+  // total order: the same links for any thread count.
+  constexpr int64_t kBlock = 1 << 16;
+  const int64_t blocks = (region.size() + kBlock - 1) / kBlock;
+  std::vector<std::vector<Contact>> found(static_cast<size_t>(blocks));
+  parallel_for(ctx, 0, blocks, [&](int64_t block) {
+    std::vector<Contact>& contacts = found[static_cast<size_t>(block)];
+    for (int64_t u = block * kBlock; u < std::min(region.size(), (block + 1) * kBlock); ++u) {
+      const Anchor au = anchor[static_cast<size_t>(u)];
+      if (au.path < 0) continue;
+      const int64_t box_u = region.box_index_of(u);
+      for (const Neighbour& nb : nbrs) {
+        if (nb.offset < 0) continue;  // each pair once
+        const int64_t v = region.region_index(box_u + nb.offset);
+        if (v < 0) continue;
+        const Anchor av = anchor[static_cast<size_t>(v)];
+        if (av.path < 0 || (av.path == au.path && av.index == au.index)) continue;
+        const int64_t pa = point(au), pb = point(av);
+        const double radii = dfb_mm[static_cast<size_t>(pa)] + dfb_mm[static_cast<size_t>(pb)];
+        const double through = (tree.dfs_mm[static_cast<size_t>(u)] - tree.dfs_mm[static_cast<size_t>(pa)]) +
+                               nb.length_mm +
+                               (tree.dfs_mm[static_cast<size_t>(v)] - tree.dfs_mm[static_cast<size_t>(pb)]);
+        const double threshold = 2 * (through + radii);
+        // Cheap first: along one path the skeleton distance is the DFS difference.
+        if (av.path == au.path &&
+            std::abs(tree.dfs_mm[static_cast<size_t>(pa)] - tree.dfs_mm[static_cast<size_t>(pb)]) <= threshold)
+          continue;
+        if (skeleton_distance(au, av) <= threshold) continue;
+        Contact c{au, av, u, v, through};
+        if (std::make_pair(c.b.path, c.b.index) < std::make_pair(c.a.path, c.a.index)) {
+          std::swap(c.a, c.b);
+          std::swap(c.u, c.v);
+        }
+        contacts.push_back(c);
       }
-      contacts.push_back(c);
     }
-  }
+  });
+  std::vector<Contact> contacts;
+  for (const auto& block : found) contacts.insert(contacts.end(), block.begin(), block.end());
   std::sort(contacts.begin(), contacts.end(), [](const Contact& x, const Contact& y) {
     return x.through_mm != y.through_mm ? x.through_mm < y.through_mm : x.u != y.u ? x.u < y.u : x.v < y.v;
   });

@@ -13,13 +13,15 @@
 // shortest way through is kept; contacts whose anchors both lie within two radii of a kept
 // link's are the same loop.
 //
-// Cost: O(N) over 13 neighbours a voxel, the skeleton distance only where anchors differ
-// by more than the threshold along one path or lie on two paths. Deterministic.
+// Cost: O(N) over 13 neighbours a voxel (threaded over blocks of voxels), the skeleton
+// distance only where anchors differ by more than the threshold along one path or lie on two
+// paths. The same links for any ctx.threads.
 
 #include <span>
 #include <vector>
 
 #include "skelnav/core/region.hpp"
+#include "skelnav/core/run_context.hpp"
 #include "skelnav/skeleton/branches.hpp"
 #include "skelnav/skeleton/skeleton.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
@@ -29,6 +31,6 @@ namespace skelnav::detail {
 /// The links closing the tree's loops between `paths` (as extract_branches returns them;
 /// path ids are their indices). Links run from the lower path id to the higher.
 std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
-                                             const std::vector<PathVoxels>& paths);
+                                             const std::vector<PathVoxels>& paths, const RunContext& ctx = {});
 
 }  // namespace skelnav::detail
