@@ -20,7 +20,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+// (Built up in place: "'" + p.string() + "'" draws GCC 12's false -Wrestrict warning.)
+std::string q(const fs::path& p) {
+  std::string s(1, '\'');
+  s += p.string();
+  s += '\'';
+  return s;
+}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
@@ -80,12 +86,13 @@ TEST(RealTrees, APortalVeinOnFiveMillimetreSlices) {
   // The same file for one and two threads.
   const fs::path mask = testing::shared_data("med-rad-trees/liver_portal_vein_1.nii.gz");
   const fs::path dir = testing::scratch_dir();
-  for (int t : {1, 2})
-    ASSERT_EQ(testing::run_cli("skeleton " + q(mask) + " --mask " + q(mask) + " --threads " + std::to_string(t) +
-                               " -q -o " + q(dir / ("t" + std::to_string(t) + ".skel.json")))
-                  .exit_status,
-              0);
-  EXPECT_EQ(slurp(dir / "t1.skel.json"), slurp(dir / "t2.skel.json"));
+  for (const char* threads : {"1", "2"}) {
+    std::string args = "skeleton " + q(mask) + " --mask " + q(mask) + " -q --threads ";
+    args += threads;
+    args += " -o " + q(dir / (std::string(threads) + ".skel.json"));
+    ASSERT_EQ(testing::run_cli(args).exit_status, 0);
+  }
+  EXPECT_EQ(slurp(dir / "1.skel.json"), slurp(dir / "2.skel.json"));
 }
 
 }  // namespace
