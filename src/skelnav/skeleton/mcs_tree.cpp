@@ -58,6 +58,19 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
   detail::RadixHeap heap;
   // Region voxels not reached yet (the region's bits, cleared as the search finds them).
   std::vector<uint64_t> undiscovered = region.box_bits();
+  // The three bits of a row starting at box index `first`.
+  const auto row_bits = [&](int64_t first) {
+    const size_t w = static_cast<size_t>(first >> 6);
+    const int shift = static_cast<int>(first & 63);
+    uint64_t bits = undiscovered[w] >> shift;
+    if (shift > 61) bits |= undiscovered[w + 1] << (64 - shift);
+    return bits & 7;
+  };
+  const auto undiscovered_near = [&](int64_t box) {
+    for (const Row& row : rows)
+      if (row_bits(box + row.offset - 1)) return true;
+    return false;
+  };
   const int64_t box_source = region.box_index_of(tree.source);
   undiscovered[static_cast<size_t>(box_source >> 6)] &= ~(uint64_t{1} << (box_source & 63));
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
@@ -76,11 +89,7 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
     // of its 9 rows tell at once (a row's test, not a neighbour's, and fewer mispredictions).
     for (const Row& row : rows) {
       const int64_t first = box_c + row.offset - 1;
-      const size_t w = static_cast<size_t>(first >> 6);
-      const int shift = static_cast<int>(first & 63);
-      uint64_t bits = undiscovered[w] >> shift;
-      if (shift > 61) bits |= undiscovered[w + 1] << (64 - shift);
-      bits &= 7;  // (the centre row's middle bit is c itself, discovered)
+      uint64_t bits = row_bits(first);  // (the centre row's middle bit is c itself, discovered)
       while (bits) {
         const int di = std::countr_zero(bits);
         bits &= bits - 1;
@@ -90,6 +99,13 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
         tree.parent[static_cast<size_t>(b)] = c;
         const float dfs_b = dfs_c + row.length_mm[static_cast<size_t>(di)];
         tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
+        // A voxel whose neighbours were all found already would find nothing when it left the
+        // heap: it is a leaf of the tree now, and skips the heap (the same tree; near the wall
+        // of a wide lumen the strongly centred cost keeps many voxels waiting in it).
+        if (!undiscovered_near(box_b)) {
+          tree.order.push_back(static_cast<int32_t>(b));
+          continue;
+        }
         heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<int32_t>(b), box_b, dfs_b);
       }
     }
