@@ -89,6 +89,15 @@ Image render_skeleton_preview(const Region& region, std::span<const float> dfb_m
           draw_line(image, x0, y0, x1, y1, level == 0 ? 2.0 : 1.5, skeleton_level_colour(level));
         }
       }
+    // The links that close the loops the tree cut: white, dashed (every other step), under
+    // nothing, so they read apart from every level's colour.
+    for (const SkeletonLink& link : skeleton.links)
+      for (size_t i = 1; i < link.ijk.size(); i += 2) {
+        double x0, y0, x1, y1;
+        to_pixel(link.ijk[i - 1], x0, y0);
+        to_pixel(link.ijk[i], x1, y1);
+        draw_line(image, x0, y0, x1, y1, 1.5, {255, 255, 255, 255});
+      }
     double sx, sy, ex, ey;
     to_pixel(skeleton.source_ijk, sx, sy);
     to_pixel(skeleton.end_ijk, ex, ey);
