@@ -85,7 +85,7 @@ std::vector<int64_t> placed_branch(const Region& region, std::span<const float> 
                                    const std::vector<uint8_t>& on_path) {
   std::vector<int64_t> to_attachment = voxels;
   to_attachment.push_back(c);
-  const int64_t placed = axis_end_of_path(region, dfb_mm, to_attachment);
+  const int64_t placed = axis_end_of_path(region, dfb_mm, to_attachment, /*whole_lumen=*/false);
   std::unordered_map<int64_t, size_t> position;
   for (size_t i = 0; i < voxels.size(); ++i) position.emplace(voxels[i], i);
   std::vector<int64_t> head;

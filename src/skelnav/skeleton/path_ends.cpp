@@ -20,12 +20,20 @@ namespace {
 // to the centre of the end's half ball, then stays; from the corner of a flat cut it rises
 // up to the apex of the cone of balls touching both the cut and the wall.
 size_t ramp_top(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path,
-                double slack_mm) {
+                double slack_mm, bool whole_lumen) {
   std::vector<double> arc{0.0};
   for (size_t i = 1; i < path.size(); ++i)
     arc.push_back(arc.back() + distance(region.mm_of(path[i - 1]), region.mm_of(path[i])));
+  // whole_lumen: the lumen's radius near the end, the largest DFB within 3 of it (and 4 slack)
+  // of the end; a top below half of it is a flat stretch along the wall, not the top of the ramp
+  // (the tree's path to a rim voxel can run along the wall for a few voxels first). Not for a
+  // side sub-tree: its path runs on into the parent's wider lumen.
+  double lumen = 0;
+  for (size_t i = 0; whole_lumen && i < path.size() && arc[i] <= 3 * lumen + 4 * slack_mm; ++i)
+    lumen = std::max(lumen, static_cast<double>(dfb_mm[static_cast<size_t>(path[i])]));
   for (size_t i = 0; i < path.size(); ++i) {
     const double here = dfb_mm[static_cast<size_t>(path[i])];
+    if (here < 0.5 * lumen) continue;
     const double window = here + 6 * slack_mm;
     double ahead = here;
     for (size_t j = i + 1; j < path.size() && arc[j] - arc[i] <= window; ++j)
@@ -162,13 +170,14 @@ double dfb_slack_mm(const Region& region) {
 }
 
 size_t ramp_top_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path) {
-  return path.size() < 2 ? 0 : ramp_top(region, dfb_mm, path, dfb_slack_mm(region));
+  return path.size() < 2 ? 0 : ramp_top(region, dfb_mm, path, dfb_slack_mm(region), false);
 }
 
-int64_t axis_end_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path) {
+int64_t axis_end_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path,
+                         bool whole_lumen) {
   if (path.size() < 2) return path.empty() ? -1 : path[0];
   const double slack_mm = dfb_slack_mm(region);
-  const size_t top = ramp_top(region, dfb_mm, path, slack_mm);
+  const size_t top = ramp_top(region, dfb_mm, path, slack_mm, whole_lumen);
   const double radius = radius_beyond(region, dfb_mm, path, top);
   if (const int axis = border_axis(region, path[0]); axis >= 0)
     return border_cut_centre(region, path[0], axis, 3 * radius + 4 * slack_mm);

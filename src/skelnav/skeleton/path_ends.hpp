@@ -30,7 +30,11 @@ namespace skelnav {
 /// voxel where the axis ends (see above). It may lie off the path (step 2), never outside
 /// the region. Tolerances are half the largest voxel spacing (the DFB's own error at voxel
 /// centres), so the result does not depend on the scan's resolution beyond it.
-int64_t axis_end_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path);
+/// whole_lumen: the path is the lumen's own (the centerline's ends): a flat stretch along the
+/// wall below half the lumen's radius near the end is not taken for the top of the ramp. Not
+/// for a branch, whose path runs on into its parent's wider lumen.
+int64_t axis_end_of_path(const Region& region, std::span<const float> dfb_mm, std::span<const int64_t> path,
+                         bool whole_lumen = true);
 
 /// Step 1 alone: the index in `path` where its DFB stops rising (cheap: O(path points within
 /// a few radii of the end), no look at the region around it). For a side sub-tree of the MCS
