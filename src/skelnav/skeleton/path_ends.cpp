@@ -85,10 +85,9 @@ int64_t nearest_to_centroid(const Region& region, const std::vector<int64_t>& vo
 }
 
 // Step 2. The region voxels connected to `top` that lie ahead of it (along `axis`, out of
-// the end) within `reach_mm`: the end's cap. Its farthest layer across the axis is a small
-// disc for a rounded end (the tip of a dome) and the whole cut for a flat one; the end is
-// the centre of that layer when it is at least half the lumen's cross-section (a cut), else
-// the centre of the layer one radius short of the tip (the centre of the dome's ball).
+// the end) within `reach_mm`: the end's cap. Its last half radius holds a slab of the whole
+// lumen at a flat cut, a small cap at a dome. At a cut the end is the centre of the cut's face;
+// at a dome, the centre of the layer one radius short of the tip (the centre of the dome's ball).
 int64_t cap_centre(const Region& region, int64_t top, double radius_mm, const Vec3& axis, double reach_mm) {
   const Geometry& g = region.box_geometry();
   // Half the voxel's extent along the axis: a layer twice that thick is connected
@@ -117,15 +116,32 @@ int64_t cap_centre(const Region& region, int64_t top, double radius_mm, const Ve
   // lie short of it: the far voxel it rose from may lie on the side wall before the dome).
   const double ball_centre_ahead = std::max(0.0, farthest - radius_mm);
   std::vector<int64_t> last_layer, through_ball;
+  int64_t in_last_half_radius = 0;
   for (size_t i = 0; i < cap.size(); ++i) {
     // (Strictly within one voxel's extent of the farthest: an axis-aligned cut is one layer.)
     if (ahead_mm[i] > farthest - 2 * half_thickness + 1e-6) last_layer.push_back(cap[i]);
     if (std::abs(ahead_mm[i] - ball_centre_ahead) <= half_thickness) through_ball.push_back(cap[i]);
+    in_last_half_radius += ahead_mm[i] >= farthest - 0.5 * radius_mm;
   }
   if (through_ball.empty()) through_ball.push_back(top);
-  const double voxel_area_mm2 = g.spacing_mm.x * g.spacing_mm.y * g.spacing_mm.z / (2 * half_thickness);
-  const double lumen_area_mm2 = 3.14159265358979 * radius_mm * radius_mm;
-  const bool cut = static_cast<double>(last_layer.size()) * voxel_area_mm2 >= 0.5 * lumen_area_mm2;
+  // A cut or a dome? The lumen's last half radius holds a slab of about pi r^2 * r / 2 = 1.57 r^3
+  // at a cut, a cap of 5 pi r^3 / 24 = 0.65 r^3 at a dome (whatever small error the axis's
+  // direction has: the farthest layer alone is a sliver when the cut is not quite across it).
+  const double voxel_mm3 = g.spacing_mm.x * g.spacing_mm.y * g.spacing_mm.z;
+  const bool cut = static_cast<double>(in_last_half_radius) * voxel_mm3 >= 1.1 * radius_mm * radius_mm * radius_mm;
+  if (cut) {
+    // The cut's face: the voxels of the last half radius whose neighbour one step out along the
+    // axis lies outside the region; its centroid is the cut's centre even when the axis is a
+    // little off the face's normal.
+    std::vector<int64_t> face;
+    const Index3 out{std::llround(axis.x), std::llround(axis.y), std::llround(axis.z)};
+    for (size_t i = 0; i < cap.size(); ++i) {
+      if (ahead_mm[i] < farthest - 0.5 * radius_mm) continue;
+      const Index3 v = region.box_ijk_of(cap[i]);
+      if (region.region_index_box_ijk(v[0] + out[0], v[1] + out[1], v[2] + out[2]) < 0) face.push_back(cap[i]);
+    }
+    if (!face.empty()) return nearest_to_centroid(region, face);
+  }
   return nearest_to_centroid(region, cut ? last_layer : through_ball);
 }
 

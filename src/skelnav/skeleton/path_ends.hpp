@@ -10,9 +10,10 @@
 //      touch both a flat cut and the wall.
 //   2. Ahead of that point, out of the end along the lumen's direction (taken from the path
 //      farther in, clear of the end's own turn): the region voxels there form the end's cap;
-//      its farthest layer across the axis is a small disc at the tip of a dome, but the whole
-//      lumen at a flat cut. At a cut the end is the centre of that layer (the cut's centre);
-//      at a rounded end, the centre of the layer through the point of step 1.
+//      its last half radius is a small cap (about 0.65 r^3) at a dome, a slab of the whole lumen
+//      (about 1.57 r^3) at a flat cut. At a cut the end is the centre of the cut's face (the
+//      voxels whose next voxel out along the axis is outside); at a rounded end, the centre of
+//      the layer one radius short of the dome's tip.
 // An end voxel on the scan's first or last slice (along any index axis) is a cut where the
 // lumen leaves the scan: the end is the centre of the region's voxels on that slice around it.
 // Units: mm. Cost: O(path points within a few radii of the end + the slab's voxels).
