@@ -100,23 +100,6 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
 }
 
-int64_t region_index_near(const Region& region, const Vec3& mm) {
-  const Geometry& g = region.scan_geometry();
-  const Vec3 c = g.mm_to_index(mm);
-  const Index3 v{std::llround(c.x), std::llround(c.y), std::llround(c.z)};
-  int64_t best = -1;
-  double best_d = 1e300;
-  for (int dk = -3; dk <= 3; ++dk)
-    for (int dj = -3; dj <= 3; ++dj)
-      for (int di = -3; di <= 3; ++di) {
-        const Index3 q{v[0] + di, v[1] + dj, v[2] + dk};
-        const int64_t r = region.region_index_scan_ijk(q);
-        if (r < 0) continue;
-        const double d = distance(g.index_to_mm(to_vec3(q)), mm);
-        if (d < best_d) best_d = d, best = r;
-      }
-  return best;
-}
 
 // Median wall time of build_mcs_tree per cost on the paper-scale colon phantom (seed 0,
 // scale 1: 2.8M lumen voxels), the costs alternating run by run so load drifts hit all alike.
@@ -124,7 +107,7 @@ void time_colon_trees(const std::vector<EdgeCost>& costs, int runs) {
   const Phantom ph = make_colon_phantom();
   const Region region = Region::from_mask(ph.lumen);
   const std::vector<float> dfb = distance_from_boundary_mm(region);
-  const int64_t source = region_index_near(region, ph.truth.source_mm);
+  const int64_t source = region_voxel_near(region, ph.truth.source_mm);
   std::vector<std::vector<double>> seconds(costs.size());
   for (int r = 0; r < runs; ++r)
     for (size_t c = 0; c < costs.size(); ++c) {
@@ -183,8 +166,8 @@ int main(int argc, char** argv) {
     const std::vector<float> dfb = distance_from_boundary_mm(region);
     for (EdgeCost cost : costs) {
       SkeletonOptions so;
-      so.source = region_index_near(region, ph.truth.source_mm);
-      so.end = region_index_near(region, ph.truth.end_mm);
+      so.source = region_voxel_near(region, ph.truth.source_mm);
+      so.end = region_voxel_near(region, ph.truth.end_mm);
       so.levels = 0;
       so.edge_cost = cost;
       const auto t0 = std::chrono::steady_clock::now();

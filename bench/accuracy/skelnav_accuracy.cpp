@@ -148,22 +148,6 @@ void write_npy_mask(const std::string& path, const MaskVolume& mask) {
   f.write(reinterpret_cast<const char*>(mask.voxels.data()), static_cast<std::streamsize>(mask.voxels.size()));
 }
 
-int64_t region_index_near(const Region& region, const Geometry& g, const Vec3& mm) {
-  const Vec3 c = g.mm_to_index(mm);
-  const Index3 v{std::llround(c.x), std::llround(c.y), std::llround(c.z)};
-  int64_t best = -1;
-  double best_d = 1e300;
-  for (int dk = -3; dk <= 3; ++dk)
-    for (int dj = -3; dj <= 3; ++dj)
-      for (int di = -3; di <= 3; ++di) {
-        const Index3 q{v[0] + di, v[1] + dj, v[2] + dk};
-        const int64_t r = region.region_index_scan_ijk(q);
-        if (r < 0) continue;
-        const double d = distance(g.index_to_mm(to_vec3(q)), mm);
-        if (d < best_d) best_d = d, best = r;
-      }
-  return best;
-}
 
 }  // namespace
 
@@ -183,8 +167,8 @@ int main(int argc, char** argv) {
     const Region region = Region::from_mask(p.lumen);
     const std::vector<float> dfb = distance_from_boundary_mm(region, ctx);
     SkeletonOptions so;
-    so.source = region_index_near(region, g, p.truth.source_mm);
-    so.end = region_index_near(region, g, p.truth.end_mm);
+    so.source = region_voxel_near(region, p.truth.source_mm);
+    so.end = region_voxel_near(region, p.truth.end_mm);
     // Everything else at the defaults: every level, the salience test.
     const Skeleton sk = skeletonize(region, dfb, so, ctx);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -22,13 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// (Built up in place: "'" + p.string() + "'" draws GCC 12's false -Wrestrict warning.)
-std::string q(const fs::path& p) {
-  std::string s(1, '\'');
-  s += p.string();
-  s += '\'';
-  return s;
-}
+std::string q(const fs::path& p) { return testing::shell_quoted(p); }
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 // A tube of noisy air (-960 +-40 HU) along z through noisy parenchyma (-850 +-40 HU), in soft

@@ -8,8 +8,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "skelnav/io/skeleton_json.hpp"
@@ -20,20 +18,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// (Built up in place: "'" + p.string() + "'" draws GCC 12's false -Wrestrict warning.)
-std::string q(const fs::path& p) {
-  std::string s(1, '\'');
-  s += p.string();
-  s += '\'';
-  return s;
-}
+std::string q(const fs::path& p) { return testing::shell_quoted(p); }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+
 
 Skeleton skeleton_of(const std::string& name, const std::string& extra = "") {
   const fs::path mask = testing::shared_data("med-rad-trees/" + name);
@@ -92,7 +79,7 @@ TEST(RealTrees, APortalVeinOnFiveMillimetreSlices) {
     args += " -o " + q(dir / (std::string(threads) + ".skel.json"));
     ASSERT_EQ(testing::run_cli(args).exit_status, 0);
   }
-  EXPECT_EQ(slurp(dir / "1.skel.json"), slurp(dir / "2.skel.json"));
+  EXPECT_EQ(testing::read_text(dir / "1.skel.json"), testing::read_text(dir / "2.skel.json"));
 }
 
 }  // namespace

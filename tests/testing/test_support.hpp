@@ -23,6 +23,12 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
+/// A path in single quotes for a shell command line (paths with spaces).
+std::string shell_quoted(const std::filesystem::path& path);
+
+/// A file's whole text ("" when it cannot be read).
+std::string read_text(const std::filesystem::path& path);
+
 /// Runs `skelnav ARGS` (ARGS already shell-quoted by the caller) and captures its output.
 CommandResult run_cli(const std::string& args);
 

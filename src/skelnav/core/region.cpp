@@ -73,4 +73,22 @@ int64_t Region::memory_bytes() const {
                               rank_.capacity() * sizeof(int64_t));
 }
 
+int64_t region_voxel_near(const Region& region, const Vec3& xyz_mm, int reach_voxels) {
+  const Geometry& g = region.scan_geometry();
+  const Vec3 c = g.mm_to_index(xyz_mm);
+  const Index3 v{std::llround(c.x), std::llround(c.y), std::llround(c.z)};
+  int64_t best = -1;
+  double best_mm = std::numeric_limits<double>::infinity();
+  for (int dk = -reach_voxels; dk <= reach_voxels; ++dk)
+    for (int dj = -reach_voxels; dj <= reach_voxels; ++dj)
+      for (int di = -reach_voxels; di <= reach_voxels; ++di) {
+        const Index3 q{v[0] + di, v[1] + dj, v[2] + dk};
+        const int64_t r = region.region_index_scan_ijk(q);
+        if (r < 0) continue;
+        const double d = distance(g.index_to_mm(to_vec3(q)), xyz_mm);
+        if (d < best_mm) best_mm = d, best = r;
+      }
+  return best;
+}
+
 }  // namespace skelnav

@@ -90,4 +90,9 @@ class Region {
   std::vector<int64_t> rank_;
 };
 
+/// The region voxel whose centre lies nearest a point (mm, LPS) among the scan voxels within
+/// `reach_voxels` index steps of the voxel holding it, or -1 when none is a region voxel (e.g.
+/// to put a phantom's analytic source on the region). Ties: the first in k, j, i order.
+int64_t region_voxel_near(const Region& region, const Vec3& xyz_mm, int reach_voxels = 3);
+
 }  // namespace skelnav
