@@ -1,5 +1,8 @@
 // Minimum-cost spanning tree (paper §2.2): Dijkstra over the region's 26-neighbour
-// graph with the DFB cost, accumulating the distance from source.
+// graph with a DFB cost (EdgeCost, skeletonize.hpp), accumulating the distance from source.
+//
+//   dijkstra_inverse_dfb      costs of the voxel entered: one push a voxel
+//   dijkstra_length_weighted  costs times the step's length: decrease-key by lazy deletion
 
 #include <array>
 #include <bit>

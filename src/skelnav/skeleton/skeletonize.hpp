@@ -78,8 +78,9 @@ enum class SourceSide {
 inline constexpr int kAllLevels = 64;
 
 struct SkeletonOptions {
-  std::optional<int64_t> source;         // region index of S; automatic when absent
-  std::optional<int64_t> end;            // region index of E; the voxel of maximum DFS when absent
+  std::optional<int64_t> source;         // region index of S, kept exactly; automatic when absent
+  std::optional<int64_t> end;            // region index of E, kept exactly; when absent the voxel of
+                                         // maximum DFS moved to where the axis ends (path_ends.hpp)
   SourceSide source_side = SourceSide::kFarthest;
   /// > 0: the paper's length test, a branch is kept when dfs(T) - dfs(B) exceeds this (mm).
   /// <= 0 (default): the salience test instead (branches.hpp): the branch's tip, placed on
