@@ -100,21 +100,12 @@ PhantomCurve spline_curve(const std::vector<TubeKnot>& knots, double step_mm) {
 
 PhantomCurve add_helical_wiggle(const PhantomCurve& curve, const std::function<double(double)>& amplitude_mm,
                                 double wavelength_mm, double phase_rad, double step_mm) {
-  const size_t n = curve.points_mm.size();
-  const std::vector<double> s = arc_lengths(curve);
+  const CurveFrames frames = parallel_transport_frames(curve);
   PhantomCurve out = curve;
-  const auto tangent = [&](size_t i) {
-    const size_t a = i == 0 ? 0 : i - 1, b = std::min(n - 1, i + 1);
-    return normalized(curve.points_mm[b] - curve.points_mm[a]);
-  };
-  Vec3 t = tangent(0);
-  Vec3 normal = normalized(cross(t, std::abs(t.z) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0}));
-  for (size_t i = 0; i < n; ++i) {
-    t = tangent(i);
-    normal = normalized(normal - t * dot(normal, t));  // parallel transport
-    const Vec3 binormal = cross(t, normal);
-    const double theta = 2 * std::numbers::pi * s[i] / wavelength_mm + phase_rad;
-    out.points_mm[i] += (normal * std::cos(theta) + binormal * std::sin(theta)) * amplitude_mm(s[i]);
+  for (size_t i = 0; i < curve.points_mm.size(); ++i) {
+    const double s = frames.s_mm[i];
+    const double theta = 2 * std::numbers::pi * s / wavelength_mm + phase_rad;
+    out.points_mm[i] += (frames.n1[i] * std::cos(theta) + frames.n2[i] * std::sin(theta)) * amplitude_mm(s);
   }
   return resample_curve(out, step_mm);
 }
