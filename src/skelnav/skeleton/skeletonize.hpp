@@ -25,12 +25,15 @@ namespace skelnav {
 /// radii, haustral folds, a radius changing 3x, slices up to 2 mm; docs/accuracy.md), the
 /// voxel centerline's mean offset from the true axis, over the floor (the axis rounded to
 /// voxel centres), and the tree's time on the paper-scale colon:
-///   inverse-dfb-squared   0.88-1.11 x the floor   1.2-1.3 x the paper's time   (default)
-///   inverse-dfb           1.12-1.73 x             1                            (paper)
-///   length-over-dfb       0.97-1.33 x             2.4 x
-///   length-over-dfb-squared 0.88-0.95 x           3.8 x
+///   inverse-dfb-squared     0.88-1.11 x the floor   1.07-1.35 x the paper's time   (default)
+///   inverse-dfb             1.12-1.73 x             1                              (paper)
+///   length-over-dfb         0.97-1.33 x             2.1 x
+///   length-over-dfb-squared 0.88-0.95 x             3.4 x
+/// (skelnav-centerline-offsets, and its --colon-timing 5; 1.35 x is the thresholded colon CT of
+/// skelnav-bench-stages.)
 /// The paper's 1/dfb is too weak a pull to the axis against the path's length: in wide
-/// lumens the path cuts the inside of bends (4-5 mm excursions in a tube of radius 7-12 mm).
+/// lumens the path cuts the inside of bends (its flight path's 95th percentile offset 1.3-3.0 mm
+/// on those phantoms, against 0.4-1.4 mm with the square).
 /// Squaring it makes a step off the axis by d cost about 2d/R more instead of d/R, which
 /// keeps the path on the ridge of the DFB for any bend wider than about 1.5 radii, while
 /// the cost still depends only on the voxel entered, so the search stays the paper's fast one.
