@@ -51,3 +51,4 @@ endif()
 if(SKELNAV_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+add_subdirectory(python)  # the Python package (build/python/skelnav); needs pybind11-dev

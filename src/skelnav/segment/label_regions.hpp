@@ -1,0 +1,60 @@
+#pragma once
+// Regions of a label volume held in someone else's memory (a NumPy array), without a
+// scan-sized copy: one pass finds every label's voxel count and bounding box; a label's
+// region is then built from its box alone (a crop), and placed back on the whole volume's
+// grid, so it is exactly the Region that region_from_mask (navigable_region.hpp) gives on the
+// whole volume with that label: the same voxels, box, components and their order.
+// The Python layer's entry point (skelnav.skeletonize, skelnav.skeletonize_labels).
+//
+// Voxels: x fastest (voxels[i + nx * (j + ny * k)]), one of a closed set of integer types
+// (bool is uint8); 64-bit unsigned values above 2^63 - 1 are taken as their int64 bits.
+//
+// Cost: label_extents and nonzero_extent: one pass over the volume, O(voxels) time, one
+// LabelExtent per label present (a map while scanning). label_region: O(box voxels) time and
+// 4 bytes per box voxel (the crop), plus region_from_mask's flood of its components. Serial;
+// label_region calls on different labels may run concurrently (they only read the voxels).
+// Inputs are not modified.
+
+#include <cstdint>
+#include <vector>
+
+#include "skelnav/core/geometry.hpp"
+#include "skelnav/segment/navigable_region.hpp"
+
+namespace skelnav {
+
+enum class LabelType { kUint8, kInt8, kUint16, kInt16, kUint32, kInt32, kUint64, kInt64 };
+
+/// A read-only view of a label volume: `voxels` holds geometry.voxel_count() values of `type`.
+struct LabelVolumeView {
+  const void* voxels = nullptr;
+  LabelType type = LabelType::kUint8;
+  Geometry geometry;
+};
+
+/// One label's voxels (label 0 = "every nonzero voxel" for nonzero_extent).
+struct LabelExtent {
+  int64_t label = 0;
+  int64_t voxels = 0;
+  Index3 min_ijk{0, 0, 0};  // inclusive bounding box (scan voxel indices)
+  Index3 max_ijk{0, 0, 0};
+};
+
+/// Every nonzero label present, ascending, with its count and box: one pass.
+std::vector<LabelExtent> label_extents(const LabelVolumeView& volume);
+
+/// The count and box of all nonzero voxels (label 0 in the result); voxels 0 when there are none.
+LabelExtent nonzero_extent(const LabelVolumeView& volume);
+
+/// The segmentation region_from_mask(volume, options) would give, from the box of `extent`
+/// only: with options.label, the voxels equal to it (extent from label_extents); without, every
+/// nonzero voxel (extent from nonzero_extent). Regions and component reports are on
+/// volume.geometry. Throws InputError as region_from_mask does (no voxel: empty mask or label
+/// absent; no component large enough).
+/// Every nonzero voxel as one Region (all components together, padding 1), built from their box
+/// only; Region::from_mask of the whole volume gives the same. For the DFB of a whole mask.
+Region nonzero_region(const LabelVolumeView& volume);
+
+Segmentation label_region(const LabelVolumeView& volume, const LabelExtent& extent, const MaskOptions& options);
+
+}  // namespace skelnav
