@@ -1,9 +1,10 @@
 # Modules in dependency order: core <- io, segment, distance, phantom <- skeleton
 # <- camera <- render <- apps.
-skelnav_module(core DEPS OpenMP::OpenMP_CXX)
+skelnav_module(core DEPS OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 
+find_package(BZip2 REQUIRED)  # NRRD "encoding: bzip2"
 skelnav_module(io DEPS skelnav_core nlohmann_json::nlohmann_json PNG::PNG)
-target_link_libraries(skelnav_io PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB gdcmMSFF)
+target_link_libraries(skelnav_io PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB BZip2::BZip2 gdcmMSFF)
 target_include_directories(skelnav_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIRS})
 
 skelnav_module(segment DEPS skelnav_core)

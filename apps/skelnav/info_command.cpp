@@ -20,6 +20,7 @@ namespace {
 struct InfoOptions {
   std::string path;
   std::string series_uid;
+  int64_t volume = -1;
   bool header_only = false;
 };
 
@@ -30,14 +31,25 @@ std::string g(double v) {
 }
 
 void run_info(const InfoOptions& o) {
-  const ImageInfo info = read_image_info(o.path, {.series_uid = o.series_uid});
+  const ReadOptions read{.series_uid = o.series_uid, .volume = o.volume};
+  const ImageInfo info = read_image_info(o.path, read);
   const Geometry& geo = info.geometry;
   std::printf("path:        %s\n", info.path.string().c_str());
   std::printf("format:      %s\n", info.format.c_str());
   std::printf("dimension:   %d\n", info.dimension);
-  std::printf("dims:        %lld x %lld x %lld (%lld voxels)\n", static_cast<long long>(geo.dims[0]),
-              static_cast<long long>(geo.dims[1]), static_cast<long long>(geo.dims[2]),
-              static_cast<long long>(geo.voxel_count()));
+  std::string sizes;  // every axis stored (a 4-D file's volumes too)
+  int64_t all_voxels = 1;
+  for (size_t a = 0; a < info.sizes.size(); ++a) {
+    sizes += (a ? " x " : "") + std::to_string(info.sizes[a]);
+    all_voxels *= info.sizes[a];
+  }
+  if (info.sizes.size() > 3)
+    std::printf("dims:        %s (%lld voxels; volumes of %lld)\n", sizes.c_str(), static_cast<long long>(all_voxels),
+                static_cast<long long>(geo.voxel_count()));
+  else
+    std::printf("dims:        %lld x %lld x %lld (%lld voxels)\n", static_cast<long long>(geo.dims[0]),
+                static_cast<long long>(geo.dims[1]), static_cast<long long>(geo.dims[2]),
+                static_cast<long long>(geo.voxel_count()));
   std::printf("spacing_mm:  %s %s %s\n", g(geo.spacing_mm.x).c_str(), g(geo.spacing_mm.y).c_str(),
               g(geo.spacing_mm.z).c_str());
   std::printf("origin_mm:   %s %s %s (LPS)\n", g(geo.origin_mm.x).c_str(), g(geo.origin_mm.y).c_str(),
@@ -65,14 +77,14 @@ void run_info(const InfoOptions& o) {
   }
   if (o.header_only) return;
   std::fflush(stdout);
-  const bool usable = info.components == 1 && info.dimension == 3 && geo.dims[0] > 1 && geo.dims[1] > 1 &&
+  const bool usable = info.components == 1 && info.dimension >= 3 && geo.dims[0] > 1 && geo.dims[1] > 1 &&
                       geo.dims[2] > 1;
   if (!usable) {
     std::printf("value range: not computed (%s; skelnav needs a scalar 3-D volume)\n",
                 info.components != 1 ? "vector image" : "not a 3-D volume");
     return;
   }
-  const ScalarVolume scan = read_scan(o.path, {.series_uid = o.series_uid});
+  const ScalarVolume scan = read_scan(o.path, read);
   float lo = std::numeric_limits<float>::infinity(), hi = -lo;
   int64_t nan = 0;
   for (float v : scan.voxels) {
@@ -86,8 +98,8 @@ void run_info(const InfoOptions& o) {
   if (lo > hi) {
     std::printf("value range: none (every voxel is NaN)\n");
   } else {
-    std::printf("value range: %s .. %s%s\n", g(lo).c_str(), g(hi).c_str(),
-                info.format == "DICOM series" ? " (after the rescale: HU for CT)" : "");
+    std::printf("value range: %s .. %s%s%s%s\n", g(lo).c_str(), g(hi).c_str(), info.sizes.size() > 3 ? " (the volume read)" : "",
+                info.values.empty() ? "" : "; values: ", info.values.c_str());
   }
   if (nan > 0) std::printf("NaN voxels:  %lld\n", static_cast<long long>(nan));
 }
@@ -100,6 +112,8 @@ void add_info_command(CLI::App& app) {
   sub->add_option("path", options->path, "A DICOM folder (or file), .nii/.nii.gz, .nrrd/.nhdr or .mha/.mhd")
       ->required();
   sub->add_option("--series", options->series_uid, "DICOM: the SeriesInstanceUID to describe (default: most slices)");
+  sub->add_option("--volume", options->volume, "4-D file: the volume whose value range to show, from 0 (default: the first)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--header-only", options->header_only, "Do not read the voxels (no value range)");
   sub->callback([options] { run_info(*options); });
 }

@@ -148,6 +148,9 @@ void add_region_options(CLI::App& sub, RegionOptions& o) {
       ->group(g);
   sub.add_option("--series", o.series_uid, "DICOM folder: the SeriesInstanceUID to read (default: most slices)")
       ->group(g);
+  sub.add_option("--volume", o.volume, "4-D INPUT (e.g. a NIfTI time series): the volume to read, from 0 (default: the first)")
+      ->check(CLI::NonNegativeNumber)
+      ->group(g);
 }
 
 int connectivity_of(const RegionOptions& o) { return o.connectivity.value_or(o.airway ? 6 : 26); }
@@ -173,6 +176,7 @@ std::string region_options_json(const RegionOptions& o, const std::string& airwa
     j["min_component_voxels"] = o.min_component_voxels;
   }
   if (!o.series_uid.empty()) j["series"] = o.series_uid;
+  if (o.volume >= 0) j["volume"] = o.volume;
   return j.dump();
 }
 
@@ -392,11 +396,11 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   std::vector<std::string> read_notes;
   const bool grid_only = mask_mode && need == ScanNeed::grid_only;
   if (grid_only) {
-    GeometryAndNotes header = read_scan_geometry(input, {.series_uid = o.series_uid});
+    GeometryAndNotes header = read_scan_geometry(input, {.series_uid = o.series_uid, .volume = o.volume});
     out.scan.geometry = header.geometry;
     read_notes = std::move(header.notes);
   } else {
-    ScanAndNotes read = read_scan_and_notes(input, {.series_uid = o.series_uid}, ctx);
+    ScanAndNotes read = read_scan_and_notes(input, {.series_uid = o.series_uid, .volume = o.volume}, ctx);
     out.scan = std::move(read.scan);
     read_notes = std::move(read.notes);
   }

@@ -11,6 +11,7 @@
 //   --all-components [--min-component-voxels N]
 //                                      keep every component (one Region each) instead of the largest
 //   --series UID                       DICOM series to read
+//   --volume N                         4-D input: the volume to read (default: the first, with a note)
 // Exactly one mode (--mask, --threshold, --airway, --auto-lumen) must be given.
 
 #include <CLI/CLI.hpp>
@@ -41,6 +42,7 @@ struct RegionOptions {
   bool fill_holes = false;     // --mask: add the mask's enclosed cavities to the region
   int64_t min_component_voxels = 1000;  // --all-components: smaller components are only reported
   std::string series_uid;
+  int64_t volume = -1;         // --volume: of a 4-D INPUT (ReadOptions::volume); -1: the first
 };
 
 void add_region_options(CLI::App& sub, RegionOptions& options);

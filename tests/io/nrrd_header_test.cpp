@@ -127,8 +127,8 @@ TEST(Nrrd, VoxelDataShorterThanTheHeaderPromisesIsRefused) {
   const size_t header = whole.size() - promised;
   cut_to(dir / "raw.nrrd", dir / "raw-cut.nrrd", header + 100);
   std::string m = message_of(dir / "raw-cut.nrrd");
-  EXPECT_TRUE(contains(m, "the file holds 100 bytes of voxel data, the header promises " + std::to_string(promised) +
-                              " (truncated file?)"))
+  EXPECT_TRUE(contains(m, "its voxel data holds 100 bytes where its header promises " + std::to_string(promised) +
+                              " (3840 values of float32): the data ends early (a truncated file?)"))
       << m;
   // Raw, detached (.nhdr + .raw).
   write_volume(v, dir / "detached.nhdr", {.compress = false});
@@ -138,8 +138,8 @@ TEST(Nrrd, VoxelDataShorterThanTheHeaderPromisesIsRefused) {
   ASSERT_FALSE(data.empty());
   fs::resize_file(data, 1000);
   m = message_of(dir / "detached.nhdr");
-  EXPECT_TRUE(contains(m, "the file holds 1000 bytes of voxel data in " + data.filename().string() +
-                              ", the header promises " + std::to_string(promised)))
+  EXPECT_TRUE(contains(m, "(data file " + data.filename().string() + "): its voxel data holds 1000 bytes where its " +
+                              "header promises " + std::to_string(promised)))
       << m;
   // Gzip, attached, cut in the middle of its stream.
   write_volume(v, dir / "gzip.nrrd", {.compress = true});
@@ -147,8 +147,9 @@ TEST(Nrrd, VoxelDataShorterThanTheHeaderPromisesIsRefused) {
   ASSERT_NE(gz.find("encoding: gzip"), std::string::npos);
   cut_to(dir / "gzip.nrrd", dir / "gzip-cut.nrrd", gz.size() / 2);
   m = message_of(dir / "gzip-cut.nrrd");
-  EXPECT_TRUE(contains(m, "bytes of voxel data (after decompression), the header promises " +
-                              std::to_string(promised) + " (truncated file?)"))
+  EXPECT_TRUE(contains(m, "its voxel data (after decompression) holds ") &&
+              contains(m, " bytes where its header promises " + std::to_string(promised) +
+                              " (3840 values of float32): its compressed stream is cut off before its end (a truncated file?)"))
       << m;
   // Gzip, detached (.nhdr + .raw.gz) cut.
   fs::create_directories(dir / "gz");
@@ -157,7 +158,7 @@ TEST(Nrrd, VoxelDataShorterThanTheHeaderPromisesIsRefused) {
     if (e.path().extension() == ".gz") data = e.path();
   fs::resize_file(data, fs::file_size(data) / 3);
   m = message_of(dir / "gz" / "detached.nhdr");
-  EXPECT_TRUE(contains(m, "(after decompression), the header promises")) << m;
+  EXPECT_TRUE(contains(m, "(after decompression) holds ") && contains(m, "a truncated file?")) << m;
   // Corrupt gzip data.
   std::string garbled = gz;
   for (size_t i = garbled.size() - 200; i < garbled.size() - 100; ++i) garbled[i] = static_cast<char>(i * 31);
@@ -182,10 +183,11 @@ TEST(Nrrd, AHeaderPromisingTerabytesIsRefusedWithoutAllocatingThem) {
     text.replace(text.find(sizes), sizes.size(), "sizes: 20000 16000 12000");
     write_text(path, text);
     const std::string m = message_of(path);
-    EXPECT_TRUE(contains(m, "the header promises 15360000000000 (truncated file?)")) << m;
+    EXPECT_TRUE(contains(m, "holds 15360 bytes where its header promises 15360000000000 (3840000000000 values of "
+                            "float32): the data ends early (a truncated file?)")) << m;
     const auto r = testing::run_cli("info '" + path.string() + "'");
     EXPECT_EQ(r.exit_status, 2) << r.output;
-    EXPECT_TRUE(contains(r.output, "truncated file?")) << r.output;
+    EXPECT_TRUE(contains(r.output, "a truncated file?")) << r.output;
   }
 }
 

@@ -55,18 +55,28 @@ uint64_t pixel_data_end(const fs::path& path, uint64_t pixel_bytes) {
 
 }  // namespace
 
-void check_dicom_payload(const fs::path& path) {
+DicomPixelFacts check_dicom_payload(const fs::path& path) {
+  DicomPixelFacts facts;
   const gdcm::Tag pixel_group(0x7fe0, 0x0000);  // the image attributes come before it
   gdcm::Reader reader;
   reader.SetFileName(path.c_str());
-  if (!reader.ReadUpToTag(pixel_group)) return;  // ITK says what is wrong
+  if (!reader.ReadUpToTag(pixel_group))
+    throw InputError("cannot read " + path.string() + ": it is not a DICOM file the reader can parse (its header is "
+                     "cut or damaged, or it is another kind of file); remove it from the folder or copy it again");
   const gdcm::TransferSyntax syntax = reader.GetFile().GetHeader().GetDataSetTransferSyntax();
-  if (syntax.IsEncapsulated() || syntax == gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian) return;
   const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
   const uint64_t rows = us_value<0x0028, 0x0010>(ds), columns = us_value<0x0028, 0x0011>(ds);
   const uint64_t bits = us_value<0x0028, 0x0100>(ds);
+  facts.big_endian_32 = syntax == gdcm::TransferSyntax::ExplicitVRBigEndian && bits == 32;
+  if (syntax.IsEncapsulated() || syntax == gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian) {
+    facts.compressed = true;
+    return facts;
+  }
   uint64_t samples = us_value<0x0028, 0x0002>(ds), frames = 1;
   if (samples == 0) samples = 1;
+  if (samples != 1 && samples != 3)  // (GDCM asserts on others)
+    throw InputError("cannot read " + path.string() + ": its Samples per Pixel (0028,0002) is " + std::to_string(samples) +
+                     ", where an image has 1 (grey) or 3 (colour); the file is damaged: copy or export it again");
   const gdcm::Tag number_of_frames(0x0028, 0x0008);
   if (ds.FindDataElement(number_of_frames)) {
     const gdcm::ByteValue* v = ds.GetDataElement(number_of_frames).GetByteValue();
@@ -75,7 +85,9 @@ void check_dicom_payload(const fs::path& path) {
       if (n > 1) frames = static_cast<uint64_t>(n);
     }
   }
-  if (rows == 0 || columns == 0 || bits == 0) return;  // not an image: ITK says so
+  if (rows == 0 || columns == 0 || bits == 0)
+    throw InputError("cannot read " + path.string() + ": it holds no image (Rows, Columns or Bits Allocated is missing "
+                     "or 0); pass a folder of image slices (CT, MR, RT dose)");
   const uint64_t pixel_bytes = (rows * columns * samples * frames * bits + 7) / 8;
   // Where the file must end: after the Pixel Data element found in its header (GDCM
   // gives no offset of it); else at least the pixel data and, when there is one, the 128-byte
@@ -93,6 +105,7 @@ void check_dicom_payload(const fs::path& path) {
                      " bytes in the file, where " + where + std::to_string(expected) +
                      "); the file is incomplete: copy or export the series again");
   }
+  return facts;
 }
 
 }  // namespace skelnav

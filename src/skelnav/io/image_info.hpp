@@ -31,9 +31,13 @@ struct ImageInfo {
   std::filesystem::path path;
   std::string format;          // "DICOM series", "NIfTI", "NRRD", "MetaImage"
   int dimension = 0;           // number of axes stored in the file
+  std::vector<int64_t> sizes;  // the size of every axis stored (dimension of them; 4-D: x, y, z, volumes)
   Geometry geometry;           // first three axes, mm and LPS
   std::string component_type;  // as stored (after the DICOM rescale): "int16", "float64", ...
   int components = 1;          // 1 for a scalar image
+  /// What the values read are: "HU (CT: RescaleSlope/Intercept applied)", "Gy (RT dose:
+  /// DoseGridScaling applied)", "as stored (MR: no unit)", "as stored x scl_slope + scl_inter"...
+  std::string values;
   std::vector<DicomSeriesInfo> series;  // DICOM only: every series of the folder, most slices first
   std::string selected_uid;             // DICOM only: gdcm_id of the series read_scan would read
   std::vector<std::string> notes;       // what the reader assumes that the file does not say ("note: ...")

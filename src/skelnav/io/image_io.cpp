@@ -1,20 +1,24 @@
-// Image reading and writing through ITK 5.2. Sections:
-//   1. format detection and ITK <-> Geometry conversion
-//   2. DICOM folders: series listing and selection (GDCM)
-//   3. header-only reading (read_image_info)
-//   4. reading voxels (read_scan)
+// Image reading and writing. Sections:
+//   1. format detection and ITK header -> Geometry
+//   2. the payload of each file format (NRRD, NIfTI, MetaImage), read by voxel_stream
+//   3. header-only reading (read_image_info), NIfTI-2 and 4-D included
+//   4. reading voxels (read_scan, read_labels): one volume, exact values
 //   5. writing (write_volume), atomic, including detached-header formats
+// DICOM folders live in dicom_series.cpp. ITK reads headers (geometry) here; voxels of NRRD,
+// NIfTI and MetaImage are read by skelnav (voxel_stream.hpp), DICOM pixels by GDCM.
 //
 // The ImageIO of each format is created explicitly (no reliance on ITK's factory
 // registration), so only the formats we document are ever read or written.
 
 #include "skelnav/io/image_io.hpp"
 
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <string>
 #include <system_error>
@@ -24,18 +28,18 @@
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
-#include "skelnav/io/dicom_cine.hpp"
-#include "skelnav/io/dicom_payload.hpp"
+#include "skelnav/io/dicom_series.hpp"
 #include "skelnav/io/image_info.hpp"
+#include "skelnav/io/itk_types.hpp"
+#include "skelnav/io/library_quiet.hpp"
 #include "skelnav/io/nifti_payload.hpp"
 #include "skelnav/io/nrrd_header.hpp"
+#include "skelnav/io/voxel_stream.hpp"
 
-// ITK (private to this file)
+// ITK (private to io/)
 #include <itkGDCMImageIO.h>
-#include <itkGDCMSeriesFileNames.h>
 #include <itkImage.h>
 #include <itkImageFileWriter.h>
-#include <itkImageSeriesReader.h>
 #include <itkMetaImageIO.h>
 #include <itkNiftiImageIO.h>
 #include <itkNrrdImageIO.h>
@@ -44,7 +48,6 @@ namespace skelnav {
 namespace {
 
 namespace fs = std::filesystem;
-using FloatImage = itk::Image<float, 3>;
 
 // ---------------------------------------------------------------- 1. formats
 
@@ -87,12 +90,6 @@ itk::ImageIOBase::Pointer make_io(Format f) {
 const char* kReadableFormats =
     "a DICOM folder, NIfTI (.nii, .nii.gz), NRRD (.nrrd, .nhdr) or MetaImage (.mha, .mhd)";
 
-std::string itk_message(const itk::ExceptionObject& e) {
-  std::string d = e.GetDescription();
-  while (!d.empty() && (d.back() == '\n' || d.back() == ' ')) d.pop_back();
-  return d;
-}
-
 // A file's format: by extension, else by asking each reader whether it can read it.
 Format detect_file_format(const fs::path& path) {
   const Format by_name = format_of_extension(path);
@@ -102,40 +99,6 @@ Format detect_file_format(const fs::path& path) {
   }
   throw InputError("cannot read " + path.string() + ": unsupported or unrecognised format; skelnav reads " +
                    kReadableFormats);
-}
-
-std::string component_name(itk::IOComponentEnum c) {
-  using C = itk::IOComponentEnum;
-  switch (c) {
-    case C::UCHAR: return "uint8";
-    case C::CHAR: return "int8";
-    case C::USHORT: return "uint16";
-    case C::SHORT: return "int16";
-    case C::UINT: return "uint32";
-    case C::INT: return "int32";
-    case C::ULONG: return "uint64";
-    case C::LONG: return "int64";
-    case C::ULONGLONG: return "uint64";
-    case C::LONGLONG: return "int64";
-    case C::FLOAT: return "float32";
-    case C::DOUBLE: return "float64";
-    default: return itk::ImageIOBase::GetComponentTypeAsString(c);
-  }
-}
-
-Geometry geometry_of(const FloatImage* image) {
-  Geometry g;
-  const auto size = image->GetLargestPossibleRegion().GetSize();
-  const auto& spacing = image->GetSpacing();
-  const auto& origin = image->GetOrigin();
-  const auto& dir = image->GetDirection();
-  for (int a = 0; a < 3; ++a) {
-    g.dims[a] = static_cast<int64_t>(size[a]);
-    g.spacing_mm[a] = spacing[a];
-    g.origin_mm[a] = origin[a];
-    for (int c = 0; c < 3; ++c) g.direction[static_cast<size_t>(3 * a + c)] = dir(a, c);
-  }
-  return g;
 }
 
 // Geometry from an ImageIO's header (first three axes; missing axes are unit).
@@ -166,110 +129,6 @@ Geometry geometry_of(const itk::ImageIOBase& io) {
   return g;
 }
 
-// ---------------------------------------------------------------- 2. DICOM folders
-
-struct DicomFolder {
-  fs::path folder;
-  std::vector<DicomSeriesInfo> series;           // most slices first
-  std::vector<std::vector<std::string>> files;   // parallel to series, sorted along the normal
-};
-
-std::string trimmed(std::string s) {
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
-  size_t b = 0;
-  while (b < s.size() && s[b] == ' ') ++b;
-  return s.substr(b);
-}
-
-DicomFolder scan_dicom_folder(const fs::path& folder) {
-  DicomFolder result;
-  result.folder = folder;
-  auto names = itk::GDCMSeriesFileNames::New();
-  names->SetUseSeriesDetails(true);
-  names->SetDirectory(folder.string());
-  std::vector<std::string> ids;
-  try {
-    ids = names->GetSeriesUIDs();
-  } catch (const itk::ExceptionObject& e) {
-    throw InputError("cannot list DICOM series in " + folder.string() + ": " + itk_message(e));
-  }
-  for (const std::string& id : ids) {
-    std::vector<std::string> files = names->GetFileNames(id);
-    if (files.empty()) continue;
-    DicomSeriesInfo info;
-    info.gdcm_id = id;
-    info.uid = id;
-    info.slices = static_cast<int64_t>(files.size());
-    auto io = itk::GDCMImageIO::New();
-    io->LoadPrivateTagsOff();
-    io->SetFileName(files.front());
-    try {
-      io->ReadImageInformation();
-      std::string value;
-      if (io->GetValueFromTag("0020|000e", value)) info.uid = trimmed(value);
-      if (io->GetValueFromTag("0008|103e", value)) info.description = trimmed(value);
-      if (io->GetValueFromTag("0008|0060", value)) info.modality = trimmed(value);
-    } catch (const itk::ExceptionObject&) {
-      // keep GDCM's identifier; the full read reports a real problem
-    }
-    result.series.push_back(std::move(info));
-    result.files.push_back(std::move(files));
-  }
-  // Most slices first; ties keep GDCM's order (stable).
-  std::vector<size_t> order(result.series.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return result.series[a].slices > result.series[b].slices; });
-  DicomFolder sorted;
-  sorted.folder = folder;
-  for (size_t i : order) {
-    sorted.series.push_back(result.series[i]);
-    sorted.files.push_back(std::move(result.files[i]));
-  }
-  return sorted;
-}
-
-// Index of the series to read in a scanned folder.
-size_t select_series(const DicomFolder& d, const std::string& wanted) {
-  if (d.series.empty()) {
-    throw InputError("no DICOM series found in folder " + d.folder.string() +
-                     "; pass a folder that holds the .dcm files of one scan (or a NIfTI/NRRD/MetaImage file)");
-  }
-  if (wanted.empty()) return 0;
-  for (size_t i = 0; i < d.series.size(); ++i)
-    if (d.series[i].gdcm_id == wanted) return i;
-  for (size_t i = 0; i < d.series.size(); ++i)
-    if (d.series[i].uid == wanted) return i;  // most slices first, so the largest sub-series of that UID
-  std::string known;
-  for (const auto& s : d.series) known += "\n  " + s.uid + " (" + std::to_string(s.slices) + " slices)";
-  throw InputError("DICOM series " + wanted + " is not in " + d.folder.string() +
-                   "; run `skelnav info " + d.folder.string() + "` to list its series:" + known);
-}
-
-// A DICOM path (folder or one file) resolved to a folder and the wanted series.
-struct DicomRequest {
-  fs::path folder;
-  std::string series_uid;
-};
-
-DicomRequest dicom_request(const fs::path& path, const ReadOptions& options) {
-  if (fs::is_directory(path)) return {path, options.series_uid};
-  // One DICOM file: the series holding it, in its folder.
-  auto io = itk::GDCMImageIO::New();
-  io->SetFileName(path.string());
-  std::string uid;
-  try {
-    io->ReadImageInformation();
-    std::string value;
-    if (io->GetValueFromTag("0020|000e", value)) uid = trimmed(value);
-  } catch (const itk::ExceptionObject& e) {
-    throw InputError("cannot read DICOM file " + path.string() + ": " + itk_message(e) +
-                     "; pass the folder that holds the series");
-  }
-  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  return {folder, options.series_uid.empty() ? uid : options.series_uid};
-}
-
 void require_exists(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
@@ -278,70 +137,186 @@ void require_exists(const fs::path& path) {
   }
 }
 
+// ---------------------------------------------------------------- 2. payloads
+
+// The data of a MetaImage: its header's ElementDataFile (LOCAL: after the header's last line),
+// HeaderSize (bytes to skip; -1: the data are the file's end), CompressedData (zlib),
+// ElementByteOrderMSB, and the type and sizes ITK read.
+PayloadSource meta_payload_source(const fs::path& path, const itk::ImageIOBase& io) {
+  auto meta_io = itk::MetaImageIO::New();
+  meta_io->SetFileName(path.string());
+  meta_io->ReadImageInformation();
+  const MetaImage* meta = meta_io->GetMetaImagePointer();
+  PayloadSource s;
+  s.what = path.string();
+  const std::optional<StoredType> type = detail::stored_type_of(io.GetComponentType());
+  if (!type)
+    throw InputError("cannot read " + path.string() + ": its ElementType " + detail::component_name(io.GetComponentType()) +
+                     " is not one skelnav reads; store the voxels as 8-64 bit integers, float or double");
+  s.type = *type;
+  s.values = io.GetNumberOfComponents();
+  for (unsigned a = 0; a < io.GetNumberOfDimensions(); ++a) s.values *= io.GetDimensions(a);
+  s.big_endian = meta->BinaryDataByteOrderMSB();
+  s.encoding = meta->CompressedData() ? PayloadEncoding::kGzip : PayloadEncoding::kRaw;
+  s.byte_skip = meta->HeaderSize() == -1 ? -1 : std::max(0, meta->HeaderSize());
+  if (s.byte_skip == -1 && s.encoding != PayloadEncoding::kRaw)
+    throw InputError("cannot read " + path.string() + ": its 'HeaderSize = -1' (the data are the file's last bytes) "
+                     "is allowed only for uncompressed data; give the header's size in bytes instead");
+  const std::string data = meta->ElementDataFileName();
+  if (data.empty())
+    throw InputError("cannot read " + path.string() + ": its MetaImage header has no ElementDataFile line; add "
+                     "'ElementDataFile = LOCAL' (data after the header) or the data file's name as its last line");
+  if (data == "LOCAL" || data == "Local" || data == "local") {
+    s.file = path;
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    uint64_t at = 0;
+    bool found = false;
+    while (at < (1u << 20) && std::getline(in, line)) {
+      at += line.size() + 1;
+      if (line.rfind("ElementDataFile", 0) == 0) {
+        found = true;
+        break;
+      }
+    }
+    if (!found)
+      throw InputError("cannot read " + path.string() + ": its ElementDataFile line is not found in its first MB; "
+                       "the header is damaged");
+    s.offset = at;
+  } else {
+    if (data.rfind("LIST", 0) == 0 || data.find('%') != std::string::npos)
+      throw InputError("cannot read " + path.string() + ": its 'ElementDataFile = " + data.substr(0, 80) +
+                       "' splits the voxels over several files, which skelnav does not read; join them into one");
+    const fs::path named(data);
+    s.file = named.is_absolute() || !path.has_parent_path() ? named : path.parent_path() / named;
+    s.what = path.string() + " (data file " + s.file.filename().string() + ")";
+  }
+  return s;
+}
+
+// A NIfTI-2's geometry read by ITK through a NIfTI-1 header written to a temporary file.
+class Nifti1Shadow {
+ public:
+  explicit Nifti1Shadow(const std::vector<unsigned char>& header) {
+    std::string name = (fs::temp_directory_path() / "skelnav-nifti2-XXXXXX.nii").string();
+    const int fd = ::mkstemps(name.data(), 4);
+    if (fd < 0) throw InputError("cannot read a NIfTI-2 file: no temporary file can be made in " +
+                                 fs::temp_directory_path().string() + "; set TMPDIR to a writable folder");
+    path_ = name;
+    const bool ok = ::write(fd, header.data(), header.size()) == static_cast<ssize_t>(header.size());
+    ::close(fd);
+    if (!ok) throw InputError("cannot read a NIfTI-2 file: the temporary folder is full; free space or set TMPDIR");
+  }
+  ~Nifti1Shadow() {
+    std::error_code ignored;
+    fs::remove(path_, ignored);
+  }
+  Nifti1Shadow(const Nifti1Shadow&) = delete;
+  Nifti1Shadow& operator=(const Nifti1Shadow&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
 // ---------------------------------------------------------------- 3. header only
 
-using SeriesReader = itk::ImageSeriesReader<FloatImage>;
+std::string sizes_text(const std::vector<int64_t>& sizes) {
+  std::string t;
+  for (size_t a = 0; a < sizes.size(); ++a) t += (a ? " x " : "") + std::to_string(sizes[a]);
+  return t;
+}
 
-SeriesReader::Pointer make_series_reader(const std::vector<std::string>& files, const fs::path& folder) {
-  auto io = itk::GDCMImageIO::New();
-  io->LoadPrivateTagsOff();
-  auto reader = SeriesReader::New();
-  reader->SetImageIO(io);
-  reader->SetFileNames(files);
-  (void)folder;
-  return reader;
+// Volumes along the axes past the third (1 for a 3-D file).
+int64_t volume_count(const ImageInfo& info) {
+  int64_t n = 1;
+  for (size_t a = 3; a < info.sizes.size(); ++a) n *= info.sizes[a];
+  return n;
+}
+
+// The 4-D note, or a refusal of a --volume the file does not have.
+void choose_volume(ImageInfo& info, const ReadOptions& options) {
+  const int64_t volumes = volume_count(info);
+  const std::string what = info.path.string();
+  if (options.volume >= volumes || options.volume < -1)
+    throw InputError("--volume " + std::to_string(options.volume) + ": " + what + " holds " + std::to_string(volumes) +
+                     (volumes == 1 ? " volume (it is 3-D): pass --volume 0 or leave it out"
+                                   : " volumes (" + sizes_text(info.sizes) + "): pass --volume 0 to " +
+                                         std::to_string(volumes - 1)));
+  if (volumes > 1 && options.volume == -1)
+    info.notes.push_back("note: " + info.path.filename().string() + " is " + std::to_string(info.dimension) + "-D (" +
+                         sizes_text(info.sizes) + "): its first volume (0 of " + std::to_string(volumes) +
+                         ") is read; pass --volume N (0 to " + std::to_string(volumes - 1) + ") to choose another");
+  else if (volumes > 1)
+    info.notes.push_back("note: volume " + std::to_string(options.volume) + " of " + std::to_string(volumes) + " (0 to " +
+                         std::to_string(volumes - 1) + ") of the " + std::to_string(info.dimension) + "-D " +
+                         info.path.filename().string() + " is read");
+}
+
+std::string scaling_text(double slope, double intercept) {
+  if (slope == 1 && intercept == 0) return "as stored";
+  return "as stored x " + number_text(slope) + " + " + number_text(intercept) + " (scl_slope, scl_inter)";
 }
 
 }  // namespace
 
 ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
+  detail::silence_library_warnings();
   require_exists(path);
-  ImageInfo info;
-  info.path = path;
   const bool folder = fs::is_directory(path);
   const Format format = folder ? Format::kDicom : detect_file_format(path);
-  info.format = format_name(format);
   if (format == Format::kDicom) {
-    const DicomRequest req = dicom_request(path, options);
-    const DicomFolder d = scan_dicom_folder(req.folder);
-    const size_t chosen = select_series(d, req.series_uid);
-    info.series = d.series;
-    info.selected_uid = d.series[chosen].gdcm_id;
-    auto reader = make_series_reader(d.files[chosen], req.folder);
-    try {
-      reader->UpdateOutputInformation();
-    } catch (const itk::ExceptionObject& e) {
-      throw InputError("cannot read DICOM series " + d.series[chosen].uid + " in " + req.folder.string() + ": " +
-                       itk_message(e));
-    }
-    const itk::ImageIOBase* io = reader->GetImageIO();
-    info.geometry = geometry_of(reader->GetOutput());
-    info.dimension = d.files[chosen].size() > 1 ? 3 : static_cast<int>(io->GetNumberOfDimensions());
-    if (d.files[chosen].size() == 1) info.dimension = info.geometry.dims[2] > 1 ? 3 : 2;
-    info.component_type = component_name(io->GetComponentType());
-    info.components = static_cast<int>(io->GetNumberOfComponents());
-    if (const std::string cine = dicom_cine_frames(d.files[chosen].front()); !cine.empty())
-      info.notes.push_back("note: a cine (time) series, not a volume: " + cine + "; its spacing along k is a time");
+    ImageInfo info = detail::read_dicom_info(path, options);
+    choose_volume(info, options);
     return info;
   }
-  if (format == Format::kNrrd) info.notes = check_nrrd_header(path);
+  ImageInfo info;
+  info.path = path;
+  info.format = format_name(format);
+  NiftiLayout nifti;
+  std::optional<PayloadSource> nrrd;
+  if (format == Format::kNrrd) {
+    info.notes = check_nrrd_header(path);
+    nrrd = nrrd_payload_source(path);  // its fields refused in our words before ITK sees them
+  }
+  if (format == Format::kNifti) nifti = nifti_layout(path);
+  std::optional<Nifti1Shadow> shadow;
+  if (format == Format::kNifti && nifti.version == 2) {
+    info.format = "NIfTI-2";
+    shadow.emplace(nifti1_header_of_nifti2(path));
+  }
+  const fs::path header_path = shadow ? shadow->path() : path;
   auto io = make_io(format);
-  io->SetFileName(path.string());
+  io->SetFileName(header_path.string());
   try {
-    if (!io->CanReadFile(path.c_str())) {
+    if (!io->CanReadFile(header_path.c_str())) {
       throw InputError("cannot read " + path.string() + ": it is not a valid " + format_name(format) +
                        " file; check that it is complete and has the right extension");
     }
     io->ReadImageInformation();
-  } catch (const itk::ExceptionObject& e) {
+  } catch (const itk::ExceptionObject&) {
     // ITK's "orthonormal direction cosines" says neither what is wrong nor what to do.
     if (format == Format::kNifti)
       if (const std::string problem = nifti_sform_problem(path); !problem.empty()) throw InputError(problem);
-    throw InputError("cannot read " + path.string() + " as " + format_name(format) + ": " + itk_message(e));
+    throw InputError("cannot read " + path.string() + ": its " + format_name(format) +
+                     " header cannot be read (a damaged or unsupported header: check its fields, e.g. the sizes, "
+                     "spacings and directions, against the format's specification, or export the scan again)");
   }
   info.dimension = static_cast<int>(io->GetNumberOfDimensions());
+  for (unsigned a = 0; a < io->GetNumberOfDimensions(); ++a)
+    info.sizes.push_back(static_cast<int64_t>(io->GetDimensions(a)));
   info.geometry = geometry_of(*io);
+  info.component_type = detail::component_name(io->GetComponentType());
+  info.components = static_cast<int>(io->GetNumberOfComponents());
+  info.values = "as stored";
   if (format == Format::kNifti) {
+    // ITK 5.2 reads a NIfTI-2 as its NIfTI-1 shadow: sizes and type come from the file itself.
+    info.dimension = static_cast<int>(nifti.dims.size());
+    info.sizes = nifti.dims;
+    for (int a = 0; a < 3; ++a) info.geometry.dims[a] = a < info.dimension ? nifti.dims[static_cast<size_t>(a)] : 1;
+    info.component_type = stored_type_name(nifti.source.type);
+    info.components = 1;
+    info.values = scaling_text(nifti.slope, nifti.intercept);
     const NiftiHeaderFixes fixes = nifti_header_fixes(path);
     info.geometry.origin_mm = info.geometry.origin_mm * fixes.origin_to_mm;
     // ITK reads a spacing of 0 or NaN as 1 mm: every length would be made up.
@@ -350,8 +325,8 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
         throw InputError(path.string() + " gives no voxel spacing along axis " + std::to_string(a) +
                          " (pixdim[" + std::to_string(a + 1) + "] is 0 or NaN); fix its header");
   }
-  info.component_type = component_name(io->GetComponentType());
-  info.components = static_cast<int>(io->GetNumberOfComponents());
+  if (nrrd && info.components == 1) info.component_type = stored_type_name(nrrd->type);
+  choose_volume(info, options);
   return info;
 }
 
@@ -368,10 +343,6 @@ void require_scalar_3d(const ImageInfo& info) {
   if (info.dimension < 3) {
     throw InputError(what + " is a 2-D image; skelnav needs a 3-D volume (a DICOM series or a 3-D file)");
   }
-  if (info.dimension > 3) {
-    throw InputError(what + " has " + std::to_string(info.dimension) +
-                     " dimensions; skelnav needs a 3-D volume: extract one 3-D frame first");
-  }
   for (int a = 0; a < 3; ++a) {
     if (info.geometry.dims[a] < 2) {
       throw InputError(what + " has a single voxel along axis " + std::to_string(a) +
@@ -386,201 +357,65 @@ void require_scalar_3d(const ImageInfo& info) {
   }
 }
 
-// MetaIO reports a truncated raw payload on stderr but does not fail: compare the
-// data file's size with what the header promises (uncompressed data only).
-void check_meta_payload(const fs::path& path) {
-  auto io = itk::MetaImageIO::New();
-  io->SetFileName(path.string());
-  io->ReadImageInformation();
-  const MetaImage* meta = io->GetMetaImagePointer();
-  if (meta == nullptr || meta->CompressedData()) return;
-  const std::string data = meta->ElementDataFileName();
-  const bool local = data == "LOCAL" || data == "Local" || data == "local";
-  const fs::path data_path = local ? path : (path.has_parent_path() ? path.parent_path() / data : fs::path(data));
-  std::error_code ec;
-  const auto bytes = fs::file_size(data_path, ec);
-  if (ec) return;  // a file list or pattern: ITK checks those itself
-  const uintmax_t expected = static_cast<uintmax_t>(io->GetImageSizeInBytes());
-  if (bytes < expected) {
-    throw InputError("cannot read " + path.string() + ": its voxel data is truncated (" + std::to_string(bytes) +
-                     " bytes in " + data_path.filename().string() + ", the header promises " +
-                     std::to_string(expected) + "); the file is incomplete: copy or export it again");
+// Stored values to T, scaled (labels: exact, and a scaling must give integers).
+void convert(const PayloadSource& s, const std::vector<unsigned char>& raw, float* dst, uint64_t n, double slope,
+             double intercept) {
+  convert_stored(s.type, raw.data(), dst, n, slope, intercept);
+}
+
+void convert(const PayloadSource& s, const std::vector<unsigned char>& raw, int64_t* dst, uint64_t n, double slope,
+             double intercept) {
+  convert_stored(s.type, raw.data(), dst, n, s.what);
+  if (slope == 1 && intercept == 0) return;
+  for (uint64_t i = 0; i < n; ++i) {
+    const double v = static_cast<double>(dst[i]) * slope + intercept;
+    if (v != std::floor(v) || !(std::abs(v) < 9e18))
+      throw InputError(s.what + " scales its values (scl_slope " + number_text(slope) + ", scl_inter " +
+                       number_text(intercept) + ") to non-integers such as " + number_text(v) +
+                       ": they are not labels; read it as a scan, or save the labels unscaled");
+    dst[i] = static_cast<int64_t>(v);
   }
 }
 
-template <class S, class T>
-void convert_from(const void* src, T* dst, size_t n, const fs::path& what) {
-  const S* s = static_cast<const S*>(src);
-  if constexpr (std::is_same_v<T, int64_t> && std::is_same_v<S, unsigned long long>) {
-    for (size_t i = 0; i < n; ++i)
-      if (s[i] > static_cast<unsigned long long>(std::numeric_limits<int64_t>::max()))
-        throw InputError("cannot read " + what.string() + " as labels: it holds the value " + std::to_string(s[i]) +
-                         ", beyond 2^63 - 1; renumber its labels");
-  }
-  for (size_t i = 0; i < n; ++i) dst[i] = static_cast<T>(s[i]);
-}
-
-// Converts n scalars of the IO's component type to T (float, or int64 for integer labels).
+// The voxels of a scan whose header `info` is read: the chosen volume only.
 template <class T>
-void convert_to(itk::IOComponentEnum c, const void* src, T* dst, size_t n, const fs::path& what) {
-  using C = itk::IOComponentEnum;
-  switch (c) {
-    case C::UCHAR: return convert_from<unsigned char>(src, dst, n, what);
-    case C::CHAR: return convert_from<signed char>(src, dst, n, what);
-    case C::USHORT: return convert_from<unsigned short>(src, dst, n, what);
-    case C::SHORT: return convert_from<short>(src, dst, n, what);
-    case C::UINT: return convert_from<unsigned int>(src, dst, n, what);
-    case C::INT: return convert_from<int>(src, dst, n, what);
-    case C::ULONG: return convert_from<unsigned long long>(src, dst, n, what);  // 64 bits on Linux
-    case C::LONG: return convert_from<long>(src, dst, n, what);
-    case C::ULONGLONG: return convert_from<unsigned long long>(src, dst, n, what);
-    case C::LONGLONG: return convert_from<long long>(src, dst, n, what);
-    case C::FLOAT:
-    case C::DOUBLE:
-      if constexpr (std::is_same_v<T, float>) {
-        if (c == C::FLOAT) return convert_from<float>(src, dst, n, what);
-        return convert_from<double>(src, dst, n, what);
-      }
-      [[fallthrough]];
-    default:
-      throw InputError("cannot read " + what.string() + ": unsupported voxel type " +
-                       itk::ImageIOBase::GetComponentTypeAsString(c) +
-                       (std::is_same_v<T, float> ? "; convert it to an integer or float type"
-                                                 : " for labels; store them as integers"));
-  }
-}
-
-// Reads the whole image an IO (whose information is read) describes into `dst`
-// (n values), converting from the stored type: no second copy of the scan as T.
-template <class T>
-void read_into(itk::ImageIOBase& io, T* dst, size_t n, const fs::path& what) {
-  const unsigned nd = io.GetNumberOfDimensions();
-  itk::ImageIORegion region(nd);
-  size_t count = 1;
-  for (unsigned d = 0; d < nd; ++d) {
-    region.SetIndex(d, 0);
-    region.SetSize(d, io.GetDimensions(d));
-    count *= io.GetDimensions(d);
-  }
-  if (count != n || io.GetNumberOfComponents() != 1) {
-    throw InputError("cannot read " + what.string() + ": it holds " + std::to_string(count) + " voxels of " +
-                     std::to_string(io.GetNumberOfComponents()) + " components where " + std::to_string(n) +
-                     " scalars were expected; check that every file of the series has the same size");
-  }
-  io.SetIORegion(region);
-  if (std::is_same_v<T, float> && io.GetComponentType() == itk::IOComponentEnum::FLOAT) {
-    io.Read(dst);
-    return;
-  }
-  std::vector<char> raw(static_cast<size_t>(io.GetImageSizeInBytes()));
-  io.Read(raw.data());
-  convert_to(io.GetComponentType(), raw.data(), dst, n, what);
-}
-
-// The volume stacks the files in order at one spacing, so their positions along the slice
-// normal must step evenly. A file present twice (GDCM then cannot sort and keeps the names'
-// order) or missing slices would otherwise give a volume whose mm coordinates are invented.
-void check_slice_positions(const std::vector<std::string>& files, const std::vector<Vec3>& positions_mm,
-                           const Geometry& g) {
-  const Vec3 normal{g.direction[2], g.direction[5], g.direction[8]};  // the k axis (column 2)
-  std::vector<double> along(files.size());
-  for (size_t f = 0; f < files.size(); ++f) along[f] = dot(positions_mm[f], normal);
-  std::vector<size_t> order(files.size());
-  for (size_t f = 0; f < order.size(); ++f) order[f] = f;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return along[a] < along[b]; });
-  for (size_t i = 0; i + 1 < order.size(); ++i)
-    if (std::abs(along[order[i + 1]] - along[order[i]]) < 1e-3)
-      throw InputError("DICOM files " + files[order[i]] + " and " + files[order[i + 1]] +
-                       " lie at the same slice position (" + number_text(along[order[i]]) +
-                       " mm along the normal): the folder holds a slice twice; remove the copy");
-  std::vector<double> steps;
-  for (size_t f = 0; f + 1 < files.size(); ++f) steps.push_back(along[f + 1] - along[f]);
-  std::vector<double> sorted_steps = steps;
-  std::nth_element(sorted_steps.begin(), sorted_steps.begin() + static_cast<long>(sorted_steps.size() / 2),
-                   sorted_steps.end());
-  const double typical = sorted_steps[sorted_steps.size() / 2];
-  const double tolerance = std::max(0.01, 0.02 * std::abs(typical));
-  for (size_t f = 0; f < steps.size(); ++f)
-    if (std::abs(steps[f] - typical) > tolerance)
-      throw InputError("the slices of this DICOM series are not evenly spaced: " + files[f] + " and " + files[f + 1] +
-                       " lie " + number_text(std::abs(steps[f])) + " mm apart, most neighbours " +
-                       number_text(std::abs(typical)) + " mm" +
-                       (std::abs(steps[f]) > std::abs(typical) ? " (missing slices?)" : "") +
-                       "; skelnav needs one spacing: export the series again, or resample it");
-}
-
-// The voxels of a scan whose header `info` is read.
-template <class T>
-Volume<T> read_voxels(const ImageInfo& info, const fs::path& path, const ReadOptions& options,
-                      const RunContext& ctx) {
+Volume<T> read_voxels(const ImageInfo& info, const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
   require_scalar_3d(info);
   if (info.format == std::string(format_name(Format::kDicom))) {
-    const DicomRequest req = dicom_request(path, options);
-    const DicomFolder d = scan_dicom_folder(req.folder);
-    const size_t chosen = select_series(d, req.series_uid);
-    // Geometry from the series reader (headers only); voxels file by file straight
-    // into the float volume, slice k = file k of GDCM's order (as ImageSeriesReader).
-    const std::vector<std::string>& files = d.files[chosen];
-    // GDCM reads a cine's frame time (ms) as its slice spacing (mm).
-    if (const std::string cine = dicom_cine_frames(files.front()); !cine.empty())
-      throw InputError(files.front() + " is a cine (time) series, not a volume: " + cine +
-                       ", so its third axis is time, not space; skelnav needs a 3-D scan (a CT or MR series of "
-                       "slices with positions)");
-    Volume<T> v;
-    v.geometry = info.geometry;
-    v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
-    const size_t per_file = v.voxels.size() / files.size();
-    std::vector<Vec3> positions_mm(files.size());  // each file's ImagePositionPatient
-    for (size_t f = 0; f < files.size(); ++f) {
-      if (f % 8 == 0) ctx.report("reading DICOM series", static_cast<double>(f) / static_cast<double>(files.size()));
-      auto io = itk::GDCMImageIO::New();
-      io->LoadPrivateTagsOff();
-      io->SetFileName(files[f]);
-      check_dicom_payload(files[f]);
-      try {
-        io->ReadImageInformation();
-        positions_mm[f] = {io->GetOrigin(0), io->GetOrigin(1), io->GetOrigin(2)};
-        read_into(*io, v.voxels.data() + f * per_file, per_file, files[f]);
-      } catch (const itk::ExceptionObject& e) {
-        throw InputError("cannot read " + files[f] + " of DICOM series " + d.series[chosen].uid + ": " +
-                         itk_message(e) + "; check that its files are complete");
-      }
-    }
-    if (files.size() > 1) check_slice_positions(files, positions_mm, v.geometry);
-    ctx.report("reading DICOM series", 1.0);
-    return v;
+    if constexpr (std::is_same_v<T, float>) return detail::read_dicom_voxels(info, path, options, ctx);
+    else return detail::read_dicom_labels(info, path, options, ctx);
   }
   const Format format = detect_file_format(path);
-  if (format == Format::kNifti) check_nifti_payload(path);
-  if (format == Format::kNrrd) check_nrrd_payload(path);
-  if (format == Format::kMeta) {
+  PayloadSource source;
+  double slope = 1, intercept = 0;
+  if (format == Format::kNrrd) {
+    source = nrrd_payload_source(path);
+  } else if (format == Format::kNifti) {
+    const NiftiLayout layout = nifti_layout(path);
+    source = layout.source;
+    slope = layout.slope;
+    intercept = layout.intercept;
+  } else {
+    auto io = make_io(format);
+    io->SetFileName(path.string());
     try {
-      check_meta_payload(path);
-    } catch (const itk::ExceptionObject& e) {
-      throw InputError("cannot read " + path.string() + " as MetaImage: " + itk_message(e));
+      io->ReadImageInformation();
+      source = meta_payload_source(path, *io);
+    } catch (const itk::ExceptionObject&) {
+      throw InputError("cannot read " + path.string() + ": its MetaImage header cannot be read (check its NDims, "
+                       "DimSize, ElementType and ElementDataFile lines, or export the scan again)");
     }
   }
+  const uint64_t per_volume = static_cast<uint64_t>(info.geometry.voxel_count());
+  const uint64_t volume = static_cast<uint64_t>(std::max<int64_t>(options.volume, 0));
+  if (source.values != per_volume * static_cast<uint64_t>(volume_count(info)))
+    throw InputError("cannot read " + path.string() + ": its header's sizes (" + sizes_text(info.sizes) +
+                     ") do not match its voxel count " + std::to_string(source.values) + "; fix the header");
+  const std::vector<unsigned char> raw = read_payload(source, volume * per_volume, per_volume);
   Volume<T> v;
   v.geometry = info.geometry;
-  v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
-  auto io = make_io(format);
-  io->SetFileName(path.string());
-  try {
-    io->ReadImageInformation();
-    read_into(*io, v.voxels.data(), v.voxels.size(), path);
-  } catch (const itk::ExceptionObject& e) {
-    throw InputError("cannot read " + path.string() + " as " + format_name(format) + ": " + itk_message(e) +
-                     "; check that the file is complete");
-  }
-  if (format == Format::kNifti) {
-    const double added = nifti_header_fixes(path).intercept_added;
-    if (added != 0)
-      for (T& value : v.voxels) value = static_cast<T>(value - added);
-    // ITK read them as 0; what the file holds is not a number (for read_labels, which refuses
-    // float files, there are none).
-    if constexpr (std::is_floating_point_v<T>)
-      for (const int64_t at : nifti_non_finite_voxels(path)) v.voxels[static_cast<size_t>(at)] = std::numeric_limits<T>::quiet_NaN();
-  }
+  v.voxels.resize(static_cast<size_t>(per_volume));
+  convert(source, raw, v.voxels.data(), per_volume, slope, intercept);
   ctx.report("reading scan", 1.0);
   return v;
 }
@@ -660,9 +495,9 @@ void write_itk(const Volume<T>& volume, const fs::path& path, Format format, con
   writer->SetUseCompression(ext == ".nii" ? false : (ext == ".nii.gz" ? true : options.compress));
   try {
     writer->Update();
-  } catch (const itk::ExceptionObject& e) {
-    throw InputError("cannot write " + path.string() + ": " + itk_message(e) +
-                     "; check that the folder is writable and has space");
+  } catch (const itk::ExceptionObject&) {
+    throw InputError("cannot write " + path.string() + ": the file cannot be written; check that the folder exists, "
+                     "is writable and has space");
   }
 }
 

@@ -11,6 +11,7 @@
 // Cost: the whole image is read once and converted to float (4 bytes per voxel).
 // Thread safety: independent calls on different files may run concurrently.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -25,12 +26,20 @@ struct ReadOptions {
   /// identifier as `skelnav info` lists it); empty: the series with the most slices
   /// (ties: the first in GDCM's order). A single DICOM file reads the series holding it.
   std::string series_uid;
+  /// 4-D (or higher) files: the volume to read, 0-based along the axes past the third (for a
+  /// 4-D file, its 4th index). -1: the first, with a note saying so when there are several.
+  int64_t volume = -1;
 };
 
-/// Reads a 3-D scalar scan; intensities as stored after the rescale (HU for CT).
-/// Throws InputError (what is wrong, what to do) for a missing path, an unreadable
-/// or unsupported format, a 2-D image (or one with a single slice along an axis),
-/// a vector/multi-component image, or a DICOM folder without a series.
+/// Reads a 3-D scalar scan (or one volume of a 4-D file, see ReadOptions::volume); values
+/// exactly as stored, in either byte order, after the file's own scaling: DICOM
+/// RescaleSlope/Intercept (HU for CT) and DoseGridScaling (Gy for RT dose), NIfTI
+/// scl_slope/scl_inter. NRRD and NIfTI voxels are read by skelnav (voxel_stream.hpp): a
+/// payload longer or shorter than the header promises is refused with both sizes.
+/// Throws InputError (what is wrong, what to do; never a library's text) for a missing path,
+/// an unreadable or unsupported format, a 2-D image (or one with a single slice along an
+/// axis), a vector/multi-component image, a DICOM folder without a series, or a --volume
+/// the file does not have.
 /// Progress: ctx.report("reading DICOM series", fraction) once per slice file for a
 /// series (and once at the end for a file); a cancel through ctx throws Cancelled.
 ScalarVolume read_scan(const std::filesystem::path& path, const ReadOptions& options = {},

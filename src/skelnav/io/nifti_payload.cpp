@@ -7,11 +7,14 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
+#include <bit>
+#include <optional>
 #include <string>
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
-#include "skelnav/io/gzip_stream.hpp"
+#include "skelnav/io/voxel_stream.hpp"
 
 namespace skelnav {
 
@@ -48,54 +51,6 @@ int single_file_version(const unsigned char* header, size_t bytes_read, bool& sw
   return 0;
 }
 
-// What a single-file NIfTI header promises: the voxels start at `offset` and take `voxel_bytes`.
-struct Payload {
-  bool known = false;
-  uint64_t offset = 0, voxel_bytes = 0;
-  int datatype = 0;              // NIfTI's code (16: float32, 64: float64, ...)
-  uint64_t volume_voxels = 0;    // of the first 3-D volume (dims 1..3)
-};
-
-Payload payload_of(const unsigned char* header, size_t bytes_read) {
-  Payload p;
-  bool swap = false;
-  const int version = single_file_version(header, bytes_read, swap);
-  if (version == 0) return p;
-  const int32_t size = version == 1 ? kNifti1HeaderBytes : kNifti2HeaderBytes;
-  int64_t dims[8] = {};
-  int bits = 0;
-  double offset = 0;
-  if (version == 1) {
-    for (int i = 0; i < 8; ++i) dims[i] = field<int16_t>(header, 40 + 2 * static_cast<size_t>(i), swap);
-    p.datatype = field<int16_t>(header, 70, swap);
-    bits = field<int16_t>(header, 72, swap);
-    offset = field<float>(header, 108, swap);
-  } else {
-    p.datatype = field<int16_t>(header, 12, swap);
-    bits = field<int16_t>(header, 14, swap);
-    for (int i = 0; i < 8; ++i) dims[i] = field<int64_t>(header, 16 + 8 * static_cast<size_t>(i), swap);
-    offset = static_cast<double>(field<int64_t>(header, 168, swap));
-  }
-  // Anything odd is left to ITK, which says what is wrong with the header.
-  if (dims[0] < 1 || dims[0] > 7 || bits <= 0 || !(offset >= static_cast<double>(size)) || offset > 1e15) return p;
-  uint64_t voxels = 1;
-  for (int i = 1; i <= dims[0]; ++i) {
-    if (dims[i] < 1 || voxels > (uint64_t{1} << 50) / static_cast<uint64_t>(dims[i])) return p;
-    voxels *= static_cast<uint64_t>(dims[i]);
-    if (i == std::min<int64_t>(3, dims[0])) p.volume_voxels = voxels;
-  }
-  p.known = true;
-  p.offset = static_cast<uint64_t>(offset);
-  p.voxel_bytes = (voxels * static_cast<uint64_t>(bits) + 7) / 8;
-  return p;
-}
-
-[[noreturn]] void throw_truncated(const fs::path& path, uint64_t bytes, const char* where, uint64_t expected) {
-  throw InputError("cannot read " + path.string() + ": its voxel data is truncated (" + std::to_string(bytes) +
-                   " bytes " + where + ", the header promises " + std::to_string(expected) +
-                   "); the file is incomplete: copy or export it again");
-}
-
 // The first bytes of a file (decompressed when gzip), with the single-file NIfTI version they
 // show (0: none) and whether its byte order is swapped.
 struct HeaderBytes {
@@ -115,33 +70,6 @@ HeaderBytes read_header_bytes(const fs::path& path) {
 }
 
 }  // namespace
-
-void check_nifti_payload(const fs::path& path) {
-  gzFile file = gzopen(path.c_str(), "rb");  // reads uncompressed files as they are
-  if (file == nullptr) return;               // ITK says why it cannot open it
-  std::array<unsigned char, static_cast<size_t>(kNifti2HeaderBytes)> header{};
-  const int got = gzread(file, header.data(), static_cast<unsigned>(header.size()));
-  const Payload p = payload_of(header.data(), got > 0 ? static_cast<size_t>(got) : 0);
-  if (!p.known) {
-    gzclose_r(file);
-    return;
-  }
-  const uint64_t expected = p.offset + p.voxel_bytes;
-  if (gzdirect(file)) {
-    gzclose_r(file);
-    std::error_code ec;
-    const uintmax_t bytes = fs::file_size(path, ec);
-    if (!ec && bytes < expected) throw_truncated(path, bytes, "in the file", expected);
-    return;
-  }
-  gzclose_r(file);
-  const GzipStreamBytes stream = gzip_stream_bytes(path, 0, expected);
-  if (stream.corrupt) {
-    throw InputError("cannot read " + path.string() + ": its gzip stream is corrupt (" + stream.error +
-                     "); the file is damaged: copy or export it again");
-  }
-  if (stream.cut || stream.bytes < expected) throw_truncated(path, stream.bytes, "after decompression", expected);
-}
 
 NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
   NiftiHeaderFixes fixes;
@@ -175,38 +103,6 @@ NiftiHeaderFixes nifti_header_fixes(const fs::path& path) {
   if (units == kMeter) fixes.origin_to_mm = 1e3;
   if (slope == 0 && inter != 0 && std::isfinite(inter)) fixes.intercept_added = inter;
   return fixes;
-}
-
-std::vector<int64_t> nifti_non_finite_voxels(const fs::path& path) {
-  std::vector<int64_t> found;
-  const HeaderBytes h = read_header_bytes(path);
-  if (h.version == 0) return found;
-  const Payload p = payload_of(h.bytes.data(), h.bytes.size());
-  constexpr int kFloat32 = 16, kFloat64 = 64;
-  if (!p.known || (p.datatype != kFloat32 && p.datatype != kFloat64)) return found;
-  const int64_t voxels = static_cast<int64_t>(p.volume_voxels);
-  const size_t width = p.datatype == kFloat32 ? 4 : 8;
-  gzFile file = gzopen(path.c_str(), "rb");  // reads uncompressed files as they are
-  if (file == nullptr) return found;
-  gzbuffer(file, 1 << 20);
-  if (gzseek(file, static_cast<z_off_t>(p.offset), SEEK_SET) < 0) {
-    gzclose_r(file);
-    return found;
-  }
-  std::vector<unsigned char> chunk(width << 16);
-  for (int64_t first = 0; first < voxels;) {
-    const int64_t count = std::min<int64_t>(voxels - first, 1 << 16);
-    const int got = gzread(file, chunk.data(), static_cast<unsigned>(static_cast<size_t>(count) * width));
-    if (got < static_cast<int>(static_cast<size_t>(count) * width)) break;  // (check_nifti_payload says so)
-    for (int64_t v = 0; v < count; ++v) {
-      const size_t at = static_cast<size_t>(v) * width;
-      const double value = width == 4 ? field<float>(chunk.data(), at, h.swap) : field<double>(chunk.data(), at, h.swap);
-      if (!std::isfinite(value)) found.push_back(first + v);
-    }
-    first += count;
-  }
-  gzclose_r(file);
-  return found;
 }
 
 std::string nifti_sform_problem(const fs::path& path) {
@@ -259,6 +155,138 @@ std::string nifti_sform_problem(const fs::path& path) {
              " mm; ITK (and skelnav) take only a rotation with pixdim's spacings: set pixdim to the sform's axis "
              "lengths, or save it with an orthogonal qform (qform_code > 0)";
   return "";
+}
+
+
+// ---------------------------------------------------------------- layout and NIfTI-2
+
+namespace {
+
+std::optional<StoredType> nifti_stored_type(int datatype) {
+  switch (datatype) {
+    case 2: return StoredType::kUint8;
+    case 4: return StoredType::kInt16;
+    case 8: return StoredType::kInt32;
+    case 16: return StoredType::kFloat32;
+    case 64: return StoredType::kFloat64;
+    case 256: return StoredType::kInt8;
+    case 512: return StoredType::kUint16;
+    case 768: return StoredType::kUint32;
+    case 1024: return StoredType::kInt64;
+    case 1280: return StoredType::kUint64;
+    default: return std::nullopt;
+  }
+}
+
+const char* nifti_type_text(int datatype) {
+  switch (datatype) {
+    case 1: return " (1 bit per voxel)";
+    case 32: case 1792: case 2048: return " (complex numbers)";
+    case 128: case 2304: return " (RGB colour)";
+    case 1536: return " (128-bit floats)";
+    default: return "";
+  }
+}
+
+}  // namespace
+
+NiftiLayout nifti_layout(const fs::path& path) {
+  NiftiLayout l;
+  const HeaderBytes h = read_header_bytes(path);
+  if (h.version == 0)
+    throw InputError("cannot read " + path.string() + ": it is not a single-file NIfTI-1 or NIfTI-2 file (its header "
+                     "does not start with sizeof_hdr 348 or 540 and the magic \"n+1\" or \"n+2\"); check that it is "
+                     "complete, or convert a .hdr/.img pair to .nii");
+  const unsigned char* header = h.bytes.data();
+  const bool swap = h.swap;
+  l.version = h.version;
+  int64_t dims[8] = {};
+  double offset = 0;
+  if (l.version == 1) {
+    for (size_t i = 0; i < 8; ++i) dims[i] = field<int16_t>(header, 40 + 2 * i, swap);
+    l.datatype = field<int16_t>(header, 70, swap);
+    offset = field<float>(header, 108, swap);
+    l.slope = field<float>(header, 112, swap);
+    l.intercept = field<float>(header, 116, swap);
+  } else {
+    l.datatype = field<int16_t>(header, 12, swap);
+    for (size_t i = 0; i < 8; ++i) dims[i] = field<int64_t>(header, 16 + 8 * i, swap);
+    offset = static_cast<double>(field<int64_t>(header, 168, swap));
+    l.slope = field<double>(header, 176, swap);
+    l.intercept = field<double>(header, 184, swap);
+  }
+  const std::string what = "cannot read " + path.string() + ": its NIfTI-" + std::to_string(l.version) + " header's ";
+  if (dims[0] < 1 || dims[0] > 7)
+    throw InputError(what + "dim[0] is " + std::to_string(dims[0]) +
+                     ", where a NIfTI file has 1 to 7 dimensions; the header is damaged: export the scan again");
+  uint64_t values = 1;
+  for (int i = 1; i <= dims[0]; ++i) {
+    if (dims[i] < 1)
+      throw InputError(what + "dim[" + std::to_string(i) + "] is " + std::to_string(dims[i]) +
+                       ", where every size is 1 or more; the header is damaged: export the scan again");
+    if (values > (uint64_t{1} << 60) / static_cast<uint64_t>(dims[i]))
+      throw InputError(what + "dims promise more than 2^60 voxels, beyond any scan; the header is damaged");
+    values *= static_cast<uint64_t>(dims[i]);
+    l.dims.push_back(dims[i]);
+  }
+  const std::optional<StoredType> type = nifti_stored_type(l.datatype);
+  if (!type)
+    throw InputError(what + "datatype is " + std::to_string(l.datatype) + nifti_type_text(l.datatype) +
+                     ", which skelnav does not read; save the scan as a scalar integer (8 to 64 bits) or float image");
+  const int minimum = l.version == 1 ? 352 : 544;
+  if (!(offset >= 348) || !std::isfinite(offset) || offset > 1e12 || offset != std::floor(offset))
+    throw InputError(what + "vox_offset is " + number_text(offset) + ", where the voxels of a single-file NIfTI start " +
+                     "at byte " + std::to_string(minimum) + " or later; the header is damaged: export the scan again");
+  // NIfTI: scl_slope 0 (or not a number) means the values are stored unscaled.
+  if (!(l.slope != 0) || !std::isfinite(l.slope) || !std::isfinite(l.intercept)) {
+    l.slope = 1;
+    l.intercept = 0;
+  }
+  unsigned char magic[2] = {0, 0};
+  std::ifstream(path, std::ios::binary).read(reinterpret_cast<char*>(magic), 2);
+  const bool gzip = magic[0] == 0x1f && magic[1] == 0x8b;
+  l.source.file = path;
+  l.source.offset = 0;
+  l.source.encoding = gzip ? PayloadEncoding::kGzip : PayloadEncoding::kRaw;
+  l.source.byte_skip = static_cast<int64_t>(offset);
+  l.source.type = *type;
+  const bool little_host = std::endian::native == std::endian::little;
+  l.source.big_endian = little_host == swap;
+  l.source.values = values;
+  l.source.what = path.string();
+  l.source.fix = "the file is truncated, or its header (dims, datatype or vox_offset) does not describe its data: "
+                 "copy or export it again";
+  return l;
+}
+
+std::vector<unsigned char> nifti1_header_of_nifti2(const fs::path& path) {
+  const HeaderBytes h = read_header_bytes(path);
+  if (h.version != 2) return {};
+  const unsigned char* in = h.bytes.data();
+  const bool swap = h.swap;
+  std::vector<unsigned char> out(352, 0);
+  auto put = [&](size_t at, auto value) { std::memcpy(out.data() + at, &value, sizeof value); };
+  put(0, int32_t{348});
+  const int64_t dim0 = std::min<int64_t>(field<int64_t>(in, 16, swap), 3);
+  put(40, static_cast<int16_t>(std::max<int64_t>(dim0, 1)));
+  for (size_t i = 1; i <= 7; ++i) {
+    const int64_t d = field<int64_t>(in, 16 + 8 * i, swap);
+    // The sizes do not shape the geometry; ITK needs them in range only.
+    put(40 + 2 * i, static_cast<int16_t>(i <= 3 ? std::clamp<int64_t>(d, 1, 32767) : 1));
+  }
+  put(70, field<int16_t>(in, 12, swap));
+  put(72, field<int16_t>(in, 14, swap));
+  for (size_t i = 0; i < 8; ++i) put(76 + 4 * i, static_cast<float>(field<double>(in, 104 + 8 * i, swap)));
+  put(108, 352.0f);
+  put(112, static_cast<float>(field<double>(in, 176, swap)));
+  put(116, static_cast<float>(field<double>(in, 184, swap)));
+  out[123] = static_cast<unsigned char>(field<int32_t>(in, 500, swap) & 0xff);
+  put(252, static_cast<int16_t>(field<int32_t>(in, 344, swap)));
+  put(254, static_cast<int16_t>(field<int32_t>(in, 348, swap)));
+  for (size_t i = 0; i < 6; ++i) put(256 + 4 * i, static_cast<float>(field<double>(in, 352 + 8 * i, swap)));
+  for (size_t i = 0; i < 12; ++i) put(280 + 4 * i, static_cast<float>(field<double>(in, 400 + 8 * i, swap)));
+  std::memcpy(out.data() + 344, "n+1\0", 4);
+  return out;
 }
 
 }  // namespace skelnav

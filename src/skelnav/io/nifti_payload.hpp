@@ -1,19 +1,19 @@
 #pragma once
-// Whether a NIfTI file (.nii, or .nii.gz) holds all the voxel data its header promises.
-// ITK's NIfTI reader does not fail on a truncated file: it fills what it could read and
-// returns, so a cut download or copy would be taken for a scan with part of it missing.
+// A single-file NIfTI-1 or NIfTI-2 (.nii, .nii.gz) read from its own header fields, either
+// byte order: where its voxels lie and how they are stored and scaled, for read_payload
+// (ITK 5.2 reads no NIfTI-2, fills a truncated file's end with what it had, and turns NaN
+// into 0), and what ITK gets wrong in a header, for the reader to set right. ITK still
+// reads the geometry (qform/sform): a NIfTI-2's geometry fields are handed to it as a
+// NIfTI-1 header, so both versions follow ITK's one rule.
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-namespace skelnav {
+#include "skelnav/io/voxel_stream.hpp"
 
-/// Throws InputError naming the file when it (or its gzip stream) ends before
-/// vox_offset + the voxel bytes of its header, or when the gzip stream is cut off.
-/// Files that are not single-file NIfTI-1 or NIfTI-2 are left to ITK.
-void check_nifti_payload(const std::filesystem::path& path);
+namespace skelnav {
 
 /// What ITK 5.2's NIfTI reader gets wrong in a header, for the reader to set right.
 struct NiftiHeaderFixes {
@@ -28,17 +28,30 @@ struct NiftiHeaderFixes {
 /// The fixes for a single-file NIfTI-1 or NIfTI-2 file (none for anything else).
 NiftiHeaderFixes nifti_header_fixes(const std::filesystem::path& path);
 
-/// ITK 5.2's NIfTI reader turns every NaN and infinite float into 0 (its nifti_read_buffer;
-/// ITK 6 keeps them), so a non-finite voxel would pass for a real 0. The linear indices (i
-/// fastest, as the volume read) of the non-finite voxels of the first 3-D volume of a float32
-/// or float64 single-file NIfTI, ascending; empty for any other type or file. Cost: one more
-/// pass over (and decompression of) the voxel data of float files only.
-std::vector<int64_t> nifti_non_finite_voxels(const std::filesystem::path& path);
-
 /// Why ITK cannot take the orientation of a single-file NIfTI whose orientation is its sform
 /// alone (qform_code 0, sform_code > 0), for ITK's "orthonormal" refusal to say what to do:
 /// its axes are not perpendicular (a sheared grid, with the angle between two of them), or
 /// their lengths are not pixdim's. Empty when the file is not such a file or none of these holds.
 std::string nifti_sform_problem(const std::filesystem::path& path);
+
+/// Where a single-file NIfTI's voxels lie (gzip told by its magic; vox_offset as the byte
+/// skip), every dim (dim[1..dim[0]]), and the scaling to apply (scl_slope 0 or not finite:
+/// none, as the standard says). Throws InputError (field, value, what to do) for a file that
+/// is not a single-file NIfTI, dim[0] outside 1..7, a size below 1, an unsupported datatype
+/// (bits, complex, RGB), or a vox_offset below 348.
+struct NiftiLayout {
+  int version = 0;             // 1 or 2
+  PayloadSource source;
+  std::vector<int64_t> dims;   // dim[1..dim[0]]
+  int datatype = 0;            // NIfTI's code
+  double slope = 1, intercept = 0;
+};
+NiftiLayout nifti_layout(const std::filesystem::path& path);
+
+/// A NIfTI-2 file's geometry (pixdim, qform and sform fields with their codes, units) as a
+/// 352-byte NIfTI-1 header with sizes clamped to 32767 (which do not shape the geometry), so
+/// that ITK 5.2, which reads NIfTI-1 only, takes it by its NIfTI-1 rules. The doubles become
+/// floats (a relative change below 6e-8). Empty when `path` is not a NIfTI-2 file.
+std::vector<unsigned char> nifti1_header_of_nifti2(const std::filesystem::path& path);
 
 }  // namespace skelnav

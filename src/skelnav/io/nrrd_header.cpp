@@ -1,7 +1,7 @@
 // NRRD header checks. Sections:
 //   1. reading the header's fields (spec: teem's NRRD format, "NRRD000N" magic)
 //   2. check_nrrd_header: space, units, space directions, spacing notes
-//   3. check_nrrd_payload: raw and gzip data sizes
+//   3. nrrd_payload_source: where the voxel data lies and how it is encoded
 
 #include "skelnav/io/nrrd_header.hpp"
 
@@ -21,7 +21,6 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
-#include "skelnav/io/gzip_stream.hpp"
 
 namespace skelnav {
 
@@ -215,99 +214,119 @@ std::vector<std::string> check_nrrd_header(const fs::path& path) {
 
 namespace {
 
-// Bytes per value of a NRRD "type" (0: unknown, or "block").
-uint64_t type_bytes(std::string type) {
+// A NRRD "type" as stored (nullopt: unknown, or "block").
+std::optional<StoredType> stored_type(std::string type) {
   std::transform(type.begin(), type.end(), type.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (type.size() > 2 && type.compare(type.size() - 2, 2, "_t") == 0) type.resize(type.size() - 2);
-  static const std::map<std::string, uint64_t> kBytes = {
-      {"signed char", 1}, {"int8", 1}, {"uchar", 1}, {"unsigned char", 1}, {"uint8", 1},
-      {"short", 2}, {"short int", 2}, {"signed short", 2}, {"signed short int", 2}, {"int16", 2},
-      {"ushort", 2}, {"unsigned short", 2}, {"unsigned short int", 2}, {"uint16", 2},
-      {"int", 4}, {"signed int", 4}, {"int32", 4}, {"uint", 4}, {"unsigned int", 4}, {"uint32", 4},
-      {"longlong", 8}, {"long long", 8}, {"long long int", 8}, {"signed long long", 8},
-      {"signed long long int", 8}, {"int64", 8}, {"ulonglong", 8}, {"unsigned long long", 8},
-      {"unsigned long long int", 8}, {"uint64", 8}, {"float", 4}, {"double", 8}};
-  const auto it = kBytes.find(type);
-  return it == kBytes.end() ? 0 : it->second;
+  using T = StoredType;
+  static const std::map<std::string, StoredType> kTypes = {
+      {"signed char", T::kInt8}, {"int8", T::kInt8}, {"uchar", T::kUint8}, {"unsigned char", T::kUint8},
+      {"uint8", T::kUint8}, {"short", T::kInt16}, {"short int", T::kInt16}, {"signed short", T::kInt16},
+      {"signed short int", T::kInt16}, {"int16", T::kInt16}, {"ushort", T::kUint16}, {"unsigned short", T::kUint16},
+      {"unsigned short int", T::kUint16}, {"uint16", T::kUint16}, {"int", T::kInt32}, {"signed int", T::kInt32},
+      {"int32", T::kInt32}, {"uint", T::kUint32}, {"unsigned int", T::kUint32}, {"uint32", T::kUint32},
+      {"longlong", T::kInt64}, {"long long", T::kInt64}, {"long long int", T::kInt64}, {"signed long long", T::kInt64},
+      {"signed long long int", T::kInt64}, {"int64", T::kInt64}, {"ulonglong", T::kUint64},
+      {"unsigned long long", T::kUint64}, {"unsigned long long int", T::kUint64}, {"uint64", T::kUint64},
+      {"float", T::kFloat32}, {"double", T::kFloat64}};
+  const auto it = kTypes.find(type);
+  if (it == kTypes.end()) return std::nullopt;
+  return it->second;
 }
 
-// sizes x type bytes; nullopt when unknown or beyond 2^62 (ITK refuses such a header itself).
-std::optional<uint64_t> promised_bytes(const NrrdFields& h) {
-  const std::string* type = field(h, "type");
-  const std::string* sizes = field(h, "sizes");
-  if (type == nullptr || sizes == nullptr) return std::nullopt;
-  uint64_t bytes = type_bytes(*type);
-  if (bytes == 0) return std::nullopt;
-  std::stringstream in(*sizes);
-  std::string word;
-  while (in >> word) {
-    const std::optional<double> n = number(word);
-    if (!n || *n < 1 || *n != std::floor(*n) || *n > 1e15) return std::nullopt;
-    const auto count = static_cast<uint64_t>(*n);
-    if (bytes > (uint64_t{1} << 62) / count) return std::nullopt;
-    bytes *= count;
-  }
-  return bytes;
+[[noreturn]] void refuse_field(const fs::path& path, const std::string& name, const std::string& value,
+                               const std::string& wrong, const std::string& fix) {
+  throw InputError("cannot read " + path.string() + ": its NRRD field '" + name + ": " + value.substr(0, 80) + "' " +
+                   wrong + "; " + fix);
 }
 
-[[noreturn]] void throw_short(const fs::path& path, uint64_t holds, uint64_t promised, const std::string& where) {
-  throw InputError("cannot read " + path.string() + ": the file holds " + std::to_string(holds) +
-                   " bytes of voxel data" + where + ", the header promises " + std::to_string(promised) +
-                   " (truncated file?); copy or export it again");
+int64_t count_field(const NrrdFields& h, const fs::path& path, const char* key, const char* name, int64_t lowest) {
+  const std::string* text = field(h, key);
+  if (text == nullptr) return 0;
+  const std::optional<double> n = number(*text);
+  if (!n || *n != std::floor(*n) || *n < static_cast<double>(lowest) || *n > 1e15)
+    refuse_field(path, name, *text,
+                 lowest < 0 ? "is not a byte count: it is 0 or more, or -1 for 'the data are the last bytes of the "
+                              "file' (raw encoding only)"
+                            : "is not a count of lines (0 or more)",
+                 "fix the header");
+  return static_cast<int64_t>(*n);
 }
 
 }  // namespace
 
-void check_nrrd_payload(const fs::path& path) {
+PayloadSource nrrd_payload_source(const fs::path& path) {
   const NrrdFields h = read_fields(path);
-  if (!h.is_nrrd) return;
-  const std::optional<uint64_t> promised = promised_bytes(h);
-  if (!promised) return;
-  const std::string* encoding = field(h, "encoding");
-  const bool raw = encoding != nullptr && *encoding == "raw";
-  const bool gzip = encoding != nullptr && (*encoding == "gzip" || *encoding == "gz");
-  if (!raw && !gzip) return;
-  if (const std::string* lines = field(h, "lineskip"); lines != nullptr && number(*lines).value_or(1) != 0) return;
-  double byte_skip = 0;
-  if (const std::string* skip = field(h, "byteskip")) {
-    const std::optional<double> n = number(*skip);
-    if (!n || *n < -1) return;
-    byte_skip = *n;
+  if (!h.is_nrrd)
+    throw InputError("cannot read " + path.string() + ": it does not start with a NRRD magic line (\"NRRD0004\"); "
+                     "check that it is a NRRD file and complete");
+  PayloadSource s;
+  s.what = path.string();
+  const std::string* type = field(h, "type");
+  if (type == nullptr)
+    throw InputError("cannot read " + path.string() + ": its NRRD header has no 'type' field; add one (e.g. 'type: int16')");
+  const std::optional<StoredType> stored = stored_type(*type);
+  if (!stored)
+    refuse_field(path, "type", *type, "is not a scalar type skelnav reads",
+                 "store the voxels as an integer type of 8 to 64 bits, float or double");
+  s.type = *stored;
+  const std::string* sizes = field(h, "sizes");
+  if (sizes == nullptr)
+    throw InputError("cannot read " + path.string() + ": its NRRD header has no 'sizes' field; add one (e.g. 'sizes: 256 256 100')");
+  s.values = 1;
+  {
+    std::stringstream in(*sizes);
+    std::string word;
+    int axes = 0;
+    while (in >> word) {
+      const std::optional<double> n = number(word);
+      if (!n || *n < 1 || *n != std::floor(*n) || *n > 1e15)
+        refuse_field(path, "sizes", *sizes, "holds '" + word + "', not a count of 1 or more", "fix the header");
+      const auto count = static_cast<uint64_t>(*n);
+      if (s.values > (uint64_t{1} << 60) / count / stored_type_bytes(s.type))
+        refuse_field(path, "sizes", *sizes, "promises more voxels than any scan holds (beyond 2^60 bytes)",
+                     "fix the header");
+      s.values *= count;
+      ++axes;
+    }
+    if (axes == 0) refuse_field(path, "sizes", *sizes, "gives no size", "fix the header");
   }
-  // Where the data is: after the header, or in the detached data file.
-  fs::path data = path;
-  uint64_t offset = h.header_bytes;
-  std::string where;
+  const std::string encoding = field(h, "encoding") ? *field(h, "encoding") : std::string();
+  if (encoding == "raw") s.encoding = PayloadEncoding::kRaw;
+  else if (encoding == "gzip" || encoding == "gz") s.encoding = PayloadEncoding::kGzip;
+  else if (encoding == "bzip2" || encoding == "bz2") s.encoding = PayloadEncoding::kBzip2;
+  else if (encoding == "ascii" || encoding == "text" || encoding == "txt") s.encoding = PayloadEncoding::kAscii;
+  else if (encoding == "hex") s.encoding = PayloadEncoding::kHex;
+  else
+    refuse_field(path, "encoding", encoding.empty() ? std::string("(missing)") : encoding,
+                 "is not a NRRD encoding skelnav reads (raw, gzip, bzip2, ascii/text, hex)",
+                 "save the file with one of them");
+  if (const std::string* endian = field(h, "endian")) {
+    if (*endian == "big") s.big_endian = true;
+    else if (*endian != "little")
+      refuse_field(path, "endian", *endian, "is neither 'little' nor 'big'", "fix the header");
+  }
+  s.line_skip = count_field(h, path, "lineskip", "line skip", 0);
+  s.byte_skip = count_field(h, path, "byteskip", "byte skip", -1);
+  if (s.byte_skip == -1 && s.encoding != PayloadEncoding::kRaw)
+    refuse_field(path, "byte skip", "-1", "(the data are the file's last bytes) is allowed only with raw encoding, "
+                 "not " + encoding, "give the number of bytes to skip instead");
+  s.file = path;
+  s.offset = h.header_bytes;
   if (const std::string* name = field(h, "datafile")) {
-    if (name->rfind("LIST", 0) == 0 || name->find('%') != std::string::npos) return;  // several files
+    if (name->rfind("LIST", 0) == 0 || name->find('%') != std::string::npos || name->find(' ') != std::string::npos)
+      refuse_field(path, "data file", *name, "splits the voxels over several files, which skelnav does not read",
+                   "join them into one data file (e.g. save the scan again from 3D Slicer)");
     const fs::path named(*name);
-    data = named.is_absolute() || !path.has_parent_path() ? named : path.parent_path() / named;
-    offset = 0;
-    where = " in " + data.filename().string();
+    s.file = named.is_absolute() || !path.has_parent_path() ? named : path.parent_path() / named;
+    s.offset = 0;
+    s.what = path.string() + " (data file " + s.file.filename().string() + ")";
   } else if (!h.ends_in_blank_line) {
-    return;  // no data after the header at all: ITK says so
+    throw InputError("cannot read " + path.string() + ": its NRRD header names no data file and no voxel data "
+                     "follows it (no blank line after the header); the file is cut or is a detached header "
+                     "without its 'data file' field");
   }
-  std::error_code ec;
-  const uintmax_t file_bytes = fs::file_size(data, ec);
-  if (ec) return;  // a missing data file: ITK names it
-  if (raw) {
-    // byte skip -1: the data are the file's last bytes.
-    if (byte_skip >= 0) offset += static_cast<uint64_t>(byte_skip);
-    const uint64_t holds = file_bytes > offset ? file_bytes - offset : 0;
-    if (holds < *promised) throw_short(path, holds, *promised, where);
-    return;
-  }
-  if (byte_skip < 0) return;  // not allowed with gzip: ITK says so
-  // For gzip, byte skip counts decompressed bytes.
-  const uint64_t needed = *promised + static_cast<uint64_t>(byte_skip);
-  const GzipStreamBytes stream = gzip_stream_bytes(data, offset, needed);
-  if (stream.corrupt)
-    throw InputError("cannot read " + path.string() + ": its gzip-encoded voxel data" + where +
-                     " is corrupt (" + stream.error + "); the file is damaged: copy or export it again");
-  if (stream.bytes < needed) {  // (a stream cut after the voxels reads whole)
-    const uint64_t holds = stream.bytes > static_cast<uint64_t>(byte_skip) ? stream.bytes - static_cast<uint64_t>(byte_skip) : 0;
-    throw_short(path, holds, *promised, where + " (after decompression)");
-  }
+  return s;
 }
 
 }  // namespace skelnav

@@ -7,14 +7,16 @@
 //  * "space directions" with a zero vector or two parallel ones are replaced by an identity
 //    matrix (the volume would lie somewhere else, with other spacings);
 //  * a header with neither "space directions" nor "spacings" is read at 1 mm;
-//  * raw or gzip voxel data shorter than the header promises ends in ITK's raw exception, or
-//    in the allocation of a volume a damaged header makes up.
-// Cost: the header text (at most 1 MB of it), and for the payload check the file size or,
-// for gzip, the stream (see gzip_stream_bytes).
+//  * its voxel data: skelnav reads it itself (nrrd_payload_source + read_payload), since ITK
+//    5.2 lacks bzip2, reads a payload longer than promised shifted, and allocates what a
+//    damaged header claims.
+// Cost: the header text (at most 1 MB of it).
 
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "skelnav/io/voxel_stream.hpp"
 
 namespace skelnav {
 
@@ -24,10 +26,11 @@ namespace skelnav {
 /// A file that is not a NRRD (no "NRRD" magic) is left to ITK: no error, no note.
 std::vector<std::string> check_nrrd_header(const std::filesystem::path& path);
 
-/// Throws InputError when the voxel data is shorter than sizes x type size: for raw encoding
-/// the data file's size past the header (or byte skip), for gzip the decompressed stream.
-/// Other encodings, line skips, and detached data given as a LIST or file pattern are left
-/// to ITK.
-void check_nrrd_payload(const std::filesystem::path& path);
+/// Where the voxel data of a NRRD (.nrrd, or .nhdr with its data file) lies and how it is
+/// encoded (raw, gzip, bzip2, ascii/text, hex; endian, byte skip, line skip), for
+/// read_payload. Throws InputError naming the field, its value, what is wrong and what to do
+/// for a missing or bad type, sizes, encoding, endian, byte skip (-1 only with raw) or line
+/// skip, a data file split over several files, or an attached header with no data after it.
+PayloadSource nrrd_payload_source(const std::filesystem::path& path);
 
 }  // namespace skelnav

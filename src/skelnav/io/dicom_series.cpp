@@ -1,0 +1,387 @@
+// DICOM folders and series. Sections:
+//   1. the folder: series listing and selection (GDCM's sorting)
+//   2. the header (read_dicom_info)
+//   3. the voxels: files decoded in parallel, checked, rescaled
+
+#include "skelnav/io/dicom_series.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/core/number_text.hpp"
+#include "skelnav/io/dicom_cine.hpp"
+#include "skelnav/io/dicom_payload.hpp"
+#include "skelnav/io/itk_types.hpp"
+#include "skelnav/io/library_quiet.hpp"
+
+// ITK (private to io/)
+#include <itkGDCMImageIO.h>
+#include <itkGDCMSeriesFileNames.h>
+#include <itkImage.h>
+#include <itkImageSeriesReader.h>
+
+namespace skelnav::detail {
+namespace {
+
+namespace fs = std::filesystem;
+using FloatImage = itk::Image<float, 3>;
+
+// ---------------------------------------------------------------- 1. the folder
+
+Geometry geometry_of(const FloatImage* image) {
+  Geometry g;
+  const auto size = image->GetLargestPossibleRegion().GetSize();
+  const auto& spacing = image->GetSpacing();
+  const auto& origin = image->GetOrigin();
+  const auto& dir = image->GetDirection();
+  for (int a = 0; a < 3; ++a) {
+    g.dims[a] = static_cast<int64_t>(size[a]);
+    g.spacing_mm[a] = spacing[a];
+    g.origin_mm[a] = origin[a];
+    for (int c = 0; c < 3; ++c) g.direction[static_cast<size_t>(3 * a + c)] = dir(a, c);
+  }
+  return g;
+}
+
+struct DicomFolder {
+  fs::path folder;
+  std::vector<DicomSeriesInfo> series;           // most slices first
+  std::vector<std::vector<std::string>> files;   // parallel to series, sorted along the normal
+};
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
+  size_t b = 0;
+  while (b < s.size() && s[b] == ' ') ++b;
+  return s.substr(b);
+}
+
+DicomFolder scan_dicom_folder(const fs::path& folder) {
+  DicomFolder result;
+  result.folder = folder;
+  auto names = itk::GDCMSeriesFileNames::New();
+  names->SetUseSeriesDetails(true);
+  names->SetDirectory(folder.string());
+  std::vector<std::string> ids;
+  try {
+    ids = names->GetSeriesUIDs();
+  } catch (const itk::ExceptionObject& e) {
+    throw InputError("cannot list the DICOM series in " + folder.string() + ": the DICOM library failed on its files; "
+                     "check that the folder holds complete DICOM files (copy them again)");
+  }
+  for (const std::string& id : ids) {
+    std::vector<std::string> files = names->GetFileNames(id);
+    if (files.empty()) continue;
+    DicomSeriesInfo info;
+    info.gdcm_id = id;
+    info.uid = id;
+    info.slices = static_cast<int64_t>(files.size());
+    auto io = itk::GDCMImageIO::New();
+    io->LoadPrivateTagsOff();
+    io->SetFileName(files.front());
+    try {
+      io->ReadImageInformation();
+      std::string value;
+      if (io->GetValueFromTag("0020|000e", value)) info.uid = trimmed(value);
+      if (io->GetValueFromTag("0008|103e", value)) info.description = trimmed(value);
+      if (io->GetValueFromTag("0008|0060", value)) info.modality = trimmed(value);
+    } catch (const itk::ExceptionObject&) {
+      // keep GDCM's identifier; the full read reports a real problem
+    }
+    result.series.push_back(std::move(info));
+    result.files.push_back(std::move(files));
+  }
+  // Most slices first; ties keep GDCM's order (stable).
+  std::vector<size_t> order(result.series.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return result.series[a].slices > result.series[b].slices; });
+  DicomFolder sorted;
+  sorted.folder = folder;
+  for (size_t i : order) {
+    sorted.series.push_back(result.series[i]);
+    sorted.files.push_back(std::move(result.files[i]));
+  }
+  return sorted;
+}
+
+// Index of the series to read in a scanned folder.
+size_t select_series(const DicomFolder& d, const std::string& wanted) {
+  if (d.series.empty()) {
+    throw InputError("no DICOM series found in folder " + d.folder.string() +
+                     ": none of its files is a DICOM image file with a file meta header (\"DICM\" after a 128-byte "
+                     "preamble, as DICOM part 10 files have); pass a folder that holds the .dcm files of one scan "
+                     "(or a NIfTI/NRRD/MetaImage file), or add the meta header (e.g. `gdcmconv in.dcm out.dcm`)");
+  }
+  if (wanted.empty()) return 0;
+  for (size_t i = 0; i < d.series.size(); ++i)
+    if (d.series[i].gdcm_id == wanted) return i;
+  for (size_t i = 0; i < d.series.size(); ++i)
+    if (d.series[i].uid == wanted) return i;  // most slices first, so the largest sub-series of that UID
+  std::string known;
+  for (const auto& s : d.series) known += "\n  " + s.uid + " (" + std::to_string(s.slices) + " slices)";
+  throw InputError("DICOM series " + wanted + " is not in " + d.folder.string() +
+                   "; run `skelnav info " + d.folder.string() + "` to list its series:" + known);
+}
+
+// A DICOM path (folder or one file) resolved to a folder and the wanted series.
+struct DicomRequest {
+  fs::path folder;
+  std::string series_uid;
+};
+
+DicomRequest dicom_request(const fs::path& path, const ReadOptions& options) {
+  if (fs::is_directory(path)) return {path, options.series_uid};
+  // One DICOM file: the series holding it, in its folder.
+  auto io = itk::GDCMImageIO::New();
+  io->SetFileName(path.string());
+  std::string uid;
+  try {
+    io->ReadImageInformation();
+    std::string value;
+    if (io->GetValueFromTag("0020|000e", value)) uid = trimmed(value);
+  } catch (const itk::ExceptionObject&) {
+    throw InputError("cannot read DICOM file " + path.string() + ": its header cannot be parsed (a damaged or "
+                     "incomplete file, or not DICOM); copy it again, or pass the folder that holds the series");
+  }
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  return {folder, options.series_uid.empty() ? uid : options.series_uid};
+}
+
+// ---------------------------------------------------------------- 2. the header
+
+// A tag's value, trimmed; empty when absent.
+std::string tag_value(itk::GDCMImageIO& io, const char* tag) {
+  std::string value;
+  return io.GetValueFromTag(tag, value) ? trimmed(value) : std::string();
+}
+
+// DoseGridScaling of an RT dose (Gy per stored unit); 1 for anything else.
+double dose_scaling(itk::GDCMImageIO& io) {
+  if (tag_value(io, "0008|0060") != "RTDOSE") return 1;
+  const std::string text = tag_value(io, "3004|000e");
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  return !text.empty() && end != text.c_str() && std::isfinite(v) && v != 0 ? v : 1;
+}
+
+std::string values_of(const std::string& modality, double dose) {
+  if (modality == "CT") return "HU (CT: RescaleSlope/Intercept applied)";
+  if (modality == "RTDOSE")
+    return dose != 1 ? "Gy (RT dose: DoseGridScaling " + number_text(dose) + " applied)" : "dose as stored (RT dose)";
+  if (modality == "MR") return "as stored, rescale applied (MR: no unit)";
+  return "as stored, rescale applied" + (modality.empty() ? std::string() : " (" + modality + ")");
+}
+
+}  // namespace
+
+ImageInfo read_dicom_info(const fs::path& path, const ReadOptions& options) {
+  silence_library_warnings();
+  ImageInfo info;
+  info.path = path;
+  info.format = "DICOM series";
+  const DicomRequest req = dicom_request(path, options);
+  const DicomFolder d = scan_dicom_folder(req.folder);
+  const size_t chosen = select_series(d, req.series_uid);
+  info.series = d.series;
+  info.selected_uid = d.series[chosen].gdcm_id;
+  const std::vector<std::string>& files = d.files[chosen];
+  // Guards GDCM's asserts (a file cut in its preamble) before the series reader parses it.
+  check_dicom_payload(files.front());
+  if (files.size() > 1) check_dicom_payload(files.back());
+  auto io = itk::GDCMImageIO::New();
+  io->LoadPrivateTagsOff();
+  auto reader = itk::ImageSeriesReader<FloatImage>::New();
+  reader->SetImageIO(io);
+  reader->SetFileNames(files);
+  try {
+    reader->UpdateOutputInformation();
+  } catch (const itk::ExceptionObject&) {
+    throw InputError("cannot read DICOM series " + d.series[chosen].uid + " in " + req.folder.string() +
+                     ": the headers of its files cannot be parsed (damaged files, or slices of different sizes); "
+                     "export the series again");
+  }
+  info.geometry = geometry_of(reader->GetOutput());
+  info.dimension = files.size() > 1 || info.geometry.dims[2] > 1 ? 3 : 2;
+  info.sizes.assign(info.geometry.dims.begin(), info.geometry.dims.begin() + info.dimension);
+  const double dose = dose_scaling(*io);
+  info.component_type = dose != 1 ? "float32" : component_name(io->GetComponentType());
+  info.components = static_cast<int>(io->GetNumberOfComponents());
+  info.values = values_of(tag_value(*io, "0008|0060"), dose);
+  if (const std::string cine = dicom_cine_frames(files.front()); !cine.empty())
+    info.notes.push_back("note: a cine (time) series, not a volume: " + cine + "; its spacing along k is a time");
+  return info;
+}
+
+// ---------------------------------------------------------------- 3. the voxels
+
+namespace {
+
+// The volume stacks the files in order at one spacing, so their positions along the slice
+// normal must step evenly. A file present twice (GDCM then cannot sort and keeps the names'
+// order) or missing slices would otherwise give a volume whose mm coordinates are invented.
+void check_slice_positions(const std::vector<std::string>& files, const std::vector<Vec3>& positions_mm,
+                           const Geometry& g) {
+  const Vec3 normal{g.direction[2], g.direction[5], g.direction[8]};  // the k axis (column 2)
+  std::vector<double> along(files.size());
+  for (size_t f = 0; f < files.size(); ++f) along[f] = dot(positions_mm[f], normal);
+  std::vector<size_t> order(files.size());
+  for (size_t f = 0; f < order.size(); ++f) order[f] = f;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return along[a] < along[b]; });
+  for (size_t i = 0; i + 1 < order.size(); ++i)
+    if (std::abs(along[order[i + 1]] - along[order[i]]) < 1e-3)
+      throw InputError("DICOM files " + files[order[i]] + " and " + files[order[i + 1]] +
+                       " lie at the same slice position (" + number_text(along[order[i]]) +
+                       " mm along the normal): the folder holds a slice twice; remove the copy");
+  std::vector<double> steps;
+  for (size_t f = 0; f + 1 < files.size(); ++f) steps.push_back(along[f + 1] - along[f]);
+  std::vector<double> sorted_steps = steps;
+  std::nth_element(sorted_steps.begin(), sorted_steps.begin() + static_cast<long>(sorted_steps.size() / 2),
+                   sorted_steps.end());
+  const double typical = sorted_steps[sorted_steps.size() / 2];
+  const double tolerance = std::max(0.01, 0.02 * std::abs(typical));
+  for (size_t f = 0; f < steps.size(); ++f)
+    if (std::abs(steps[f] - typical) > tolerance)
+      throw InputError("the slices of this DICOM series are not evenly spaced: " + files[f] + " and " + files[f + 1] +
+                       " lie " + number_text(std::abs(steps[f])) + " mm apart, most neighbours " +
+                       number_text(std::abs(typical)) + " mm" +
+                       (std::abs(steps[f]) > std::abs(typical) ? " (missing slices?)" : "") +
+                       "; skelnav needs one spacing: export the series again, or resample it");
+}
+
+// One file of a series into its slab (n values), returning its ImagePositionPatient.
+template <class T>
+Vec3 read_file(const std::string& file, T* dst, size_t n) {
+  const DicomPixelFacts facts = check_dicom_payload(file);
+  auto io = itk::GDCMImageIO::New();
+  io->LoadPrivateTagsOff();
+  io->SetFileName(file);
+  try {
+    io->ReadImageInformation();
+    const unsigned nd = io->GetNumberOfDimensions();
+    itk::ImageIORegion region(nd);
+    size_t count = 1;
+    for (unsigned a = 0; a < nd; ++a) {
+      region.SetIndex(a, 0);
+      region.SetSize(a, io->GetDimensions(a));
+      count *= io->GetDimensions(a);
+    }
+    if (count != n || io->GetNumberOfComponents() != 1)
+      throw InputError("cannot read " + file + ": it holds " + std::to_string(count) + " voxels of " +
+                       std::to_string(io->GetNumberOfComponents()) + " components where " + std::to_string(n) +
+                       " scalars were expected; every file of a series must have the same size: remove the odd file");
+    const std::optional<StoredType> type = stored_type_of(io->GetComponentType());
+    if (!type)
+      throw InputError("cannot read " + file + ": its pixel type " + component_name(io->GetComponentType()) +
+                       " is not one skelnav reads; convert the series to 8-32 bit integers");
+    io->SetIORegion(region);
+    std::vector<unsigned char> raw(static_cast<size_t>(io->GetImageSizeInBytes()));
+    if (raw.size() != n * stored_type_bytes(*type))
+      throw InputError("cannot read " + file + ": its pixel data size does not match its Rows x Columns; the file is "
+                       "damaged: export the series again");
+    io->Read(raw.data());
+    if (facts.big_endian_32 && stored_type_bytes(*type) == 4)
+      for (size_t at = 0; at + 4 <= raw.size(); at += 4) {
+        std::swap(raw[at], raw[at + 2]);
+        std::swap(raw[at + 1], raw[at + 3]);
+      }
+    const double dose = dose_scaling(*io);
+    if constexpr (std::is_same_v<T, float>) {
+      convert_stored(*type, raw.data(), dst, n, dose, 0);
+    } else {
+      if (dose != 1)
+        throw InputError(file + " is an RT dose with DoseGridScaling " + number_text(dose) +
+                         ": its values are doses, not integer labels; read it as a scan");
+      convert_stored(*type, raw.data(), dst, n, file);
+    }
+    return {io->GetOrigin(0), io->GetOrigin(1), io->GetOrigin(2)};
+  } catch (const itk::ExceptionObject&) {
+    throw InputError("cannot read " + file + ": the DICOM library could not decode its pixel data (damaged, cut, or "
+                     "a compression it does not know); check that the file is complete, or export the series again "
+                     "uncompressed");
+  }
+}
+
+template <class T>
+Volume<T> read_series(const ImageInfo& info, const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
+  silence_library_warnings();
+  const DicomRequest req = dicom_request(path, options);
+  const DicomFolder d = scan_dicom_folder(req.folder);
+  const size_t chosen = select_series(d, req.series_uid);
+  const std::vector<std::string>& files = d.files[chosen];
+  // GDCM reads a cine's frame time (ms) as its slice spacing (mm).
+  if (const std::string cine = dicom_cine_frames(files.front()); !cine.empty())
+    throw InputError(files.front() + " is a cine (time) series, not a volume: " + cine +
+                     ", so its third axis is time, not space; skelnav needs a 3-D scan (a CT or MR series of "
+                     "slices with positions)");
+  Volume<T> v;
+  v.geometry = info.geometry;
+  v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
+  const size_t per_file = v.voxels.size() / files.size();
+  std::vector<Vec3> positions_mm(files.size());  // each file's ImagePositionPatient
+  std::vector<std::exception_ptr> errors(files.size());
+  // Files in parallel: each decodes into its own slab (the same volume for any thread count);
+  // the calling thread reports progress. The first file alone first (GDCM's globals set up).
+  std::atomic<size_t> next{0}, done{0};
+  std::atomic<bool> cancelled{false};
+  auto work = [&] {
+    for (size_t f; !cancelled && (f = next++) < files.size(); ++done) {
+      try {
+        positions_mm[f] = read_file(files[f], v.voxels.data() + f * per_file, per_file);
+      } catch (...) {
+        errors[f] = std::current_exception();
+      }
+    }
+  };
+  const int threads = std::max(1, std::min<int>(ctx.thread_count(), static_cast<int>(files.size())));
+  try {
+    positions_mm[0] = read_file(files[0], v.voxels.data(), per_file);
+  } catch (...) {
+    errors[0] = std::current_exception();
+  }
+  next = 1;
+  done = 1;
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  std::exception_ptr cancel;
+  for (size_t f; !cancelled && (f = next++) < files.size(); ++done) {
+    try {
+      ctx.report("reading DICOM series", static_cast<double>(done) / static_cast<double>(files.size()));
+      positions_mm[f] = read_file(files[f], v.voxels.data() + f * per_file, per_file);
+    } catch (const Cancelled&) {
+      cancel = std::current_exception();
+      cancelled = true;
+    } catch (...) {
+      errors[f] = std::current_exception();
+    }
+  }
+  for (std::thread& t : pool) t.join();
+  if (cancel) std::rethrow_exception(cancel);
+  for (const std::exception_ptr& e : errors)  // the first file's problem, whatever the threads
+    if (e) std::rethrow_exception(e);
+  if (files.size() > 1) check_slice_positions(files, positions_mm, v.geometry);
+  ctx.report("reading DICOM series", 1.0);
+  return v;
+}
+
+}  // namespace
+
+ScalarVolume read_dicom_voxels(const ImageInfo& info, const fs::path& path, const ReadOptions& options,
+                               const RunContext& ctx) {
+  return read_series<float>(info, path, options, ctx);
+}
+
+LabelVolume read_dicom_labels(const ImageInfo& info, const fs::path& path, const ReadOptions& options,
+                              const RunContext& ctx) {
+  return read_series<int64_t>(info, path, options, ctx);
+}
+
+}  // namespace skelnav::detail

@@ -1,0 +1,27 @@
+#pragma once
+// DICOM folders (io/ internal): the series of a folder as GDCM sorts them, the one to read,
+// its header, and its voxels decoded file by file over ctx's threads (a compressed series,
+// JPEG 2000 say, decodes about twice as fast on two cores). Values after the rescale
+// (RescaleSlope/Intercept: HU for CT) and, for an RT dose, DoseGridScaling (Gy).
+
+#include <filesystem>
+
+#include "skelnav/core/run_context.hpp"
+#include "skelnav/core/volume.hpp"
+#include "skelnav/io/image_info.hpp"
+
+namespace skelnav::detail {
+
+/// read_image_info for a DICOM folder, or one DICOM file (its series, in its folder).
+ImageInfo read_dicom_info(const std::filesystem::path& path, const ReadOptions& options);
+
+/// The voxels of the series `info` describes (slice k = file k of GDCM's order), checked:
+/// every file complete, evenly spaced slice positions, no cine. Throws InputError (which file,
+/// what is wrong, what to do). Progress "reading DICOM series" per file; Cancelled on cancel.
+/// The same voxels for any ctx.threads.
+ScalarVolume read_dicom_voxels(const ImageInfo& info, const std::filesystem::path& path, const ReadOptions& options,
+                               const RunContext& ctx);
+LabelVolume read_dicom_labels(const ImageInfo& info, const std::filesystem::path& path, const ReadOptions& options,
+                              const RunContext& ctx);
+
+}  // namespace skelnav::detail

@@ -1,0 +1,483 @@
+// Byte-exact payload reading. Sections:
+//   1. stored types
+//   2. the file: regular files only, line skip
+//   3. the decoded byte stream (a sink that skips, keeps a range and counts)
+//   4. decoders: raw, gzip/zlib, bzip2, hex, ascii
+//   5. read_payload and conversions
+
+#include "skelnav/io/voxel_stream.hpp"
+
+#include <bzlib.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+
+#include "skelnav/core/error.hpp"
+
+namespace skelnav {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------- 1. stored types
+
+uint64_t stored_type_bytes(StoredType type) {
+  switch (type) {
+    case StoredType::kUint8: case StoredType::kInt8: return 1;
+    case StoredType::kUint16: case StoredType::kInt16: return 2;
+    case StoredType::kUint32: case StoredType::kInt32: case StoredType::kFloat32: return 4;
+    default: return 8;
+  }
+}
+
+const char* stored_type_name(StoredType type) {
+  switch (type) {
+    case StoredType::kUint8: return "uint8";
+    case StoredType::kInt8: return "int8";
+    case StoredType::kUint16: return "uint16";
+    case StoredType::kInt16: return "int16";
+    case StoredType::kUint32: return "uint32";
+    case StoredType::kInt32: return "int32";
+    case StoredType::kUint64: return "uint64";
+    case StoredType::kInt64: return "int64";
+    case StoredType::kFloat32: return "float32";
+    default: return "float64";
+  }
+}
+
+bool stored_type_is_integer(StoredType type) { return type != StoredType::kFloat32 && type != StoredType::kFloat64; }
+
+namespace {
+
+constexpr size_t kChunk = 1 << 20;
+
+// ---------------------------------------------------------------- 2. the file
+
+// An open regular file (a FIFO or a device such as /dev/zero would block or never end).
+class File {
+ public:
+  File(const PayloadSource& s) : what_(s.what) {
+    fd_ = ::open(s.file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd_ < 0)
+      throw InputError("cannot read " + s.what + ": cannot open " + s.file.string() + " (" + std::strerror(errno) +
+                       "); check that the data file exists and is readable");
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd_);
+      throw InputError("cannot read " + s.what + ": " + s.file.string() +
+                       " is not a regular file (a pipe, device or folder); give the voxel data as a file");
+    }
+    size_ = static_cast<uint64_t>(st.st_size);
+  }
+  ~File() { ::close(fd_); }
+  File(const File&) = delete;
+  File& operator=(const File&) = delete;
+
+  uint64_t size() const { return size_; }
+  // Up to n bytes at `at`; fewer only at the end of the file.
+  size_t read_at(uint64_t at, unsigned char* dst, size_t n) const {
+    size_t got = 0;
+    while (got < n) {
+      const ssize_t r = ::pread(fd_, dst + got, n - got, static_cast<off_t>(at + got));
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0) throw InputError("cannot read " + what_ + ": " + std::strerror(errno) + "; check the disk and the file");
+      if (r == 0) break;
+      got += static_cast<size_t>(r);
+    }
+    return got;
+  }
+
+ private:
+  int fd_ = -1;
+  uint64_t size_ = 0;
+  std::string what_;
+};
+
+// The position after `lines` newlines from `at` (NRRD's line skip).
+uint64_t skip_lines(const File& f, uint64_t at, int64_t lines, const PayloadSource& s) {
+  std::vector<unsigned char> buf(kChunk);
+  int64_t left = lines;
+  while (left > 0) {
+    const size_t n = f.read_at(at, buf.data(), buf.size());
+    if (n == 0)
+      throw InputError("cannot read " + s.what + ": its 'line skip: " + std::to_string(lines) + "' passes the end of " +
+                       s.file.filename().string() + " (it has fewer lines); fix the line skip or the data file");
+    for (size_t i = 0; i < n; ++i)
+      if (buf[i] == '\n' && --left == 0) return at + i + 1;
+    at += n;
+  }
+  return at;
+}
+
+// ---------------------------------------------------------------- 3. the decoded stream
+
+// Receives the decoded bytes: drops the first `skip`, keeps [keep_begin, keep_end) of the
+// rest, counts them all.
+struct Sink {
+  uint64_t skip = 0, keep_begin = 0, keep_end = 0;
+  uint64_t skipped = 0, seen = 0;
+  std::vector<unsigned char> kept;
+
+  void put(const unsigned char* p, size_t n) {
+    if (skipped < skip) {
+      const size_t s = static_cast<size_t>(std::min<uint64_t>(n, skip - skipped));
+      skipped += s;
+      p += s;
+      n -= s;
+    }
+    const uint64_t b = seen, e = seen + n;
+    const uint64_t kb = std::max(b, keep_begin), ke = std::min(e, keep_end);
+    if (kb < ke) kept.insert(kept.end(), p + (kb - b), p + (ke - b));
+    seen = e;
+  }
+};
+
+std::string bytes_text(uint64_t n) { return std::to_string(n) + (n == 1 ? " byte" : " bytes"); }
+
+[[noreturn]] void refuse_size(const PayloadSource& s, uint64_t holds, uint64_t promised, const char* unit,
+                              bool decompressed, bool cut = false) {
+  const bool longer = holds > promised && !cut;
+  std::string m = "cannot read " + s.what + ": its voxel data" + (decompressed ? " (after decompression)" : "") +
+                  " holds " + std::to_string(holds) + " " + unit + " where its header promises " +
+                  std::to_string(promised) + " (" + std::to_string(s.values) + " values of " +
+                  stored_type_name(s.type) + ")";
+  if (s.byte_skip > 0) m += " after a byte skip of " + std::to_string(s.byte_skip);
+  m += longer ? ": more data than the header describes, so reading it would shift every voxel"
+       : cut  ? ": its compressed stream is cut off before its end (a truncated file?)"
+              : ": the data ends early (a truncated file?)";
+  m += "; ";
+  m += !s.fix.empty() ? s.fix
+       : longer       ? "check the header's sizes, type and byte skip (a data file with a header of its own needs "
+                        "'byte skip: -1' or the header's length), or export the scan again"
+                      : "the file is truncated or its header is wrong: copy or export it again";
+  throw InputError(m);
+}
+
+// ---------------------------------------------------------------- 4. decoders
+
+// Returns whether the stream ended with its end marker (false: cut off).
+bool decode_gzip(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
+  z_stream z{};
+  if (inflateInit2(&z, 15 + 32) != Z_OK) throw std::runtime_error("zlib: inflateInit2 failed");
+  std::vector<unsigned char> in(kChunk), out(kChunk);
+  bool ended = false;  // the last member ended (nothing may follow but another member)
+  auto fail = [&](const std::string& why) {
+    inflateEnd(&z);
+    throw InputError("cannot read " + s.what + ": its compressed voxel data " + why +
+                     "; the file is damaged or cut: copy or export it again");
+  };
+  while (true) {
+    if (z.avail_in == 0) {
+      const size_t n = f.read_at(at, in.data(), in.size());
+      at += n;
+      if (n == 0) break;
+      z.next_in = in.data();
+      z.avail_in = static_cast<uInt>(n);
+    }
+    if (ended) {  // another member, or trailing bytes
+      if (z.avail_in >= 1 && z.next_in[0] == 0x1f) {
+        inflateReset(&z);
+        ended = false;
+      } else {
+        fail("is followed by " + bytes_text(z.avail_in + (f.size() - at)) + " that are not compressed data");
+      }
+    }
+    z.next_out = out.data();
+    z.avail_out = static_cast<uInt>(out.size());
+    const int r = inflate(&z, Z_NO_FLUSH);
+    sink.put(out.data(), out.size() - z.avail_out);
+    if (r == Z_STREAM_END) {
+      ended = true;
+      continue;
+    }
+    if (r != Z_OK && !(r == Z_BUF_ERROR && z.avail_in == 0))
+      fail("is corrupt at compressed byte " + std::to_string(z.total_in) + " (" + (z.msg ? z.msg : "zlib error") + ")");
+  }
+  inflateEnd(&z);
+  return ended;
+}
+
+bool decode_bzip2(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
+  bz_stream z{};
+  if (BZ2_bzDecompressInit(&z, 0, 0) != BZ_OK) throw std::runtime_error("bzip2: init failed");
+  std::vector<char> in(kChunk), out(kChunk);
+  bool ended = false;
+  auto fail = [&](const std::string& why) {
+    BZ2_bzDecompressEnd(&z);
+    throw InputError("cannot read " + s.what + ": its bzip2 voxel data " + why +
+                     "; the file is damaged or cut: copy or export it again");
+  };
+  while (true) {
+    if (z.avail_in == 0) {
+      const size_t n = f.read_at(at, reinterpret_cast<unsigned char*>(in.data()), in.size());
+      at += n;
+      if (n == 0) break;
+      z.next_in = in.data();
+      z.avail_in = static_cast<unsigned>(n);
+    }
+    if (ended) {
+      if (z.avail_in >= 1 && z.next_in[0] == 'B') {
+        char* next = z.next_in;
+        const unsigned avail = z.avail_in;
+        BZ2_bzDecompressEnd(&z);
+        z = bz_stream{};
+        BZ2_bzDecompressInit(&z, 0, 0);
+        z.next_in = next;
+        z.avail_in = avail;
+        ended = false;
+      } else {
+        fail("is followed by " + bytes_text(z.avail_in + (f.size() - at)) + " that are not bzip2 data");
+      }
+    }
+    z.next_out = out.data();
+    z.avail_out = static_cast<unsigned>(out.size());
+    const int r = BZ2_bzDecompress(&z);
+    sink.put(reinterpret_cast<unsigned char*>(out.data()), out.size() - z.avail_out);
+    if (r == BZ_STREAM_END) {
+      ended = true;
+      continue;
+    }
+    if (r != BZ_OK) fail("is corrupt (bzip2 error " + std::to_string(r) + ")");
+  }
+  BZ2_bzDecompressEnd(&z);
+  return ended;
+}
+
+int hex_digit(unsigned char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+void decode_hex(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
+  std::vector<unsigned char> in(kChunk), out;
+  int high = -1;
+  while (true) {
+    const size_t n = f.read_at(at, in.data(), in.size());
+    if (n == 0) break;
+    out.clear();
+    for (size_t i = 0; i < n; ++i) {
+      const unsigned char c = in[i];
+      if (std::isspace(c)) continue;
+      const int d = hex_digit(c);
+      if (d < 0)
+        throw InputError("cannot read " + s.what + ": its hex voxel data holds '" + std::string(1, static_cast<char>(c)) +
+                         "' at byte " + std::to_string(at + i) + ", not a hex digit; fix the data or its encoding");
+      if (high < 0) {
+        high = d;
+      } else {
+        out.push_back(static_cast<unsigned char>(high * 16 + d));
+        high = -1;
+      }
+    }
+    sink.put(out.data(), out.size());
+    at += n;
+  }
+  if (high >= 0)
+    throw InputError("cannot read " + s.what + ": its hex voxel data has an odd number of digits (the last byte is "
+                     "half there); the file is cut or damaged: export it again");
+}
+
+template <class V>
+void put_number(const std::string& token, Sink& sink, const PayloadSource& s, uint64_t index) {
+  V v{};
+  const char* b = token.c_str();
+  char* end = nullptr;
+  errno = 0;
+  bool ok = true;
+  if constexpr (std::is_floating_point_v<V>) {
+    const double d = std::strtod(b, &end);
+    v = static_cast<V>(d);
+    ok = end == b + token.size();
+  } else if constexpr (std::is_signed_v<V>) {
+    const long long x = std::strtoll(b, &end, 10);
+    ok = end == b + token.size() && errno == 0 && x >= std::numeric_limits<V>::min() && x <= std::numeric_limits<V>::max();
+    v = static_cast<V>(x);
+  } else {
+    const unsigned long long x = std::strtoull(b, &end, 10);
+    ok = end == b + token.size() && errno == 0 && token[0] != '-' && x <= std::numeric_limits<V>::max();
+    v = static_cast<V>(x);
+  }
+  if (!ok)
+    throw InputError("cannot read " + s.what + ": value " + std::to_string(index) + " of its ascii voxel data, \"" +
+                     token.substr(0, 40) + "\", is not a " + stored_type_name(s.type) +
+                     " number; fix the data or the header's type");
+  unsigned char bytes[sizeof(V)];
+  std::memcpy(bytes, &v, sizeof(V));
+  sink.put(bytes, sizeof(V));
+}
+
+// Returns the number of values. Values are written to the sink in the machine's byte order.
+uint64_t decode_ascii(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
+  std::vector<unsigned char> in(kChunk);
+  std::string token;
+  uint64_t count = 0;
+  auto flush = [&] {
+    if (token.empty()) return;
+    // Past the promise only count (keep nothing: the size check refuses the file).
+    if (count < s.values) {
+      switch (s.type) {
+        case StoredType::kUint8: put_number<uint8_t>(token, sink, s, count); break;
+        case StoredType::kInt8: put_number<int8_t>(token, sink, s, count); break;
+        case StoredType::kUint16: put_number<uint16_t>(token, sink, s, count); break;
+        case StoredType::kInt16: put_number<int16_t>(token, sink, s, count); break;
+        case StoredType::kUint32: put_number<uint32_t>(token, sink, s, count); break;
+        case StoredType::kInt32: put_number<int32_t>(token, sink, s, count); break;
+        case StoredType::kUint64: put_number<uint64_t>(token, sink, s, count); break;
+        case StoredType::kInt64: put_number<int64_t>(token, sink, s, count); break;
+        case StoredType::kFloat32: put_number<float>(token, sink, s, count); break;
+        case StoredType::kFloat64: put_number<double>(token, sink, s, count); break;
+      }
+    }
+    ++count;
+    token.clear();
+  };
+  while (true) {
+    const size_t n = f.read_at(at, in.data(), in.size());
+    if (n == 0) break;
+    for (size_t i = 0; i < n; ++i) {
+      const unsigned char c = in[i];
+      if (std::isspace(c) || c == ',') {
+        flush();
+      } else if (token.size() < 64) {
+        token += static_cast<char>(c);
+      }
+    }
+    at += n;
+  }
+  flush();
+  return count;
+}
+
+// ---------------------------------------------------------------- 5. read_payload
+
+void swap_bytes(std::vector<unsigned char>& bytes, uint64_t width) {
+  if (width == 1) return;
+  for (size_t at = 0; at + width <= bytes.size(); at += width) std::reverse(bytes.begin() + static_cast<long>(at),
+                                                                            bytes.begin() + static_cast<long>(at + width));
+}
+
+}  // namespace
+
+std::vector<unsigned char> read_payload(const PayloadSource& s, uint64_t first, uint64_t count) {
+  const uint64_t width = stored_type_bytes(s.type);
+  if (first > s.values || count > s.values - first)
+    throw InputError("cannot read " + s.what + ": values " + std::to_string(first) + " to " +
+                     std::to_string(first + count) + " were asked of a file of " + std::to_string(s.values));
+  if (s.values > (uint64_t{1} << 60) / width)
+    throw InputError("cannot read " + s.what + ": its header promises " + std::to_string(s.values) +
+                     " values, beyond any scan; fix its sizes");
+  const uint64_t promised = s.values * width;
+  const File f(s);
+  uint64_t at = s.offset;
+  if (s.line_skip > 0) at = skip_lines(f, at, s.line_skip, s);
+  Sink sink;
+  sink.keep_begin = first * width;
+  sink.keep_end = (first + count) * width;
+  const bool native_big = std::endian::native == std::endian::big;
+  switch (s.encoding) {
+    case PayloadEncoding::kRaw: {
+      uint64_t start = at + static_cast<uint64_t>(std::max<int64_t>(s.byte_skip, 0));
+      const uint64_t holds = f.size() > start ? f.size() - start : 0;
+      if (s.byte_skip == -1) {
+        if (f.size() < at + promised) refuse_size(s, f.size() > at ? f.size() - at : 0, promised, "bytes", false);
+        start = f.size() - promised;
+      } else if (holds != promised) {
+        refuse_size(s, holds, promised, "bytes", false);
+      }
+      sink.kept.resize(static_cast<size_t>(count * width));
+      if (f.read_at(start + first * width, sink.kept.data(), sink.kept.size()) != sink.kept.size())
+        refuse_size(s, holds, promised, "bytes", false);  // the file shrank while read
+      break;
+    }
+    case PayloadEncoding::kGzip:
+    case PayloadEncoding::kBzip2: {
+      sink.skip = static_cast<uint64_t>(std::max<int64_t>(s.byte_skip, 0));
+      const bool whole =
+          s.encoding == PayloadEncoding::kGzip ? decode_gzip(f, at, sink, s) : decode_bzip2(f, at, sink, s);
+      if (!whole) refuse_size(s, sink.seen, promised, "bytes", true, true);
+      if (sink.skipped < sink.skip)
+        throw InputError("cannot read " + s.what + ": its decompressed data (" + bytes_text(sink.skipped) +
+                         ") ends before the byte skip of " + std::to_string(sink.skip) +
+                         "; the file is truncated or its header is wrong");
+      if (sink.seen != promised) refuse_size(s, sink.seen, promised, "bytes", true);
+      break;
+    }
+    case PayloadEncoding::kHex:
+      decode_hex(f, at + static_cast<uint64_t>(std::max<int64_t>(s.byte_skip, 0)), sink, s);
+      if (sink.seen != promised) refuse_size(s, sink.seen, promised, "bytes (decoded from hex)", false);
+      break;
+    case PayloadEncoding::kAscii: {
+      const uint64_t n = decode_ascii(f, at + static_cast<uint64_t>(std::max<int64_t>(s.byte_skip, 0)), sink, s);
+      if (n != s.values) refuse_size(s, n, s.values, "numbers", false);
+      return std::move(sink.kept);  // parsed into the machine's order already
+    }
+  }
+  if (s.big_endian != native_big) swap_bytes(sink.kept, width);
+  return std::move(sink.kept);
+}
+
+namespace {
+
+template <class S, class T>
+void convert_values(const unsigned char* src, T* dst, uint64_t n, double slope, double intercept) {
+  const bool plain = slope == 1 && intercept == 0;
+  for (uint64_t i = 0; i < n; ++i) {
+    S v;
+    std::memcpy(&v, src + i * sizeof(S), sizeof(S));
+    if constexpr (std::is_floating_point_v<T>) {
+      dst[i] = plain ? static_cast<T>(v) : static_cast<T>(static_cast<double>(v) * slope + intercept);
+    } else {
+      dst[i] = static_cast<T>(v);
+    }
+  }
+}
+
+template <class T>
+void dispatch(StoredType type, const unsigned char* src, T* dst, uint64_t n, double slope, double intercept) {
+  switch (type) {
+    case StoredType::kUint8: return convert_values<uint8_t>(src, dst, n, slope, intercept);
+    case StoredType::kInt8: return convert_values<int8_t>(src, dst, n, slope, intercept);
+    case StoredType::kUint16: return convert_values<uint16_t>(src, dst, n, slope, intercept);
+    case StoredType::kInt16: return convert_values<int16_t>(src, dst, n, slope, intercept);
+    case StoredType::kUint32: return convert_values<uint32_t>(src, dst, n, slope, intercept);
+    case StoredType::kInt32: return convert_values<int32_t>(src, dst, n, slope, intercept);
+    case StoredType::kUint64: return convert_values<uint64_t>(src, dst, n, slope, intercept);
+    case StoredType::kInt64: return convert_values<int64_t>(src, dst, n, slope, intercept);
+    case StoredType::kFloat32: return convert_values<float>(src, dst, n, slope, intercept);
+    case StoredType::kFloat64: return convert_values<double>(src, dst, n, slope, intercept);
+  }
+}
+
+}  // namespace
+
+void convert_stored(StoredType type, const unsigned char* src, float* dst, uint64_t n, double slope, double intercept) {
+  dispatch(type, src, dst, n, slope, intercept);
+}
+
+void convert_stored(StoredType type, const unsigned char* src, int64_t* dst, uint64_t n, const std::string& what) {
+  if (!stored_type_is_integer(type))
+    throw InputError(what + " stores " + stored_type_name(type) +
+                     " values, not integer labels; read it as a scan, or save the labels as integers");
+  if (type == StoredType::kUint64)
+    for (uint64_t i = 0; i < n; ++i) {
+      uint64_t v;
+      std::memcpy(&v, src + i * 8, 8);
+      if (v > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()))
+        throw InputError("cannot read " + what + " as labels: it holds the value " + std::to_string(v) +
+                         ", beyond 2^63 - 1; renumber its labels");
+    }
+  dispatch(type, src, dst, n, 1, 0);
+}
+
+}  // namespace skelnav
