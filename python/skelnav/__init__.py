@@ -39,8 +39,8 @@ Skeleton.edge_list = edge_list
 
 
 def _volume(array, what):
-    """A 3-D integer array as the compiled module wants it: i fastest (Fortran order), native
-    byte order, bool viewed as uint8. Copies only when the array is not already so."""
+    """A 3-D integer array as the compiled module wants it: native byte order, bool viewed as
+    uint8, any strides (read in place: no copy of a C- or Fortran-ordered array or a view)."""
     a = np.asarray(array)
     if a.ndim != 3:
         raise ValueError(f"{what} has {a.ndim} dimension{'s' if a.ndim != 1 else ''} (shape {a.shape}); "
@@ -48,14 +48,15 @@ def _volume(array, what):
     if a.size == 0:
         raise ValueError(f"{what} is empty (shape {a.shape}); give a volume with at least one voxel on each axis")
     if a.dtype == np.bool_:
-        a = np.asfortranarray(a).view(np.uint8)
+        a = a.view(np.uint8)
     elif np.issubdtype(a.dtype, np.integer):
         if not a.dtype.isnative:
             a = a.astype(a.dtype.newbyteorder("="))
-        a = np.asfortranarray(a)
     else:
         raise ValueError(f"{what} has dtype {a.dtype}; give a bool or integer array (nonzero = inside), "
                          f"e.g. ({what.split()[-1]} > 0.5) for a probability map")
+    if any(s % a.itemsize for s in a.strides):
+        a = np.ascontiguousarray(a)  # (a view with strides of part of an element)
     return a
 
 

@@ -73,16 +73,19 @@ Geometry array_geometry(const py::array& a, const std::array<double, 3>& spacing
   return g;
 }
 
-// The array as the library's view: __init__.py hands over a 3-D, Fortran-ordered (i fastest),
-// native-endian integer array (bool viewed as uint8).
+// The array as the library's view, in place (any strides): __init__.py hands over a 3-D,
+// native-endian integer array (bool viewed as uint8) whose strides are whole elements.
 LabelVolumeView label_view(const py::array& a, const Geometry& g) {
-  if (a.ndim() != 3 || !(a.flags() & py::array::f_style))
-    throw std::invalid_argument("internal: expected a Fortran-ordered 3-D array");
+  if (a.ndim() != 3) throw std::invalid_argument("internal: expected a 3-D array");
   const char kind = a.dtype().kind();
   const auto size = a.dtype().itemsize();
   LabelVolumeView v;
   v.voxels = a.data();
   v.geometry = g;
+  for (int d = 0; d < 3; ++d) {
+    if (a.strides(d) % size != 0) throw std::invalid_argument("internal: strides must be whole elements");
+    v.strides[d] = a.strides(d) / size;
+  }
   if (kind == 'u' || kind == 'b') {
     v.type = size == 1 ? LabelType::kUint8 : size == 2 ? LabelType::kUint16 : size == 4 ? LabelType::kUint32 : LabelType::kUint64;
   } else if (kind == 'i') {

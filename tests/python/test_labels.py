@@ -33,6 +33,11 @@ def test_each_label_as_alone(labels):
         alone = skelnav.skeletonize(v == label, spacing)
         same_skeleton(s, alone)
         assert s.options["label"] == str(label)
+    # The region is the label's largest 26-connected component (scipy's labelling, independent).
+    from scipy import ndimage
+    for label, s in got.items():
+        components, n = ndimage.label(v == label, structure=np.ones((3, 3, 3)))
+        assert s.region_voxels == np.bincount(components.ravel())[1:].max()
     # Label 5's stub (the smaller component) is left out, and reported.
     assert skipped[5] == int((v == 5).sum()) - got[5].region_voxels > 0
 

@@ -10,11 +10,13 @@
 // (bool is uint8); 64-bit unsigned values above 2^63 - 1 are taken as their int64 bits.
 //
 // Cost: label_extents and nonzero_extent: one pass over the volume, O(voxels) time, one
-// LabelExtent per label present (a map while scanning). label_region: O(box voxels) time and
-// 4 bytes per box voxel (the crop), plus region_from_mask's flood of its components. Serial;
+// LabelExtent per label present (a map while scanning, one lookup per run of equal values).
+// label_region: O(box voxels) time and two bits per box voxel (membership, and the labelling's
+// visited set), plus 8 bytes per voxel of the components kept. Serial;
 // label_region calls on different labels may run concurrently (they only read the voxels).
 // Inputs are not modified.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -25,11 +27,16 @@ namespace skelnav {
 
 enum class LabelType { kUint8, kInt8, kUint16, kInt16, kUint32, kInt32, kUint64, kInt64 };
 
-/// A read-only view of a label volume: `voxels` holds geometry.voxel_count() values of `type`.
+/// A read-only view of a label volume: voxel (i, j, k) is the value of `type` at
+/// voxels + i * strides[0] + j * strides[1] + k * strides[2] (in elements, not bytes; any
+/// order, e.g. a C-ordered NumPy array indexed [i, j, k]); strides {0, 0, 0}: x fastest and
+/// contiguous. Every pass below walks the memory in its own order (the smallest stride
+/// innermost), so no layout needs a copy.
 struct LabelVolumeView {
   const void* voxels = nullptr;
   LabelType type = LabelType::kUint8;
   Geometry geometry;
+  std::array<int64_t, 3> strides{0, 0, 0};
 };
 
 /// One label's voxels (label 0 = "every nonzero voxel" for nonzero_extent).
@@ -46,8 +53,9 @@ std::vector<LabelExtent> label_extents(const LabelVolumeView& volume);
 /// The count and box of all nonzero voxels (label 0 in the result); voxels 0 when there are none.
 LabelExtent nonzero_extent(const LabelVolumeView& volume);
 
-/// The segmentation region_from_mask(volume, options) would give, from the box of `extent`
-/// only: with options.label, the voxels equal to it (extent from label_extents); without, every
+/// The segmentation region_from_mask(volume, options) would give (the same components, found
+/// and chosen as it finds and chooses them: 26- or 6-connected, largest first, ties by scan
+/// order), from the box of `extent` only, at one bit per box voxel: with options.label, the voxels equal to it (extent from label_extents); without, every
 /// nonzero voxel (extent from nonzero_extent). Regions and component reports are on
 /// volume.geometry. Throws InputError as region_from_mask does (no voxel: empty mask or label
 /// absent; no component large enough).
