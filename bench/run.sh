@@ -101,6 +101,9 @@ if [[ -f "$ROOT/bench/render/run.sh" ]]; then
   run render bash "$ROOT/bench/render/run.sh" "$BUILD" >"$WORK/render.md" || { log "render benchmark failed"; : >"$WORK/render.md"; }
 fi
 
+# The Python layer (issue 27): skeletonize_labels against skimage label by label, batch 1 vs 2 workers.
+run python "$PY" "$ROOT/bench/python/labels_bench.py" --build "$BUILD" --markdown "$BUILD/python/bench.md" >&2 || log "python benchmark failed"
+
 "$PY" - "$WORK/meta.json" "$ROOT" "$LOAD_START" "$(load)" "$ACCURACY" <<'EOF'
 import json, subprocess, sys, datetime, os
 out, root, l0, l1, acc = sys.argv[1:]
