@@ -124,36 +124,41 @@ def main():
               "run here: not a Debian package, and not the same machine's measurement)"]
 
     if not a.skip_batch:
+        import re
+        from scipy import ndimage
+
         with tempfile.TemporaryDirectory() as d:
-            rng = np.random.default_rng(3)
             inputs = []
-            log("batch: writing 8 phantoms (160^3 tubes)")
-            for i in range(8):
-                one_tube = tube_volume(n=160, tubes=1, seed=100 + i) > 0
-                # A thicker tube: roughly 0.5 s of work per input.
-                m = np.zeros_like(one_tube)
-                from scipy import ndimage
-                m = ndimage.binary_dilation(one_tube, iterations=4)
+            log("batch: writing 12 phantoms (192^3 masks, one thick tube each)")
+            for i in range(12):
+                m = ndimage.binary_dilation(tube_volume(n=192, tubes=1, seed=100 + i) > 0, iterations=6)
                 path = os.path.join(d, f"case{i}.nrrd")
                 write_nrrd(path, m)
                 inputs.append(path)
             batch_rows = []
             for workers in (1, 2):
+                phases = []
+
                 def run():
                     r = subprocess.run([sys.executable, "-m", "skelnav.batch", *inputs, "--out", os.path.join(d, "out"),
-                                        "--workers", str(workers), "--mask", "--force", "-q"],
+                                        "--workers", str(workers), "--mask", "--force"],
                                        env=dict(os.environ, PYTHONPATH=os.path.join(os.path.abspath(a.build), "python")),
                                        capture_output=True, text=True)
                     if r.returncode != 0:
                         raise RuntimeError(r.stderr)
+                    phases.append(float(re.search(r"tasks took ([0-9.]+) s", r.stderr).group(1)))
+
                 m, ts, _ = median_time(run, a.repeats)
-                batch_rows.append((workers, m, ts))
-                log(f"batch {workers} worker(s): {m:.2f} s")
-            lines += ["", "python3 -m skelnav.batch, 8 inputs (160^3 masks, tubes of radius 7-10 voxels), --mask --force, "
-                      "wall time including the local cluster's start:", "",
-                      "| workers | median (s) | runs (s) |", "|---|---|---|"]
-            lines += [f"| {w} | {m:.2f} | {', '.join(f'{t:.2f}' for t in ts)} |" for w, m, ts in batch_rows]
-            lines += ["", f"- 1 -> 2 workers: {batch_rows[0][1] / batch_rows[1][1]:.2f}x faster"]
+                batch_rows.append((workers, m, ts, statistics.median(phases), phases))
+                log(f"batch {workers} worker(s): {m:.2f} s, tasks {statistics.median(phases):.2f} s")
+            lines += ["", "python3 -m skelnav.batch, 12 inputs (192^3 masks, one tube of radius 9-12 voxels each), "
+                      "--mask --force: the whole command's wall time (with the local cluster's start) and the tasks' "
+                      "(first submit to last result):", "",
+                      "| workers | command median (s) | runs (s) | tasks median (s) | runs (s) |", "|---|---|---|---|---|"]
+            lines += [f"| {w} | {m:.2f} | {', '.join(f'{t:.2f}' for t in ts)} | {pm:.2f} | "
+                      f"{', '.join(f'{t:.2f}' for t in ps)} |" for w, m, ts, pm, ps in batch_rows]
+            lines += ["", f"- 1 -> 2 workers: the command {batch_rows[0][1] / batch_rows[1][1]:.2f}x faster, the tasks "
+                      f"{batch_rows[0][3] / batch_rows[1][3]:.2f}x faster"]
     text = "\n".join(lines)
     print(text)
     if a.markdown:

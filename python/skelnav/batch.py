@@ -180,9 +180,15 @@ def main(argv=None):
                 client = Client(cluster)
             say(f"running {len(todo)} inputs on {len(client.scheduler_info()['workers'])} workers "
                 f"({a.scheduler or 'local cluster'})")
+            task_region = dict(region)
+            if isinstance(region["mask"], str):
+                task_region["mask"] = os.path.abspath(region["mask"])
             futures = {}
+            t_submit = time.perf_counter()
             for i, path, json_path, png_path in todo:
-                f = client.submit(process_one, path, json_path, png_path, region, skeleton_options, a.threads,
+                # (Absolute paths: a worker of an existing cluster may run in another folder.)
+                f = client.submit(process_one, os.path.abspath(path), os.path.abspath(json_path),
+                                  os.path.abspath(png_path), task_region, skeleton_options, a.threads,
                                   key=f"skelnav-{i}-{output_name(path)}", pure=False)
                 futures[f] = (i, path)
             done = 0
@@ -193,6 +199,7 @@ def main(argv=None):
                 except Exception as error:  # the worker itself died (memory, a crash)
                     row = {"input": path, "status": "failed", "error": f"{type(error).__name__}: {error}",
                            "seconds": ""}
+                row["input"] = path  # as given
                 rows[i] = row
                 done += 1
                 if row["status"] == "ok":
@@ -202,6 +209,7 @@ def main(argv=None):
                     failed += 1
                     say(f"[{done}/{len(todo)}] {path}: FAILED: {row['error']}")
                 write_summary(summary, rows)
+            say(f"the {len(todo)} tasks took {time.perf_counter() - t_submit:.2f} s from the first submit to the last result")
             client.close()
         except KeyboardInterrupt:
             write_summary(summary, rows)
