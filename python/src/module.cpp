@@ -228,7 +228,7 @@ PYBIND11_MODULE(_skelnav, m) {
            }, "length of the curve the centerline's voxels follow (mm), as `skelnav skeleton` prints it")
       .def("end_is_linked", [](const SkeletonResult& r, size_t p) { return r.skeleton.end_is_linked(p); }, py::arg("path"))
       .def("save", [](const SkeletonResult& r, const std::string& path) { save_skeleton(r.skeleton, path); }, py::arg("path"),
-           "Write by extension: .skel.json, .swc, .vtk, .mrk.json or .csv (atomically)")
+           py::call_guard<py::gil_scoped_release>(), "Write by extension: .skel.json, .swc, .vtk, .mrk.json or .csv (atomically)")
       .def("preview", [](const SkeletonResult& r) {
              const SkeletonResult& w = with_region(r);
              const Image image = render_skeleton_preview(*w.region, *w.dfb_mm, w.skeleton);
@@ -240,7 +240,7 @@ PYBIND11_MODULE(_skelnav, m) {
              const SkeletonResult& w = with_region(r);
              const Image image = render_skeleton_preview(*w.region, *w.dfb_mm, w.skeleton);
              write_png_rgba8(path, image.width, image.height, image.rgba);
-           }, py::arg("path"), "Write the CLI's --preview PNG (atomically)")
+           }, py::arg("path"), py::call_guard<py::gil_scoped_release>(), "Write the CLI's --preview PNG (atomically)")
       .def_property_readonly("has_region", [](const SkeletonResult& r) { return bool(r.region); })
       .def("__repr__", [](const SkeletonResult& r) {
         const Skeleton& s = r.skeleton;
@@ -337,7 +337,7 @@ PYBIND11_MODULE(_skelnav, m) {
     SkeletonResult r;
     r.skeleton = read_skeleton_json(path);
     return r;
-  }, py::arg("path"), "Read a *.skel.json file");
+  }, py::arg("path"), py::call_guard<py::gil_scoped_release>(), "Read a *.skel.json file");
 
   m.def("_skeletonize_file", [](const std::string& input, const cli::RegionOptions& region, const SkeletonCall& call,
                                 int threads) {

@@ -34,11 +34,13 @@ def test_memory_orders(phantom, reference):
     big[::2, :, ::3] = phantom
     strided = big[::2, :, ::3]
     swapped = phantom.astype(">i4")  # big-endian
-    for a in [c, f, t, strided, swapped]:
+    reversed_twice = np.ascontiguousarray(phantom[::-1, :, ::-1])[::-1, :, ::-1]  # negative strides
+    for a in [c, f, t, strided, swapped, reversed_twice]:
         np.testing.assert_array_equal(np.asarray(a, dtype=bool), phantom)
         same_skeleton(skelnav.skeletonize(a, spacing), reference)
     np.testing.assert_array_equal(skelnav.dfb(c, spacing), skelnav.dfb(t, spacing))
     np.testing.assert_array_equal(skelnav.dfb(c, spacing), skelnav.dfb(strided, spacing))
+    np.testing.assert_array_equal(skelnav.dfb(c, spacing), skelnav.dfb(reversed_twice, spacing))
 
 
 def test_threads_do_not_change_the_result(phantom, reference):
