@@ -60,7 +60,7 @@ void run_navigate(const NavigateOptions& o) {
   if (o.script.empty() == !o.automatic)
     throw InputError("give exactly one of --script SCRIPT.json (a recorded input timeline) or --auto (a fly-through)");
   const std::string extension = full_extension(o.output);
-  if (extension != ".json")
+  if (extension != ".json" && extension != ".poses.json")  // (NAME.poses.json is the docs' own name)
     throw InputError("-o " + o.output + ": the poses are JSON; give a name ending in .json" +
                      (extension == ".skel.json" || extension == ".mrk.json"
                           ? " but not in " + extension + " (that is another file kind), e.g. poses.json"

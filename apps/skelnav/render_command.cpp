@@ -19,6 +19,7 @@
 #include "skeleton_source.hpp"
 #include "region_options.hpp"
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/json_document.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/atomic_file.hpp"
@@ -67,14 +68,10 @@ Vec3 json_vec3(const nlohmann::json& j, const std::string& key, const std::strin
 }
 
 CameraPose read_pose(const std::string& path, int frame) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read pose file " + path + "; check the path");
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(in);  // (strict: text after the JSON value is an error, unlike `in >> doc`)
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError("pose file " + path + " is not valid JSON: " + e.what());
-  }
+  // (Strict: text after the JSON value is an error, unlike `in >> doc`.)
+  nlohmann::json doc = read_json_file(path, "pose file");
+  if (!doc.is_object())
+    throw InputError("pose file " + path + " holds no JSON object; expected one pose or the poses of `skelnav navigate`");
   std::string where = path;
   // A field of view that is not a number would otherwise fall back to 90 degrees unnoticed.
   auto fov_of = [&](const nlohmann::json& j, double fallback, const std::string& at) {
@@ -89,7 +86,9 @@ CameraPose read_pose(const std::string& path, int frame) {
     if (frame < 0) frame = 0;
     if (frame >= n) throw InputError("--frame " + std::to_string(frame) + ": " + path + " has " + std::to_string(n) + " frames (0.." + std::to_string(n - 1) + ")");
     where = path + " frames[" + std::to_string(frame) + "]";
-    doc = doc["frames"][static_cast<size_t>(frame)];
+    nlohmann::json one = doc["frames"][static_cast<size_t>(frame)];
+    doc = std::move(one);
+    if (!doc.is_object()) throw InputError(where + " is not a JSON object");
   } else if (frame >= 0) {
     throw InputError("--frame is for poses files with a \"frames\" list; " + path + " holds one pose");
   }

@@ -60,6 +60,12 @@ TEST(CameraScript, MistakesAreInputErrorsSayingWhere) {
   expect_input_error(R"({"params": {"fly_sped": 3}, "events": []})", "params.fly_sped: unknown camera parameter");
   expect_input_error(R"({"params": {"time_step_s": 0}, "events": []})", "time_step_s");
   expect_input_error(R"({"start": {"view": [1, 0, 0]}, "events": []})", "needs position_mm");
+  // Issue 28: times that would make a replay run for days, numbers beyond double, deep nesting.
+  expect_input_error(R"({"events": [{"t_s": 1000000, "event": "forward_down"}]})", "events[0].t_s: 1e+06 s is beyond");
+  expect_input_error(R"({"duration_s": 1e20, "events": []})", "duration_s: 1e+20 s is beyond");
+  expect_input_error(R"({"events": [{"t_s": 1e999, "event": "forward_down"}]})", "out of range");
+  expect_input_error(R"({"params": {"fly_speed_mm_s": 1e999}, "events": []})", "out of range");
+  expect_input_error("{\"params\": " + std::string(100000, '[') + std::string(100000, ']') + "}", "deeper than");
 }
 
 TEST(CameraScript, EventActsFromTheFirstStepAtOrAfterItsTime) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -147,6 +148,62 @@ TEST(SkeletonJson, BadFilesAreClearErrors) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("point 2 of path 1 has xyz_mm"), std::string::npos) << e.what();
   }
+}
+
+// Issue 28: a broken or hostile file is refused with what is wrong, never half-used.
+TEST(SkeletonJson, InconsistentFilesAreRefusedNamingTheField) {
+  const fs::path dir = testing::scratch_dir();
+  write_skeleton_json(two_path_skeleton(), dir / "good.skel.json");
+  const nlohmann::json good = nlohmann::json::parse(slurp(dir / "good.skel.json"));
+  ASSERT_NO_THROW(read_skeleton_json(dir / "good.skel.json"));
+  struct Breakage {
+    const char* name;
+    std::function<void(nlohmann::json&)> edit;
+    const char* message;  // a part of the refusal's text
+  };
+  const std::vector<Breakage> cases = {
+      {"format a number", [](auto& d) { d["format"] = 5; }, "\"format\" is not"},
+      {"version a string", [](auto& d) { d["version"] = "1"; }, "format version \"1\""},
+      {"a gap in a path", [](auto& d) { d["paths"][1]["ijk"][1] = {0, 0, 0}; }, "are not neighbouring voxels"},
+      {"a point off the grid", [](auto& d) { d["paths"][0]["ijk"][0] = {4, 4, 99}; }, "outside the grid"},
+      {"parent not earlier", [](auto& d) { d["paths"][1]["parent"] = 1; }, "a branch's parent is an earlier path"},
+      {"parent index outside", [](auto& d) { d["paths"][1]["parent_index"] = 9; }, "outside its parent's 5 points"},
+      {"level skips", [](auto& d) { d["paths"][1]["level"] = 3; }, "its parent's level + 1 is 1"},
+      {"detached branch", [](auto& d) { d["paths"][1]["parent_index"] = 3; }, "does not end at point 3"},
+      {"negative radius", [](auto& d) { d["paths"][0]["radius_mm"][1] = -1; }, "radius_mm"},
+      {"id out of order", [](auto& d) { d["paths"][1]["id"] = 5; }, "ids must be 0, 1, 2"},
+      {"fractional index", [](auto& d) { d["source_ijk"][0] = 1.5; }, "whole number"},
+      {"huge index", [](auto& d) { d["end_ijk"][2] = 1e20; }, "whole number"},
+      {"source off the grid", [](auto& d) { d["source_ijk"] = {4, 4, -1}; }, "\"source_ijk\""},
+      {"zero spacing", [](auto& d) { d["volume"]["spacing"][1] = 0; }, "\"spacing\""},
+      {"flat direction", [](auto& d) { d["volume"]["direction"] = {1, 0, 0, 1, 0, 0, 0, 0, 1}; }, "\"direction\""},
+  };
+  for (const Breakage& c : cases) {
+    nlohmann::json doc = good;
+    c.edit(doc);
+    const fs::path file = dir / (std::string(c.name) + ".skel.json");
+    std::ofstream(file) << doc.dump();
+    try {
+      read_skeleton_json(file);
+      ADD_FAILURE() << c.name << ": read";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << c.name << ": " << e.what();
+    }
+  }
+  // Nested 100,000 levels deep inside the options (the text once overflowed the stack), and a
+  // number beyond double's range: refused, not a crash or an internal error.
+  std::string text = slurp(dir / "good.skel.json");
+  const size_t options = text.find("\"options\": {");
+  ASSERT_NE(options, std::string::npos);
+  std::ofstream(dir / "deep.skel.json")
+      << text.substr(0, options + 12) + "\"deep\": " + std::string(100000, '[') + std::string(100000, ']') + "," +
+             text.substr(options + 12);
+  EXPECT_THROW(read_skeleton_json(dir / "deep.skel.json"), InputError);
+  std::ofstream(dir / "huge.skel.json") << text.substr(0, options + 12) + "\"x\": 1e999," + text.substr(options + 12);
+  EXPECT_THROW(read_skeleton_json(dir / "huge.skel.json"), InputError);
+  // Only regular files: a folder is refused at once (a FIFO would block the reader forever).
+  fs::create_directory(dir / "folder.skel.json");
+  EXPECT_THROW(read_skeleton_json(dir / "folder.skel.json"), InputError);
 }
 
 TEST(SkeletonJson, FailedWriteLeavesNoFile) {

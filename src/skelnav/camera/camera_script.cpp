@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/json_document.hpp"
 #include "skelnav/core/number_text.hpp"
 
 namespace skelnav {
@@ -118,12 +119,18 @@ void apply_params_object(const json& obj, CameraParams& params, const std::strin
   validate_camera_params(params);
 }
 
-json parse_json(std::string_view text, const std::string& what) {
-  try {
-    return json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    throw InputError(what + " is not valid JSON: " + e.what());
-  }
+json parse_json(std::string_view text, const std::string& what) { return parse_json_document(text, what); }
+
+// A script's times are bounded, so a typo (an event at 1e6 s) cannot make a replay run for
+// days: a reading session is minutes; an hour at 30 fps is 108,000 poses.
+constexpr double kMaxScriptSeconds = 3600;
+
+double script_seconds_at(const json& j, const std::string& where) {
+  const double t = number_at(j, where);
+  if (!(t <= kMaxScriptSeconds))
+    throw InputError(where + ": " + number_text(t) + " s is beyond the longest script skelnav replays (" +
+                     number_text(kMaxScriptSeconds) + " s); split the recording");
+  return t;
 }
 
 // ---------------------------------------------------------------- replay helpers
@@ -199,7 +206,7 @@ CameraScript parse_camera_script(std::string_view json_text) {
     } else if (key == "version") {
       if (value != 1) throw InputError("camera script: version must be 1");
     } else if (key == "duration_s") {
-      const double d = number_at(value, "duration_s");
+      const double d = script_seconds_at(value, "duration_s");
       if (!(d > 0)) throw InputError("duration_s: must be > 0");
       script.duration_s = d;
     } else if (key == "start") {
@@ -228,7 +235,7 @@ CameraScript parse_camera_script(std::string_view json_text) {
         bool has_t = false, has_type = false, has_x = false, has_y = false;
         for (const auto& [k, v] : ev.items()) {
           if (k == "t_s") {
-            e.t_s = number_at(v, at + ".t_s");
+            e.t_s = script_seconds_at(v, at + ".t_s");
             if (e.t_s < 0) throw InputError(at + ".t_s: must be >= 0");
             has_t = true;
           } else if (k == "event") {
@@ -270,12 +277,9 @@ CameraScript parse_camera_script(std::string_view json_text) {
 }
 
 CameraScript read_camera_script(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read camera script " + path.string() + "; check the path");
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = read_text_file(path, "camera script");
   try {
-    return parse_camera_script(text.str());
+    return parse_camera_script(text);
   } catch (const InputError& e) {
     throw InputError(path.string() + ": " + e.what());
   }

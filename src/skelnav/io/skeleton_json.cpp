@@ -6,8 +6,10 @@
 #include <nlohmann/json.hpp>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/json_document.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
+#include "skelnav/io/skeleton_checks.hpp"
 
 namespace skelnav {
 namespace {
@@ -18,7 +20,15 @@ json vec(const Vec3& v) { return json::array({v.x, v.y, v.z}); }
 json idx(const Index3& v) { return json::array({v[0], v[1], v[2]}); }
 
 Vec3 to_vec(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
-Index3 to_idx(const json& j) { return {j.at(0).get<int64_t>(), j.at(1).get<int64_t>(), j.at(2).get<int64_t>()}; }
+Index3 to_idx(const json& j) {
+  if (!j.is_array() || j.size() != 3) throw InputError("a voxel index must be 3 whole numbers, not " + json_excerpt(j));
+  return {json_integer(j[0], "a voxel index"), json_integer(j[1], "a voxel index"), json_integer(j[2], "a voxel index")};
+}
+int to_int(const json& j, const std::string& field) {
+  const int64_t v = json_integer(j, field);
+  if (v < -(int64_t{1} << 31) || v >= (int64_t{1} << 31)) throw InputError(field + " is out of range: " + json_excerpt(j));
+  return static_cast<int>(v);
+}
 
 json geometry_json(const Geometry& g) {
   return {{"dims", idx(g.dims)}, {"spacing", vec(g.spacing_mm)}, {"origin", vec(g.origin_mm)}, {"direction", g.direction}};
@@ -51,10 +61,11 @@ json path_json(const SkeletonPath& p) {
 
 SkeletonPath path_from(const json& j) {
   SkeletonPath p;
-  p.id = j.at("id").get<int>();
-  p.level = j.at("level").get<int>();
-  if (!j.at("parent").is_null()) p.parent = j.at("parent").get<int>();
-  if (!j.at("parent_index").is_null()) p.parent_index = j.at("parent_index").get<int64_t>();
+  p.id = to_int(j.at("id"), "a path's \"id\"");
+  p.level = to_int(j.at("level"), "path " + std::to_string(p.id) + "'s \"level\"");
+  if (!j.at("parent").is_null()) p.parent = to_int(j.at("parent"), "path " + std::to_string(p.id) + "'s \"parent\"");
+  if (!j.at("parent_index").is_null())
+    p.parent_index = json_integer(j.at("parent_index"), "path " + std::to_string(p.id) + "'s \"parent_index\"");
   for (const json& v : j.at("ijk")) p.ijk.push_back(to_idx(v));
   for (const json& v : j.at("xyz_mm")) p.xyz_mm.push_back(to_vec(v));
   p.radius_mm = j.at("radius_mm").get<std::vector<double>>();
@@ -75,10 +86,10 @@ json link_json(const SkeletonLink& l) {
 
 SkeletonLink link_from(const json& j, const std::vector<SkeletonPath>& paths) {
   SkeletonLink l;
-  l.path_a = j.at("path_a").get<int>();
-  l.index_a = j.at("index_a").get<int64_t>();
-  l.path_b = j.at("path_b").get<int>();
-  l.index_b = j.at("index_b").get<int64_t>();
+  l.path_a = to_int(j.at("path_a"), "a link's \"path_a\"");
+  l.index_a = json_integer(j.at("index_a"), "a link's \"index_a\"");
+  l.path_b = to_int(j.at("path_b"), "a link's \"path_b\"");
+  l.index_b = json_integer(j.at("index_b"), "a link's \"index_b\"");
   for (const json& v : j.at("ijk")) l.ijk.push_back(to_idx(v));
   for (const json& v : j.at("xyz_mm")) l.xyz_mm.push_back(to_vec(v));
   l.radius_mm = j.at("radius_mm").get<std::vector<double>>();
@@ -140,14 +151,13 @@ void write_skeleton_json(const Skeleton& skeleton, const std::filesystem::path& 
 }
 
 Skeleton read_skeleton_json(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot open skeleton file " + path.string() + ": check the path");
-  const json doc = json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) throw InputError(path.string() + " is not valid JSON; expected a *.skel.json from `skelnav skeleton`");
-  if (!doc.is_object() || doc.value("format", "") != "skelnav-skeleton")
-    throw InputError(path.string() + " is not a skelnav skeleton (\"format\" is not \"skelnav-skeleton\")");
-  if (doc.value("version", 0) != 1)
-    throw InputError(path.string() + " has skeleton format version " + doc.value("version", json(0)).dump() +
+  const std::string hint = "expected a *.skel.json from `skelnav skeleton`";
+  const json doc = read_json_file(path, "skeleton file", hint);
+  if (!doc.is_object() || !doc.contains("format") || doc["format"] != "skelnav-skeleton")
+    throw InputError(path.string() + " is not a skelnav skeleton (\"format\" is not \"skelnav-skeleton\"); " + hint);
+  if (!doc.contains("version") || doc["version"] != 1)
+    throw InputError(path.string() + " has skeleton format version " +
+                     (doc.contains("version") ? json_excerpt(doc["version"]) : std::string("(none)")) +
                      "; this skelnav reads version 1");
   try {
     Skeleton s;
@@ -157,18 +167,18 @@ Skeleton read_skeleton_json(const std::filesystem::path& path) {
     const json options = doc.value("options", json::object());
     for (const auto& [key, value] : options.items()) s.options[key] = value.dump();
     for (const json& p : doc.at("paths")) s.paths.push_back(path_from(p));
-    if (s.paths.empty()) throw InputError("it holds no path");
     // (Files written before links existed have none.)
     for (const json& l : doc.value("links", json::array())) s.links.push_back(link_from(l, s.paths));
+    require_consistent_skeleton(s);
     require_points_at_their_voxels(s);
     const json stats = doc.value("stats", json::object());
-    s.region_voxels = stats.value("region_voxels", int64_t{0});
+    if (stats.contains("region_voxels")) s.region_voxels = json_integer(stats["region_voxels"], "\"stats\".\"region_voxels\"");
     // (Files of earlier versions hold the timings of the run that wrote them.)
     const json timings = stats.value("timings_s", json::object());
     for (const auto& [key, value] : timings.items()) s.timings_s[key] = value.get<double>();
     return s;
   } catch (const json::exception& e) {
-    throw InputError(path.string() + " is not a valid skelnav skeleton: " + e.what());
+    throw InputError(path.string() + " is not a valid skelnav skeleton: " + json_error_text(e));
   } catch (const InputError& e) {
     throw InputError(path.string() + " is not a valid skelnav skeleton: " + e.what());
   }

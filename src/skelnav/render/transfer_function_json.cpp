@@ -8,6 +8,7 @@
 #include <string>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/json_document.hpp"
 #include "skelnav/io/atomic_file.hpp"
 
 namespace skelnav {
@@ -76,15 +77,12 @@ double tidy(float v) {
 }  // namespace
 
 TransferFunction read_transfer_function_json(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot open transfer function file " + path.string() + ": check the path");
-  const json doc = json::parse(in, nullptr, /*allow_exceptions=*/false);
   const std::string hint = "; write one to start from with `skelnav transfer endoluminal -o FILE.tf.json`";
-  if (doc.is_discarded()) throw InputError(path.string() + " is not valid JSON" + hint);
+  const json doc = read_json_file(path, "transfer function file", hint.substr(2));
   if (!doc.is_object() || !doc.contains("format") || doc["format"] != kFormat)
     throw InputError(path.string() + " is not a skelnav transfer function (\"format\" is not \"" + kFormat + "\")" + hint);
   if (!doc.contains("version") || doc["version"] != 1)
-    throw InputError(path.string() + " has transfer function format version " + doc.value("version", json(0)).dump() +
+    throw InputError(path.string() + " has transfer function format version " + json_excerpt(doc["version"]) +
                      "; this skelnav reads version 1");
   try {
     if (!doc.contains("points") || !doc["points"].is_array() || doc["points"].empty())
