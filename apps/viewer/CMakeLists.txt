@@ -10,7 +10,8 @@ find_package(OpenGL REQUIRED)
 set(viewer_imgui_backends /usr/share/doc/libimgui-dev/examples/backends)
 
 add_library(skelnav_viewer_core STATIC
-  scene.cpp input.cpp script.cpp slices.cpp overview.cpp findings.cpp navigator.cpp
+  scene.cpp input.cpp script.cpp slices.cpp overview.cpp findings.cpp navigator.cpp region_choice.cpp tour.cpp
+  workflow.cpp
   ${CMAKE_SOURCE_DIR}/apps/skelnav/region_options.cpp ${CMAKE_SOURCE_DIR}/apps/skelnav/cli_common.cpp
   ${CMAKE_SOURCE_DIR}/apps/skelnav/transfer_options.cpp ${CMAKE_SOURCE_DIR}/apps/skelnav/skeleton_source.cpp)
 # Reading *.skel.json is io's work (skeleton_json.cpp); until it lands --skeleton is refused.
@@ -22,9 +23,9 @@ target_compile_options(skelnav_viewer_core PRIVATE ${SKELNAV_WARNINGS})
 target_link_libraries(skelnav_viewer_core PUBLIC skelnav_io skelnav_segment skelnav_distance skelnav_skeleton
                       skelnav_camera skelnav_render CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG)
 
-add_executable(skelnav-view main.cpp app_sdl.cpp
+add_executable(skelnav-view main.cpp app_sdl.cpp panels.cpp
   ${viewer_imgui_backends}/imgui_impl_sdl.cpp ${viewer_imgui_backends}/imgui_impl_opengl3.cpp)
-set_source_files_properties(main.cpp app_sdl.cpp PROPERTIES COMPILE_OPTIONS "${SKELNAV_WARNINGS}")
+set_source_files_properties(main.cpp app_sdl.cpp panels.cpp PROPERTIES COMPILE_OPTIONS "${SKELNAV_WARNINGS}")
 target_include_directories(skelnav-view SYSTEM PRIVATE /usr/include/imgui /usr/include/imgui/backends
                            ${SDL2_INCLUDE_DIRS})
 target_link_libraries(skelnav-view PRIVATE skelnav_viewer_core ${SDL2_LIBRARIES} OpenGL::GL imgui stb ${CMAKE_DL_LIBS})

@@ -12,8 +12,10 @@
 namespace skelnav::viewer {
 
 struct ViewerOptions {
-  SceneOptions scene;
+  SceneOptions scene;               // no region options: the window opens the scan and waits for a seed click
+  bool source_side_given = false;   // --source-side: wins over the side of a region chosen in the window
   NavigatorSettings navigator;
+  bool transfer_given = false;      // --preset or --transfer: kept for a region whose inside is not air
   cli::CommonOptions common;
   int window_width = 1280;
   int window_height = 800;

@@ -1,10 +1,11 @@
 // The window glue of skelnav-view: SDL2 window + OpenGL 3.3 core context + Dear ImGui
 // (Debian's 1.86 with its SDL2/OpenGL3 example backends). Everything the viewer knows lives
-// in navigator.hpp's Navigator (no SDL, no GL); this file only turns SDL/ImGui input into
-// ViewerEvents, uploads the Navigator's pictures into GL textures and lays out the panels.
+// in workflow.hpp's Workflow and navigator.hpp's Navigator (no SDL, no GL), the panels in
+// panels.cpp (ImGui only); this file owns the window, turns SDL input into ViewerEvents,
+// uploads the pictures into GL textures and runs the frame loops.
 //
-// Sections: GL textures · loading with progress · panels (view, overview, slices, controls,
-// status) · the frame loop · headless script mode · run_viewer.
+// Sections: GL textures · SDL input · frames · the interactive loop · headless script mode ·
+// run_viewer.
 
 #include <SDL.h>
 #include <SDL_opengl.h>  // GL 1.1 entry points: textures, glReadPixels, glViewport, glClear
@@ -13,23 +14,22 @@
 #include <imgui_impl_sdl.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 
 #include "app.hpp"
+#include "panels.hpp"
 #include "script.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/png_io.hpp"
+#include "workflow.hpp"
 
 #ifndef GL_CLAMP_TO_EDGE
 #define GL_CLAMP_TO_EDGE 0x812F
@@ -86,32 +86,10 @@ Image read_window(int width, int height) {
   return image;
 }
 
-// --- loading with progress -------------------------------------------------------------
-
-struct LoadStatus {
-  std::mutex mutex;
-  std::string stage = "starting";
-  double fraction = 0;
-  bool done = false;
-  std::string error;        // InputError message
-  int exit_status = kExitOk;
-  std::atomic<bool> cancel{false};
-};
-
 // --- the application's state (explicit; no statics) ------------------------------------
 
 struct Textures {
   GlTexture view, overview, slices[3];
-};
-
-struct UiState {
-  char findings_path[512] = "findings.json";
-  char name_edit[128] = "";
-  int selected = -1;
-  bool overwrite = false;
-  bool screenshot_requested = false;
-  int screenshot_counter = 0;
-  ImVec2 view_min{0, 0}, view_max{0, 0};  // the endoscopic panel's rectangle (window pixels)
 };
 
 struct App {
@@ -121,6 +99,7 @@ struct App {
   Textures textures;
   UiState ui;
   bool quit = false;
+  bool escape = false;  // Esc this frame: cancels a computation, else quits
 };
 
 bool headless(const ViewerOptions& o) { return !o.script_path.empty() || o.frames >= 0; }
@@ -129,335 +108,7 @@ void log(const ViewerOptions& o, const std::string& line) {
   if (!o.common.quiet) std::fprintf(stderr, "%s\n", line.c_str());
 }
 
-// --- panels ----------------------------------------------------------------------------
-
-// The presets, then the --transfer file's function when there is one.
-const char* kPresetNames[] = {"endoluminal", "biopsy", "bone", "soft", "file"};
-
-void view_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vector<ViewerEvent>& events) {
-  ImGui::SetNextWindowPos(pos);
-  ImGui::SetNextWindowSize(size);
-  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
-  ImGui::Begin("Endoscopic view", nullptr,
-               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus |
-                   ImGuiWindowFlags_NoScrollWithMouse);
-  ImGui::Image(texture_id(app.textures.view), size);
-  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
-  app.ui.view_min = a;
-  app.ui.view_max = b;
-  const bool hovered = ImGui::IsItemHovered();
-  const ImGuiIO& io = ImGui::GetIO();
-  const double x = std::clamp((io.MousePos.x - a.x) / std::max(1.0f, b.x - a.x) * 2.0 - 1.0, -1.0, 1.0);
-  const double y = std::clamp(1.0 - (io.MousePos.y - a.y) / std::max(1.0f, b.y - a.y) * 2.0, -1.0, 1.0);
-  ViewerEvent move;
-  move.type = EventType::kMouseMove;
-  move.x = x;
-  move.y = y;
-  move.inside = hovered;
-  events.push_back(move);
-  const MouseButton buttons[3] = {MouseButton::kLeft, MouseButton::kRight, MouseButton::kMiddle};  // ImGui order
-  for (int i = 0; i < 3; ++i) {
-    ViewerEvent e;
-    e.button = buttons[i];
-    e.x = x;
-    e.y = y;
-    if (hovered && ImGui::IsMouseClicked(i)) {
-      if (i == 0 && io.KeyShift) {
-        e.type = EventType::kMark;  // shift + click marks the wall
-      } else {
-        e.type = (i == 0 && ImGui::IsMouseDoubleClicked(0)) ? EventType::kDoubleClick : EventType::kMouseDown;
-      }
-      events.push_back(e);
-    }
-    if (ImGui::IsMouseReleased(i)) {
-      e.type = EventType::kMouseUp;
-      events.push_back(e);
-    }
-  }
-  // Crosshair at the centre: the "no steering" point of the cursor.
-  ImDrawList* draw = ImGui::GetWindowDrawList();
-  const ImVec2 c((a.x + b.x) / 2, (a.y + b.y) / 2);
-  draw->AddLine(ImVec2(c.x - 8, c.y), ImVec2(c.x + 8, c.y), IM_COL32(255, 255, 255, 110));
-  draw->AddLine(ImVec2(c.x, c.y - 8), ImVec2(c.x, c.y + 8), IM_COL32(255, 255, 255, 110));
-  for (const Finding& f : nav.findings.marks) {
-    const auto p = project_point(camera_pose(nav.camera, nav.params), static_cast<int>(b.x - a.x),
-                                 static_cast<int>(b.y - a.y), f.xyz_mm);
-    if (!p || p->x_px < 0 || p->y_px < 0 || p->x_px > b.x - a.x || p->y_px > b.y - a.y) continue;
-    const ImVec2 q(a.x + static_cast<float>(p->x_px), a.y + static_cast<float>(p->y_px));
-    draw->AddCircle(q, 6, IM_COL32(255, 150, 0, 255), 12, 2);
-    draw->AddText(ImVec2(q.x + 8, q.y - 8), IM_COL32(255, 190, 80, 255), f.name.c_str());
-  }
-  ImGui::End();
-  ImGui::PopStyleVar();
-}
-
-void image_fit(const GlTexture& t, double width_mm, double height_mm, float max_w, float max_h) {
-  if (t.id == 0 || width_mm <= 0 || height_mm <= 0) {
-    ImGui::Dummy(ImVec2(max_w, max_h));
-    return;
-  }
-  const float s = std::min(max_w / static_cast<float>(width_mm), max_h / static_cast<float>(height_mm));
-  ImGui::Image(texture_id(t), ImVec2(static_cast<float>(width_mm) * s, static_cast<float>(height_mm) * s));
-}
-
-void overview_panel(App& app, Navigator&, ImVec2 pos, ImVec2 size, std::vector<ViewerEvent>& events) {
-  ImGui::SetNextWindowPos(pos);
-  ImGui::SetNextWindowSize(size);
-  // (A title short enough for the narrowest panel, 300 px.)
-  ImGui::Begin("Overview (click a path to go there)", nullptr,
-               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
-  const ImVec2 avail = ImGui::GetContentRegionAvail();
-  const float side = std::max(16.0f, std::min(avail.x, avail.y));
-  ImGui::SetCursorPosX(ImGui::GetCursorPosX() + (avail.x - side) / 2);
-  ImGui::Image(texture_id(app.textures.overview), ImVec2(side, side));
-  if (ImGui::IsItemClicked(0)) {
-    const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
-    const ImVec2 m = ImGui::GetIO().MousePos;
-    ViewerEvent e;
-    e.type = EventType::kOverviewPick;
-    e.x = (m.x - a.x) / (b.x - a.x) * 2 - 1;
-    e.y = 1 - (m.y - a.y) / (b.y - a.y) * 2;
-    events.push_back(e);
-  }
-  ImGui::End();
-}
-
-void slices_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vector<ViewerEvent>& events) {
-  ImGui::SetNextWindowPos(pos);
-  ImGui::SetNextWindowSize(size);
-  ImGui::Begin("Slices through the camera", nullptr,
-               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
-  const float w = (ImGui::GetContentRegionAvail().x - 2 * ImGui::GetStyle().ItemSpacing.x) / 3;
-  const float h = std::max(16.0f, ImGui::GetContentRegionAvail().y - 2 * ImGui::GetFrameHeightWithSpacing() -
-                                      ImGui::GetTextLineHeightWithSpacing());
-  const char* names[3] = {"axial", "coronal", "sagittal"};
-  for (int i = 0; i < 3; ++i) {
-    if (i) ImGui::SameLine();
-    ImGui::BeginGroup();
-    ImGui::Text("%s %d", names[i], nav.slices[i].slice_index);
-    image_fit(app.textures.slices[i], nav.slices[i].width_mm, nav.slices[i].height_mm, w, h);
-    ImGui::EndGroup();
-  }
-  float window = static_cast<float>(nav.settings.window_level.window);
-  float level = static_cast<float>(nav.settings.window_level.level);
-  // Two fields side by side in any panel width; their text says which is which (W, L).
-  ImGui::PushItemWidth((ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) / 2);
-  bool changed = ImGui::DragFloat("##window", &window, 5.0f, 1.0f, 5000.0f, "W %.0f");
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("window (width of the grey ramp, in the scan's units): drag");
-  ImGui::SameLine();
-  changed |= ImGui::DragFloat("##level", &level, 5.0f, -1500.0f, 3000.0f, "L %.0f");
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("level (centre of the grey ramp): drag");
-  ImGui::PopItemWidth();
-  struct Wl { const char* name; float w, l; };
-  const Wl presets[] = {{"lung", 1500, -500}, {"soft", 400, 40}, {"bone", 2000, 400}};
-  for (const Wl& p : presets) {
-    if (ImGui::SmallButton(p.name)) {
-      window = p.w;
-      level = p.l;
-      changed = true;
-    }
-    ImGui::SameLine();
-  }
-  ImGui::NewLine();
-  if (changed) {
-    ViewerEvent e;
-    e.type = EventType::kWindowLevel;
-    e.x = window;
-    e.y = level;
-    events.push_back(e);
-  }
-  ImGui::End();
-}
-
-// Keeps the next item on the current line only when `next_width` pixels still fit there, so that
-// narrow panels (small windows) wrap items rather than cut them off.
-void same_line_if_fits(float next_width) {
-  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
-  if (ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + next_width <= right) ImGui::SameLine();
-}
-
-float button_width(const char* label) {
-  return ImGui::CalcTextSize(label).x + 2 * ImGui::GetStyle().FramePadding.x;
-}
-
-void controls_panel(App& app, Navigator& nav, ImVec2 pos, ImVec2 size, std::vector<ViewerEvent>& events) {
-  ImGui::SetNextWindowPos(pos);
-  ImGui::SetNextWindowSize(size);
-  ImGui::Begin("Navigation and findings", nullptr,
-               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
-  int preset = nav.transfer_from_file ? 4 : static_cast<int>(nav.settings.preset);
-  ImGui::SetNextItemWidth(140);
-  if (ImGui::Combo("##transfer function", &preset, kPresetNames, nav.settings.file_transfer ? 5 : 4)) {
-    ViewerEvent e;
-    e.type = EventType::kPreset;
-    e.text = kPresetNames[preset];
-    events.push_back(e);
-  }
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("transfer function");
-  // How far rays reach (0: the whole scan): translucent presets are much faster with a limit.
-  // On the preset's line, so that the findings list keeps its room.
-  same_line_if_fits(170);
-  float ray_length = static_cast<float>(nav.settings.ray_length_mm);
-  ImGui::SetNextItemWidth(std::min(170.0f, ImGui::GetContentRegionAvail().x));
-  if (ImGui::SliderFloat("##ray length", &ray_length, 0.0f, 300.0f,
-                         ray_length > 0 ? "rays reach %.0f mm" : "rays reach all")) {
-    ViewerEvent e;
-    e.type = EventType::kRayLength;
-    e.x = std::max(0.0f, ray_length);
-    events.push_back(e);
-  }
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("how far rays reach from the camera (0: the whole scan)");
-  if (ImGui::Button(nav.camera.mode == CameraMode::automatic ? "manual (space)" : "automatic (space)")) {
-    ViewerEvent e;
-    e.type = EventType::kKeyDown;
-    e.key = "space";
-    events.push_back(e);
-  }
-  same_line_if_fits(button_width("reverse (R)"));
-  if (ImGui::Button("reverse (R)")) {
-    ViewerEvent e;
-    e.type = EventType::kKeyDown;
-    e.key = "r";
-    events.push_back(e);
-  }
-  same_line_if_fits(button_width("screenshot"));
-  if (ImGui::Button("screenshot")) app.ui.screenshot_requested = true;
-  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
-  ImGui::TextWrapped("hold L fwd, R back, M stop; dbl-click auto; shift+click mark");  // wrapped: narrow panels
-  ImGui::PopStyleColor();
-
-  ImGui::Separator();
-  ImGui::Text("Findings (%zu)", nav.findings.marks.size());
-  const float list_h = std::max(40.0f, ImGui::GetContentRegionAvail().y - 4 * ImGui::GetFrameHeightWithSpacing());
-  // (Scrolls sideways for long names rather than cutting the coordinates off.)
-  ImGui::BeginChild("findings list", ImVec2(0, list_h), true, ImGuiWindowFlags_HorizontalScrollbar);
-  for (size_t i = 0; i < nav.findings.marks.size(); ++i) {
-    const Finding& f = nav.findings.marks[i];
-    char label[256];
-    std::snprintf(label, sizeof label, "%s  (%.0f, %.0f, %.0f) mm  DFS %.1f mm##f%zu", f.name.c_str(), f.xyz_mm.x,
-                  f.xyz_mm.y, f.xyz_mm.z, f.dfs_mm, i);
-    if (ImGui::Selectable(label, app.ui.selected == static_cast<int>(i))) {
-      app.ui.selected = static_cast<int>(i);
-      std::snprintf(app.ui.name_edit, sizeof app.ui.name_edit, "%s", f.name.c_str());
-    }
-  }
-  ImGui::EndChild();
-  const int sel = app.ui.selected;
-  const bool valid = sel >= 0 && sel < static_cast<int>(nav.findings.marks.size());
-  if (valid) {
-    ImGui::SetNextItemWidth(150);
-    if (ImGui::InputText("name", app.ui.name_edit, sizeof app.ui.name_edit))
-      nav.findings.marks[static_cast<size_t>(sel)].name = app.ui.name_edit;
-    ImGui::SameLine();
-    if (ImGui::SmallButton("jump")) {
-      ViewerEvent e;
-      e.type = EventType::kJumpToFinding;
-      e.index = sel;
-      events.push_back(e);
-    }
-    ImGui::SameLine();
-    if (ImGui::SmallButton("delete")) {
-      nav.findings.marks.erase(nav.findings.marks.begin() + sel);
-      app.ui.selected = -1;
-    }
-  } else {
-    ImGui::TextDisabled("select a finding to name, jump to or delete it");
-  }
-  if (nav.findings.marks.size() >= 2) {
-    const size_t a = valid ? static_cast<size_t>(sel) : nav.findings.marks.size() - 2;
-    const size_t b = a + 1 < nav.findings.marks.size() ? a + 1 : a - 1;
-    ImGui::Text("distance %s - %s: %.1f mm", nav.findings.marks[a].name.c_str(), nav.findings.marks[b].name.c_str(),
-                finding_distance_mm(nav.findings.marks[a], nav.findings.marks[b]));
-  } else {
-    ImGui::TextDisabled("mark two points to measure their distance");
-  }
-  ImGui::SetNextItemWidth(170);
-  ImGui::InputText("##path", app.ui.findings_path, sizeof app.ui.findings_path);
-  ImGui::SameLine();
-  if (ImGui::SmallButton("save")) {
-    try {
-      if (std::filesystem::exists(app.ui.findings_path) && !app.ui.overwrite)
-        throw InputError(std::string(app.ui.findings_path) + " exists; tick 'overwrite' or choose another name");
-      write_findings_json(nav.findings, app.ui.findings_path);
-      nav.message = std::string("saved ") + app.ui.findings_path;
-    } catch (const InputError& e) {
-      nav.message = e.what();
-    }
-  }
-  ImGui::SameLine();
-  if (ImGui::SmallButton("load")) {
-    try {
-      const std::string note = adopt_findings(nav, read_findings_json(app.ui.findings_path));
-      nav.message = std::string("loaded ") + app.ui.findings_path + (note.empty() ? "" : "; " + note);
-      app.ui.selected = -1;
-    } catch (const InputError& e) {
-      nav.message = e.what();
-    }
-  }
-  ImGui::SameLine();
-  ImGui::Checkbox("overwrite", &app.ui.overwrite);
-  ImGui::End();
-}
-
-void status_bar(const Navigator& nav, ImVec2 pos, ImVec2 size) {
-  ImGui::SetNextWindowPos(pos);
-  ImGui::SetNextWindowSize(size);
-  ImGui::Begin("status", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove);
-  ImGui::TextUnformatted(status_line(nav).c_str());
-  if (!nav.message.empty()) {
-    // The message after the status, cut with "..." where the bar ends (all of it on hover).
-    ImGui::SameLine();
-    const float room = ImGui::GetContentRegionAvail().x;
-    std::string shown = "  " + nav.message;
-    if (ImGui::CalcTextSize(shown.c_str()).x > room) {
-      while (shown.size() > 3 && ImGui::CalcTextSize((shown + "...").c_str()).x > room) shown.pop_back();
-      shown += "...";
-    }
-    ImGui::TextColored(ImVec4(1.0f, 0.8f, 0.4f, 1.0f), "%s", shown.c_str());
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", nav.message.c_str());
-  }
-  ImGui::End();
-}
-
-struct Layout {
-  ImVec2 view_pos, view_size, overview_pos, overview_size, slices_pos, slices_size, controls_pos, controls_size,
-      status_pos, status_size;
-};
-
-Layout layout_for(int w, int h) {
-  Layout l;
-  const float status_h = 28;
-  const float right_w = std::clamp(w * 0.32f, 300.0f, 460.0f);
-  const float main_h = h - status_h;
-  l.view_pos = ImVec2(0, 0);
-  l.view_size = ImVec2(w - right_w, main_h);
-  const float x = w - right_w;
-  const float overview_h = std::min(right_w * 0.95f, main_h * 0.42f);
-  const float slices_h = main_h * 0.28f;
-  l.overview_pos = ImVec2(x, 0);
-  l.overview_size = ImVec2(right_w, overview_h);
-  l.slices_pos = ImVec2(x, overview_h);
-  l.slices_size = ImVec2(right_w, slices_h);
-  l.controls_pos = ImVec2(x, overview_h + slices_h);
-  l.controls_size = ImVec2(right_w, main_h - overview_h - slices_h);
-  l.status_pos = ImVec2(0, main_h);
-  l.status_size = ImVec2(static_cast<float>(w), status_h);
-  return l;
-}
-
-/// The endoscopic frame's size for a panel: the panel's aspect, the larger side at most max_side.
-void fit_render_size(Navigator& nav, ImVec2 panel, int max_side) {
-  const double s = std::min(1.0, max_side / std::max<double>(1.0, std::max(panel.x, panel.y)));
-  const int w = std::max(16, static_cast<int>(std::lround(panel.x * s)));
-  const int h = std::max(16, static_cast<int>(std::lround(panel.y * s)));
-  if (w != nav.settings.view_width || h != nav.settings.view_height) {
-    nav.settings.view_width = w;
-    nav.settings.view_height = h;
-    nav.dirty = true;
-  }
-}
-
-// --- the frame loop --------------------------------------------------------------------
+// --- SDL input ------------------------------------------------------------------------------
 
 std::string key_name(SDL_Keycode k) {
   switch (k) {
@@ -476,6 +127,7 @@ std::string key_name(SDL_Keycode k) {
     case SDLK_e: return "e";
     case SDLK_x: return "x";
     case SDLK_r: return "r";
+    case SDLK_n: return "n";
     default: return "";
   }
 }
@@ -488,7 +140,7 @@ void poll_sdl(App& app, std::vector<ViewerEvent>& events) {
     if (ev.type == SDL_QUIT) app.quit = true;
     if (ev.type == SDL_WINDOWEVENT && ev.window.event == SDL_WINDOWEVENT_CLOSE) app.quit = true;
     if ((ev.type == SDL_KEYDOWN || ev.type == SDL_KEYUP) && !ImGui::GetIO().WantTextInput) {
-      if (ev.type == SDL_KEYDOWN && ev.key.keysym.sym == SDLK_ESCAPE) app.quit = true;
+      if (ev.type == SDL_KEYDOWN && ev.key.keysym.sym == SDLK_ESCAPE) app.escape = true;
       if (ev.type == SDL_KEYDOWN && ev.key.keysym.sym == SDLK_F12) app.ui.screenshot_requested = true;
       const std::string name = key_name(ev.key.keysym.sym);
       if (name.empty() || (ev.type == SDL_KEYDOWN && ev.key.repeat)) continue;
@@ -499,6 +151,8 @@ void poll_sdl(App& app, std::vector<ViewerEvent>& events) {
     }
   }
 }
+
+// --- frames ---------------------------------------------------------------------------------
 
 void begin_imgui_frame() {
   ImGui_ImplOpenGL3_NewFrame();
@@ -516,24 +170,43 @@ void end_imgui_frame(App& app) {
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }
 
-void upload_views(App& app, const Navigator& nav) {
-  upload(app.textures.view, nav.frame.image);
-  upload(app.textures.overview, nav.overview_image);
-  for (int i = 0; i < 3; ++i) upload(app.textures.slices[i], nav.slices[i].image);
+void upload_views(App& app, const Workflow& wf) {
+  if (wf.nav) {
+    upload(app.textures.view, wf.nav->frame.image);
+    upload(app.textures.overview, wf.nav->overview_image);
+  }
+  for (int i = 0; i < 3; ++i) upload(app.textures.slices[i], wf.slices[i].image);
 }
 
-/// Lays out every panel; returns the events the panels produced (for the next advance).
-std::vector<ViewerEvent> draw_panels(App& app, Navigator& nav) {
-  std::vector<ViewerEvent> events;
+PanelTextures panel_textures(const Textures& t) {
+  PanelTextures p;
+  auto copy = [](const GlTexture& g) { return PanelTexture{g.id, g.width, g.height}; };
+  p.view = copy(t.view);
+  p.overview = copy(t.overview);
+  for (int i = 0; i < 3; ++i) p.slices[i] = copy(t.slices[i]);
+  return p;
+}
+
+/// The endoscopic frame's size for a panel: the panel's aspect, the larger side at most max_side.
+void fit_render_size(Navigator& nav, ImVec2 panel, int max_side) {
+  const double s = std::min(1.0, max_side / std::max<double>(1.0, std::max(panel.x, panel.y)));
+  const int w = std::max(16, static_cast<int>(std::lround(panel.x * s)));
+  const int h = std::max(16, static_cast<int>(std::lround(panel.y * s)));
+  if (w != nav.settings.view_width || h != nav.settings.view_height) {
+    nav.settings.view_width = w;
+    nav.settings.view_height = h;
+    nav.dirty = true;
+  }
+}
+
+/// Lays out and draws every panel (and the progress window); returns the panels' events.
+std::vector<ViewerEvent> draw_all(App& app, Workflow& wf) {
   int w = 0, h = 0;
   SDL_GetWindowSize(app.window, &w, &h);
-  const Layout l = layout_for(w, h);
-  view_panel(app, nav, l.view_pos, l.view_size, events);
-  overview_panel(app, nav, l.overview_pos, l.overview_size, events);
-  slices_panel(app, nav, l.slices_pos, l.slices_size, events);
-  controls_panel(app, nav, l.controls_pos, l.controls_size, events);
-  status_bar(nav, l.status_pos, l.status_size);
-  fit_render_size(nav, l.view_size, app.options->max_render_size);
+  const Layout l = layout_for(w, h, !wf.nav);
+  std::vector<ViewerEvent> events = draw_panels(wf, app.ui, panel_textures(app.textures), l);
+  draw_progress(wf, app.ui, w, h);
+  if (wf.nav) fit_render_size(*wf.nav, l.view_size, app.options->max_render_size);
   return events;
 }
 
@@ -552,46 +225,68 @@ void save_window_png(App& app, const std::string& path) {
   write_png_rgba8(path, image.width, image.height, image.rgba);
 }
 
-void handle_all(Navigator& nav, const std::vector<ViewerEvent>& events) {
+void handle_all(Workflow& wf, const std::vector<ViewerEvent>& events) {
   for (const ViewerEvent& e : events) {
     try {
-      handle_event(nav, e);
+      handle_workflow_event(wf, e);
     } catch (const InputError& ex) {
-      nav.message = ex.what();
+      if (wf.nav) wf.nav->message = ex.what();
+      else wf.message = ex.what();
     }
   }
 }
 
-int interactive_loop(App& app, Navigator& nav, const RunContext& ctx) {
+// --- the interactive loop -------------------------------------------------------------------
+
+int interactive_loop(App& app, Workflow& wf, const RunContext& ctx) {
   std::vector<ViewerEvent> pending;
   auto last = std::chrono::steady_clock::now();
+  WorkflowStage shown_stage = wf.stage;
   while (!app.quit) {
     const auto t0 = std::chrono::steady_clock::now();
+    app.escape = false;
     poll_sdl(app, pending);
-    handle_all(nav, pending);
+    // Esc (or the cancel button) stops a computation; with none running it quits.
+    if (app.ui.cancel_requested || (app.escape && job_progress(wf).running)) {
+      cancel_job(wf);
+      app.ui.cancel_requested = false;
+    } else if (app.escape) {
+      app.quit = true;
+    }
+    if (poll_workflow(wf) && wf.stage == WorkflowStage::kFailed) break;
+    if (wf.stage != shown_stage) {
+      shown_stage = wf.stage;
+      log(*app.options, "skelnav-view: " + to_string(wf.stage) + (wf.scene ? "\n" + wf.scene->description : ""));
+    }
+    handle_all(wf, pending);
     pending.clear();
     const double dt = std::min(0.1, std::chrono::duration<double>(t0 - last).count());
     last = t0;
-    advance_navigator(nav, dt);
-    render_views(nav, false, ctx);
-    upload_views(app, nav);
+    advance_workflow(wf, dt);
+    render_workflow(wf, false, ctx);
+    upload_views(app, wf);
     begin_imgui_frame();
-    pending = draw_panels(app, nav);
+    pending = draw_all(app, wf);
     end_imgui_frame(app);
     if (app.ui.screenshot_requested) {
       app.ui.screenshot_requested = false;
       const std::string name = free_screenshot_name(app.ui);
       try {
         save_window_png(app, name);
-        nav.message = "saved " + name;
+        if (wf.nav) wf.nav->message = "saved " + name;
+        else wf.message = "saved " + name;
       } catch (const InputError& e) {
-        nav.message = e.what();
+        wf.message = e.what();
       }
     }
     SDL_GL_SwapWindow(app.window);
-    nav.times.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (wf.nav)
+      wf.nav->times.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!wf.nav) SDL_Delay(10);  // slices only: no need to spin
   }
-  log(*app.options, "skelnav-view: " + std::to_string(nav.frame_index) + " frames; " + status_line(nav));
+  if (wf.stage == WorkflowStage::kFailed) return wf.failure_status;
+  log(*app.options, "skelnav-view: " + std::to_string(wf.nav ? wf.nav->frame_index : 0) + " frames; " +
+                        workflow_status_line(wf));
   return kExitOk;
 }
 
@@ -606,110 +301,70 @@ void write_text_atomically(const std::string& path, const std::string& text) {
   });
 }
 
-int script_loop(App& app, Navigator& nav, const InputScript& script, const RunContext& ctx) {
+/// Waits for the running job, printing its stages on stderr (unless --quiet).
+void wait_logging(App& app, Workflow& wf) {
+  std::string last;
+  while (job_progress(wf).running) {
+    const JobProgress p = job_progress(wf);
+    if (p.stage != last && !app.options->common.quiet) std::fprintf(stderr, "skelnav-view: %s: %s\n", p.what.c_str(), p.stage.c_str());
+    last = p.stage;
+    std::vector<ViewerEvent> discard;
+    poll_sdl(app, discard);  // keep the window responsive
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  wait_for_job(wf);
+}
+
+int script_loop(App& app, Workflow& wf, const InputScript& script, const RunContext& ctx) {
   const ViewerOptions& o = *app.options;
   const double fps = script.fps.value_or(o.fps);
   int frames = o.frames;
   if (frames < 0) frames = script.events.empty() ? 1 : script.events.back().frame + 1;
-  // Lay the panels out once so the endoscopic frame has the panel's size (and aspect).
+  wait_logging(app, wf);
+  if (wf.stage == WorkflowStage::kFailed) return wf.failure_status;
+  if (wf.scene) log(o, wf.scene->description);
+  // Lay the panels out once so the endoscopic frame has the panel's size (and aspect), and
+  // the slices exist for clicks on them.
+  render_workflow(wf, false, ctx);
   {
     std::vector<ViewerEvent> ignored;
     poll_sdl(app, ignored);
     begin_imgui_frame();
-    draw_panels(app, nav);
+    draw_all(app, wf);
     end_imgui_frame(app);
   }
   for (int f = 0; f < frames; ++f) {
     std::vector<ViewerEvent> discard;
     poll_sdl(app, discard);  // keep the window responsive; real input is ignored here
-    handle_all(nav, events_of_frame(script, f));
-    advance_navigator(nav, 1.0 / fps);
+    const std::vector<ViewerEvent> events = events_of_frame(script, f);
+    handle_all(wf, events);
+    if (job_progress(wf).running) {
+      wait_logging(app, wf);  // a scripted region or tour is computed before the next frame
+      if (wf.scene && wf.nav && wf.nav->frame_index == 0) {
+        log(o, wf.scene->description);
+        // The new navigator's frame takes the panel's size, as at the start.
+        begin_imgui_frame();
+        draw_all(app, wf);
+        end_imgui_frame(app);
+      }
+    }
+    advance_workflow(wf, 1.0 / fps);
   }
   const auto t0 = std::chrono::steady_clock::now();
-  render_views(nav, true, ctx);
-  upload_views(app, nav);
-  nav.times.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  render_workflow(wf, true, ctx);
+  upload_views(app, wf);
+  if (wf.nav)
+    wf.nav->times.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   begin_imgui_frame();
-  draw_panels(app, nav);  // events from the (idle) real mouse are not applied
+  draw_all(app, wf);  // events from the (idle) real mouse are not applied
   end_imgui_frame(app);
   if (!o.screenshot_path.empty()) save_window_png(app, o.screenshot_path);
   SDL_GL_SwapWindow(app.window);
-  if (!o.state_path.empty()) write_text_atomically(o.state_path, navigator_state_json(nav));
-  if (!o.findings_out.empty()) write_findings_json(nav.findings, o.findings_out);
-  log(o, "skelnav-view: " + std::to_string(frames) + " frames; " + status_line(nav));
+  if (!o.state_path.empty()) write_text_atomically(o.state_path, workflow_state_json(wf));
+  if (!o.findings_out.empty() && wf.nav) write_findings_json(wf.nav->findings, o.findings_out);
+  log(o, "skelnav-view: " + std::to_string(frames) + " frames; " + workflow_status_line(wf) +
+             (workflow_message(wf).empty() ? "" : "; " + workflow_message(wf)));
   return kExitOk;
-}
-
-// --- loading -------------------------------------------------------------------------------
-
-/// Loads the scene on a worker thread while the window shows the stage and a progress bar.
-/// Returns nullptr when loading failed or was cancelled (status.exit_status says which).
-std::unique_ptr<Scene> load_with_progress(App& app, LoadStatus& status, const RunContext& base) {
-  std::unique_ptr<Scene> scene;
-  RunContext ctx = base;
-  const bool quiet = app.options->common.quiet;
-  ctx.progress = [&status, quiet](std::string_view stage, double fraction) {
-    std::lock_guard<std::mutex> lock(status.mutex);
-    if (stage != status.stage && !quiet) std::fprintf(stderr, "skelnav-view: %.*s\n", static_cast<int>(stage.size()), stage.data());
-    status.stage = std::string(stage);
-    status.fraction = fraction;
-    return !status.cancel.load();
-  };
-  std::thread worker([&] {
-    try {
-      auto s = std::make_unique<Scene>(load_scene(app.options->scene, ctx));
-      std::lock_guard<std::mutex> lock(status.mutex);
-      scene = std::move(s);
-    } catch (const InputError& e) {
-      std::lock_guard<std::mutex> lock(status.mutex);
-      status.error = e.what();
-      status.exit_status = kExitBadInput;
-    } catch (const Cancelled&) {
-      std::lock_guard<std::mutex> lock(status.mutex);
-      status.error = "cancelled";
-      status.exit_status = kExitCancelled;
-    } catch (const std::bad_alloc&) {
-      std::lock_guard<std::mutex> lock(status.mutex);
-      status.error = "out of memory; try a smaller region or crop the scan";
-      status.exit_status = kExitInternal;
-    } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(status.mutex);
-      status.error = std::string("internal error: ") + e.what();
-      status.exit_status = kExitInternal;
-    }
-    std::lock_guard<std::mutex> lock(status.mutex);
-    status.done = true;
-  });
-  for (;;) {
-    std::vector<ViewerEvent> ignored;
-    poll_sdl(app, ignored);
-    if (app.quit) status.cancel = true;
-    std::string stage;
-    double fraction = 0;
-    {
-      std::lock_guard<std::mutex> lock(status.mutex);
-      if (status.done) break;
-      stage = status.stage;
-      fraction = status.fraction;
-    }
-    begin_imgui_frame();
-    int w = 0, h = 0;
-    SDL_GetWindowSize(app.window, &w, &h);
-    ImGui::SetNextWindowPos(ImVec2(w * 0.5f, h * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
-    ImGui::SetNextWindowSize(ImVec2(460, 0));
-    ImGui::Begin("Preparing the navigation", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse |
-                                                          ImGuiWindowFlags_NoResize);
-    ImGui::TextWrapped("%s", app.options->scene.input.c_str());
-    ImGui::Text("%s", stage.c_str());
-    ImGui::ProgressBar(static_cast<float>(fraction), ImVec2(-1, 0));
-    ImGui::TextDisabled("region, distance field, skeleton, flight path; Esc cancels");
-    ImGui::End();
-    end_imgui_frame(app);
-    SDL_GL_SwapWindow(app.window);
-    SDL_Delay(30);
-  }
-  worker.join();
-  return scene;
 }
 
 }  // namespace
@@ -720,7 +375,7 @@ int run_viewer(const ViewerOptions& options) {
   App app;
   app.options = &options;
   // Inputs that can be checked cheaply are checked before the window opens and the scan loads.
-  Findings initial_findings;
+  Findings initial_findings;  // adopted by the first navigator
   if (!options.findings_in.empty()) initial_findings = read_findings_json(options.findings_in);
   InputScript script;
   if (!options.script_path.empty()) script = read_input_script(options.script_path);
@@ -779,28 +434,28 @@ int run_viewer(const ViewerOptions& options) {
   int status = kExitOk;
   std::string error;
   {
+    Workflow wf;
+    WorkflowSettings ws;
+    ws.scene = options.scene;
+    ws.source_side_given = options.source_side_given;
+    ws.navigator = options.navigator;
+    ws.transfer_given = options.transfer_given;
+    ws.initial_findings = std::move(initial_findings);
+    ws.threads = options.common.threads;
+    start_workflow(wf, ws);
     RunContext ctx = cli::make_run_context(options.common);
-    LoadStatus load;
-    std::unique_ptr<Scene> scene = load_with_progress(app, load, ctx);
-    if (!scene) {
-      status = load.exit_status;
-      error = load.error;
-    } else {
-      log(options, scene->description);
-      try {
-        ctx.progress = nullptr;
-        Navigator nav = make_navigator(*scene, options.navigator, ctx);
-        const std::string note = adopt_findings(nav, initial_findings);
-        if (!note.empty()) {
-          log(options, "skelnav-view: note: " + note);
-          nav.message = note;
-        }
-        status = headless(options) ? script_loop(app, nav, script, ctx) : interactive_loop(app, nav, ctx);
-      } catch (const InputError& e) {
-        status = kExitBadInput;
-        error = e.what();
-      }
+    ctx.progress = nullptr;
+    try {
+      status = headless(options) ? script_loop(app, wf, script, ctx) : interactive_loop(app, wf, ctx);
+    } catch (const InputError& e) {
+      status = kExitBadInput;
+      error = e.what();
     }
+    if (wf.stage == WorkflowStage::kFailed && status == kExitOk) {
+      status = wf.failure_status;
+      error = wf.failure;
+    }
+    cancel_job(wf);
   }
 
   release(app.textures.view);

@@ -11,6 +11,8 @@
 // View coordinates are normalised: x in [-1, 1] left to right, y in [-1, 1] bottom to top,
 // (0, 0) at the centre of the endoscopic view, whatever the window's size.
 
+#include <array>
+#include <cstdint>
 #include <string>
 
 namespace skelnav::viewer {
@@ -30,6 +32,13 @@ enum class EventType {
   kOverviewPick,  // x, y: normalised position in the overview panel (as the view)
   kWindowLevel,   // x = window, y = level (HU)
   kRayLength,     // x = how far rays reach from the camera (mm; 0: unlimited)
+  // The reading workflow (workflow.hpp):
+  kSliceClick,    // plane; x, y normalised over that slice's picture ([-1, 1], y up): seed there
+  kSliceScroll,   // plane; index = steps (slices, + toward the higher index of the slice's axis)
+  kSeed,          // ijk: seed the region at that voxel (as a click on it)
+  kAutoLumen,     // the region: all air inside the body
+  kRegionMask,    // text = a mask file on the scan's grid: the region
+  kNextPatch,     // fly to the next missed patch of the wall (tour.hpp)
 };
 
 struct ViewerEvent {
@@ -40,6 +49,8 @@ struct ViewerEvent {
   std::string key;
   std::string text;
   int index = -1;
+  int plane = 0;                       // kSliceClick, kSliceScroll: 0 axial, 1 coronal, 2 sagittal
+  std::array<int64_t, 3> ijk{0, 0, 0};  // kSeed
 };
 
 /// What the controls hold between frames.

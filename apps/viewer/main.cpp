@@ -39,8 +39,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(cli::kSourceSideNames));
   app.add_option("--levels", o.scene.levels, "Branch levels when computing the skeleton (default: all)")
       ->check(CLI::Range(0, kAllLevels));
-  std::string start = "end";
-  app.add_option("--start", start, "Where the camera starts: end (the far end E, flying toward the source) | source")
+  std::string start = "source";
+  app.add_option("--start", start,
+                 "Where the camera starts: source (default: the source S looking into the lumen, e.g. the rectum or the "
+                 "trachea) | end (the far end E, flying toward the source)")
       ->check(CLI::IsMember({"end", "source"}));
   std::string size = "1280x800";
   app.add_option("--size", size, "Window size WIDTHxHEIGHT");
@@ -67,6 +69,8 @@ int main(int argc, char** argv) {
     if (!transfer.file.empty()) o.navigator.file_transfer = read_transfer_function_json(transfer.file);
     o.navigator.start_at_source = start == "source";
     o.fps_given = app.count("--fps") > 0;
+    o.source_side_given = app.count("--source-side") > 0;
+    o.transfer_given = app.count("--preset") > 0 || app.count("--transfer") > 0;
     o.scene.source_side = cli::parse_source_side(source_side);
     if (!o.scene.skeleton_path.empty()) {
       for (const char* option : {"--source-side", "--levels"})

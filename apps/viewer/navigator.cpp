@@ -34,6 +34,22 @@ double dfs_of_point(const Scene& scene, const Vec3& p) {
   return scene.path.dfs_at(scene.path.nearest_arc_mm(p));
 }
 
+// Where a picked point lies against the region's wall: inside, its depth (the DFB of its voxel,
+// mm); outside, -1 when a region voxel lies within two voxels of it (beside the wall), else
+// -2 (far beyond the wall: a structure behind it seen through a translucent preset).
+double wall_depth_mm(const Scene& scene, const Vec3& p_mm) {
+  const Vec3 ijk = scene.region.scan_geometry().mm_to_index(p_mm);
+  if (!is_finite(ijk)) return -2;
+  const Index3 q{std::llround(ijk.x), std::llround(ijk.y), std::llround(ijk.z)};
+  const int64_t r = scene.region.region_index_scan_ijk(q);
+  if (r >= 0) return scene.dfb_mm[static_cast<size_t>(r)];
+  for (int dz = -2; dz <= 2; ++dz)
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx)
+        if (scene.region.region_index_scan_ijk({q[0] + dx, q[1] + dy, q[2] + dz}) >= 0) return -1;
+  return -2;
+}
+
 bool place_camera(Navigator& nav, const Vec3& position_mm, const Vec3& view) {
   try {
     nav.camera = camera_state_at(camera_world(*nav.scene), nav.params, position_mm, view);
@@ -117,7 +133,29 @@ void handle_event(Navigator& nav, const ViewerEvent& e) {
       const double x_px = (e.x + 1) / 2 * o.width, y_px = (1 - e.y) / 2 * o.height;
       const auto hit = pick_point_mm(render_scene(nav), pose, o, x_px, y_px);
       if (!hit) {
-        nav.message = "no wall under the cursor (the ray left the scan)";
+        nav.message = "no wall under the cursor (the ray left the scan); nothing marked";
+        break;
+      }
+      // A wall point lies at the region's edge: an opaque sample deep inside the lumen (at the
+      // camera itself when the inside is stool or fluid), or far beyond its wall, is no wall
+      // point, and is never saved.
+      const double diag = norm(scene.scan.geometry.spacing_mm);
+      const double depth = wall_depth_mm(scene, *hit);
+      const double from_camera = distance(*hit, pose.position_mm);
+      if (depth > 1.5 * diag || depth < -1.5 || from_camera < 0.5 * diag) {
+        char text[260];
+        if (depth < -1.5) {
+          std::snprintf(text, sizeof text,
+                        "no wall under the cursor: the ray's first opaque point, %.1f mm away, lies beyond the "
+                        "region's wall; nothing marked",
+                        from_camera);
+        } else {
+          std::snprintf(text, sizeof text,
+                        "no wall under the cursor: the ray stops %.1f mm from the camera, %.1f mm inside the region "
+                        "(its inside is not air?); nothing marked",
+                        from_camera, std::max(0.0, depth));
+        }
+        nav.message = text;
         break;
       }
       Finding f;

@@ -19,7 +19,12 @@ Scene load_scene(const SceneOptions& options, const RunContext& ctx) {
   scene.scan = std::move(loaded.scan);
   scene.region = std::move(loaded.region);
   ctx.report("read+region", 1.0);
+  scene.description = loaded.description;
+  complete_scene(scene, options, ctx);
+  return scene;
+}
 
+void complete_scene(Scene& scene, const SceneOptions& options, const RunContext& ctx) {
   ctx.report("dfb", 0.0);
   scene.dfb_mm = distance_from_boundary_mm(scene.region, ctx);
   ctx.report("dfb", 1.0);
@@ -51,11 +56,11 @@ Scene load_scene(const SceneOptions& options, const RunContext& ctx) {
   ctx.report("flight path", 1.0);
 
   std::ostringstream d;
-  d << loaded.description << (loaded.description.empty() || loaded.description.back() == '\n' ? "" : "\n");
+  const std::string& region_text = scene.description;
+  d << region_text << (region_text.empty() || region_text.back() == '\n' ? "" : "\n");
   d << "skeleton: " << scene.skeleton.paths.size() << " paths, centerline "
     << static_cast<int>(smoothed_length_mm(scene.skeleton.centerline()) + 0.5) << " mm long";
   scene.description = d.str();
-  return scene;
 }
 
 }  // namespace skelnav::viewer

@@ -43,4 +43,11 @@ struct Scene {
 /// Cost: dominated by the DFB and the MCS tree, O(region voxels log region voxels).
 Scene load_scene(const SceneOptions& options, const RunContext& ctx = {});
 
+/// The second half of load_scene, for a scene whose input, scan, region and description are
+/// set already (the navigator's seed click, region_choice.hpp): the DFB, the skeleton (read
+/// when options.skeleton_path is given, else computed with options.source_side and levels)
+/// and the flight path, stages "dfb", "skeleton", "flight path". On an exception `scene`
+/// keeps its scan (the caller can go on showing it).
+void complete_scene(Scene& scene, const SceneOptions& options, const RunContext& ctx = {});
+
 }  // namespace skelnav::viewer

@@ -9,6 +9,7 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/render/transfer_function.hpp"  // preset names
+#include "slices.hpp"                             // plane names
 
 namespace skelnav::viewer {
 
@@ -16,7 +17,7 @@ namespace {
 
 const std::set<std::string>& known_keys() {
   static const std::set<std::string> keys{"w", "a", "s", "d", "q", "e", "x", "up", "down", "left", "right",
-                                          "pageup", "pagedown", "space", "r"};
+                                          "pageup", "pagedown", "space", "r", "n"};
   return keys;
 }
 
@@ -33,9 +34,16 @@ EventType parse_type(const std::string& t, const std::string& where) {
   if (t == "overview_pick") return EventType::kOverviewPick;
   if (t == "window_level") return EventType::kWindowLevel;
   if (t == "ray_length") return EventType::kRayLength;
+  if (t == "slice_click") return EventType::kSliceClick;
+  if (t == "slice_scroll") return EventType::kSliceScroll;
+  if (t == "seed") return EventType::kSeed;
+  if (t == "auto_lumen") return EventType::kAutoLumen;
+  if (t == "region_mask") return EventType::kRegionMask;
+  if (t == "next_patch") return EventType::kNextPatch;
   throw InputError(where + ": unknown event type \"" + t +
                    "\" (known: mouse_move, mouse_down, mouse_up, double_click, key_down, key_up, mark, preset, "
-                   "jump, overview_pick, window_level, ray_length)");
+                   "jump, overview_pick, window_level, ray_length, slice_click, slice_scroll, seed, auto_lumen, "
+                   "region_mask, next_patch)");
 }
 
 MouseButton parse_button(const std::string& b, const std::string& where) {
@@ -47,7 +55,8 @@ MouseButton parse_button(const std::string& b, const std::string& where) {
 
 const std::set<std::string> kScriptFields{"format", "version", "fps", "events"};
 const std::set<std::string> kEventFields{"frame", "type", "x",     "y",      "inside", "button",
-                                         "key",   "name", "index", "window", "level",  "mm"};
+                                         "key",   "name", "index", "window", "level",  "mm",
+                                         "plane", "steps", "ijk", "file"};
 
 // A field not in `known`: an error naming it and the known ones.
 void require_known_fields(const nlohmann::json& object, const std::set<std::string>& known, const std::string& at) {
@@ -138,6 +147,35 @@ InputScript parse_input_script(const std::string& text, const std::string& where
         ev.y = e["level"].get<double>();
         if (!(ev.x > 0) || !std::isfinite(ev.x) || !std::isfinite(ev.y))
           throw InputError(at + ": a window_level event needs a \"window\" > 0 and a finite \"level\" (HU)");
+      }
+      if (ev.type == EventType::kSliceClick || ev.type == EventType::kSliceScroll) {
+        if (!e.contains("plane") || !e["plane"].is_string())
+          throw InputError(at + ": a " + e["type"].get<std::string>() + " event needs \"plane\": axial, coronal or sagittal");
+        try {
+          ev.plane = static_cast<int>(parse_slice_plane(e["plane"].get<std::string>()));
+        } catch (const InputError& bad) {
+          throw InputError(at + ": " + bad.what());
+        }
+        if (ev.type == EventType::kSliceClick && (!e.contains("x") || !e.contains("y")))
+          throw InputError(at + ": a slice_click event needs \"x\" and \"y\" (normalised over the slice, -1 to 1, y up)");
+        if (ev.type == EventType::kSliceScroll) {
+          if (!e.contains("steps") || !e["steps"].is_number_integer())
+            throw InputError(at + ": a slice_scroll event needs whole \"steps\" (slices; negative: the other way)");
+          ev.index = e["steps"].get<int>();
+        }
+      }
+      if (ev.type == EventType::kSeed) {
+        if (!e.contains("ijk") || !e["ijk"].is_array() || e["ijk"].size() != 3)
+          throw InputError(at + ": a seed event needs \"ijk\": [i, j, k] (voxel indices)");
+        for (int a = 0; a < 3; ++a) {
+          if (!e["ijk"][a].is_number_integer()) throw InputError(at + ": \"ijk\" holds whole voxel indices");
+          ev.ijk[static_cast<size_t>(a)] = e["ijk"][a].get<int64_t>();
+        }
+      }
+      if (ev.type == EventType::kRegionMask) {
+        if (!e.contains("file") || !e["file"].is_string() || e["file"].get<std::string>().empty())
+          throw InputError(at + ": a region_mask event needs \"file\": the mask's path");
+        ev.text = e["file"].get<std::string>();
       }
       if (ev.type == EventType::kRayLength) {
         if (!e.contains("mm") || !(e["mm"].get<double>() >= 0))

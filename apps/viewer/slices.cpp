@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "skelnav/core/error.hpp"
+
 namespace skelnav::viewer {
 
 std::string to_string(SlicePlane plane) {
@@ -14,10 +16,75 @@ std::string to_string(SlicePlane plane) {
   return "?";
 }
 
+SlicePlane parse_slice_plane(const std::string& name) {
+  if (name == "axial") return SlicePlane::kAxial;
+  if (name == "coronal") return SlicePlane::kCoronal;
+  if (name == "sagittal") return SlicePlane::kSagittal;
+  throw InputError("unknown slice plane \"" + name + "\" (use axial, coronal or sagittal)");
+}
+
 uint8_t window_grey(double value, const WindowLevel& wl) {
   if (wl.window <= 0) return value >= wl.level ? 255 : 0;
   const double t = (value - (wl.level - wl.window / 2)) / wl.window;
   return static_cast<uint8_t>(std::clamp(t, 0.0, 1.0) * 255.0 + 0.5);
+}
+
+SliceAxes slice_axes(const Geometry& g, SlicePlane plane) {
+  // patient_axis_of[p]: the index axis whose direction lies nearest patient axis p (LPS), taken
+  // greedily by the largest component so that the three are distinct (an oblique stack too).
+  int index_of_patient[3] = {0, 1, 2};
+  bool used_index[3] = {false, false, false}, used_patient[3] = {false, false, false};
+  for (int round = 0; round < 3; ++round) {
+    double best = -1;
+    int bp = 0, ba = 0;
+    for (int p = 0; p < 3; ++p)
+      for (int a = 0; a < 3; ++a) {
+        if (used_patient[p] || used_index[a]) continue;
+        const double c = std::abs(g.direction[static_cast<size_t>(3 * p + a)]);
+        if (c > best) {
+          best = c;
+          bp = p;
+          ba = a;
+        }
+      }
+    index_of_patient[bp] = ba;
+    used_patient[bp] = used_index[ba] = true;
+  }
+  auto sign = [&](int patient) { return g.direction[static_cast<size_t>(3 * patient + index_of_patient[patient])] >= 0; };
+  SliceAxes s;
+  // Columns increase toward the patient's left (x) or posterior (y, sagittal); rows toward
+  // posterior (axial) or inferior (coronal, sagittal).
+  int column_patient = 0, row_patient = 1, normal_patient = 2;
+  bool rows_down_positive = true;  // row index grows with the patient axis (axial: +y posterior)
+  if (plane == SlicePlane::kCoronal) { normal_patient = 1; column_patient = 0; row_patient = 2; rows_down_positive = false; }
+  if (plane == SlicePlane::kSagittal) { normal_patient = 0; column_patient = 1; row_patient = 2; rows_down_positive = false; }
+  s.fixed = index_of_patient[normal_patient];
+  s.column_axis = index_of_patient[column_patient];
+  s.row_axis = index_of_patient[row_patient];
+  s.flip_columns = !sign(column_patient);
+  s.flip_rows = sign(row_patient) != rows_down_positive;
+  return s;
+}
+
+EdgeLabels slice_edge_labels(SlicePlane plane) {
+  switch (plane) {
+    case SlicePlane::kAxial: return {"R", "L", "A", "P"};
+    case SlicePlane::kCoronal: return {"R", "L", "S", "I"};
+    case SlicePlane::kSagittal: return {"A", "P", "S", "I"};
+  }
+  return {"?", "?", "?", "?"};
+}
+
+Index3 slice_pixel_voxel(const Geometry& g, SlicePlane plane, int64_t slice_index, double x_px, double y_px) {
+  const SliceAxes a = slice_axes(g, plane);
+  const int64_t w = g.dims[a.column_axis], h = g.dims[a.row_axis];
+  const int64_t x = std::clamp<int64_t>(static_cast<int64_t>(std::floor(x_px)), 0, w - 1);
+  const int64_t y = std::clamp<int64_t>(static_cast<int64_t>(std::floor(y_px)), 0, h - 1);
+  Index3 ijk{0, 0, 0};
+  ijk[a.fixed] = std::clamp<int64_t>(slice_index, 0, g.dims[a.fixed] - 1);
+  ijk[a.column_axis] = a.flip_columns ? w - 1 - x : x;
+  ijk[a.row_axis] = a.flip_rows ? h - 1 - y : y;
+  return ijk;
 }
 
 SliceImage make_slice(const ScalarVolume& scan, SlicePlane plane, const Vec3& point_mm, const Vec3& view,
@@ -25,11 +92,8 @@ SliceImage make_slice(const ScalarVolume& scan, SlicePlane plane, const Vec3& po
   SliceImage out;
   const Geometry& g = scan.geometry;
   if (g.voxel_count() <= 0) return out;
-  // Image axes as index axes: columns along axis `cu`, rows along axis `cv` (flipped for k).
-  int fixed = 2, cu = 0, cv = 1;
-  bool flip_v = false;
-  if (plane == SlicePlane::kCoronal) { fixed = 1; cu = 0; cv = 2; flip_v = true; }
-  if (plane == SlicePlane::kSagittal) { fixed = 0; cu = 1; cv = 2; flip_v = true; }
+  const SliceAxes a = slice_axes(g, plane);
+  const int fixed = a.fixed, cu = a.column_axis, cv = a.row_axis;
   const int w = static_cast<int>(g.dims[cu]);
   const int h = static_cast<int>(g.dims[cv]);
   out.width_mm = w * g.spacing_mm[cu];
@@ -44,28 +108,32 @@ SliceImage make_slice(const ScalarVolume& scan, SlicePlane plane, const Vec3& po
   Index3 at{0, 0, 0};
   at[fixed] = s;
   for (int y = 0; y < h; ++y) {
-    at[cv] = flip_v ? h - 1 - y : y;
+    at[cv] = a.flip_rows ? h - 1 - y : y;
     for (int x = 0; x < w; ++x) {
-      at[cu] = x;
+      at[cu] = a.flip_columns ? w - 1 - x : x;
       const uint8_t v = window_grey(scan.at(at), wl);
       out.image.set(x, y, {v, v, v, 255});
     }
   }
   if (!on_scan) return out;
 
-  const int px = static_cast<int>(std::lround(ijk[cu]));
-  const int py = static_cast<int>(std::lround(flip_v ? (h - 1) - ijk[cv] : ijk[cv]));
+  const double fx = a.flip_columns ? (w - 1) - ijk[cu] : ijk[cu];
+  const double fy = a.flip_rows ? (h - 1) - ijk[cv] : ijk[cv];
+  const int px = static_cast<int>(std::lround(fx));
+  const int py = static_cast<int>(std::lround(fy));
   out.cursor_x = px;
   out.cursor_y = py;
   const Rgba8 yellow{255, 220, 0, 255}, red{255, 40, 40, 255};
-  auto line = [&](double x0, double y0, double x1, double y1, Rgba8 c) {  // pixel centres at +0.5
-    draw_line(out.image, x0 + 0.5, y0 + 0.5, x1 + 0.5, y1 + 0.5, 1.0, c);
+  const double width_px = std::max(1.0, std::max(w, h) / 150.0);
+  auto line = [&](double x0, double y0, double x1, double y1, Rgba8 c, double lw) {  // pixel centres at +0.5
+    draw_line(out.image, x0 + 0.5, y0 + 0.5, x1 + 0.5, y1 + 0.5, lw, c);
   };
-  const int gap = std::max(2, std::min(w, h) / 40), arm = std::max(6, std::min(w, h) / 12);
-  line(px - arm, py, px - gap, py, yellow);
-  line(px + gap, py, px + arm, py, yellow);
-  line(px, py - arm, px, py - gap, yellow);
-  line(px, py + gap, px, py + arm, yellow);
+  // Across the whole slice, with a gap around the point so that the voxel there stays visible.
+  const int gap = std::max(3, std::max(w, h) / 40);
+  line(0, py, px - gap, py, yellow, width_px);
+  line(px + gap, py, w - 1, py, yellow, width_px);
+  line(px, 0, px, py - gap, yellow, width_px);
+  line(px, py + gap, px, h - 1, yellow, width_px);
 
   // View direction in index units, projected on the slice, scaled to pixels.
   const Vec3 tip_ijk = g.mm_to_index(point_mm + normalized(view));
@@ -73,10 +141,10 @@ SliceImage make_slice(const ScalarVolume& scan, SlicePlane plane, const Vec3& po
   // Pixels are voxels: a 1 mm step moves d[cu] columns and d[cv] rows; scaling by the finer
   // spacing keeps the segment's on-screen length (len_px for a view in the plane) physical.
   const double scale = std::min(w, h) / 6.0 * std::min(g.spacing_mm[cu], g.spacing_mm[cv]);
-  const double ex = px + d[cu] * scale;
-  const double ey = flip_v ? py - d[cv] * scale : py + d[cv] * scale;
-  line(px, py, ex, ey, red);
-  draw_disk(out.image, px + 0.5, py + 0.5, 1.5, red);
+  const double ex = px + (a.flip_columns ? -d[cu] : d[cu]) * scale;
+  const double ey = py + (a.flip_rows ? -d[cv] : d[cv]) * scale;
+  if (is_finite(d)) line(px, py, ex, ey, red, width_px);
+  draw_disk(out.image, px + 0.5, py + 0.5, 1.5 * width_px, red);
   return out;
 }
 

@@ -2,13 +2,19 @@
 // The three orthogonal slices through the camera (axial, coronal, sagittal) with a
 // cross-hair at the camera and its view direction, grey levels by window/level.
 //
-// Slices follow the scan's index grid (as the acquisition was stored): axial = constant k
-// (columns i, rows j), coronal = constant j (columns i, rows k with the largest k at the
-// top), sagittal = constant i (columns j, rows k, largest k at the top). With the usual
-// LPS axial stacks this is the radiological display (patient right on the image left,
-// anterior at the top of the axial slice, superior at the top of the others).
+// Slices are drawn in the radiological convention whatever the direction matrix: the index
+// axis nearest each patient axis (LPS: +x left, +y posterior, +z superior) is found from the
+// direction matrix (slice_axes), and flipped where it points the other way, so that the
+// patient's right is on the image's left (axial, coronal), anterior at the top of the axial
+// slice and on the left of the sagittal one, superior at the top of the coronal and sagittal
+// ones. With the usual LPS axial stacks (identity direction) that is the index grid itself:
+// axial = constant k (columns i, rows j), coronal = constant j (columns i, rows k with the
+// largest k at the top), sagittal = constant i (columns j, rows k, largest k at the top); a
+// scan stored with direction (-1,-1,1) gives the same picture, not its mirror image.
 // Pixels are voxels (nearest neighbour); the physical size of the picture is returned so
-// the GUI can draw it with the right aspect ratio on anisotropic scans.
+// the GUI can draw it with the right aspect ratio on anisotropic scans. The cross-hair spans
+// the whole slice (a gap around the point), about 1/150 of the slice wide, so that it stays
+// visible when the picture is drawn smaller than its voxels.
 // Cost: one pass over the slice's voxels. Thread safe (pure function).
 
 #include <string>
@@ -21,6 +27,31 @@ namespace skelnav::viewer {
 
 enum class SlicePlane { kAxial, kCoronal, kSagittal };
 std::string to_string(SlicePlane plane);
+/// "axial" / "coronal" / "sagittal" -> the plane; InputError otherwise.
+SlicePlane parse_slice_plane(const std::string& name);
+
+/// How a plane's picture lies on the index grid: the slice is constant along index axis
+/// `fixed`; picture column x is index `column_axis` (x, or dims-1-x when flip_columns), row y is
+/// index `row_axis` (y, or dims-1-y when flip_rows).
+struct SliceAxes {
+  int fixed = 2, column_axis = 0, row_axis = 1;
+  bool flip_columns = false, flip_rows = false;
+};
+SliceAxes slice_axes(const Geometry& scan, SlicePlane plane);
+
+/// The patient directions at the picture's left, right, top and bottom edges in the
+/// radiological display ("R", "L", "A", "P", "S", "I").
+struct EdgeLabels {
+  const char* left;
+  const char* right;
+  const char* top;
+  const char* bottom;
+};
+EdgeLabels slice_edge_labels(SlicePlane plane);
+
+/// The voxel under picture pixel (x_px, y_px) (continuous; clamped onto the picture) of the
+/// slice `slice_index` of `plane`.
+Index3 slice_pixel_voxel(const Geometry& scan, SlicePlane plane, int64_t slice_index, double x_px, double y_px);
 
 /// Grey = clamp((value - (level - window/2)) / window) * 255, in the scan's units (HU).
 struct WindowLevel {

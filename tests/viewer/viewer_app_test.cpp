@@ -124,7 +124,8 @@ RunResult run_viewer(const Xvfb& x, const std::string& args) {
 // The scan and region options of a scene; with_source_side false leaves out --source-side (for a
 // run given --skeleton, which refuses it).
 std::string scene_args(const SceneOptions& o, bool with_source_side = true) {
-  std::string a = quote(o.input);
+  // --start end: the camera model's own start (initial_camera_state), which replay_camera runs.
+  std::string a = quote(o.input) + " --start end";
   if (!o.region.mask_path.empty()) a += " --mask " + quote(o.region.mask_path);
   if (!o.region.threshold.empty()) a += " --threshold " + o.region.threshold + " --seed " + o.region.seed_ijk;
   if (!with_source_side) return a;
@@ -184,8 +185,8 @@ void expect_scene_picture(const fs::path& png, int width, int height) {
   EXPECT_GT(all.distinct_colours, 200);
   EXPECT_GT(all.luma_stddev, 20);
   EXPECT_LT(all.largest_luma_bin, 0.8);
-  // The endoscopic panel (the left ~68% above the status bar): a lit wall fills most of it.
-  const PictureStats view = picture_stats(img, 0, 0, img.width * 6 / 10, img.height - 40);
+  // The endoscopic panel (the upper left, above the slices' row): a lit wall fills most of it.
+  const PictureStats view = picture_stats(img, 0, 0, img.width * 6 / 10, img.height * 55 / 100);
   EXPECT_GT(view.wall_fraction, 0.3) << "the endoscopic view shows no wall-like pixels";
   EXPECT_GT(view.distinct_colours, 40);
   EXPECT_GT(view.mean_luma, 25);
