@@ -10,8 +10,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <unistd.h>  // getpid (temporary names)
+
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "labels_parallel.hpp"
@@ -141,6 +146,40 @@ void save_skeleton(const Skeleton& s, const std::string& path) {
                    ".skel.json (the skeleton file), .swc, .vtk, .mrk.json (3D Slicer markups) or .csv");
 }
 
+// A skeleton as the bytes of its *.skel.json file and back (pickling, e.g. for Dask): through a
+// temporary file, the library's writer and reader being file-based. The region and DFB do not
+// travel (no preview after unpickling).
+std::filesystem::path temporary_skeleton_path() {
+  static std::atomic<uint64_t> counter{0};
+  return std::filesystem::temp_directory_path() /
+         ("skelnav-pickle-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".skel.json");
+}
+
+std::string skeleton_bytes(const Skeleton& s) {
+  const std::filesystem::path path = temporary_skeleton_path();
+  write_skeleton_json(s, path);
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::filesystem::remove(path);
+  return text;
+}
+
+Skeleton skeleton_from_bytes(const std::string& text) {
+  const std::filesystem::path path = temporary_skeleton_path();
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+  }
+  try {
+    Skeleton s = read_skeleton_json(path);
+    std::filesystem::remove(path);
+    return s;
+  } catch (...) {
+    std::filesystem::remove(path);
+    throw;
+  }
+}
+
 const SkeletonResult& with_region(const SkeletonResult& r) {
   if (!r.region)
     throw InputError("this skeleton was read from a file, without its region and DFB, so it has no preview: compute "
@@ -242,6 +281,12 @@ PYBIND11_MODULE(_skelnav, m) {
              write_png_rgba8(path, image.width, image.height, image.rgba);
            }, py::arg("path"), py::call_guard<py::gil_scoped_release>(), "Write the CLI's --preview PNG (atomically)")
       .def_property_readonly("has_region", [](const SkeletonResult& r) { return bool(r.region); })
+      .def(py::pickle([](const SkeletonResult& r) { return py::bytes(skeleton_bytes(r.skeleton)); },
+                      [](const py::bytes& b) {
+                        SkeletonResult r;
+                        r.skeleton = skeleton_from_bytes(std::string(b));
+                        return r;
+                      }))
       .def("__repr__", [](const SkeletonResult& r) {
         const Skeleton& s = r.skeleton;
         return "Skeleton(paths=" + std::to_string(s.paths.size()) + ", links=" + std::to_string(s.links.size()) +

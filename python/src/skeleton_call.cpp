@@ -10,7 +10,11 @@ namespace skelnav::python {
 namespace {
 
 std::string ijk_text(const Index3& v) {
-  return "(" + std::to_string(v[0]) + ", " + std::to_string(v[1]) + ", " + std::to_string(v[2]) + ")";
+  // (Appended in place: "(" + std::to_string(..) trips GCC 12's false -Wrestrict warning.)
+  std::string text = "(";
+  text.append(std::to_string(v[0])).append(", ").append(std::to_string(v[1])).append(", ");
+  text.append(std::to_string(v[2])).append(")");
+  return text;
 }
 
 int64_t voxel_keyword(const Region& region, const std::optional<Index3>& ijk, const std::string& name) {

@@ -75,6 +75,15 @@ def test_exports_by_extension(tree_phantom, tmp_path):
         s.save_preview(str(tmp_path / "a.png"))
 
 
+def test_pickle(tree_phantom):
+    import pickle
+
+    s = skelnav.skeletonize_file(tree_phantom / "ct.nrrd", mask=tree_phantom / "mask.nrrd")
+    back = pickle.loads(pickle.dumps(s))
+    same_skeleton(back, s)
+    assert back.region_voxels == s.region_voxels and not back.has_region
+
+
 def test_graph(tree_phantom):
     import networkx as nx
 
