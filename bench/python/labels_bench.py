@@ -83,6 +83,18 @@ def write_nrrd(path, mask):
         f.write(np.asfortranarray(mask.astype(np.uint8)).tobytes(order="F"))
 
 
+SPIN = "import time\nt = time.perf_counter()\nx = 0\nfor i in range(6_000_000): x += i * i\nprint(time.perf_counter() - t)"
+
+
+def free_cores():
+    """How many cores this run really has: a pure-CPU loop alone, then two at once in two
+    processes (on an idle 2-core machine the two take as long as one; on a busy one, longer)."""
+    one = float(subprocess.run([sys.executable, "-c", SPIN], capture_output=True, text=True).stdout)
+    procs = [subprocess.Popen([sys.executable, "-c", SPIN], stdout=subprocess.PIPE, text=True) for _ in range(2)]
+    two = [float(p.communicate()[0]) for p in procs]
+    return one, two, 2 * one / max(two)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--build", default="build")
@@ -159,6 +171,11 @@ def main():
                       f"{', '.join(f'{t:.2f}' for t in ps)} |" for w, m, ts, pm, ps in batch_rows]
             lines += ["", f"- 1 -> 2 workers: the command {batch_rows[0][1] / batch_rows[1][1]:.2f}x faster, the tasks "
                       f"{batch_rows[0][3] / batch_rows[1][3]:.2f}x faster"]
+    one, two, cores_free = free_cores()
+    lines += ["", f"Machine check (the same run, at its end): a pure-CPU loop takes {one:.2f} s alone and "
+              f"{two[0]:.2f} s / {two[1]:.2f} s as two processes at once: about {cores_free:.1f} of the "
+              f"{os.cpu_count()} cores were free for this run (2.0 on an idle machine); load average "
+              f"{open('/proc/loadavg').read().split()[0]}."]
     text = "\n".join(lines)
     print(text)
     if a.markdown:
