@@ -451,7 +451,7 @@ int run_viewer(const ViewerOptions& options) {
       status = kExitBadInput;
       error = e.what();
     }
-    if (wf.stage == WorkflowStage::kFailed && status == kExitOk) {
+    if (wf.stage == WorkflowStage::kFailed) {
       status = wf.failure_status;
       error = wf.failure;
     }

@@ -26,6 +26,8 @@
 #include "skelnav/io/skeleton_json.hpp"
 #include "testing/test_support.hpp"
 #include "viewer/viewer_fixtures.hpp"
+#include "slices.hpp"
+#include "skelnav/io/image_io.hpp"
 
 extern char** environ;
 
@@ -394,6 +396,97 @@ TEST_F(ViewerApp, BadInputExitsWithStatus2AndWritesNothing) {
   r = run_viewer(*x_, scene_args(testing::colon_scene_options()) + " --script " + quote((dir / "bad.json").string()));
   EXPECT_EQ(r.exit_status, 2) << r.output;
   EXPECT_NE(r.output.find("unknown event type"), std::string::npos) << r.output;
+}
+
+
+// --- the reading workflow through the binary (issue 26) ---------------------------------------
+
+/// Pixels of a colour (each channel within 40) in a rectangle of a screenshot.
+int64_t count_colour(const PngPixels& img, int r, int g, int b, int x0, int y0, int x1, int y1) {
+  int64_t n = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const uint8_t* p = img.rgba.data() + 4 * (static_cast<size_t>(y) * img.width + x);
+      n += std::abs(p[0] - r) < 40 && std::abs(p[1] - g) < 40 && std::abs(p[2] - b) < 40;
+    }
+  return n;
+}
+
+TEST_F(ViewerApp, OpensAScanWithoutARegionShowingItsSlicesWithoutError) {
+  const fs::path dir = skelnav::testing::scratch_dir();
+  const RunResult r = run_viewer(*x_, quote(testing::colon_phantom_files().ct.string()) +
+                                          " --size 960x600 --frames 2 --screenshot " + quote((dir / "shot.png").string()) +
+                                          " --state-out " + quote((dir / "state.json").string()));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(r.output.find("error"), std::string::npos) << r.output;
+  const nlohmann::json state = read_json(dir / "state.json");
+  EXPECT_EQ(state["stage"], "no region");
+  EXPECT_EQ(state["slice_index"].size(), 3u);
+  const PngPixels img = read_png_rgba8(dir / "shot.png");
+  const PictureStats all = picture_stats(img, 0, 0, img.width, img.height);
+  EXPECT_GT(all.luma_stddev, 20);  // slices, not a flat window
+  // The cross-hair (yellow) and the orientation labels (cyan) show on the slices.
+  EXPECT_GT(count_colour(img, 255, 220, 0, 0, 0, img.width, img.height), 300);
+  EXPECT_GT(count_colour(img, 120, 230, 255, 0, 0, img.width, img.height), 20);
+}
+
+TEST_F(ViewerApp, ASeedByScriptPutsTheCameraInsideTheRegionWithASkeleton) {
+  const fs::path dir = skelnav::testing::scratch_dir();
+  const Index3 q = testing::colon_seed();
+  std::ofstream(dir / "seed.json") << "[{\"frame\": 0, \"type\": \"seed\", \"ijk\": [" << q[0] << ", " << q[1] << ", "
+                                   << q[2] << "]}, {\"frame\": 1, \"type\": \"mark\", \"x\": 0.5, \"y\": 0}]";
+  const RunResult r = run_viewer(*x_, quote(testing::colon_phantom_files().ct.string()) +
+                                          " --size 960x600 --render-size 320 --script " + quote((dir / "seed.json").string()) +
+                                          " --frames 3 --screenshot " + quote((dir / "shot.png").string()) +
+                                          " --state-out " + quote((dir / "state.json").string()));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const nlohmann::json state = read_json(dir / "state.json");
+  EXPECT_EQ(state["stage"], "flying");
+  EXPECT_GT(state["skeleton_paths"].get<int>(), 0);
+  EXPECT_GT(state["region_voxels"].get<int64_t>(), 10000);
+  EXPECT_GT(state["dfb_mm"].get<double>(), 1.0);           // inside the region
+  EXPECT_EQ(state["direction"], "away from source");       // the camera starts at the source
+  EXPECT_LT(state["dfs_mm"].get<double>(), 5.0);
+  EXPECT_EQ(state["findings"], 1);                         // a wall under the cursor: marked
+  expect_scene_picture(dir / "shot.png", 960, 600);
+}
+
+TEST_F(ViewerApp, ASliceClickOnTheTracheaOfTheChestCtGivesTheSameRegionAsTheSeed) {
+  SKELNAV_REQUIRE_SHARED_DATA("lidc-idri-0314-chest-ct/dicom");
+  const fs::path dir = skelnav::testing::scratch_dir();
+  const fs::path dicom = skelnav::testing::shared_data("lidc-idri-0314-chest-ct/dicom");
+  const Index3 seed{240, 236, 260};  // docs/segmentation.md: the trachea
+  const Geometry g = read_scan_geometry(dicom).geometry;
+  // The axial slice through the seed (scrolled from the middle one), clicked at the seed's pixel.
+  const SliceAxes a = slice_axes(g, SlicePlane::kAxial);
+  const int64_t middle = std::llround((g.dims[a.fixed] - 1) / 2.0);
+  const double col = a.flip_columns ? g.dims[a.column_axis] - 1 - seed[a.column_axis] : seed[a.column_axis];
+  const double row = a.flip_rows ? g.dims[a.row_axis] - 1 - seed[a.row_axis] : seed[a.row_axis];
+  const double x = (col + 0.5) / g.dims[a.column_axis] * 2 - 1, y = 1 - (row + 0.5) / g.dims[a.row_axis] * 2;
+  std::ofstream(dir / "click.json") << "[{\"frame\": 0, \"type\": \"slice_scroll\", \"plane\": \"axial\", \"steps\": "
+                                    << seed[a.fixed] - middle << "}, {\"frame\": 1, \"type\": \"slice_click\", "
+                                    << "\"plane\": \"axial\", \"x\": " << x << ", \"y\": " << y << "}]";
+  std::ofstream(dir / "seed.json") << "[{\"frame\": 0, \"type\": \"seed\", \"ijk\": [240, 236, 260]}]";
+  nlohmann::json states[2];
+  const char* scripts[2] = {"click.json", "seed.json"};
+  for (int i = 0; i < 2; ++i) {
+    const fs::path state = dir / ("state" + std::to_string(i) + ".json");
+    const RunResult r = run_viewer(*x_, quote(dicom.string()) + " --size 800x500 --render-size 160 --script " +
+                                            quote((dir / scripts[i]).string()) + " --frames 2 --state-out " +
+                                            quote(state.string()));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    states[i] = read_json(state);
+    ASSERT_EQ(states[i]["stage"], "flying") << states[i].dump(2);
+  }
+  EXPECT_EQ(states[0]["region_voxels"], states[1]["region_voxels"]);
+  EXPECT_EQ(states[0]["region"], states[1]["region"]);
+  EXPECT_NE(states[0]["region"].get<std::string>().find("airway window"), std::string::npos) << states[0]["region"];
+  EXPECT_GT(states[0]["skeleton_paths"].get<int>(), 3);     // a tree of bronchi
+  // At the source, the top of the trachea (cut by the scan's top slice), looking down into it.
+  EXPECT_GT(states[0]["dfb_mm"].get<double>(), 0.5);
+  EXPECT_LT(states[0]["dfs_mm"].get<double>(), 5.0);
+  EXPECT_LT(states[0]["view"][2].get<double>(), -0.7);      // LPS: -z is inferior
+  EXPECT_EQ(states[0]["direction"], "away from source");
 }
 
 }  // namespace

@@ -12,7 +12,9 @@
 #include "navigator.hpp"
 #include "scene.hpp"
 #include "skelnav/camera/camera_model.hpp"
+#include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "skelnav/segment/navigable_region.hpp"
 #include "skelnav/phantom/phantom.hpp"
 
 namespace skelnav::viewer::testing {
@@ -61,6 +63,20 @@ inline SceneOptions chest_airway_scene_options(const std::filesystem::path& dico
   o.region.seed_ijk = "240,236,260";
   o.source_side = SourceSide::kHighestSlice;
   return o;
+}
+
+/// A lumen voxel of the phantom deep in its air: the lumen mask's voxel of largest DFB in the
+/// lowest quarter of slices (near the rectum).
+inline Index3 colon_seed() {
+  const ScalarVolume lumen = read_scan(colon_phantom_files().lumen);
+  const Region r = region_from_mask(lumen).regions.front();
+  const std::vector<float> dfb = distance_from_boundary_mm(r);
+  int64_t best = -1;
+  for (int64_t v = 0; v < r.size(); ++v)
+    if (r.scan_ijk_of(v)[2] < lumen.geometry.dims[2] / 4 &&
+        (best < 0 || dfb[static_cast<size_t>(v)] > dfb[static_cast<size_t>(best)]))
+      best = v;
+  return r.scan_ijk_of(best);
 }
 
 inline CameraState replay_camera(const Scene& scene, int frames, double dt_s,

@@ -110,19 +110,6 @@ WorkflowSettings colon_without_region() {
   return s;
 }
 
-/// A lumen voxel of the phantom deep in its air (the lumen mask's voxel of largest DFB in the
-/// lowest quarter of slices: near the rectum).
-Index3 colon_seed() {
-  const ScalarVolume lumen = read_scan(testing::colon_phantom_files().lumen);
-  const Region r = region_from_mask(lumen).regions.front();
-  const std::vector<float> dfb = distance_from_boundary_mm(r);
-  int64_t best = -1;
-  for (int64_t v = 0; v < r.size(); ++v)
-    if (r.scan_ijk_of(v)[2] < lumen.geometry.dims[2] / 4 && (best < 0 || dfb[static_cast<size_t>(v)] > dfb[static_cast<size_t>(best)]))
-      best = v;
-  return r.scan_ijk_of(best);
-}
-
 ViewerEvent seed_event(const Index3& q) {
   ViewerEvent e;
   e.type = EventType::kSeed;
@@ -161,7 +148,7 @@ TEST(Workflow, OpensAScanWithoutARegionAndShowsItsSlices) {
 }
 
 TEST(Workflow, ASeedPutsTheCameraInsideTheRegionAtTheSourceAndAClickOnASliceGivesTheSameRegion) {
-  const Index3 seed = colon_seed();
+  const Index3 seed = testing::colon_seed();
   Workflow wf;
   start_workflow(wf, colon_without_region());
   wait_for_job(wf);
@@ -220,7 +207,7 @@ TEST(Workflow, CancelGoesBackToTheSlicesAndASeedInTissueIsRefused) {
   start_workflow(wf, colon_without_region());
   wait_for_job(wf);
   ASSERT_EQ(wf.stage, WorkflowStage::kNoRegion);
-  handle_workflow_event(wf, seed_event(colon_seed()));
+  handle_workflow_event(wf, seed_event(testing::colon_seed()));
   cancel_job(wf);  // Esc
   wait_for_job(wf);
   EXPECT_EQ(wf.stage, WorkflowStage::kNoRegion);
