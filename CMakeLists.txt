@@ -14,6 +14,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(SKELNAV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SKELNAV_BUILD_BENCH "Build the micro-benchmarks" ON)
 option(SKELNAV_BUILD_VIEWER "Build the SDL2 + OpenGL navigator" ON)
+# The libFuzzer targets (scripts/fuzz.sh, `make fuzz`): a clang build of the library with
+# AddressSanitizer and UndefinedBehaviorSanitizer, in a build folder of its own.
+option(SKELNAV_FUZZ "Build the fuzz targets (needs clang; library instrumented)" OFF)
 
 find_package(OpenMP REQUIRED)
 find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM ITKIONIFTI ITKIONRRD ITKIOMeta
@@ -40,7 +43,16 @@ endif()
 
 include(cmake/skelnav_module.cmake)
 
+if(SKELNAV_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(src)
+if(SKELNAV_FUZZ)
+  add_subdirectory(fuzz)
+  return()  # (the fuzz build needs only the library and fuzz/)
+endif()
 add_subdirectory(apps)
 if(SKELNAV_BUILD_TESTS)
   enable_testing()
@@ -48,6 +60,7 @@ if(SKELNAV_BUILD_TESTS)
   include(GoogleTest)
   add_subdirectory(tests)
 endif()
+add_subdirectory(fuzz)  # the replay of fuzz/regressions (a test) and the seed writer
 if(SKELNAV_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -3,10 +3,13 @@
 #   make demo   ... then run the whole pipeline on a generated colon phantom
 #   make test   ... then run the whole test suite through CTest
 #   make bench  ... then run the benchmarks against peers (results in docs/)
+#   make fuzz   ... fuzz every reader with libFuzzer, FUZZ_SECONDS each (clang build in build-fuzz/)
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?=
 
-.PHONY: all deps configure build demo test bench clean
+.PHONY: all deps configure build demo test bench fuzz clean
 
 all: build
 
@@ -27,6 +30,9 @@ test: build
 
 bench: build
 	@bash bench/run.sh $(BUILD_DIR)
+
+fuzz: deps
+	@JOBS=$(JOBS) bash scripts/fuzz.sh build-fuzz $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 clean:
 	rm -rf $(BUILD_DIR)

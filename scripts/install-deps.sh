@@ -21,6 +21,7 @@ packages=(
   python3 python3-numpy python3-scipy python3-skimage python3-vtk9 python3-nibabel
   pybind11-dev python3-dev python3-pytest python3-networkx python3-distributed  # Python module (python/): bindings, tests, graphs, batch on Dask
   python3-pydicom libbz2-dev  # readers: conformance tests' DICOM files (pydicom), NRRD bzip2 data
+  clang-14 libclang-rt-14-dev  # fuzzing (make fuzz): libFuzzer with AddressSanitizer and UBSan
 )
 
 missing=()

@@ -1,0 +1,43 @@
+# Fuzzing (issue 28; docs/fuzzing.md). One function per reader in targets/ (targets.hpp).
+#   skelnav-fuzz-replay  every target over a folder of inputs (normal build): `make test` runs
+#                        it over fuzz/regressions, the inputs of past findings
+#   skelnav-fuzz-seeds   writes every target's seed corpus with our phantom and writer code
+#   fuzz-<target>        libFuzzer executables, only with -DSKELNAV_FUZZ=ON (clang-14;
+#                        scripts/fuzz.sh, `make fuzz`)
+# (one line: scripts/fuzz.sh reads the list from it)
+set(SKELNAV_FUZZ_TARGETS skeleton_json pose camera_script camera_params transfer_function nrrd nhdr nifti nifti_gz mha mhd dicom)
+set(SKELNAV_FUZZ_LIBS skelnav_render skelnav_camera skelnav_io skelnav_phantom skelnav_skeleton
+    skelnav_distance skelnav_core)
+
+set(target_sources "")
+foreach(t ${SKELNAV_FUZZ_TARGETS})
+  list(APPEND target_sources ${CMAKE_CURRENT_SOURCE_DIR}/targets/${t}.cpp)
+endforeach()
+
+add_executable(skelnav-fuzz-replay replay_main.cpp fuzz_target.cpp ${target_sources})
+add_executable(skelnav-fuzz-seeds seeds_main.cpp fuzz_target.cpp)
+foreach(exe skelnav-fuzz-replay skelnav-fuzz-seeds)
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${exe} PRIVATE ${SKELNAV_FUZZ_LIBS})
+  target_compile_options(${exe} PRIVATE ${SKELNAV_WARNINGS})
+endforeach()
+
+if(SKELNAV_BUILD_TESTS)
+  add_test(NAME FuzzRegressions.EveryPastFindingStaysFixed
+           COMMAND skelnav-fuzz-replay ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
+  set_tests_properties(FuzzRegressions.EveryPastFindingStaysFixed PROPERTIES LABELS fuzz TIMEOUT 300)
+endif()
+
+if(SKELNAV_FUZZ)
+  foreach(t ${SKELNAV_FUZZ_TARGETS})
+    add_executable(fuzz-${t} targets/${t}.cpp fuzz_target.cpp)
+    target_include_directories(fuzz-${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(fuzz-${t} PRIVATE SKELNAV_FUZZ_ENTRY_POINT)
+    target_link_libraries(fuzz-${t} PRIVATE ${SKELNAV_FUZZ_LIBS})
+    target_link_options(fuzz-${t} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+  add_custom_target(fuzz-all DEPENDS skelnav-fuzz-seeds)
+  foreach(t ${SKELNAV_FUZZ_TARGETS})
+    add_dependencies(fuzz-all fuzz-${t})
+  endforeach()
+endif()
