@@ -189,7 +189,7 @@ def _text(value, sep, what, count):
 
 def skeletonize_file(path, *, mask=None, label=None, auto_lumen=False, threshold=None, seed=None, seed_mm=None,
                      airway=False, connectivity=None, air_max_hu=-800, keep_holes=False, fill_holes=False,
-                     series=None, source=None, end=None, source_side="farthest", levels=None, edge_cost=None,
+                     series=None, volume=None, source=None, end=None, source_side="farthest", levels=None, edge_cost=None,
                      min_branch_length_mm=None, min_branch_salience=None, tip_clearance=None, threads=0,
                      return_description=False):
     """`skelnav skeleton PATH [region options]` as a call: reads the scan, builds the navigable
@@ -198,6 +198,7 @@ def skeletonize_file(path, *, mask=None, label=None, auto_lumen=False, threshold
       mask="m.nii.gz" (or mask=True: PATH is its own mask) [label=N];
       threshold=(lo, hi) or "lo:hi" with seed=(i, j, k) or seed_mm=(x, y, z);
       airway=True with seed=...;  auto_lumen=True [air_max_hu=-800].
+    series=UID picks a DICOM series, volume=N a 4-D file's volume (default: the first).
     return_description=True also returns the CLI's description of the region chosen."""
     r = _skelnav._RegionOptions()
     if mask is True:
@@ -217,13 +218,16 @@ def skeletonize_file(path, *, mask=None, label=None, auto_lumen=False, threshold
     r.keep_holes = bool(keep_holes)
     r.fill_holes = bool(fill_holes)
     r.series_uid = series or ""
+    if volume is not None:
+        r.volume = int(volume)
     call = _skeleton_call(source, end, source_side, levels, edge_cost, min_branch_length_mm,
                           min_branch_salience, tip_clearance)
     skeleton, description = _skelnav._skeletonize_file(str(path), r, call, int(threads))
     return (skeleton, description) if return_description else skeleton
 
 
-def read_scan(path, series=None):
+def read_scan(path, series=None, volume=None):
     """Read a scan (DICOM folder, .nii/.nii.gz, .nrrd/.nhdr, .mha/.mhd) as the CLI reads it:
-    (float32 array indexed [i, j, k], Geometry with spacing (mm), origin (mm, LPS), direction)."""
-    return _skelnav.read_scan(str(path), series or "")
+    (float32 array indexed [i, j, k], Geometry with spacing (mm), origin (mm, LPS), direction).
+    series: a DICOM series UID; volume: the volume of a 4-D file (default: the first)."""
+    return _skelnav.read_scan(str(path), series or "", -1 if volume is None else int(volume))

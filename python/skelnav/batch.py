@@ -110,6 +110,8 @@ def parse_args(argv):
     r.add_argument("--connectivity", type=int, choices=[6, 26])
     r.add_argument("--keep-holes", action="store_true")
     r.add_argument("--fill-holes", action="store_true")
+    r.add_argument("--series", metavar="UID", help="DICOM series to read")
+    r.add_argument("--volume", type=int, metavar="N", help="4-D inputs: the volume to read (default: the first)")
     s = p.add_argument_group("skeleton options (the CLI's)")
     s.add_argument("--source-side", default="farthest", choices=["farthest", "lowest-slice", "highest-slice"])
     s.add_argument("--levels", type=int)
@@ -129,7 +131,8 @@ def main(argv=None):
 
     region = {"mask": a.mask, "label": a.label, "threshold": a.threshold, "seed": a.seed, "seed_mm": a.seed_mm,
               "airway": a.airway, "auto_lumen": a.auto_lumen, "air_max_hu": a.air_max,
-              "connectivity": a.connectivity, "keep_holes": a.keep_holes, "fill_holes": a.fill_holes}
+              "connectivity": a.connectivity, "keep_holes": a.keep_holes, "fill_holes": a.fill_holes,
+              "series": a.series, "volume": a.volume}
     skeleton_options = {"source_side": a.source_side, "levels": a.levels, "edge_cost": a.edge_cost,
                         "min_branch_length_mm": a.min_branch_length, "min_branch_salience": a.min_branch_salience,
                         "tip_clearance": a.tip_clearance}

@@ -367,15 +367,17 @@ PYBIND11_MODULE(_skelnav, m) {
       .def_readwrite("threads", &LabelsCall::threads);
 
   // ---------------------------------------------------------------- file calls
-  m.def("read_scan", [](const std::string& path, const std::string& series) {
-    ScalarVolume scan = released(0, [&](const RunContext& ctx, auto) { return skelnav::read_scan(path, {.series_uid = series}, ctx); });
+  m.def("read_scan", [](const std::string& path, const std::string& series, int64_t volume) {
+    ScalarVolume scan = released(0, [&](const RunContext& ctx, auto) {
+      return skelnav::read_scan(path, {.series_uid = series, .volume = volume}, ctx);
+    });
     auto* owned = new std::vector<float>(std::move(scan.voxels));
     py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<float>*>(p); });
     const Index3& d = scan.geometry.dims;
     const py::ssize_t s = sizeof(float);
     py::array_t<float> array({d[0], d[1], d[2]}, {s, s * d[0], s * d[0] * d[1]}, owned->data(), free_when_done);
     return py::make_tuple(array, scan.geometry);
-  }, py::arg("path"), py::arg("series") = "",
+  }, py::arg("path"), py::arg("series") = "", py::arg("volume") = -1,
      "Read a scan (DICOM folder, .nii/.nii.gz, .nrrd/.nhdr, .mha/.mhd) -> (float32 array [i, j, k], Geometry)");
 
   m.def("load_skeleton", [](const std::string& path) {
@@ -410,5 +412,6 @@ PYBIND11_MODULE(_skelnav, m) {
       .def_readwrite("air_max_hu", &cli::RegionOptions::air_max_hu)
       .def_readwrite("keep_holes", &cli::RegionOptions::keep_holes)
       .def_readwrite("fill_holes", &cli::RegionOptions::fill_holes)
-      .def_readwrite("series_uid", &cli::RegionOptions::series_uid);
+      .def_readwrite("series_uid", &cli::RegionOptions::series_uid)
+      .def_readwrite("volume", &cli::RegionOptions::volume);
 }
