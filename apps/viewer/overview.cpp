@@ -16,10 +16,41 @@ OverviewPanel make_overview_panel(const RenderScene& scene, int width, int heigh
   return panel;
 }
 
+OverviewLabels overview_labels(const CameraPose& eye) {
+  // The screen's right and up in patient space; each edge gets the patient axis nearest it.
+  const Vec3 view = normalized(eye.view);
+  const Vec3 up = normalized(eye.up - view * dot(eye.up, view));
+  const Vec3 right = cross(view, up);
+  static const char* kPositive[3] = {"L", "P", "S"};
+  static const char* kNegative[3] = {"R", "A", "I"};
+  auto nearest = [&](const Vec3& d, int skip) {
+    int best = skip == 0 ? 1 : 0;
+    for (int a = 0; a < 3; ++a)
+      if (a != skip && std::abs(d[a]) > std::abs(d[best])) best = a;
+    return best;
+  };
+  OverviewLabels l;
+  const int h = nearest(right, -1);
+  l.right = right[h] >= 0 ? kPositive[h] : kNegative[h];
+  l.left = right[h] >= 0 ? kNegative[h] : kPositive[h];
+  const int v = nearest(up, h);
+  l.top = up[v] >= 0 ? kPositive[v] : kNegative[v];
+  l.bottom = up[v] >= 0 ? kNegative[v] : kPositive[v];
+  return l;
+}
+
 Image draw_overview(const OverviewPanel& panel, const std::vector<Vec3>& marks_mm, const CameraPose& camera) {
   Image image = panel.base;
   if (image.width <= 0) return image;
   const int w = image.width, h = image.height;
+  // Patient directions at the edges (the default eye, from the front, is radiological: R left).
+  const OverviewLabels l = overview_labels(panel.eye);
+  const int scale = w >= 240 ? 2 : 1, glyph = 7 * scale;
+  const Rgba8 label{120, 230, 255, 255};
+  draw_text(image, 3, (h - glyph) / 2, l.left, label, scale);
+  draw_text(image, w - 3 - text_width_px(l.right, scale), (h - glyph) / 2, l.right, label, scale);
+  draw_text(image, (w - text_width_px(l.top, scale)) / 2, 3, l.top, label, scale);
+  draw_text(image, (w - text_width_px(l.bottom, scale)) / 2, h - glyph - 3, l.bottom, label, scale);
   const double r = std::max(2.0, std::min(w, h) / 90.0);
   for (const Vec3& m : marks_mm)
     if (auto p = project_point(panel.eye, w, h, m)) draw_disk(image, p->x_px, p->y_px, r, {255, 150, 0, 255});

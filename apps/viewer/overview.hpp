@@ -26,7 +26,17 @@ struct OverviewPanel {
 /// Renders the base (no camera marked). Throws InputError for an empty region.
 OverviewPanel make_overview_panel(const RenderScene& scene, int width, int height, const RunContext& ctx = {});
 
-/// The base with the marks and the camera drawn.
+/// The patient directions ("R", "L", "A", "P", "S", "I") at the edges of a picture seen from `eye`:
+/// the patient axis nearest the screen's right, and the one nearest its up among the others.
+struct OverviewLabels {
+  const char* left = "";
+  const char* right = "";
+  const char* top = "";
+  const char* bottom = "";
+};
+OverviewLabels overview_labels(const CameraPose& eye);
+
+/// The base with the orientation labels, the marks and the camera drawn.
 Image draw_overview(const OverviewPanel& panel, const std::vector<Vec3>& marks_mm, const CameraPose& camera);
 
 struct SkeletonPoint {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/render/radiological_axes.hpp"
 
 namespace skelnav::viewer {
 
@@ -30,40 +31,8 @@ uint8_t window_grey(double value, const WindowLevel& wl) {
 }
 
 SliceAxes slice_axes(const Geometry& g, SlicePlane plane) {
-  // patient_axis_of[p]: the index axis whose direction lies nearest patient axis p (LPS), taken
-  // greedily by the largest component so that the three are distinct (an oblique stack too).
-  int index_of_patient[3] = {0, 1, 2};
-  bool used_index[3] = {false, false, false}, used_patient[3] = {false, false, false};
-  for (int round = 0; round < 3; ++round) {
-    double best = -1;
-    int bp = 0, ba = 0;
-    for (int p = 0; p < 3; ++p)
-      for (int a = 0; a < 3; ++a) {
-        if (used_patient[p] || used_index[a]) continue;
-        const double c = std::abs(g.direction[static_cast<size_t>(3 * p + a)]);
-        if (c > best) {
-          best = c;
-          bp = p;
-          ba = a;
-        }
-      }
-    index_of_patient[bp] = ba;
-    used_patient[bp] = used_index[ba] = true;
-  }
-  auto sign = [&](int patient) { return g.direction[static_cast<size_t>(3 * patient + index_of_patient[patient])] >= 0; };
-  SliceAxes s;
-  // Columns increase toward the patient's left (x) or posterior (y, sagittal); rows toward
-  // posterior (axial) or inferior (coronal, sagittal).
-  int column_patient = 0, row_patient = 1, normal_patient = 2;
-  bool rows_down_positive = true;  // row index grows with the patient axis (axial: +y posterior)
-  if (plane == SlicePlane::kCoronal) { normal_patient = 1; column_patient = 0; row_patient = 2; rows_down_positive = false; }
-  if (plane == SlicePlane::kSagittal) { normal_patient = 0; column_patient = 1; row_patient = 2; rows_down_positive = false; }
-  s.fixed = index_of_patient[normal_patient];
-  s.column_axis = index_of_patient[column_patient];
-  s.row_axis = index_of_patient[row_patient];
-  s.flip_columns = !sign(column_patient);
-  s.flip_rows = sign(row_patient) != rows_down_positive;
-  return s;
+  const RadiologicalView v = radiological_view(g, static_cast<StandardView>(static_cast<int>(plane)));
+  return {v.depth_axis, v.column_axis, v.row_axis, v.flip_columns, v.flip_rows};
 }
 
 EdgeLabels slice_edge_labels(SlicePlane plane) {

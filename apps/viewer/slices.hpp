@@ -2,8 +2,8 @@
 // The three orthogonal slices through the camera (axial, coronal, sagittal) with a
 // cross-hair at the camera and its view direction, grey levels by window/level.
 //
-// Slices are drawn in the radiological convention whatever the direction matrix: the index
-// axis nearest each patient axis (LPS: +x left, +y posterior, +z superior) is found from the
+// Slices are drawn in the radiological convention whatever the direction matrix
+// (render/radiological_axes.hpp): the index axis nearest each patient axis (LPS: +x left, +y posterior, +z superior) is found from the
 // direction matrix (slice_axes), and flipped where it points the other way, so that the
 // patient's right is on the image's left (axial, coronal), anterior at the top of the axial
 // slice and on the left of the sagittal one, superior at the top of the coronal and sagittal

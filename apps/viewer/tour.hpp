@@ -33,7 +33,8 @@ struct PatchTour {
   double frame_interval_s = 0.15;          // step_mm / fly speed
 };
 
-/// Plans the tour of `scene` for a camera of `params` (fov) and a view of width x height.
+/// Plans the tour of `scene` for a camera of `params` (fov, fly speed) whose coverage frustum has
+/// the aspect width x height (the navigator passes 1 x 1, as `skelnav coverage` measures).
 PatchTour make_patch_tour(const Scene& scene, const CameraParams& params, int width, int height,
                           const RunContext& ctx = {});
 

@@ -349,7 +349,9 @@ void start_tour(Workflow& wf) {
   const RunContext ctx = job_context(job, wf.settings.threads);
   const Scene* scene = wf.scene.get();
   const CameraParams params = wf.nav->params;
-  const int w = wf.nav->settings.view_width, h = wf.nav->settings.view_height;
+  // A square frustum, as `skelnav coverage` measures (CoverageOptions' default), so that the
+  // tour's figures compare with the command's; the panel's wider view only sees more.
+  const int w = 1, h = 1;
   auto result = std::make_shared<std::optional<PatchTour>>();
   launch(job, [scene, params, w, h, ctx, result]() { *result = make_patch_tour(*scene, params, w, h, ctx); });
   // Adopted by poll_tour_job once done (below).
