@@ -136,7 +136,7 @@ def skeletonize(mask, spacing=(1, 1, 1), *, source=None, end=None, source_side="
 
 def skeletonize_labels(labels, spacing=(1, 1, 1), *, min_voxels=1000, threads=0, all_components=False,
                        only=None, connectivity=26, origin=(0, 0, 0), direction=None, return_skipped=False,
-                       **options):
+                       keep_regions=False, **options):
     """{label: Skeleton} for every nonzero label of a label volume (kimimaro.skeletonize's
     shape of result). One pass over the volume finds every label's voxel count and bounding box;
     each label is then cropped to its box and skeletonized, labels in parallel over `threads`
@@ -147,7 +147,8 @@ def skeletonize_labels(labels, spacing=(1, 1, 1), *, min_voxels=1000, threads=0,
     component (26-connected), exactly what skeletonize(labels == L) gives; its other components
     are left out. With all_components=True the value is a list of Skeletons, one per component
     of at least min_voxels voxels, largest first. Labels with fewer than min_voxels voxels are
-    left out. return_skipped=True also returns {label: voxels left out} (small labels and the
+    left out. keep_regions=True keeps each label's region and DFB with its Skeleton, for
+    save_preview (12+ bytes per labelled voxel; by default they are dropped). return_skipped=True also returns {label: voxels left out} (small labels and the
     components not skeletonized). only=[labels] restricts the run to those labels.
     **options: skeletonize's keywords (source_side, levels, edge_cost, min_branch_length_mm,
     min_branch_salience, tip_clearance)."""
@@ -165,6 +166,7 @@ def skeletonize_labels(labels, spacing=(1, 1, 1), *, min_voxels=1000, threads=0,
     lc.all_components = bool(all_components)
     lc.min_voxels = int(min_voxels)
     lc.threads = int(threads)
+    lc.keep_regions = bool(keep_regions)
     if only is not None:
         lc.labels = [int(x) for x in only]
     call = _skeleton_call(**options)

@@ -67,6 +67,10 @@ LabelSkeletons skeletonize_labels(const LabelVolumeView& volume, const LabelsCal
           kept += r.size();
           SkeletonResult result = skeletonize_region(std::move(r), call, serial);
           result.skeleton.options["label"] = std::to_string(e.label);
+          if (!lc.keep_regions) {  // (a volume of many large labels would keep them all)
+            result.region.reset();
+            result.dfb_mm.reset();
+          }
           results[t].push_back(std::move(result));
         }
         skipped[t] = e.voxels - kept;

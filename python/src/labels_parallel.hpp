@@ -22,6 +22,7 @@ struct LabelsCall {
   int64_t min_voxels = 1000;      // labels (and, with all_components, components) smaller are skipped
   std::optional<std::vector<int64_t>> labels;  // only these labels; none: every nonzero label
   int threads = 0;                // 0: all cores
+  bool keep_regions = false;      // keep each label's Region and DFB (for previews): 12+ bytes per voxel
 };
 
 struct LabelSkeletons {

@@ -182,8 +182,9 @@ Skeleton skeleton_from_bytes(const std::string& text) {
 
 const SkeletonResult& with_region(const SkeletonResult& r) {
   if (!r.region)
-    throw InputError("this skeleton was read from a file, without its region and DFB, so it has no preview: compute "
-                     "it with skelnav.skeletonize or skelnav.skeletonize_file");
+    throw InputError("this skeleton has no region and DFB with it (read from a file, unpickled, or from "
+                     "skeletonize_labels without keep_regions=True), so it has no preview: compute it with "
+                     "skelnav.skeletonize, skelnav.skeletonize_file, or skeletonize_labels(..., keep_regions=True)");
   return r;
 }
 
@@ -364,7 +365,8 @@ PYBIND11_MODULE(_skelnav, m) {
       .def_readwrite("all_components", &LabelsCall::all_components)
       .def_readwrite("min_voxels", &LabelsCall::min_voxels)
       .def_readwrite("labels", &LabelsCall::labels)
-      .def_readwrite("threads", &LabelsCall::threads);
+      .def_readwrite("threads", &LabelsCall::threads)
+      .def_readwrite("keep_regions", &LabelsCall::keep_regions);
 
   // ---------------------------------------------------------------- file calls
   m.def("read_scan", [](const std::string& path, const std::string& series, int64_t volume) {

@@ -60,6 +60,10 @@ def test_options_and_components(labels):
     assert len(every[5]) == 2  # the tube and the stub, largest first
     assert every[5][0].region_voxels > every[5][1].region_voxels
     same_skeleton(every[5][0], skelnav.skeletonize(v == 5, spacing))
+    with pytest.raises(ValueError, match="no preview"):
+        got[3].save_preview("/nonexistent/never.png")  # (regions dropped by default)
+    kept = skelnav.skeletonize_labels(v, spacing, min_voxels=20, only=[3], keep_regions=True)
+    assert kept[3].has_region and kept[3].preview().shape[2] == 4
     with pytest.raises(ValueError, match="does not hold"):
         skelnav.skeletonize_labels(v, spacing, only=[12])
     with pytest.raises(ValueError, match="unknown option"):
