@@ -23,6 +23,17 @@ namespace {
 
 ImTextureID texture_id(const PanelTexture& t) { return reinterpret_cast<ImTextureID>(static_cast<intptr_t>(t.id)); }
 
+// Keeps the next item on the current line only when `next_width` pixels still fit there, so that
+// narrow panels (small windows) wrap items rather than cut them off.
+void same_line_if_fits(float next_width) {
+  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  if (ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + next_width <= right) ImGui::SameLine();
+}
+
+float button_width(const char* label) {
+  return ImGui::CalcTextSize(label).x + 2 * ImGui::GetStyle().FramePadding.x;
+}
+
 // The presets, then the --transfer file's function when there is one.
 const char* kPresetNames[] = {"endoluminal", "biopsy", "bone", "soft", "file"};
 
@@ -128,10 +139,21 @@ void slice_view(Workflow& wf, const PanelTexture& t, int plane, float max_w, flo
   ImDrawList* draw = ImGui::GetWindowDrawList();
   const ImU32 colour = IM_COL32(120, 230, 255, 255);
   const float th = ImGui::GetTextLineHeight();
-  draw->AddText(ImVec2(a.x + 3, (a.y + b.y - th) / 2), colour, l.left);
-  draw->AddText(ImVec2(b.x - 3 - ImGui::CalcTextSize(l.right).x, (a.y + b.y - th) / 2), colour, l.right);
-  draw->AddText(ImVec2((a.x + b.x - ImGui::CalcTextSize(l.top).x) / 2, a.y + 2), colour, l.top);
-  draw->AddText(ImVec2((a.x + b.x - ImGui::CalcTextSize(l.bottom).x) / 2, b.y - th - 2), colour, l.bottom);
+  auto label = [&](ImVec2 at, const char* text) {  // on a dark box, readable over bright tissue
+    const ImVec2 size = ImGui::CalcTextSize(text);
+    draw->AddRectFilled(ImVec2(at.x - 2, at.y - 1), ImVec2(at.x + size.x + 2, at.y + size.y + 1), IM_COL32(0, 0, 0, 170));
+    draw->AddText(at, colour, text);
+  };
+  // At the edges' middles, moved off the cross-hair's lines when they cross there.
+  const float cx = s.cursor_x >= 0 ? a.x + (s.cursor_x + 0.5f) * k * static_cast<float>(s.width_mm) / s.image.width : -1e9f;
+  const float cy = s.cursor_y >= 0 ? a.y + (s.cursor_y + 0.5f) * k * static_cast<float>(s.height_mm) / s.image.height : -1e9f;
+  float mid_y = (a.y + b.y - th) / 2, mid_x = (a.x + b.x) / 2;
+  if (std::abs(mid_y + th / 2 - cy) < th) mid_y = cy + th * 0.8f;
+  if (std::abs(mid_x - cx) < 2 * th) mid_x = cx + 2 * th;
+  label(ImVec2(a.x + 4, mid_y), l.left);
+  label(ImVec2(b.x - 4 - ImGui::CalcTextSize(l.right).x, mid_y), l.right);
+  label(ImVec2(mid_x - ImGui::CalcTextSize(l.top).x / 2, a.y + 3), l.top);
+  label(ImVec2(mid_x - ImGui::CalcTextSize(l.bottom).x / 2, b.y - th - 3), l.bottom);
 }
 
 void window_level_controls(Workflow& wf, std::vector<ViewerEvent>& events) {
@@ -211,7 +233,8 @@ void no_region_panel(Workflow& wf, UiState& ui, const PanelTextures& textures, I
         events.push_back(e);
       }
       if (ImGui::IsItemHovered()) ImGui::SetTooltip("auto lumen: air (<= -800 HU) not touching the scan's border, the largest part");
-      ImGui::SetNextItemWidth(std::max(60.0f, ImGui::GetContentRegionAvail().x - 170));
+      ImGui::SetNextItemWidth(std::max(60.0f, ImGui::GetContentRegionAvail().x - button_width("region from a mask file") -
+                                                  ImGui::GetStyle().ItemSpacing.x));
       ImGui::InputText("##mask", ui.mask_path, sizeof ui.mask_path);
       ImGui::SameLine();
       if (ImGui::Button("region from a mask file")) {
@@ -253,17 +276,6 @@ void overview_panel(const PanelTextures& textures, ImVec2 pos, ImVec2 size, std:
 }
 
 // ---- 5. Controls and findings ----------------------------------------------------------------------
-
-// Keeps the next item on the current line only when `next_width` pixels still fit there, so that
-// narrow panels (small windows) wrap items rather than cut them off.
-void same_line_if_fits(float next_width) {
-  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
-  if (ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + next_width <= right) ImGui::SameLine();
-}
-
-float button_width(const char* label) {
-  return ImGui::CalcTextSize(label).x + 2 * ImGui::GetStyle().FramePadding.x;
-}
 
 void controls_panel(Workflow& wf, UiState& ui, Navigator& nav, ImVec2 pos, ImVec2 size, std::vector<ViewerEvent>& events) {
   ImGui::SetNextWindowPos(pos);
