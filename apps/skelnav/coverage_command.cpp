@@ -17,6 +17,7 @@
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/io/output_stage.hpp"
 #include "skelnav/render/coverage.hpp"
 #include "skelnav/render/flythrough.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
@@ -138,11 +139,13 @@ void run_coverage(const CoverageCommandOptions& o) {
   }
   if (!o.output.empty()) {
     const std::string text = report.dump(2) + "\n";
-    write_file_atomically(o.output, [&](const std::filesystem::path& tmp) {
+    OutputStage outputs(o.common.force);  // no file that appeared meanwhile is replaced
+    write_file_atomically(outputs.stage(o.output), [&](const std::filesystem::path& tmp) {
       std::ofstream out(tmp, std::ios::binary);
       out << text;
       if (!out.flush()) throw InputError("cannot write " + o.output + " (disk full?)");
     });
+    outputs.publish();
     say(o.common, "wrote " + o.output);
   }
 }

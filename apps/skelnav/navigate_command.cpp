@@ -19,6 +19,7 @@
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/io/output_stage.hpp"
 #include "skelnav/skeleton/flight_path.hpp"
 #include "subcommands.hpp"
 
@@ -137,11 +138,13 @@ void run_navigate(const NavigateOptions& o) {
   const std::vector<CameraFrame> frames = o.automatic ? replay_fly_through(world, params, direction, replay)
                                                       : replay_camera_script(script, world, params, replay);
   const std::string text = camera_frames_to_json(frames, world, params, o.fps);
-  write_file_atomically(o.output, [&](const std::filesystem::path& tmp) {
+  OutputStage outputs(o.common.force);  // no file that appeared meanwhile is replaced
+  write_file_atomically(outputs.stage(o.output), [&](const std::filesystem::path& tmp) {
     std::ofstream out(tmp, std::ios::binary);
     out << text;
     if (!out.flush()) throw InputError("cannot write " + o.output + " (disk full?)");
   });
+  outputs.publish();
 
   double min_dfb = frames.empty() ? 0 : frames.front().dfb_mm;
   int64_t automatic = 0;

@@ -15,6 +15,7 @@
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "skelnav/io/output_stage.hpp"
 #include "skelnav/phantom/phantom.hpp"
 #include "subcommands.hpp"
 
@@ -92,9 +93,11 @@ void run_phantom(const PhantomCommandOptions& o) {
     p = make_ribcage_phantom({.seed = o.seed, .scale = o.scale, .ribs = o.ribs, .noise_hu = o.noise_hu}, ctx);
   }
   check_resolution(p, o);
-  write_volume(p.ct, o.output);
-  if (!o.mask.empty()) write_volume(p.lumen, o.mask);
-  if (!o.truth.empty()) write_phantom_truth_json(p, o.truth);
+  OutputStage outputs(o.common.force);  // all or none (io/output_stage.hpp)
+  write_volume(p.ct, outputs.stage(o.output));
+  if (!o.mask.empty()) write_volume(p.lumen, outputs.stage(o.mask));
+  if (!o.truth.empty()) write_phantom_truth_json(p, outputs.stage(o.truth));
+  outputs.publish();
   int64_t lumen = 0;
   for (const uint8_t v : p.lumen.voxels) lumen += v != 0;
   const Geometry& g = p.ct.geometry;

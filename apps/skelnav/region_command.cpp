@@ -13,6 +13,7 @@
 #include "skelnav/core/error.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "skelnav/io/output_stage.hpp"
 #include "subcommands.hpp"
 
 namespace skelnav::cli {
@@ -52,14 +53,14 @@ void run_region(const RegionCommandOptions& o) {
                       " voxels in all");
   }
 
+  OutputStage outputs(o.common.force);  // the mask and the report: all or none (io/output_stage.hpp)
   if (!o.output_mask.empty()) {
     MaskVolume mask = loaded.region.to_scan_mask();
     for (size_t n = 0; n < loaded.more_regions.size(); ++n) {
       const Region& r = loaded.more_regions[n];
       for (int64_t v = 0; v < r.size(); ++v) mask.at(r.scan_ijk_of(v)) = static_cast<uint8_t>(std::min<size_t>(n + 2, 255));
     }
-    write_volume(mask, o.output_mask);
-    say(o.common, "wrote " + o.output_mask);
+    write_volume(mask, outputs.stage(o.output_mask));
   }
   if (!o.json_report.empty()) {
     const Geometry& g = loaded.scan.geometry;
@@ -91,14 +92,16 @@ void run_region(const RegionCommandOptions& o) {
     for (const auto& c : loaded.selected) j["selected"].push_back(to_json(c));
     j["region_voxels"] = total;
     j["mask"] = o.output_mask;
-    write_file_atomically(o.json_report, [&](const std::filesystem::path& tmp) {
+    write_file_atomically(outputs.stage(o.json_report), [&](const std::filesystem::path& tmp) {
       std::ofstream f(tmp);
       f << j.dump(2) << "\n";
       f.close();
       if (!f) throw InputError("cannot write " + o.json_report + "; check that the folder is writable");
     });
-    say(o.common, "wrote " + o.json_report);
   }
+  outputs.publish();
+  if (!o.output_mask.empty()) say(o.common, "wrote " + o.output_mask);
+  if (!o.json_report.empty()) say(o.common, "wrote " + o.json_report);
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/camera/pose_file.hpp"
 #include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/io/output_stage.hpp"
 #include "skelnav/render/flythrough.hpp"
 #include "skelnav/render/overview.hpp"
 #include "skelnav/render/render_frame.hpp"
@@ -163,18 +164,20 @@ void run_render(const RenderCommandOptions& o) {
   if (fb.stats.samples == 0)
     std::fprintf(stderr, "skelnav: note: no ray took a sample, so the frame shows only the background%s; check "
                  "--max-distance, --step and the transfer function\n", options.draw_overlays ? " and overlays" : "");
-  write_png(fb.image, o.output);
-  say(o.common, "wrote " + o.output + " (" + std::to_string(width) + "x" + std::to_string(height) + ", " +
-                    o.transfer.name() + ", " +
-                    std::to_string(fb.stats.samples) + " samples, " + std::to_string(fb.stats.leaps) + " leaps)");
+  OutputStage outputs(o.common.force);  // the frame and the overview: all or none
+  write_png(fb.image, outputs.stage(o.output));
   if (!o.overview.empty()) {
     OverviewOptions ov;
     ov.width = width;
     ov.height = height;
     ov.camera = *pose;
-    write_png(render_overview(scene, ov, ctx), o.overview);
-    say(o.common, "wrote " + o.overview);
+    write_png(render_overview(scene, ov, ctx), outputs.stage(o.overview));
   }
+  outputs.publish();
+  say(o.common, "wrote " + o.output + " (" + std::to_string(width) + "x" + std::to_string(height) + ", " +
+                    o.transfer.name() + ", " +
+                    std::to_string(fb.stats.samples) + " samples, " + std::to_string(fb.stats.leaps) + " leaps)");
+  if (!o.overview.empty()) say(o.common, "wrote " + o.overview);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include "skelnav/io/png_io.hpp"
 #include "skelnav/io/skeleton_exports.hpp"
 #include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/io/output_stage.hpp"
 #include "skelnav/render/skeleton_preview.hpp"
 #include "skelnav/skeleton/path_length.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
@@ -165,17 +166,21 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
   skeleton.options["min_branch_length_mm"] = std::to_string(o.min_branch_length_mm);
 
   t0 = Clock::now();
-  write_skeleton_json(skeleton, out(o.output));
-  if (!o.vtk.empty()) write_skeleton_vtk(skeleton, out(o.vtk));
-  if (!o.swc.empty()) write_skeleton_swc(skeleton, out(o.swc));
-  if (!o.markups.empty()) write_skeleton_markups(skeleton, out(o.markups));
-  if (!o.csv.empty()) write_skeleton_csv(skeleton, out(o.csv));
+  // Every output staged, then published together: all or none (io/output_stage.hpp).
+  OutputStage outputs(o.common.force);
+  auto staged = [&](const std::string& p) { return outputs.stage(out(p)); };
+  write_skeleton_json(skeleton, staged(o.output));
+  if (!o.vtk.empty()) write_skeleton_vtk(skeleton, staged(o.vtk));
+  if (!o.swc.empty()) write_skeleton_swc(skeleton, staged(o.swc));
+  if (!o.markups.empty()) write_skeleton_markups(skeleton, staged(o.markups));
+  if (!o.csv.empty()) write_skeleton_csv(skeleton, staged(o.csv));
   if (!o.preview.empty()) {
     const Image image = render_skeleton_preview(region, dfb, skeleton);
-    write_png_rgba8(out(o.preview), image.width, image.height, image.rgba);
+    write_png_rgba8(staged(o.preview), image.width, image.height, image.rgba);
   }
-  if (!o.save_dfb.empty()) write_volume(scan_sized_field(region, dfb, 0.0f), out(o.save_dfb));
-  if (!o.save_dfs.empty()) write_volume(scan_sized_field(region, tree.dfs_mm, -1.0f), out(o.save_dfs));
+  if (!o.save_dfb.empty()) write_volume(scan_sized_field(region, dfb, 0.0f), staged(o.save_dfb));
+  if (!o.save_dfs.empty()) write_volume(scan_sized_field(region, tree.dfs_mm, -1.0f), staged(o.save_dfs));
+  outputs.publish();
   const double write_s = seconds_since(t0);
   stage_mb["write"] = peak_memory_mb();  // scan-sized fields (--save-dfb/dfs) and exports
 

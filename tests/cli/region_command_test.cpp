@@ -270,6 +270,35 @@ TEST(RegionCommand, OutputsAreNotOverwrittenWithoutForce) {
   EXPECT_EQ(count_nonzero(read_scan(f.dir / "exists.nrrd")), 320);
 }
 
+// Issue 28: a detached header's data file is an output too; a user's file of that name is
+// never replaced without --force, and then nothing at all is written.
+TEST(RegionCommand, ADetachedDataFileIsNotOverwrittenWithoutForce) {
+  const Fixture f = make_fixture();
+  const fs::path sub = f.dir / "detached";
+  fs::create_directory(sub);
+  auto r = testing::run_cli("region " + q(f.scan) + " --auto-lumen -q -o " + q(sub / "out.nhdr"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  std::string data_file;
+  for (const auto& e : fs::directory_iterator(sub))
+    if (e.path().filename() != "out.nhdr") data_file = e.path().filename().string();
+  ASSERT_FALSE(data_file.empty()) << "the .nhdr writer wrote no data file beside it";
+  fs::remove(sub / "out.nhdr");
+  std::ofstream(sub / data_file) << "the user's own";
+  r = testing::run_cli("region " + q(f.scan) + " --auto-lumen -q -o " + q(sub / "out.nhdr") + " --json " +
+                       q(sub / "out.json"));
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, data_file + " exists")) << r.output;
+  EXPECT_EQ(testing::read_text(sub / data_file), "the user's own");
+  EXPECT_FALSE(fs::exists(sub / "out.nhdr"));
+  EXPECT_FALSE(fs::exists(sub / "out.json")) << "outputs appear all or none";
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(sub)) ++entries;
+  EXPECT_EQ(entries, 1) << "a staging folder was left behind";
+  r = testing::run_cli("region " + q(f.scan) + " --auto-lumen -q --force -o " + q(sub / "out.nhdr"));
+  EXPECT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(count_nonzero(read_scan(sub / "out.nhdr")), 320);
+}
+
 struct BadCase {
   const char* name;
   std::string args;      // after "region SCAN"
