@@ -342,6 +342,12 @@ void start_tour(Workflow& wf) {
     wf.nav->message = "still computing " + wf.job->what;
     return;
   }
+  if (!wf.warning.empty()) {
+    // Coverage counts wall the camera could see; here the transfer function never shows it.
+    wf.nav->message = "no tour: the region's inside is not air, so no wall is seen from inside it and a coverage "
+                      "figure would mean nothing; use a lumen of air (a seed in the air, or auto lumen)";
+    return;
+  }
   // Planned on the worker; the navigator flies meanwhile (the job only reads the scene).
   wf.job = std::make_unique<BackgroundJob>();
   BackgroundJob& job = *wf.job;

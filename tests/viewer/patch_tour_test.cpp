@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "skelnav/render/coverage.hpp"
@@ -74,6 +75,15 @@ TEST_F(TourOnColon, ShowsAtLeast99PercentOfTheWallAndNeverLeavesTheRegion) {
     EXPECT_GE(stop.patch.area_mm2, 25);
   }
   for (size_t i = 1; i < plan.stops.size(); ++i) EXPECT_LE(plan.stops[i - 1].leave_arc_mm, plan.stops[i].leave_arc_mm);
+  // The frames as a poses file (the format `skelnav navigate` writes): every camera in the region.
+  const std::vector<CameraFrame> cf = patch_tour_camera_frames(plan, camera_world(scene), params, 3.0);
+  ASSERT_EQ(cf.size(), plan.frames.size());
+  for (size_t i = 0; i < cf.size(); ++i) {
+    EXPECT_GT(cf[i].dfb_mm, 0) << i;
+    if (i) EXPECT_GT(cf[i].t_s, cf[i - 1].t_s);
+  }
+  const nlohmann::json poses_file = nlohmann::json::parse(camera_frames_to_json(cf, camera_world(scene), params, 20.0 / 3.0));
+  EXPECT_EQ(poses_file["format"], "skelnav-camera-poses");
   // Visiting every stop in the viewer reaches the plan's figure (within the stop test's coarser maps).
   PatchTour flown = tour;
   std::fill(flown.visited.begin(), flown.visited.end(), uint8_t{1});

@@ -273,8 +273,15 @@ TEST(Workflow, AnOrganMaskWhoseInsideIsNotAirWarnsUsesTheSoftPresetAndRefusesMar
     mark.x = x;
     handle_workflow_event(wf, mark);
     EXPECT_EQ(wf.nav->findings.marks.size(), soft_marks) << wf.nav->message;
+    EXPECT_NE(wf.nav->message.find("nothing marked"), std::string::npos) << wf.nav->message;
   }
-  EXPECT_NE(wf.nav->message.find("nothing marked"), std::string::npos) << wf.nav->message;
+  // No coverage of a wall the view never shows: the tour is refused, nothing is planned.
+  ViewerEvent next;
+  next.type = EventType::kNextPatch;
+  handle_workflow_event(wf, next);
+  EXPECT_FALSE(wf.job);
+  EXPECT_FALSE(wf.tour);
+  EXPECT_NE(wf.nav->message.find("no tour"), std::string::npos) << wf.nav->message;
 }
 
 TEST(LumenContents, AirLumenAgainstStool) {

@@ -335,4 +335,26 @@ PatchTourPlan plan_patch_tour(const WallSurface& surface, const Region& region, 
   return plan;
 }
 
+std::vector<CameraFrame> patch_tour_camera_frames(const PatchTourPlan& plan, const CameraWorld& world,
+                                                  const CameraParams& params, double step_mm) {
+  if (!(step_mm > 0) || !(params.fly_speed_mm_s > 0)) throw InputError("the tour's step and speed must be > 0");
+  std::vector<CameraFrame> out;
+  out.reserve(plan.frames.size());
+  const double dt = step_mm / params.fly_speed_mm_s;
+  for (size_t n = 0; n < plan.frames.size(); ++n) {
+    const CameraPose& p = plan.frames[n];
+    const CameraState state = camera_state_at(world, params, p.position_mm, p.view);
+    CameraFrame f;
+    f.t_s = static_cast<double>(n) * dt;
+    f.pose = p;
+    f.mode = CameraMode::manual;
+    f.dfb_mm = camera_dfb_mm(state, world);
+    f.dfs_mm = camera_dfs_mm(state, world);
+    f.arc_mm = world.path.points_mm.empty() ? 0.0 : world.path.nearest_arc_mm(p.position_mm);
+    f.speed_mm_s = n > 0 ? distance(p.position_mm, plan.frames[n - 1].position_mm) / dt : 0.0;
+    out.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace skelnav

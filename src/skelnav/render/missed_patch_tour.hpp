@@ -40,6 +40,7 @@
 #include <span>
 #include <vector>
 
+#include "skelnav/camera/camera_script.hpp"
 #include "skelnav/core/camera_pose.hpp"
 #include "skelnav/core/region.hpp"
 #include "skelnav/core/run_context.hpp"
@@ -86,6 +87,13 @@ struct PatchTourPlan {
 PatchTourPlan plan_patch_tour(const WallSurface& surface, const Region& region, std::span<const float> dfb_mm,
                               std::span<const uint8_t> seen_by_flights, const FlightPath& path,
                               const PatchTourOptions& options = {}, const RunContext& ctx = {});
+
+/// The tour's frames for a poses file (camera_script.hpp's camera_frames_to_json, the format
+/// `skelnav navigate` writes): frame n at t = n * step_mm / params.fly_speed_mm_s, manual mode,
+/// with the DFB, DFS and arc of the camera there (camera_state_at). InputError for a pose
+/// outside the region (none of plan_patch_tour's is).
+std::vector<CameraFrame> patch_tour_camera_frames(const PatchTourPlan& plan, const CameraWorld& world,
+                                                  const CameraParams& params, double step_mm);
 
 /// Labels of the unseen faces' patches: label[f] = the patch of face f (0, 1, ... in order of
 /// each patch's first face), -1 for a seen face. `patches` gets the number of patches.
