@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "region_choice.hpp"
+#include "script.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/segment/navigable_region.hpp"
@@ -96,6 +97,51 @@ TEST(SliceOrientation, TheCrossHairSpansTheSliceAndIsWiderOnLargeSlices) {
   EXPECT_GE(wide, 2);
   EXPECT_LE(wide, 4);
   EXPECT_FALSE(yellow(5, 110));
+}
+
+// --- script events of the workflow -------------------------------------------------------------
+
+TEST(WorkflowScript, ParsesTheNewEventsAndSaysWhatIsWrong) {
+  const InputScript s = parse_input_script(R"([
+    {"frame": 0, "type": "slice_scroll", "plane": "coronal", "steps": -3},
+    {"frame": 1, "type": "slice_click", "plane": "sagittal", "x": 0.25, "y": -0.5},
+    {"frame": 2, "type": "seed", "ijk": [10, 20, 30]},
+    {"frame": 3, "type": "auto_lumen"},
+    {"frame": 4, "type": "region_mask", "file": "colon.nii.gz"},
+    {"frame": 5, "type": "next_patch"},
+    {"frame": 6, "type": "key_down", "key": "n"}])");
+  ASSERT_EQ(s.events.size(), 7u);
+  EXPECT_EQ(s.events[0].event.type, EventType::kSliceScroll);
+  EXPECT_EQ(s.events[0].event.plane, 1);
+  EXPECT_EQ(s.events[0].event.index, -3);
+  EXPECT_EQ(s.events[1].event.type, EventType::kSliceClick);
+  EXPECT_EQ(s.events[1].event.plane, 2);
+  EXPECT_DOUBLE_EQ(s.events[1].event.x, 0.25);
+  EXPECT_DOUBLE_EQ(s.events[1].event.y, -0.5);
+  EXPECT_EQ(s.events[2].event.ijk, (std::array<int64_t, 3>{10, 20, 30}));
+  EXPECT_EQ(s.events[3].event.type, EventType::kAutoLumen);
+  EXPECT_EQ(s.events[4].event.text, "colon.nii.gz");
+  EXPECT_EQ(s.events[5].event.type, EventType::kNextPatch);
+  EXPECT_EQ(s.events[6].event.key, "n");
+  const std::pair<const char*, const char*> bad[] = {
+      {R"([{"type": "slice_click", "x": 0, "y": 0}])", "plane"},
+      {R"([{"type": "slice_click", "plane": "oblique", "x": 0, "y": 0}])", "oblique"},
+      {R"([{"type": "slice_click", "plane": "axial", "x": 1.5, "y": 0}])", "-1 to 1"},
+      {R"([{"type": "slice_click", "plane": "axial"}])", "\"x\" and \"y\""},
+      {R"([{"type": "slice_scroll", "plane": "axial"}])", "steps"},
+      {R"([{"type": "slice_scroll", "plane": "axial", "steps": 1.5}])", "steps"},
+      {R"([{"type": "seed", "ijk": [1, 2]}])", "ijk"},
+      {R"([{"type": "seed", "ijk": [1, 2, 3.5]}])", "whole"},
+      {R"([{"type": "region_mask"}])", "file"},
+      {R"([{"type": "seed", "ijk": [1, 2, 3], "ikj": 1}])", "ikj"}};
+  for (const auto& [text, word] : bad) {
+    try {
+      parse_input_script(text);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+    }
+  }
 }
 
 // --- the workflow on the colon phantom ------------------------------------------------------
