@@ -1,17 +1,25 @@
 // skelnav coverage INPUT [region options] [--skeleton S.skel.json] [--fov DEG]
 //   [--direction antegrade|retrograde|both] [--fps N] [--speed MM_S] [--min-patch MM2]
-//   [--depth-size N] [--max-distance MM] [-o report.json]
+//   [--depth-size N] [--max-distance MM] [--tour-out TOUR.json] [--no-tour] [--allow-non-air]
+//   [-o report.json]
 // How much of the wall a fly-through shows (render/coverage.hpp): the percentage of the
 // region's wall surface seen antegrade, retrograde and both ways, and the missed patches
 // (connected unseen surface of at least --min-patch mm^2) with location, area and DFS.
+// Then the tour of the missed patches (render/missed_patch_tour.hpp, as the navigator's N key)
+// planned on what the flights flown saw: "with_tour" counts the flights' frames and the tour's
+// (the same frustum and depth map), and --tour-out writes the tour's frames as a poses file
+// (the format of `skelnav navigate`, for `skelnav render --pose TOUR.json --frame N`).
+// A region whose inside is not air (lumen_check.hpp) is refused: no wall would be seen.
 
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "lumen_check.hpp"
 #include "skeleton_source.hpp"
 #include "region_options.hpp"
+#include "skelnav/camera/camera_script.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/distance/edt_region.hpp"
@@ -20,6 +28,7 @@
 #include "skelnav/io/output_stage.hpp"
 #include "skelnav/render/coverage.hpp"
 #include "skelnav/render/flythrough.hpp"
+#include "skelnav/render/missed_patch_tour.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
 #include "subcommands.hpp"
 
@@ -38,6 +47,9 @@ struct CoverageCommandOptions {
   int depth_size = 256;
   double max_distance_mm = 0;
   std::string output;
+  std::string tour_out;
+  bool no_tour = false;
+  bool allow_non_air = false;
   CommonOptions common;
 };
 
@@ -71,10 +83,40 @@ std::string missed_text(const CoverageSummary& s, double min_patch_mm2) {
   return out;
 }
 
+nlohmann::json stops_json(const PatchTourPlan& plan) {
+  nlohmann::json stops = nlohmann::json::array();
+  for (const PatchTourStop& st : plan.stops)
+    stops.push_back({{"leave_arc_mm", st.leave_arc_mm},
+                     {"viewpoint_mm", vec_json(st.viewpoint_mm)},
+                     {"look_at_mm", vec_json(st.look_at_mm)},
+                     {"patch_area_mm2", st.patch.area_mm2},
+                     {"patch_dfs_mm", st.patch.dfs_mm},
+                     {"seen_area_mm2", st.seen_area_mm2},
+                     {"first_frame", st.first_frame},
+                     {"frame_count", st.frame_count},
+                     {"round", st.round}});
+  return stops;
+}
+
+void write_text(OutputStage& outputs, const std::string& path, const std::string& text) {
+  write_file_atomically(outputs.stage(path), [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out.flush()) throw InputError("cannot write " + path + " (disk full?)");
+  });
+}
+
 void run_coverage(const CoverageCommandOptions& o) {
   if (!o.output.empty() && full_extension(o.output) != ".json")
     throw InputError("-o " + o.output + ": the report is JSON; give a name ending in .json");
-  check_outputs({o.output}, o.common, {o.input, o.region.mask_path, o.skeleton.path});
+  if (!o.tour_out.empty()) {
+    const std::string extension = full_extension(o.tour_out);
+    if (extension != ".json" && extension != ".poses.json")
+      throw InputError("--tour-out " + o.tour_out + ": the tour is a poses file (JSON); give a name ending in .json, "
+                       "e.g. tour.poses.json");
+    if (o.no_tour) throw InputError("--tour-out writes the tour that --no-tour skips: give one of them");
+  }
+  check_outputs({o.output, o.tour_out}, o.common, {o.input, o.region.mask_path, o.skeleton.path});
   const FlyDirection direction = parse_fly_direction(o.direction);
   CameraParams params;
   params.fov_deg = o.fov_deg;
@@ -87,6 +129,10 @@ void run_coverage(const CoverageCommandOptions& o) {
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const Region& region = loaded.region;
+  // (Before the heavy work: a region with no visible wall is refused here.)
+  const LumenContents contents = refuse_coverage_if_not_air(loaded.scan, region, o.allow_non_air);
+  if (!contents.air && contents.sampled > 0)
+    std::fprintf(stderr, "skelnav: warning: %s; counted anyway (--allow-non-air)\n", lumen_warning(contents).c_str());
   const std::vector<float> dfb = distance_from_boundary_mm(region, ctx);
   const Skeleton skeleton = read_or_compute_skeleton(o.skeleton, std::move(given_skeleton), region, dfb, o.common, ctx);
   const FlightPath path = centerline_flight_path(skeleton, region, dfb);
@@ -105,7 +151,10 @@ void run_coverage(const CoverageCommandOptions& o) {
                        {"direction", std::string(fly_direction_name(direction))}};
   report["wall"] = {{"faces", surface.size()}, {"area_mm2", surface.total_area_mm2}};
   report["flight_path_mm"] = path.length_mm();
+  report["lumen"] = {{"median_hu", contents.median_hu}, {"sampled_voxels", contents.sampled},
+                     {"air", contents.air}, {"air_limit_hu", contents.air_limit_hu}};
 
+  // The union of the flights flown (both ways with --direction both).
   std::vector<uint8_t> both(static_cast<size_t>(surface.size()), 0);
   int64_t both_frames = 0;
   for (FlyDirection d : {FlyDirection::antegrade, FlyDirection::retrograde}) {
@@ -137,17 +186,43 @@ void run_coverage(const CoverageCommandOptions& o) {
     std::snprintf(line, sizeof line, "%-10s %6.2f%% seen; ", "both", s.percent_seen);
     say(o.common, line + missed_text(s, o.min_patch_mm2));
   }
-  if (!o.output.empty()) {
-    const std::string text = report.dump(2) + "\n";
-    OutputStage outputs(o.common.force);  // no file that appeared meanwhile is replaced
-    write_file_atomically(outputs.stage(o.output), [&](const std::filesystem::path& tmp) {
-      std::ofstream out(tmp, std::ios::binary);
-      out << text;
-      if (!out.flush()) throw InputError("cannot write " + o.output + " (disk full?)");
-    });
-    outputs.publish();
-    say(o.common, "wrote " + o.output);
+  std::string tour_text;
+  if (!o.no_tour) {
+    PatchTourOptions to;
+    to.min_patch_mm2 = o.min_patch_mm2;
+    to.fov_deg = o.fov_deg;
+    to.coverage = co;  // the flights' frustum and depth map: the figures compare
+    to.vertical = params.vertical;
+    const PatchTourPlan plan = plan_patch_tour(surface, region, dfb, both, path, to, ctx);
+    const CoverageSummary s = summarize_coverage(surface, region, plan.seen, o.min_patch_mm2, path.points_mm, path.dfs_mm);
+    nlohmann::json with = summary_json(s, both_frames + static_cast<int64_t>(plan.frames.size()));
+    with["flights"] = std::string(fly_direction_name(direction));
+    with["tour_frames"] = plan.frames.size();
+    with["percent_seen_flights"] = plan.percent_before;
+    with["patches_unreached"] = plan.patches_unreached;
+    with["rounds"] = plan.rounds_run;
+    with["step_mm"] = to.step_mm;
+    with["stops"] = stops_json(plan);
+    report["with_tour"] = std::move(with);
+    char line[200];
+    std::snprintf(line, sizeof line, "%-10s %6.2f%% seen (%zu stops, %zu frames; %lld patches no viewpoint saw); ",
+                  "with tour", s.percent_seen, plan.stops.size(), plan.frames.size(),
+                  static_cast<long long>(plan.patches_unreached));
+    say(o.common, line + missed_text(s, o.min_patch_mm2));
+    if (!o.tour_out.empty()) {
+      const CameraWorld world{region, dfb, path};
+      const std::vector<CameraFrame> frames = patch_tour_camera_frames(plan, world, params, to.step_mm);
+      tour_text = camera_frames_to_json(frames, world, params, params.fly_speed_mm_s / to.step_mm);
+      report["with_tour"]["tour_out"] = o.tour_out;
+    }
   }
+  // Every output staged, then published at once: all or none, no file that appeared meanwhile replaced.
+  OutputStage outputs(o.common.force);
+  if (!o.output.empty()) write_text(outputs, o.output, report.dump(2) + "\n");
+  if (!o.tour_out.empty()) write_text(outputs, o.tour_out, tour_text);
+  outputs.publish();
+  if (!o.output.empty()) say(o.common, "wrote " + o.output);
+  if (!o.tour_out.empty()) say(o.common, "wrote " + o.tour_out);
 }
 
 }  // namespace
@@ -169,6 +244,11 @@ void add_coverage_command(CLI::App& app) {
                   "64 gave 4 points more than 256 on the colon phantom)")->check(CLI::Range(16, 2048));
   sub->add_option("--max-distance", o->max_distance_mm, "Count only wall within this distance of the camera (mm; 0: any)")
       ->check(non_negative());
+  sub->add_option("--tour-out", o->tour_out, "Write the tour of the missed patches (camera poses in the `navigate` "
+                  "format, for render --pose F --frame N) (*.json)");
+  sub->add_flag("--no-tour", o->no_tour, "Do not plan the tour of the missed patches (no \"with_tour\" in the report)");
+  sub->add_flag("--allow-non-air", o->allow_non_air, "Count the wall even when the region's inside is not air (median "
+                "above -500 HU), e.g. an MR scan whose values are not HU");
   sub->add_option("-o,--output", o->output, "Report (*.json)");
   add_common_options(*sub, o->common);
   sub->callback([o]() { run_coverage(*o); });

@@ -4,7 +4,8 @@
 // An automatic fly-through (the camera model's §3.2 mode along the main centerline), every
 // frame volume rendered (§4) with the centerline and the DFS drawn in. MP4 (H.264) by piping
 // raw frames to Debian's ffmpeg when it is installed; otherwise (or for a folder) PNG frames
-// frame_00000.png, frame_00001.png, ...
+// frame_00000.png, frame_00001.png, ... A region whose inside is not air (lumen_check.hpp) is
+// warned about and rendered with the soft preset unless --preset or --transfer was given.
 
 #include <signal.h>
 #include <unistd.h>
@@ -17,6 +18,7 @@
 
 #include "cli_common.hpp"
 #include "frames_folder.hpp"
+#include "lumen_check.hpp"
 #include "skeleton_source.hpp"
 #include "region_options.hpp"
 #include "skelnav/core/error.hpp"
@@ -159,6 +161,9 @@ void run_flythrough(const FlythroughOptions& o) {
   std::optional<Skeleton> given_skeleton = read_given_skeleton(o.skeleton);
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
+  // A region whose inside is not air shows no wall: a warning, and the soft preset unless one was chosen.
+  const TransferOptions transfer = warn_if_not_air(loaded.scan, loaded.region, o.transfer, o.transfer.chosen);
+  if (transfer.preset != o.transfer.preset) options.transfer = chosen_transfer_function(transfer);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
   const Skeleton skeleton =
       read_or_compute_skeleton(o.skeleton, std::move(given_skeleton), loaded.region, dfb, o.common, ctx);
@@ -169,7 +174,7 @@ void run_flythrough(const FlythroughOptions& o) {
   say(o.common, "flight path " + std::to_string(static_cast<int>(path.length_mm())) + " mm, " +
                     std::to_string(frames.size()) + " frames (" + std::string(fly_direction_name(direction)) + ")");
   for (const std::string& note : notes) say(o.common, "  " + note);
-  if (!frames.empty()) note_if_camera_in_opaque(loaded.scan, options.transfer, frames.front().pose.position_mm, o.transfer);
+  if (!frames.empty()) note_if_camera_in_opaque(loaded.scan, options.transfer, frames.front().pose.position_mm, transfer);
   // What the rays may skip, built once for all frames.
   const EmptySpaceMap empty_space = build_empty_space_map(loaded.scan, loaded.region, dfb, options.transfer, ctx);
   const RenderScene scene{loaded.scan, loaded.region, dfb, &skeleton, &empty_space};

@@ -3,7 +3,9 @@
 //   [--quality full|every-pixel|interactive] [--direction antegrade|retrograde] [--no-overlay] [--no-caption]
 //   [--overview overview.png]
 // One endoluminal frame (paper §4) from a camera pose, with the centerline drawn in (Fig. 6)
-// and the DFS as text; optionally the outside view with the camera marked.
+// and the DFS as text; optionally the outside view with the camera marked. A region whose inside
+// is not air (lumen_check.hpp) is warned about and rendered with the soft preset unless
+// --preset or --transfer was given.
 // POSE.json: {"position_mm": [x,y,z], "view": [x,y,z], "up": [x,y,z], "fov_deg": 90}, or a
 // poses file of `skelnav navigate` ({"frames": [...]}) with --frame N.
 
@@ -16,6 +18,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "lumen_check.hpp"
 #include "skeleton_source.hpp"
 #include "region_options.hpp"
 #include "skelnav/core/error.hpp"
@@ -131,6 +134,9 @@ void run_render(const RenderCommandOptions& o) {
   }
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
+  // A region whose inside is not air shows no wall: a warning, and the soft preset unless one was chosen.
+  const TransferOptions transfer = warn_if_not_air(loaded.scan, loaded.region, o.transfer, o.transfer.chosen);
+  if (transfer.preset != o.transfer.preset) options.transfer = chosen_transfer_function(transfer);
   const std::vector<float> dfb = distance_from_boundary_mm(loaded.region, ctx);
   std::optional<Skeleton> skeleton;
   if (!o.skeleton.path.empty() || o.at_dfs_mm || !o.no_overlay)
@@ -158,7 +164,7 @@ void run_render(const RenderCommandOptions& o) {
     std::snprintf(caption, sizeof caption, "DFS %.1f MM", path->dfs_at(path->nearest_arc_mm(pose->position_mm)));
     options.overlays.caption = caption;
   }
-  note_if_camera_in_opaque(loaded.scan, options.transfer, pose->position_mm, o.transfer);
+  note_if_camera_in_opaque(loaded.scan, options.transfer, pose->position_mm, transfer);
   const RenderScene scene{loaded.scan, loaded.region, dfb, skeleton ? &*skeleton : nullptr};
   const FrameBuffers fb = render_frame_buffers(scene, *pose, options, ctx);
   if (fb.stats.samples == 0)
@@ -175,7 +181,7 @@ void run_render(const RenderCommandOptions& o) {
   }
   outputs.publish();
   say(o.common, "wrote " + o.output + " (" + std::to_string(width) + "x" + std::to_string(height) + ", " +
-                    o.transfer.name() + ", " +
+                    transfer.name() + ", " +
                     std::to_string(fb.stats.samples) + " samples, " + std::to_string(fb.stats.leaps) + " leaps)");
   if (!o.overview.empty()) say(o.common, "wrote " + o.overview);
 }

@@ -10,11 +10,13 @@ namespace skelnav::cli {
 
 void add_transfer_options(CLI::App& sub, TransferOptions& options) {
   CLI::Option* preset = sub.add_option("--preset", options.preset, "Transfer function (default endoluminal)")
-                            ->check(CLI::IsMember({"endoluminal", "biopsy", "bone", "soft"}));
+                            ->check(CLI::IsMember({"endoluminal", "biopsy", "bone", "soft"}))
+                            ->each([&options](const std::string&) { options.chosen = true; });
   sub.add_option("--transfer", options.file,
                  "Transfer function file (*.json) instead of a preset; `skelnav transfer PRESET -o F.json` writes one "
                  "to start from (for MR or a wall the presets do not fit)")
-      ->excludes(preset);
+      ->excludes(preset)
+      ->each([&options](const std::string&) { options.chosen = true; });
 }
 
 TransferFunction chosen_transfer_function(const TransferOptions& options) {

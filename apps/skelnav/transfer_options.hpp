@@ -13,6 +13,7 @@ namespace skelnav::cli {
 struct TransferOptions {
   std::string preset = "endoluminal";
   std::string file;  // --transfer; empty: the preset
+  bool chosen = false;  // --preset or --transfer was given (the non-air check keeps it: lumen_check.hpp)
   /// What the frames' summaries call it: the preset's name or the file.
   std::string name() const { return file.empty() ? preset : file; }
 };
