@@ -35,6 +35,7 @@ found=0
 printf '%-18s %10s %8s %8s %s\n' target inputs cov corpus findings
 for t in "${targets[@]}"; do
   corpus="$BUILD/corpus/$t" findings="$BUILD/findings/$t"
+  rm -rf "$findings"  # (this run's findings only)
   mkdir -p "$corpus" "$findings" "$SEEDS/$t"
   log="$BUILD/findings/$t.log"
   dirs=("$corpus" "$SEEDS/$t")

@@ -32,6 +32,7 @@
 #include "skelnav/io/image_info.hpp"
 #include "skelnav/io/itk_types.hpp"
 #include "skelnav/io/library_quiet.hpp"
+#include "skelnav/io/nifti_geometry_check.hpp"
 #include "skelnav/io/nifti_payload.hpp"
 #include "skelnav/io/nrrd_header.hpp"
 #include "skelnav/io/voxel_stream.hpp"
@@ -279,6 +280,7 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
     info.notes = check_nrrd_header(path);
     nrrd = nrrd_payload_source(path);  // its fields refused in our words before ITK sees them
   }
+  if (format == Format::kNifti) require_possible_nifti_geometry(path);  // (before ITK: it aborts on a NaN)
   if (format == Format::kNifti) nifti = nifti_layout(path);
   std::optional<Nifti1Shadow> shadow;
   if (format == Format::kNifti && nifti.version == 2) {

@@ -82,7 +82,8 @@ TransferFunction read_transfer_function_json(const std::filesystem::path& path) 
   if (!doc.is_object() || !doc.contains("format") || doc["format"] != kFormat)
     throw InputError(path.string() + " is not a skelnav transfer function (\"format\" is not \"" + kFormat + "\")" + hint);
   if (!doc.contains("version") || doc["version"] != 1)
-    throw InputError(path.string() + " has transfer function format version " + json_excerpt(doc["version"]) +
+    throw InputError(path.string() + " has transfer function format version " +
+                     (doc.contains("version") ? json_excerpt(doc.at("version")) : std::string("(none)")) +
                      "; this skelnav reads version 1");
   try {
     if (!doc.contains("points") || !doc["points"].is_array() || doc["points"].empty())
