@@ -36,9 +36,9 @@ command -v ffmpeg >/dev/null || movie="$out/flythrough_frames"
 "$cli" flythrough "$out/colon.nrrd" "${region[@]}" --skeleton "$out/colon.skel.json" --speed 100 --fps 10 \
   --size 256x256 -o "$movie" --force
 
-step "7/7 surface coverage of the fly-through, one direction and both (coarse sampling, to keep the demo short)"
+step "7/7 surface coverage of the fly-through, one direction, both, and with the tour of the missed patches (coarse sampling, to keep the demo short)"
 "$cli" coverage "$out/colon.nrrd" "${region[@]}" --skeleton "$out/colon.skel.json" --speed 100 --fps 2 \
-  --depth-size 128 -o "$out/coverage.json" --force
+  --depth-size 128 -o "$out/coverage.json" --tour-out "$out/tour.poses.json" --force
 
 printf '\nDone. Outputs in %s/:\n' "$out"
 ls -1 "$out"
@@ -49,5 +49,8 @@ Open them:
   colon.vtk                                     ParaView (LPS mm; radius_mm and dfs_mm as point data)
   colon.mrk.json + colon.nrrd                   3D Slicer (curves overlay the scan)
   $(basename "$movie")                          the fly-through
+  coverage.json, tour.poses.json                the wall seen, and the tour's cameras: a stop's frame N
+                                                (coverage.json: with_tour.stops) rendered with
+                                                build/bin/skelnav render $out/colon.nrrd --auto-lumen --skeleton $out/colon.skel.json --pose $out/tour.poses.json --frame N -o stop.png
   build/bin/skelnav-view $out/colon.nrrd --skeleton $out/colon.skel.json --auto-lumen   the navigator
 EOT

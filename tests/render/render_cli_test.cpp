@@ -238,8 +238,17 @@ TEST(RenderCli, ACameraInOpaqueMaterialIsNoted) {
   std::fill(tissue.voxels.begin(), tissue.voxels.end(), 40.0f);
   write_volume(tissue, dir / "tissue.nrrd");
   const std::string pose = join({"--pose", (dir / "pose.json").string(), "--no-overlay --size 32x32"});
+  // The region's inside is not air: without a preset chosen, a warning and the soft preset
+  // (apps/skelnav/lumen_check.hpp), which is not opaque there.
   auto r = testing::run_cli(join({"render", (dir / "tissue.nrrd").string(), "--mask", f.mask.string(), pose, "-o",
                                   (dir / "tissue.png").string()}));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_NE(r.output.find("inside is not air"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("32x32, soft,"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("nearly opaque"), std::string::npos) << r.output;
+  // The endoluminal preset asked for: the camera in opaque material is noted.
+  r = testing::run_cli(join({"render", (dir / "tissue.nrrd").string(), "--mask", f.mask.string(), pose,
+                             "--preset endoluminal -o", (dir / "endo.png").string()}));
   ASSERT_EQ(r.exit_status, 0) << r.output;
   EXPECT_NE(r.output.find("nearly opaque"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("--preset soft"), std::string::npos) << r.output;
