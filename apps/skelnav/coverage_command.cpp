@@ -205,9 +205,9 @@ void run_coverage(const CoverageCommandOptions& o) {
     with["stops"] = stops_json(plan);
     report["with_tour"] = std::move(with);
     char line[200];
-    std::snprintf(line, sizeof line, "%-10s %6.2f%% seen (%zu stops, %zu frames; %lld patches no viewpoint saw); ",
+    std::snprintf(line, sizeof line, "%-10s %6.2f%% seen (%zu stops, %zu frames; %lld patch%s no viewpoint saw); ",
                   "with tour", s.percent_seen, plan.stops.size(), plan.frames.size(),
-                  static_cast<long long>(plan.patches_unreached));
+                  static_cast<long long>(plan.patches_unreached), plan.patches_unreached == 1 ? "" : "es");
     say(o.common, line + missed_text(s, o.min_patch_mm2));
     if (!o.tour_out.empty()) {
       const CameraWorld world{region, dfb, path};
