@@ -351,6 +351,13 @@ void require_scalar_3d(const ImageInfo& info) {
                        " (a 2-D image); skelnav needs a 3-D volume with at least 2 voxels per axis");
     }
   }
+  // Dims whose product overflows (a damaged header) would wrap every size computed from them.
+  int64_t voxels = 1;
+  for (int a = 0; a < 3; ++a)
+    if (__builtin_mul_overflow(voxels, info.geometry.dims[a], &voxels) || voxels > (int64_t{1} << 40))
+      throw InputError(what + " has dims " + std::to_string(info.geometry.dims[0]) + " x " +
+                       std::to_string(info.geometry.dims[1]) + " x " + std::to_string(info.geometry.dims[2]) +
+                       ": more than 2^40 voxels, which no scan has; the header is damaged: export the scan again");
   for (int a = 0; a < 3; ++a) {
     if (!(info.geometry.spacing_mm[a] > 0) || !std::isfinite(info.geometry.spacing_mm[a])) {
       throw InputError(what + " has an invalid voxel spacing along axis " + std::to_string(a) +
