@@ -129,7 +129,8 @@ void run_coverage(const CoverageCommandOptions& o) {
   LoadedScan loaded = load_scan_and_region(o.input, o.region, ctx);
   say(o.common, loaded.description);
   const Region& region = loaded.region;
-  // (Before the heavy work: a region with no visible wall is refused here.)
+  // (Before the heavy work: a skeleton of another grid, then a region with no visible wall, are refused here.)
+  require_skeleton_on_region_grid(o.skeleton, given_skeleton, region);
   const LumenContents contents = refuse_coverage_if_not_air(loaded.scan, region, o.allow_non_air);
   if (!contents.air && contents.sampled > 0)
     std::fprintf(stderr, "skelnav: warning: %s; counted anyway (--allow-non-air)\n", lumen_warning(contents).c_str());

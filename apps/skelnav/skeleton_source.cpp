@@ -53,15 +53,18 @@ Skeleton read_or_compute_skeleton(const SkeletonSourceOptions& o, std::optional<
     say(common, line);
     return skeleton;
   }
-  Skeleton skeleton = std::move(*given);
-  if (!same_grid(skeleton.volume, region.scan_geometry())) {
-    const Index3& d = skeleton.volume.dims;
-    throw InputError("--skeleton " + o.path + " was computed on another grid (" + std::to_string(d[0]) + "x" +
-                     std::to_string(d[1]) + "x" + std::to_string(d[2]) + ") than this scan: " +
-                     grid_difference_text(skeleton.volume, region.scan_geometry()) +
-                     "; pass the scan it came from, or omit --skeleton to compute one");
-  }
-  return skeleton;
+  require_skeleton_on_region_grid(o, given, region);
+  return std::move(*given);
+}
+
+void require_skeleton_on_region_grid(const SkeletonSourceOptions& o, const std::optional<Skeleton>& given,
+                                     const Region& region) {
+  if (!given || same_grid(given->volume, region.scan_geometry())) return;
+  const Index3& d = given->volume.dims;
+  throw InputError("--skeleton " + o.path + " was computed on another grid (" + std::to_string(d[0]) + "x" +
+                   std::to_string(d[1]) + "x" + std::to_string(d[2]) + ") than this scan: " +
+                   grid_difference_text(given->volume, region.scan_geometry()) +
+                   "; pass the scan it came from, or omit --skeleton to compute one");
 }
 
 }  // namespace skelnav::cli

@@ -37,6 +37,12 @@ SourceSide parse_source_side(const std::string& text);
 /// it, fails at once instead of after the read and the distance field); nullopt without one.
 std::optional<Skeleton> read_given_skeleton(const SkeletonSourceOptions& options);
 
+/// InputError when the given skeleton (from read_given_skeleton; none: nothing to check) was
+/// computed on another grid than the region's scan, naming what differs. (For a command to say
+/// so before checks of its own on the region; read_or_compute_skeleton calls it too.)
+void require_skeleton_on_region_grid(const SkeletonSourceOptions& options, const std::optional<Skeleton>& given,
+                                     const Region& region);
+
 /// The given skeleton (from read_given_skeleton; InputError when it was computed on another
 /// grid than the region's scan), or, without one, the region skeletonized, saying (unless
 /// --quiet) which source it starts from.
