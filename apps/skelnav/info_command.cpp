@@ -21,6 +21,7 @@ struct InfoOptions {
   std::string path;
   std::string series_uid;
   int64_t volume = -1;
+  int threads = 0;
   bool header_only = false;
 };
 
@@ -84,7 +85,9 @@ void run_info(const InfoOptions& o) {
                 info.components != 1 ? "vector image" : "not a 3-D volume");
     return;
   }
-  const ScalarVolume scan = read_scan(o.path, read);
+  RunContext ctx;
+  ctx.threads = o.threads;
+  const ScalarVolume scan = read_scan(o.path, read, ctx);
   float lo = std::numeric_limits<float>::infinity(), hi = -lo;
   int64_t nan = 0;
   for (float v : scan.voxels) {
@@ -115,6 +118,8 @@ void add_info_command(CLI::App& app) {
   sub->add_option("--volume", options->volume, "4-D file: the volume whose value range to show, from 0 (default: the first)")
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--header-only", options->header_only, "Do not read the voxels (no value range)");
+  sub->add_option("--threads", options->threads, "Threads decoding a DICOM series' files (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
   sub->callback([options] { run_info(*options); });
 }
 

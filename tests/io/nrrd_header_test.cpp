@@ -180,10 +180,10 @@ TEST(Nrrd, AHeaderPromisingTerabytesIsRefusedWithoutAllocatingThem) {
     std::string text = text_of(path);
     const std::string sizes = "sizes: 20 16 12";
     ASSERT_NE(text.find(sizes), std::string::npos) << text.substr(0, 300);
-    text.replace(text.find(sizes), sizes.size(), "sizes: 20000 16000 12000");
+    text.replace(text.find(sizes), sizes.size(), "sizes: 2000 1600 1200");  // 15 GB (below the 2^40 voxels refused at once)
     write_text(path, text);
     const std::string m = message_of(path);
-    EXPECT_TRUE(contains(m, "holds 15360 bytes where its header promises 15360000000000 (3840000000000 values of "
+    EXPECT_TRUE(contains(m, "holds 15360 bytes where its header promises 15360000000 (3840000000 values of "
                             "float32): the data ends early (a truncated file?)")) << m;
     const auto r = testing::run_cli("info '" + path.string() + "'");
     EXPECT_EQ(r.exit_status, 2) << r.output;

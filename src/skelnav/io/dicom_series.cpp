@@ -117,9 +117,8 @@ DicomFolder scan_dicom_folder(const fs::path& folder) {
 size_t select_series(const DicomFolder& d, const std::string& wanted) {
   if (d.series.empty()) {
     throw InputError("no DICOM series found in folder " + d.folder.string() +
-                     ": none of its files is a DICOM image file with a file meta header (\"DICM\" after a 128-byte "
-                     "preamble, as DICOM part 10 files have); pass a folder that holds the .dcm files of one scan "
-                     "(or a NIfTI/NRRD/MetaImage file), or add the meta header (e.g. `gdcmconv in.dcm out.dcm`)");
+                     ": none of its files is a DICOM image slice (CT, MR, RT dose) that can be parsed; pass a folder that "
+                     "holds the .dcm files of one scan (or a NIfTI/NRRD/MetaImage file)");
   }
   if (wanted.empty()) return 0;
   for (size_t i = 0; i < d.series.size(); ++i)
@@ -193,6 +192,7 @@ ImageInfo read_dicom_info(const fs::path& path, const ReadOptions& options) {
   const size_t chosen = select_series(d, req.series_uid);
   info.series = d.series;
   info.selected_uid = d.series[chosen].gdcm_id;
+  info.series_files = d.files[chosen];
   const std::vector<std::string>& files = d.files[chosen];
   // Guards GDCM's asserts (a file cut in its preamble) before the series reader parses it.
   check_dicom_payload(files.front());
@@ -311,12 +311,10 @@ Vec3 read_file(const std::string& file, T* dst, size_t n) {
 }
 
 template <class T>
-Volume<T> read_series(const ImageInfo& info, const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
+Volume<T> read_series(const ImageInfo& info, const RunContext& ctx) {
   silence_library_warnings();
-  const DicomRequest req = dicom_request(path, options);
-  const DicomFolder d = scan_dicom_folder(req.folder);
-  const size_t chosen = select_series(d, req.series_uid);
-  const std::vector<std::string>& files = d.files[chosen];
+  const std::vector<std::string>& files = info.series_files;  // (the folder is not sorted twice)
+  if (files.empty()) throw InputError("no DICOM files to read in " + info.path.string());
   // GDCM reads a cine's frame time (ms) as its slice spacing (mm).
   if (const std::string cine = dicom_cine_frames(files.front()); !cine.empty())
     throw InputError(files.front() + " is a cine (time) series, not a volume: " + cine +
@@ -374,14 +372,8 @@ Volume<T> read_series(const ImageInfo& info, const fs::path& path, const ReadOpt
 
 }  // namespace
 
-ScalarVolume read_dicom_voxels(const ImageInfo& info, const fs::path& path, const ReadOptions& options,
-                               const RunContext& ctx) {
-  return read_series<float>(info, path, options, ctx);
-}
+ScalarVolume read_dicom_voxels(const ImageInfo& info, const RunContext& ctx) { return read_series<float>(info, ctx); }
 
-LabelVolume read_dicom_labels(const ImageInfo& info, const fs::path& path, const ReadOptions& options,
-                              const RunContext& ctx) {
-  return read_series<int64_t>(info, path, options, ctx);
-}
+LabelVolume read_dicom_labels(const ImageInfo& info, const RunContext& ctx) { return read_series<int64_t>(info, ctx); }
 
 }  // namespace skelnav::detail

@@ -15,13 +15,12 @@ namespace skelnav::detail {
 /// read_image_info for a DICOM folder, or one DICOM file (its series, in its folder).
 ImageInfo read_dicom_info(const std::filesystem::path& path, const ReadOptions& options);
 
-/// The voxels of the series `info` describes (slice k = file k of GDCM's order), checked:
+/// The voxels of the series `info` (of read_dicom_info) describes: its series_files, slice k =
+/// file k (the folder is not sorted again), checked:
 /// every file complete, evenly spaced slice positions, no cine. Throws InputError (which file,
 /// what is wrong, what to do). Progress "reading DICOM series" per file; Cancelled on cancel.
 /// The same voxels for any ctx.threads.
-ScalarVolume read_dicom_voxels(const ImageInfo& info, const std::filesystem::path& path, const ReadOptions& options,
-                               const RunContext& ctx);
-LabelVolume read_dicom_labels(const ImageInfo& info, const std::filesystem::path& path, const ReadOptions& options,
-                              const RunContext& ctx);
+ScalarVolume read_dicom_voxels(const ImageInfo& info, const RunContext& ctx);
+LabelVolume read_dicom_labels(const ImageInfo& info, const RunContext& ctx);
 
 }  // namespace skelnav::detail

@@ -40,6 +40,7 @@ struct ImageInfo {
   std::string values;
   std::vector<DicomSeriesInfo> series;  // DICOM only: every series of the folder, most slices first
   std::string selected_uid;             // DICOM only: gdcm_id of the series read_scan would read
+  std::vector<std::string> series_files;  // DICOM only: that series' files, slice k = file k (GDCM's order)
   std::vector<std::string> notes;       // what the reader assumes that the file does not say ("note: ...")
 };
 

@@ -160,6 +160,7 @@ PayloadSource meta_payload_source(const fs::path& path, const itk::ImageIOBase& 
   s.big_endian = meta->BinaryDataByteOrderMSB();
   s.encoding = meta->CompressedData() ? PayloadEncoding::kGzip : PayloadEncoding::kRaw;
   s.byte_skip = meta->HeaderSize() == -1 ? -1 : std::max(0, meta->HeaderSize());
+  s.byte_skip_field = "HeaderSize";
   if (s.byte_skip == -1 && s.encoding != PayloadEncoding::kRaw)
     throw InputError("cannot read " + path.string() + ": its 'HeaderSize = -1' (the data are the file's last bytes) "
                      "is allowed only for uncompressed data; give the header's size in bytes instead");
@@ -195,25 +196,26 @@ PayloadSource meta_payload_source(const fs::path& path, const itk::ImageIOBase& 
   return s;
 }
 
-// A NIfTI-2's geometry read by ITK through a NIfTI-1 header written to a temporary file.
-class Nifti1Shadow {
+// A header ITK can read in place of the file's own (a NIfTI-2's fields as NIfTI-1, a 4-D
+// NRRD's first three axes), in a temporary file with the given extension.
+class ShadowHeader {
  public:
-  explicit Nifti1Shadow(const std::vector<unsigned char>& header) {
-    std::string name = (fs::temp_directory_path() / "skelnav-nifti2-XXXXXX.nii").string();
-    const int fd = ::mkstemps(name.data(), 4);
-    if (fd < 0) throw InputError("cannot read a NIfTI-2 file: no temporary file can be made in " +
+  ShadowHeader(const std::string& bytes, const std::string& extension) {
+    std::string name = (fs::temp_directory_path() / ("skelnav-header-XXXXXX" + extension)).string();
+    const int fd = ::mkstemps(name.data(), static_cast<int>(extension.size()));
+    if (fd < 0) throw InputError("cannot read this file: no temporary file can be made in " +
                                  fs::temp_directory_path().string() + "; set TMPDIR to a writable folder");
     path_ = name;
-    const bool ok = ::write(fd, header.data(), header.size()) == static_cast<ssize_t>(header.size());
+    const bool ok = ::write(fd, bytes.data(), bytes.size()) == static_cast<ssize_t>(bytes.size());
     ::close(fd);
-    if (!ok) throw InputError("cannot read a NIfTI-2 file: the temporary folder is full; free space or set TMPDIR");
+    if (!ok) throw InputError("cannot read this file: the temporary folder is full; free space or set TMPDIR");
   }
-  ~Nifti1Shadow() {
+  ~ShadowHeader() {
     std::error_code ignored;
     fs::remove(path_, ignored);
   }
-  Nifti1Shadow(const Nifti1Shadow&) = delete;
-  Nifti1Shadow& operator=(const Nifti1Shadow&) = delete;
+  ShadowHeader(const ShadowHeader&) = delete;
+  ShadowHeader& operator=(const ShadowHeader&) = delete;
   const fs::path& path() const { return path_; }
 
  private:
@@ -265,6 +267,9 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
   detail::silence_library_warnings();
   require_exists(path);
   const bool folder = fs::is_directory(path);
+  if (!folder && !fs::is_regular_file(path))  // (opening a FIFO would block forever)
+    throw InputError("cannot read " + path.string() + ": it is not a regular file (a pipe or a device); give a scan "
+                     "file or a DICOM folder");
   const Format format = folder ? Format::kDicom : detect_file_format(path);
   if (format == Format::kDicom) {
     ImageInfo info = detail::read_dicom_info(path, options);
@@ -276,16 +281,20 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
   info.format = format_name(format);
   NiftiLayout nifti;
   std::optional<PayloadSource> nrrd;
+  NrrdShadow nrrd_4d;
+  std::optional<ShadowHeader> shadow;
   if (format == Format::kNrrd) {
     info.notes = check_nrrd_header(path);
     nrrd = nrrd_payload_source(path);  // its fields refused in our words before ITK sees them
+    nrrd_4d = nrrd_3d_shadow(path);
+    if (!nrrd_4d.text.empty()) shadow.emplace(nrrd_4d.text, ".nhdr");
   }
   if (format == Format::kNifti) require_possible_nifti_geometry(path);  // (before ITK: it aborts on a NaN)
   if (format == Format::kNifti) nifti = nifti_layout(path);
-  std::optional<Nifti1Shadow> shadow;
-  if (format == Format::kNifti && nifti.version == 2) {
-    info.format = "NIfTI-2";
-    shadow.emplace(nifti1_header_of_nifti2(path));
+  if (format == Format::kNifti) {
+    if (nifti.version == 2) info.format = "NIfTI-2";
+    const std::vector<unsigned char> header = nifti1_header_for_itk(path);
+    if (!header.empty()) shadow.emplace(std::string(header.begin(), header.end()), ".nii");
   }
   const fs::path header_path = shadow ? shadow->path() : path;
   auto io = make_io(format);
@@ -328,6 +337,10 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
                          " (pixdim[" + std::to_string(a + 1) + "] is 0 or NaN); fix its header");
   }
   if (nrrd && info.components == 1) info.component_type = stored_type_name(nrrd->type);
+  if (!nrrd_4d.sizes.empty()) {
+    info.sizes = nrrd_4d.sizes;
+    info.dimension = static_cast<int>(nrrd_4d.sizes.size());
+  }
   choose_volume(info, options);
   return info;
 }
@@ -391,8 +404,8 @@ template <class T>
 Volume<T> read_voxels(const ImageInfo& info, const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
   require_scalar_3d(info);
   if (info.format == std::string(format_name(Format::kDicom))) {
-    if constexpr (std::is_same_v<T, float>) return detail::read_dicom_voxels(info, path, options, ctx);
-    else return detail::read_dicom_labels(info, path, options, ctx);
+    if constexpr (std::is_same_v<T, float>) return detail::read_dicom_voxels(info, ctx);
+    else return detail::read_dicom_labels(info, ctx);
   }
   const Format format = detect_file_format(path);
   PayloadSource source;

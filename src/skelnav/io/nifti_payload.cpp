@@ -249,6 +249,7 @@ NiftiLayout nifti_layout(const fs::path& path) {
   l.source.offset = 0;
   l.source.encoding = gzip ? PayloadEncoding::kGzip : PayloadEncoding::kRaw;
   l.source.byte_skip = static_cast<int64_t>(offset);
+  l.source.byte_skip_field = "vox_offset";
   l.source.type = *type;
   const bool little_host = std::endian::native == std::endian::little;
   l.source.big_endian = little_host == swap;
@@ -259,32 +260,66 @@ NiftiLayout nifti_layout(const fs::path& path) {
   return l;
 }
 
-std::vector<unsigned char> nifti1_header_of_nifti2(const fs::path& path) {
+std::vector<unsigned char> nifti1_header_for_itk(const fs::path& path) {
   const HeaderBytes h = read_header_bytes(path);
-  if (h.version != 2) return {};
+  if (h.version == 0) return {};
   const unsigned char* in = h.bytes.data();
   const bool swap = h.swap;
+  const bool v2 = h.version == 2;
+  // The fields, as doubles, from either version.
+  int64_t dims[8];
+  double pixdim[8], quatern[6], srow[12];
+  for (size_t i = 0; i < 8; ++i) {
+    dims[i] = v2 ? field<int64_t>(in, 16 + 8 * i, swap) : field<int16_t>(in, 40 + 2 * i, swap);
+    pixdim[i] = v2 ? field<double>(in, 104 + 8 * i, swap) : field<float>(in, 76 + 4 * i, swap);
+  }
+  for (size_t i = 0; i < 6; ++i) quatern[i] = v2 ? field<double>(in, 352 + 8 * i, swap) : field<float>(in, 256 + 4 * i, swap);
+  for (size_t i = 0; i < 12; ++i) srow[i] = v2 ? field<double>(in, 400 + 8 * i, swap) : field<float>(in, 280 + 4 * i, swap);
+  const int datatype = v2 ? field<int16_t>(in, 12, swap) : field<int16_t>(in, 70, swap);
+  const int bitpix = v2 ? field<int16_t>(in, 14, swap) : field<int16_t>(in, 72, swap);
+  const double slope = v2 ? field<double>(in, 176, swap) : field<float>(in, 112, swap);
+  const double inter = v2 ? field<double>(in, 184, swap) : field<float>(in, 116, swap);
+  const int units = v2 ? field<int32_t>(in, 500, swap) : in[123];
+  int qform_code = v2 ? field<int32_t>(in, 344, swap) : field<int16_t>(in, 252, swap);
+  const int sform_code = v2 ? field<int32_t>(in, 348, swap) : field<int16_t>(in, 254, swap);
+  // The sform first, as nibabel and FSL read it, when ITK can take it: perpendicular axes
+  // (their lengths become pixdim, the spacings). ITK 5.2 itself prefers the qform unless the
+  // sform_code is 1, and refuses an sform whose lengths are not pixdim's.
+  bool sform_first = false;
+  if (sform_code > 0) {
+    double length[3];
+    for (size_t c = 0; c < 3; ++c)
+      length[c] = std::sqrt(srow[c] * srow[c] + srow[4 + c] * srow[4 + c] + srow[8 + c] * srow[8 + c]);
+    bool perpendicular = length[0] > 0 && length[1] > 0 && length[2] > 0 && std::isfinite(length[0] + length[1] + length[2]);
+    for (size_t i = 0; i < 3 && perpendicular; ++i)
+      for (size_t j = i + 1; j < 3; ++j) {
+        const double cos = (srow[i] * srow[j] + srow[4 + i] * srow[4 + j] + srow[8 + i] * srow[8 + j]) / (length[i] * length[j]);
+        if (std::abs(cos) > 1e-5) perpendicular = false;
+      }
+    if (perpendicular) {
+      sform_first = true;
+      qform_code = 0;
+      for (size_t a = 0; a < 3; ++a) pixdim[a + 1] = length[a];
+    }
+  }
+  if (!v2 && !sform_first) return {};  // ITK reads the file's own header
   std::vector<unsigned char> out(352, 0);
   auto put = [&](size_t at, auto value) { std::memcpy(out.data() + at, &value, sizeof value); };
   put(0, int32_t{348});
-  const int64_t dim0 = std::min<int64_t>(field<int64_t>(in, 16, swap), 3);
-  put(40, static_cast<int16_t>(std::max<int64_t>(dim0, 1)));
-  for (size_t i = 1; i <= 7; ++i) {
-    const int64_t d = field<int64_t>(in, 16 + 8 * i, swap);
-    // The sizes do not shape the geometry; ITK needs them in range only.
-    put(40 + 2 * i, static_cast<int16_t>(i <= 3 ? std::clamp<int64_t>(d, 1, 32767) : 1));
-  }
-  put(70, field<int16_t>(in, 12, swap));
-  put(72, field<int16_t>(in, 14, swap));
-  for (size_t i = 0; i < 8; ++i) put(76 + 4 * i, static_cast<float>(field<double>(in, 104 + 8 * i, swap)));
+  put(40, static_cast<int16_t>(std::clamp<int64_t>(dims[0], 1, 3)));
+  // The sizes do not shape the geometry; ITK needs them in range only.
+  for (size_t i = 1; i <= 7; ++i) put(40 + 2 * i, static_cast<int16_t>(i <= 3 ? std::clamp<int64_t>(dims[i], 1, 32767) : 1));
+  put(70, static_cast<int16_t>(datatype));
+  put(72, static_cast<int16_t>(bitpix));
+  for (size_t i = 0; i < 8; ++i) put(76 + 4 * i, static_cast<float>(pixdim[i]));
   put(108, 352.0f);
-  put(112, static_cast<float>(field<double>(in, 176, swap)));
-  put(116, static_cast<float>(field<double>(in, 184, swap)));
-  out[123] = static_cast<unsigned char>(field<int32_t>(in, 500, swap) & 0xff);
-  put(252, static_cast<int16_t>(field<int32_t>(in, 344, swap)));
-  put(254, static_cast<int16_t>(field<int32_t>(in, 348, swap)));
-  for (size_t i = 0; i < 6; ++i) put(256 + 4 * i, static_cast<float>(field<double>(in, 352 + 8 * i, swap)));
-  for (size_t i = 0; i < 12; ++i) put(280 + 4 * i, static_cast<float>(field<double>(in, 400 + 8 * i, swap)));
+  put(112, static_cast<float>(slope));
+  put(116, static_cast<float>(inter));
+  out[123] = static_cast<unsigned char>(units & 0xff);
+  put(252, static_cast<int16_t>(qform_code));
+  put(254, static_cast<int16_t>(sform_code));
+  for (size_t i = 0; i < 6; ++i) put(256 + 4 * i, static_cast<float>(quatern[i]));
+  for (size_t i = 0; i < 12; ++i) put(280 + 4 * i, static_cast<float>(srow[i]));
   std::memcpy(out.data() + 344, "n+1\0", 4);
   return out;
 }

@@ -48,10 +48,14 @@ struct NiftiLayout {
 };
 NiftiLayout nifti_layout(const std::filesystem::path& path);
 
-/// A NIfTI-2 file's geometry (pixdim, qform and sform fields with their codes, units) as a
-/// 352-byte NIfTI-1 header with sizes clamped to 32767 (which do not shape the geometry), so
-/// that ITK 5.2, which reads NIfTI-1 only, takes it by its NIfTI-1 rules. The doubles become
-/// floats (a relative change below 6e-8). Empty when `path` is not a NIfTI-2 file.
-std::vector<unsigned char> nifti1_header_of_nifti2(const std::filesystem::path& path);
+/// The header ITK 5.2 should read a file's geometry from, as a 352-byte NIfTI-1 header (its
+/// sizes clamped to 32767, which do not shape the geometry), or empty when the file's own
+/// header will do. Two cases: a NIfTI-2 (ITK 5.2 reads NIfTI-1 only; its doubles become floats,
+/// a relative change below 6e-8), and a file whose sform (sform_code > 0) has perpendicular
+/// axes, which then gives the geometry, as nibabel and FSL read it, with pixdim set to its
+/// axes' lengths (ITK 5.2 prefers the qform unless sform_code is 1, and refuses an sform whose
+/// lengths are not pixdim's). A sheared sform is left to the qform, or refused when there is
+/// none (nifti_sform_problem).
+std::vector<unsigned char> nifti1_header_for_itk(const std::filesystem::path& path);
 
 }  // namespace skelnav

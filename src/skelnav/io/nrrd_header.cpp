@@ -321,12 +321,87 @@ PayloadSource nrrd_payload_source(const fs::path& path) {
     s.file = named.is_absolute() || !path.has_parent_path() ? named : path.parent_path() / named;
     s.offset = 0;
     s.what = path.string() + " (data file " + s.file.filename().string() + ")";
+    // Before anything opens it (a FIFO would block the reader forever, /dev/zero never end).
+    std::error_code ec;
+    const fs::file_status st = fs::status(s.file, ec);
+    if (!ec && fs::exists(st) && !fs::is_regular_file(st))
+      throw InputError("cannot read " + s.what + ": " + s.file.string() +
+                       " is not a regular file (a pipe, device or folder); give the voxel data as a file");
   } else if (!h.ends_in_blank_line) {
     throw InputError("cannot read " + path.string() + ": its NRRD header names no data file and no voxel data "
                      "follows it (no blank line after the header); the file is cut or is a detached header "
                      "without its 'data file' field");
   }
   return s;
+}
+
+// ---------------------------------------------------------------- 4. 4-D files
+
+namespace {
+
+// A per-axis field's items: words, "quoted strings" and (vectors) kept whole.
+std::vector<std::string> axis_items(const std::string& value) {
+  std::vector<std::string> items;
+  size_t at = 0;
+  while (at < value.size()) {
+    while (at < value.size() && (value[at] == ' ' || value[at] == '\t')) ++at;
+    if (at >= value.size()) break;
+    const char open = value[at];
+    const char close = open == '(' ? ')' : open == '"' ? '"' : ' ';
+    size_t end = value.find(close, at + 1);
+    if (end == std::string::npos) end = value.size();
+    else if (close != ' ') ++end;
+    items.push_back(value.substr(at, end - at));
+    at = end;
+  }
+  return items;
+}
+
+}  // namespace
+
+NrrdShadow nrrd_3d_shadow(const fs::path& path) {
+  NrrdShadow shadow;
+  const NrrdFields h = read_fields(path);
+  const std::string* dimension = field(h, "dimension");
+  const std::string* directions = field(h, "spacedirections");
+  if (!h.is_nrrd || dimension == nullptr || number(*dimension).value_or(0) <= 3 || directions == nullptr) return shadow;
+  const auto dirs = space_directions(*directions);
+  if (dirs.size() <= 3 || !dirs[0] || !dirs[1] || !dirs[2]) return shadow;
+  for (size_t a = 3; a < dirs.size(); ++a)
+    if (dirs[a]) return shadow;  // a 4th spatial axis: left to ITK
+  for (const std::string& word : axis_items(*field(h, "sizes"))) shadow.sizes.push_back(std::atoll(word.c_str()));
+  // The header's text with every per-axis field cut to its first three items.
+  static const std::set<std::string> kPerAxis{"sizes", "spacings", "thicknesses", "axismins", "axismaxs", "centers",
+                                              "centerings", "labels", "units", "kinds", "spacedirections"};
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  shadow.text = line + "\n";
+  uint64_t bytes = line.size() + 1;
+  while (bytes < h.header_bytes && std::getline(in, line)) {
+    bytes += line.size() + 1;
+    const std::string text = trim(line);
+    if (text.empty()) break;
+    const size_t colon = text.find(": ");
+    if (text[0] == '#' || colon == std::string::npos) {
+      shadow.text += text + "\n";
+      continue;
+    }
+    const std::string key = field_key(text.substr(0, colon));
+    if (key == "datafile" || key == "encoding" || key == "byteskip" || key == "lineskip") continue;
+    if (key == "dimension") {
+      shadow.text += "dimension: 3\n";
+    } else if (kPerAxis.count(key) > 0) {
+      const std::vector<std::string> items = axis_items(text.substr(colon + 2));
+      std::string kept;
+      for (size_t i = 0; i < std::min<size_t>(3, items.size()); ++i) kept += (i ? " " : "") + items[i];
+      shadow.text += text.substr(0, colon) + ": " + kept + "\n";
+    } else {
+      shadow.text += text + "\n";
+    }
+  }
+  shadow.text += "encoding: raw\ndata file: /dev/null\n";
+  return shadow;
 }
 
 }  // namespace skelnav

@@ -12,6 +12,7 @@
 //    damaged header claims.
 // Cost: the header text (at most 1 MB of it).
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -32,5 +33,16 @@ std::vector<std::string> check_nrrd_header(const std::filesystem::path& path);
 /// for a missing or bad type, sizes, encoding, endian, byte skip (-1 only with raw) or line
 /// skip, a data file split over several files, or an attached header with no data after it.
 PayloadSource nrrd_payload_source(const std::filesystem::path& path);
+
+/// ITK 5.2 refuses a NRRD with more axes than its space has dimensions ("#independent axes
+/// (4) doesn't match dimension of space"), i.e. every 4-D scan (x, y, z, time). For such a
+/// file (its first three axes spatial, the others with space direction "none"): the header
+/// cut to its first three axes (as a detached header text with no data), for ITK to take the
+/// geometry from, and the sizes of every axis. Empty text for any other file.
+struct NrrdShadow {
+  std::string text;
+  std::vector<int64_t> sizes;
+};
+NrrdShadow nrrd_3d_shadow(const std::filesystem::path& path);
 
 }  // namespace skelnav

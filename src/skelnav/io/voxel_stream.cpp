@@ -149,15 +149,15 @@ std::string bytes_text(uint64_t n) { return std::to_string(n) + (n == 1 ? " byte
   std::string m = "cannot read " + s.what + ": its voxel data" + (decompressed ? " (after decompression)" : "") +
                   " holds " + std::to_string(holds) + " " + unit + " where its header promises " +
                   std::to_string(promised) + " (" + std::to_string(s.values) + " values of " +
-                  stored_type_name(s.type) + ")";
-  if (s.byte_skip > 0) m += " after a byte skip of " + std::to_string(s.byte_skip);
+                  stored_type_name(s.type) +
+                  (s.byte_skip > 0 ? ", after " + s.byte_skip_field + " " + std::to_string(s.byte_skip) : "") + ")";
   m += longer ? ": more data than the header describes, so reading it would shift every voxel"
        : cut  ? ": its compressed stream is cut off before its end (a truncated file?)"
               : ": the data ends early (a truncated file?)";
   m += "; ";
   m += !s.fix.empty() ? s.fix
-       : longer       ? "check the header's sizes, type and byte skip (a data file with a header of its own needs "
-                        "'byte skip: -1' or the header's length), or export the scan again"
+       : longer       ? "check the header's sizes, type and byte skip (a data file with a header of its own, a NIfTI "
+                        "say, needs a byte skip of that header's length), or export the scan again"
                       : "the file is truncated or its header is wrong: copy or export it again";
   throw InputError(m);
 }

@@ -48,6 +48,7 @@ struct PayloadSource {
   /// decompressed stream for gzip and bzip2 (NRRD's rule; a NIfTI's vox_offset in a .nii.gz).
   /// -1 (raw only): the values are the file's last bytes, whatever precedes them.
   int64_t byte_skip = 0;
+  std::string byte_skip_field = "byte skip";  // how the header names it: "byte skip", "vox_offset", "HeaderSize"
   StoredType type = StoredType::kUint8;
   bool big_endian = false;     // the byte order of the values (ignored for 1-byte types and ascii)
   uint64_t values = 0;         // every value of the file (all its volumes): the product of its dims
