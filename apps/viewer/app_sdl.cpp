@@ -384,7 +384,7 @@ int run_viewer(const ViewerOptions& options) {
                      number_text(*script.fps) + "; drop one of them");
   if (options.frames > kMaxScriptFrame)
     throw InputError("--frames " + std::to_string(options.frames) + " is more than " + std::to_string(kMaxScriptFrame) +
-                     " (over nine hours at 30 frames/s)");
+                     " (an hour at 30 frames/s)");
   if (options.frames >= 0 && !script.events.empty() && script.events.back().frame >= options.frames)
     throw InputError("the script has events up to frame " + std::to_string(script.events.back().frame) + ", past the " +
                      std::to_string(options.frames) + " frames of --frames: raise --frames to at least " +

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/json_document.hpp"
 #include "skelnav/io/atomic_file.hpp"
 
 namespace skelnav::viewer {
@@ -42,19 +43,10 @@ void write_findings_json(const Findings& findings, const std::filesystem::path& 
 }
 
 Findings read_findings_json(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("findings file " + path.string() + " cannot be opened; check the path");
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError("findings file " + path.string() + " is not valid JSON: " + e.what());
-  }
-  if (!j.is_object() || j.value("format", "") != "skelnav-findings")
+  const nlohmann::json j = read_json_file(path, "findings file");
+  if (!j.is_object() || !j.contains("format") || j["format"] != "skelnav-findings")
     throw InputError(path.string() + " is not a skelnav findings file (expected \"format\": \"skelnav-findings\")");
-  if (j.value("version", 0) != 1)
+  if (!j.contains("version") || j["version"] != 1)
     throw InputError(path.string() + ": unsupported findings version (this viewer reads version 1)");
   // Coordinates in other units or axes would put every mark elsewhere.
   if (j.contains("units") && j["units"] != "mm")
@@ -63,6 +55,7 @@ Findings read_findings_json(const std::filesystem::path& path) {
     throw InputError(path.string() + ": \"coordinate_system\" is " + j["coordinate_system"].dump() +
                      "; skelnav findings are in LPS (DICOM patient coordinates)");
   Findings out;
+  if (j.contains("scan") && !j["scan"].is_string()) throw InputError(path.string() + ": \"scan\" must be a string");
   out.scan = j.value("scan", "");
   if (!j.contains("findings") || !j["findings"].is_array())
     throw InputError(path.string() + ": \"findings\" must be an array");

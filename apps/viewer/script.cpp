@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/json_document.hpp"
 #include "skelnav/render/transfer_function.hpp"  // preset names
 #include "slices.hpp"                             // plane names
 
@@ -71,12 +72,8 @@ void require_known_fields(const nlohmann::json& object, const std::set<std::stri
 }  // namespace
 
 InputScript parse_input_script(const std::string& text, const std::string& where) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(where + " is not valid JSON: " + e.what());
-  }
+  // (Depth-limited, numbers within double's range: core/json_document.hpp.)
+  const nlohmann::json j = parse_json_document(text, where);
   InputScript script;
   const nlohmann::json* events = &j;
   if (j.is_object()) {
@@ -107,7 +104,7 @@ InputScript parse_input_script(const std::string& text, const std::string& where
       const int64_t frame = e.value("frame", int64_t{0});
       if (frame < 0 || frame > kMaxScriptFrame)
         throw InputError(at + ": \"frame\" " + std::to_string(frame) + " is not in 0.." + std::to_string(kMaxScriptFrame) +
-                         " (at 30 frames/s, over nine hours)");
+                         " (an hour at 30 frames/s)");
       se.frame = static_cast<int>(frame);
       ViewerEvent& ev = se.event;
       ev.type = parse_type(e["type"].get<std::string>(), at);
@@ -193,11 +190,7 @@ InputScript parse_input_script(const std::string& text, const std::string& where
 }
 
 InputScript read_input_script(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("script " + path.string() + " cannot be opened; check the path");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_input_script(text.str(), "script " + path.string());
+  return parse_input_script(read_text_file(path, "script"), "script " + path.string());
 }
 
 std::vector<ViewerEvent> events_of_frame(const InputScript& script, int frame) {

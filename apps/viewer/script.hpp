@@ -20,8 +20,8 @@
 namespace skelnav::viewer {
 
 /// The last frame a script may name (and --frames may ask for): as the fly-through's limit,
-/// over nine hours at 30 frames/s, so a typo cannot start a run without end.
-constexpr int kMaxScriptFrame = 1'000'000;
+/// an hour at 30 frames/s, as camera scripts (3600 s), so a typo cannot start a run of hours.
+constexpr int kMaxScriptFrame = 108'000;
 
 struct ScriptEvent {
   int frame = 0;

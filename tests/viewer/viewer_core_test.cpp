@@ -200,7 +200,7 @@ TEST(Script, BadScriptsSayWhatIsWrong) {
   EXPECT_NE(message(R"([{"frame": 0, "type": "mouse_down", "butt": "left"}])").find("unknown field \"butt\""),
             std::string::npos);
   EXPECT_NE(message(R"([{"frame": 1.5, "type": "double_click"}])").find("whole number"), std::string::npos);
-  EXPECT_NE(message(R"([{"frame": 100000000, "type": "double_click"}])").find("is not in 0..1000000"),
+  EXPECT_NE(message(R"([{"frame": 100000000, "type": "double_click"}])").find("is not in 0..108000"),
             std::string::npos);
   EXPECT_NE(message(R"({"format": "skelnav-viewer-script", "version": 2, "events": []})").find("\"version\" 2"),
             std::string::npos);
