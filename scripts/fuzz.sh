@@ -6,8 +6,10 @@
 #   - runs each target from its seeds, fuzz/regressions and its corpus of earlier runs
 #     (BUILD_DIR/corpus/TARGET, kept), with a 10 s timeout per input and a 2 GB allocation cap;
 #   - prints, per target, the inputs run, the coverage and the findings (BUILD_DIR/findings/).
-# FUZZ_RUNS=N runs N inputs per target instead of SECONDS, and FUZZ_SEED=S fixes libFuzzer's
-# random seed: with both, a run tries the same inputs on any machine (what CI does).
+# FUZZ_RUNS=N stops a target after N inputs (or SECONDS, whichever comes first), FUZZ_SEED=S
+# fixes libFuzzer's random seed, FUZZ_FRESH=1 starts from the seeds alone (no corpus of
+# earlier runs): with all three, a run tries a prefix of the same inputs on any machine, so
+# CI (.ci/run) tries no input that a longer local run with the same settings did not.
 # Exit 1 when any target found something: copy the input into fuzz/regressions/TARGET/,
 # fix the reader, and `make test` replays it from then on.
 set -euo pipefail
@@ -44,12 +46,13 @@ for t in "${targets[@]}"; do
   [ -d "fuzz/regressions/$t" ] && dirs+=("fuzz/regressions/$t")
   status=0
   limit=(-max_total_time="$SECONDS_EACH")
-  [ -n "${FUZZ_RUNS:-}" ] && limit=(-runs="$FUZZ_RUNS")
+  [ -n "${FUZZ_RUNS:-}" ] && limit+=(-runs="$FUZZ_RUNS")
+  [ -n "${FUZZ_FRESH:-}" ] && rm -rf "$corpus" && mkdir -p "$corpus"
   [ -n "${FUZZ_SEED:-}" ] && limit+=(-seed="$FUZZ_SEED")
   "$BUILD/bin/fuzz-$t" "${limit[@]}" -timeout=10 -rss_limit_mb=2560 -malloc_limit_mb=2048 \
     -artifact_prefix="$findings/" -print_final_stats=1 "${dirs[@]}" >"$log" 2>&1 || status=$?
-  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
-  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1 || true)
+  cov=$( (grep -o 'cov: [0-9]*' "$log" || true) | tail -1 | cut -d' ' -f2)
   n=$(find "$findings" -type f | wc -l)
   printf '%-18s %10s %8s %8s %s\n' "$t" "${runs:-?}" "${cov:-?}" "$(ls "$corpus" | wc -l)" \
     "$([ "$n" -gt 0 ] || [ "$status" -ne 0 ] && echo "$n in $findings (log $log)" || echo none)"

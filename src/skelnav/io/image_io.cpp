@@ -32,6 +32,7 @@
 #include "skelnav/io/image_info.hpp"
 #include "skelnav/io/itk_types.hpp"
 #include "skelnav/io/library_quiet.hpp"
+#include "skelnav/io/metaimage_header_check.hpp"
 #include "skelnav/io/nifti_geometry_check.hpp"
 #include "skelnav/io/nifti_payload.hpp"
 #include "skelnav/io/nrrd_header.hpp"
@@ -290,6 +291,7 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
     if (!nrrd_4d.text.empty()) shadow.emplace(nrrd_4d.text, ".nhdr");
   }
   if (format == Format::kNifti) require_possible_nifti_geometry(path);  // (before ITK: it aborts on a NaN)
+  if (format == Format::kMeta) require_sane_metaimage_header(path);  // (before MetaIO: it aborts or spins)
   if (format == Format::kNifti) nifti = nifti_layout(path);
   if (format == Format::kNifti) {
     if (nifti.version == 2) info.format = "NIfTI-2";
