@@ -404,6 +404,15 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
     out.scan = std::move(read.scan);
     read_notes = std::move(read.notes);
   }
+  // Which volume of a 4-D INPUT is read is said at once: a later refusal (a seed outside the
+  // window, say) may well come from reading the wrong one.
+  for (auto it = read_notes.begin(); it != read_notes.end();)
+    if (it->find("pass --volume N") != std::string::npos) {
+      std::fprintf(stderr, "skelnav: %s\n", it->c_str());
+      it = read_notes.erase(it);
+    } else {
+      ++it;
+    }
   const std::string finite_note = make_voxels_finite(out.scan);
   ctx.report("segmenting", 0.0);
 

@@ -36,6 +36,16 @@ struct Suite {
   std::string skip;  // why the files could not be made
 };
 
+// Removes the suite's files at exit: nothing is left in the temporary folder.
+struct RemovedAtExit {
+  fs::path dir;
+  ~RemovedAtExit() {
+    std::error_code ignored;
+    fs::remove_all(dir, ignored);
+    fs::remove(dir.string() + ".log", ignored);
+  }
+};
+
 const Suite& suite() {
   static const Suite s = [] {
     Suite out;
@@ -56,6 +66,7 @@ const Suite& suite() {
     out.cases = nlohmann::json::parse(testing::read_text(out.dir / "cases.json"));
     return out;
   }();
+  static const RemovedAtExit cleanup{s.dir};
   return s;
 }
 
