@@ -345,10 +345,10 @@ from pydicom.uid import (CTImageStorage, ExplicitVRBigEndian, ExplicitVRLittleEn
                          MRImageStorage, RTDoseStorage, generate_uid)
 
 
-def dicom_series(folder, syntax, modality, code, orient, rescale=(1.0, 0.0), dose=None, frames=False):
+def dicom_series(folder, syntax, modality, code, orient, rescale=(1.0, 0.0), dose=None, frames=False, size=(5, 3, 4)):
     """A series of 4 slices of 5 columns x 3 rows (one multi-frame file for an RT dose)."""
     os.makedirs(os.path.join(out, folder))
-    nx, ny, nz = 5, 3, 4
+    nx, ny, nz = size
     direction = ORIENTATIONS[orient]
     row, col, normal = direction[:, 0], direction[:, 1], direction[:, 2]
     spacing = (0.7, 0.5, 2.0)  # x (between columns), y (between rows), z
@@ -423,6 +423,18 @@ for tag in ("le", "be"):
     good_case = next(c for c in cases if c["file"] == source)
     shutil.copy(os.path.join(out, source + ".expected"), os.path.join(out, folder + ".expected"))
     cases.append(dict(good_case, file=folder))
+# The same CT series re-encoded by GDCM's gdcmconv (libgdcm-tools): JPEG 2000, JPEG-LS, RLE and
+# lossless JPEG read the same values (GDCM's defaults for 16-bit CT are lossless).
+import subprocess  # noqa: E402
+dicom_series("dicom_ct_i2_le_64x48", ExplicitVRLittleEndian, "CT", "i2", "flipped", rescale=(1.0, -1024.0),
+             size=(64, 48, 3))  # (gdcmconv's JPEG 2000 encoder crashes on a 5 x 3 image)
+for option, tag in (("--j2k", "j2k"), ("--jpegls", "jpegls"), ("--rle", "rle"), ("--jpeg", "jpeg")):
+    source, folder = "dicom_ct_i2_le_64x48", f"dicom_{tag}_ct_i2_64x48"
+    os.makedirs(os.path.join(out, folder))
+    for f in sorted(os.listdir(os.path.join(out, source))):
+        subprocess.run(["gdcmconv", option, os.path.join(out, source, f), os.path.join(out, folder, f)], check=True)
+    shutil.copy(os.path.join(out, source + ".expected"), os.path.join(out, folder + ".expected"))
+    cases.append(dict(next(c for c in cases if c["file"] == source), file=folder))
 # Broken: a folder of no DICOM files; a slice cut short.
 os.makedirs(os.path.join(out, "bad_dicom_none"))
 open(os.path.join(out, "bad_dicom_none", "notes.txt"), "w").write("not a scan\n")

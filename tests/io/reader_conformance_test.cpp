@@ -6,6 +6,7 @@
 // as int64 too) with that geometry; each broken variant must be refused by `skelnav info`
 // with exit 2 and its message, in our words (no ITK/GDCM text, pointer, or source path).
 // Our own writers are checked the same way: every extension, oblique and flipped grids.
+// Needs python3-nibabel, python3-pydicom and gdcmconv (libgdcm-tools), from install-deps.sh.
 
 #include <gtest/gtest.h>
 
@@ -33,7 +34,8 @@ namespace fs = std::filesystem;
 struct Suite {
   fs::path dir;
   nlohmann::json cases;
-  std::string skip;  // why the files could not be made
+  std::string skip;     // why the files are not made: a package missing (the tests skip)
+  std::string failure;  // why making them failed (the tests fail)
 };
 
 // Removes the suite's files at exit: nothing is left in the temporary folder.
@@ -55,12 +57,12 @@ const Suite& suite() {
     const std::string command = "/usr/bin/python3 -W ignore " + testing::shell_quoted(script) + " " +
                                 testing::shell_quoted(out.dir) + " > " + testing::shell_quoted(out.dir.string() + ".log") +
                                 " 2>&1";
-    if (std::system(("/usr/bin/python3 -c 'import nibabel, pydicom, numpy' 2>/dev/null")) != 0) {
-      out.skip = "python3-nibabel and python3-pydicom are needed (bash scripts/install-deps.sh)";
+    if (std::system(("/usr/bin/python3 -c 'import nibabel, pydicom, numpy' 2>/dev/null && command -v gdcmconv >/dev/null")) != 0) {
+      out.skip = "python3-nibabel, python3-pydicom and gdcmconv are needed (bash scripts/install-deps.sh)";
       return out;
     }
     if (std::system(command.c_str()) != 0) {
-      out.skip = "conformance_files.py failed:\n" + testing::read_text(out.dir.string() + ".log");
+      out.failure = "conformance_files.py failed:\n" + testing::read_text(out.dir.string() + ".log");
       return out;
     }
     out.cases = nlohmann::json::parse(testing::read_text(out.dir / "cases.json"));
@@ -144,9 +146,10 @@ int check_good_cases(const std::string& prefix) {
   return checked;
 }
 
-#define SKIP_WITHOUT_SUITE()                                  \
-  do {                                                        \
-    if (!suite().skip.empty()) GTEST_SKIP() << suite().skip; \
+#define SKIP_WITHOUT_SUITE()                                    \
+  do {                                                          \
+    if (!suite().skip.empty()) GTEST_SKIP() << suite().skip;   \
+    if (!suite().failure.empty()) FAIL() << suite().failure;   \
   } while (0)
 
 TEST(ReaderConformance, NiftiOneAndTwoByNibabel) {
@@ -172,7 +175,9 @@ TEST(ReaderConformance, DicomByPydicom) {
   SKIP_WITHOUT_SUITE();
   // CT int16 (HU) axial and flipped, MR uint16 oblique with a rescale, CT int32 oblique, RT
   // dose uint32 (Gy): explicit little and big endian, implicit little endian.
-  EXPECT_EQ(check_good_cases("dicom_"), 5 * 3 + 2);  // and series without meta headers (little, big endian)
+  // And series without meta headers (little, big endian), and one re-encoded by gdcmconv as
+  // JPEG 2000, JPEG-LS, RLE and lossless JPEG.
+  EXPECT_EQ(check_good_cases("dicom_"), 5 * 3 + 2 + 1 + 4);
 }
 
 TEST(ReaderConformance, BrokenFilesAreRefusedInOurWords) {

@@ -73,7 +73,7 @@ DicomFolder scan_dicom_folder(const fs::path& folder) {
   std::vector<std::string> ids;
   try {
     ids = names->GetSeriesUIDs();
-  } catch (const itk::ExceptionObject& e) {
+  } catch (const itk::ExceptionObject&) {
     throw InputError("cannot list the DICOM series in " + folder.string() + ": the DICOM library failed on its files; "
                      "check that the folder holds complete DICOM files (copy them again)");
   }
