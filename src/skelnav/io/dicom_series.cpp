@@ -18,6 +18,7 @@
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/dicom_cine.hpp"
+#include "skelnav/io/dicom_length_check.hpp"
 #include "skelnav/io/dicom_payload.hpp"
 #include "skelnav/io/itk_types.hpp"
 #include "skelnav/io/library_quiet.hpp"
@@ -67,6 +68,9 @@ std::string trimmed(std::string s) {
 DicomFolder scan_dicom_folder(const fs::path& folder) {
   DicomFolder result;
   result.folder = folder;
+  // Every file's element lengths against its size before GDCM lists them (dicom_length_check.hpp).
+  for (const auto& entry : fs::directory_iterator(folder))
+    if (entry.is_regular_file()) require_dicom_lengths_within_file(entry.path());
   auto names = itk::GDCMSeriesFileNames::New();
   names->SetUseSeriesDetails(true);
   names->SetDirectory(folder.string());
@@ -139,6 +143,7 @@ struct DicomRequest {
 
 DicomRequest dicom_request(const fs::path& path, const ReadOptions& options) {
   if (fs::is_directory(path)) return {path, options.series_uid};
+  require_dicom_lengths_within_file(path);  // (before GDCM: it allocates what a length claims)
   // One DICOM file: the series holding it, in its folder.
   auto io = itk::GDCMImageIO::New();
   io->SetFileName(path.string());

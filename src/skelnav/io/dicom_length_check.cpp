@@ -1,0 +1,147 @@
+#include "skelnav/io/dicom_length_check.hpp"
+
+#include <cctype>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "skelnav/core/error.hpp"
+
+namespace skelnav {
+namespace {
+
+constexpr int kMaxDepth = 32;
+constexpr uint32_t kUndefined = 0xFFFFFFFFu;
+
+struct Walker {
+  std::ifstream in;
+  const std::filesystem::path& path;
+  uint64_t file_size = 0;
+  bool explicit_vr = true, big_endian = false;
+
+  [[noreturn]] void refuse(const std::string& what) const {
+    throw InputError("cannot read DICOM file " + path.string() + ": " + what +
+                     " (a damaged or incomplete copy); copy it again, or remove it from the folder");
+  }
+  uint64_t pos() { return static_cast<uint64_t>(in.tellg()); }
+  bool read(unsigned char* b, size_t n) { return static_cast<bool>(in.read(reinterpret_cast<char*>(b), static_cast<std::streamsize>(n))); }
+  uint32_t number(const unsigned char* b, size_t n, bool be) const {
+    uint32_t v = 0;
+    for (size_t i = 0; i < n; ++i) v |= uint32_t{b[be ? n - 1 - i : i]} << (8 * i);
+    return v;
+  }
+  static std::string tag_text(uint32_t group, uint32_t element) {
+    char text[16];
+    std::snprintf(text, sizeof text, "(%04X,%04X)", group, element);
+    return text;
+  }
+  void skip(uint64_t length, uint32_t group, uint32_t element) {
+    if (length > file_size - pos())
+      refuse(std::string(group == 0x7FE0 && element == 0x0010 ? "its pixel data is truncated" : "it is truncated") +
+             ": element " + tag_text(group, element) + " claims " + std::to_string(length) + " bytes where " +
+             std::to_string(file_size - pos()) + " are left");
+    in.seekg(static_cast<std::streamoff>(length), std::ios::cur);
+  }
+
+  // Elements until `end` (a defined length), or until the delimiter (fffe,e00d / e0dd) that
+  // ends an undefined length; returns false at the end of the file.
+  // `fragments`: the items of encapsulated pixel data, whose values are compressed bytes.
+  bool elements(uint64_t end, int depth, bool meta_only = false, std::string* transfer_syntax = nullptr,
+                bool fragments = false) {
+    if (depth > kMaxDepth) refuse("nests sequences deeper than " + std::to_string(kMaxDepth) + " levels");
+    while (pos() < end) {
+      const uint64_t start = pos();
+      unsigned char h[8];
+      if (!read(h, 4)) return false;
+      const bool be = big_endian && !meta_only;
+      const uint32_t group = number(h, 2, be), element = number(h + 2, 2, be);
+      if (meta_only && group != 0x0002) {
+        in.seekg(static_cast<std::streamoff>(start));
+        return true;
+      }
+      if (group == 0xFFFE) {  // item or delimiter: a 4-byte length, no VR
+        if (!read(h + 4, 4)) return false;
+        const uint32_t length = number(h + 4, 4, be);
+        if (element == 0xE00D || element == 0xE0DD) return true;  // the end of what contains it
+        if (element != 0xE000) return true;                      // not ours to judge
+        if (fragments) {
+          if (length == kUndefined) refuse("has a pixel data fragment of undefined length");
+          skip(length, group, element);
+          continue;
+        }
+        if (length == kUndefined) {
+          if (!elements(UINT64_MAX, depth + 1)) return false;
+        } else {
+          if (length > file_size - pos()) skip(length, group, element);
+          if (!elements(pos() + length, depth + 1)) return false;
+        }
+        continue;
+      }
+      uint32_t length = 0;
+      bool sequence = false;
+      if (explicit_vr || meta_only) {
+        if (!read(h + 4, 2)) return false;
+        const std::string vr{static_cast<char>(h[4]), static_cast<char>(h[5])};
+        if (!std::isupper(h[4]) || !std::isupper(h[5])) return false;  // not a VR: leave the file to GDCM
+        const bool long_form = vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OW" || vr == "OV" ||
+                               vr == "SQ" || vr == "SV" || vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT" ||
+                               vr == "UV";
+        sequence = vr == "SQ";
+        if (long_form) {
+          unsigned char l[6];
+          if (!read(l, 6)) return false;
+          length = number(l + 2, 4, be);
+        } else {
+          unsigned char l[2];
+          if (!read(l, 2)) return false;
+          length = number(l, 2, be);
+        }
+      } else {
+        unsigned char l[4];
+        if (!read(l, 4)) return false;
+        length = number(l, 4, be);
+      }
+      if (length == kUndefined) {  // a sequence, or encapsulated pixel data: items to a delimiter
+        const bool pixel_data = group == 0x7FE0 && element == 0x0010;
+        if (!elements(UINT64_MAX, depth + 1, false, nullptr, pixel_data)) return false;
+        continue;
+      }
+      if (transfer_syntax && group == 0x0002 && element == 0x0010 && length < 256) {
+        std::string uid(length, '\0');
+        if (length > file_size - pos()) skip(length, group, element);
+        in.read(uid.data(), length);
+        while (!uid.empty() && (uid.back() == '\0' || uid.back() == ' ')) uid.pop_back();
+        *transfer_syntax = uid;
+        continue;
+      }
+      if (sequence) {
+        if (length > file_size - pos()) skip(length, group, element);
+        if (!elements(pos() + length, depth + 1)) return false;
+        continue;
+      }
+      skip(length, group, element);
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+void require_dicom_lengths_within_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size < 132) return;
+  Walker w{std::ifstream(path, std::ios::binary), path, static_cast<uint64_t>(size)};
+  char magic[4];
+  w.in.seekg(128);
+  if (!w.in.read(magic, 4) || std::string(magic, 4) != "DICM") return;
+  std::string syntax;
+  if (!w.elements(w.file_size, 0, true, &syntax)) return;
+  if (syntax == "1.2.840.10008.1.2.1.99") return;  // deflated: GDCM inflates it first
+  w.explicit_vr = syntax != "1.2.840.10008.1.2";
+  w.big_endian = syntax == "1.2.840.10008.1.2.2";
+  w.elements(w.file_size, 0);
+}
+
+}  // namespace skelnav
