@@ -14,6 +14,7 @@
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/parallel.hpp"
 #include "skelnav/core/region_field.hpp"
+#include "skelnav/core/union_find.hpp"
 #include "skelnav/render/render_internal.hpp"
 
 namespace skelnav {
@@ -215,13 +216,7 @@ std::vector<uint8_t> seen_faces(const WallSurface& surface, const Region& region
 
 namespace {
 
-int64_t find_root(std::vector<int64_t>& parent, int64_t a) {
-  while (parent[static_cast<size_t>(a)] != a) {
-    parent[static_cast<size_t>(a)] = parent[static_cast<size_t>(parent[static_cast<size_t>(a)])];
-    a = parent[static_cast<size_t>(a)];
-  }
-  return a;
-}
+using detail::find_root;  // (core/union_find.hpp)
 void unite(std::vector<int64_t>& parent, int64_t a, int64_t b) {
   a = find_root(parent, a);
   b = find_root(parent, b);

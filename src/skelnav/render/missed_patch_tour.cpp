@@ -13,6 +13,7 @@
 #include <numeric>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/union_find.hpp"
 
 namespace skelnav {
 
@@ -20,13 +21,7 @@ namespace skelnav {
 
 namespace {
 
-int64_t find_root(std::vector<int64_t>& parent, int64_t a) {
-  while (parent[static_cast<size_t>(a)] != a) {
-    parent[static_cast<size_t>(a)] = parent[static_cast<size_t>(parent[static_cast<size_t>(a)])];
-    a = parent[static_cast<size_t>(a)];
-  }
-  return a;
-}
+using detail::find_root;  // (core/union_find.hpp)
 
 }  // namespace
 
