@@ -19,6 +19,8 @@ struct Walker {
   const std::filesystem::path& path;
   uint64_t file_size = 0;
   bool explicit_vr = true, big_endian = false;
+  bool native = false;  // an uncompressed transfer syntax: pixel data of a defined length
+  std::string syntax;
 
   [[noreturn]] void refuse(const std::string& what) const {
     throw InputError("cannot read DICOM file " + path.string() + ": " + what +
@@ -83,7 +85,11 @@ struct Walker {
       if (explicit_vr || meta_only) {
         if (!read(h + 4, 2)) return false;
         const std::string vr{static_cast<char>(h[4]), static_cast<char>(h[5])};
-        if (!std::isupper(h[4]) || !std::isupper(h[5])) return false;  // not a VR: leave the file to GDCM
+        if (!std::isupper(h[4]) || !std::isupper(h[5])) {
+          // GDCM asserts on a file meta group not in explicit VR, as DICOM requires it to be.
+          if (meta_only) refuse("its file meta information (group 0002) is not in explicit VR little endian");
+          return false;  // not a VR: leave the file to GDCM
+        }
         const bool long_form = vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OW" || vr == "OV" ||
                                vr == "SQ" || vr == "SV" || vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT" ||
                                vr == "UV";
@@ -104,6 +110,8 @@ struct Walker {
       }
       if (length == kUndefined) {  // a sequence, or encapsulated pixel data: items to a delimiter
         const bool pixel_data = group == 0x7FE0 && element == 0x0010;
+        // GDCM asserts on undefined-length pixel data in a syntax that does not encapsulate.
+        if (pixel_data && native) refuse("its pixel data has an undefined length in the uncompressed transfer syntax " + syntax);
         if (!elements(UINT64_MAX, depth + 1, false, nullptr, pixel_data)) return false;
         continue;
       }
@@ -136,11 +144,13 @@ void require_dicom_lengths_within_file(const std::filesystem::path& path) {
   char magic[4];
   w.in.seekg(128);
   if (!w.in.read(magic, 4) || std::string(magic, 4) != "DICM") return;
-  std::string syntax;
-  if (!w.elements(w.file_size, 0, true, &syntax)) return;
-  if (syntax == "1.2.840.10008.1.2.1.99") return;  // deflated: GDCM inflates it first
-  w.explicit_vr = syntax != "1.2.840.10008.1.2";
-  w.big_endian = syntax == "1.2.840.10008.1.2.2";
+  if (!w.elements(w.file_size, 0, true, &w.syntax)) return;
+  // (GDCM asserts on a Part 10 file whose meta group is missing, e.g. a copy cut after "DICM".)
+  if (w.syntax.empty()) w.refuse("it has no transfer syntax (0002,0010) in its file meta information");
+  if (w.syntax == "1.2.840.10008.1.2.1.99") return;  // deflated: GDCM inflates it first
+  w.explicit_vr = w.syntax != "1.2.840.10008.1.2";
+  w.big_endian = w.syntax == "1.2.840.10008.1.2.2";
+  w.native = w.syntax == "1.2.840.10008.1.2" || w.syntax == "1.2.840.10008.1.2.1" || w.syntax == "1.2.840.10008.1.2.2";
   w.elements(w.file_size, 0);
 }
 
