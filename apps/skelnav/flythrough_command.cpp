@@ -8,6 +8,7 @@
 // warned about and rendered with the soft preset unless --preset or --transfer was given.
 
 #include <signal.h>
+#include <sys/wait.h>  // WIFSIGNALED: what pclose says of ffmpeg
 #include <unistd.h>
 
 #include <chrono>
@@ -25,6 +26,7 @@
 #include "skelnav/distance/edt_region.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/skeleton_json.hpp"
+#include "skelnav/io/output_stage.hpp"
 #include "skelnav/render/flythrough.hpp"
 #include "skelnav/render/empty_space.hpp"
 #include "skelnav/render/render_frame.hpp"
@@ -193,7 +195,8 @@ void run_flythrough(const FlythroughOptions& o) {
   if (!frames_dir.empty()) {
     write_frames_folder(frames_dir, frames.size(), render_one);
   } else {
-    write_file_atomically(o.output, [&](const fs::path& tmp) {
+    OutputStage outputs(o.common.force);  // no file that appeared meanwhile is replaced
+    write_file_atomically(outputs.stage(o.output), [&](const fs::path& tmp) {
       char rate[32];
       std::snprintf(rate, sizeof rate, "%g", o.fps);
       const std::string command = shell_quote(ffmpeg) + " -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgba -s " +
@@ -219,10 +222,17 @@ void run_flythrough(const FlythroughOptions& o) {
       const int status = pclose(pipe);
       // A Ctrl-C reaches ffmpeg too (one process group): its failure is then the cancellation.
       if ((!ok || status != 0) && stop_requested()) throw Cancelled();
-      if (!ok || status != 0)
-        throw InputError("ffmpeg failed to encode " + o.output + " (exit status " + std::to_string(status) +
-                         "); try an even --size or write PNG frames to a folder instead");
+      if (!ok || status != 0) {
+        // (pclose's wait status, decoded: the exit code or the signal, not the raw number.)
+        const std::string how = status == -1          ? "could not be waited for"
+                                : WIFSIGNALED(status) ? "was killed by signal " + std::to_string(WTERMSIG(status))
+                                                      : "exited with status " + std::to_string(WEXITSTATUS(status));
+        throw InputError("ffmpeg failed to encode " + o.output + " (it " + how +
+                         "); check that ffmpeg has libx264 (Debian's ffmpeg package does), or write PNG frames "
+                         "to a folder instead");
+      }
     });
+    outputs.publish();
   }
   ctx.report("flythrough", 1.0);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
