@@ -227,6 +227,44 @@ void unite(std::vector<int64_t>& parent, int64_t a, int64_t b) {
 
 }  // namespace
 
+std::vector<int32_t> label_unseen_patches(const WallSurface& surface, const Region& region,
+                                          std::span<const uint8_t> seen, int32_t* patches) {
+  if (static_cast<int64_t>(seen.size()) != surface.size())
+    throw InputError("seen flags (" + std::to_string(seen.size()) + ") do not match the wall faces (" +
+                     std::to_string(surface.size()) + ")");
+  const int64_t n = surface.size();
+  // First face of each region voxel (faces are sorted by voxel).
+  std::vector<int64_t> first(static_cast<size_t>(region.size()), -1);
+  for (int64_t i = n - 1; i >= 0; --i) first[static_cast<size_t>(surface.voxel[static_cast<size_t>(i)])] = i;
+  std::vector<int64_t> parent(static_cast<size_t>(n));
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int64_t i = 0; i < n; ++i) {
+    if (seen[static_cast<size_t>(i)]) continue;
+    const int64_t r = surface.voxel[static_cast<size_t>(i)];
+    const Index3 ijk = region.box_ijk_of(r);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int64_t q = region.region_index_box_ijk(ijk[0] + dx, ijk[1] + dy, ijk[2] + dz);
+          if (q < r || first[static_cast<size_t>(q)] < 0) continue;
+          for (int64_t f = first[static_cast<size_t>(q)]; f < n && surface.voxel[static_cast<size_t>(f)] == q; ++f) {
+            if (f != i && !seen[static_cast<size_t>(f)]) unite(parent, i, f);
+          }
+        }
+  }
+  std::vector<int32_t> label(static_cast<size_t>(n), -1);
+  std::vector<int32_t> of_root(static_cast<size_t>(n), -1);
+  int32_t count = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    if (seen[static_cast<size_t>(i)]) continue;
+    const size_t root = static_cast<size_t>(find_root(parent, i));
+    if (of_root[root] < 0) of_root[root] = count++;
+    label[static_cast<size_t>(i)] = of_root[root];
+  }
+  if (patches) *patches = count;
+  return label;
+}
+
 CoverageSummary summarize_coverage(const WallSurface& surface, const Region& region, std::span<const uint8_t> seen,
                                    double min_patch_mm2, std::span<const Vec3> path_points_mm,
                                    std::span<const double> path_dfs_mm) {
@@ -241,40 +279,19 @@ CoverageSummary summarize_coverage(const WallSurface& surface, const Region& reg
     if (seen[static_cast<size_t>(i)]) out.seen_area_mm2 += surface.area_mm2[static_cast<size_t>(i)];
   out.percent_seen = out.total_area_mm2 > 0 ? 100.0 * out.seen_area_mm2 / out.total_area_mm2 : 0.0;
 
-  // First face of each region voxel (faces are sorted by voxel); -1 for voxels without faces.
-  std::vector<int32_t> first(static_cast<size_t>(region.size()), -1);
-  for (int64_t i = surface.size() - 1; i >= 0; --i) first[static_cast<size_t>(surface.voxel[static_cast<size_t>(i)])] = static_cast<int32_t>(i);
-  std::vector<int64_t> parent(static_cast<size_t>(surface.size()));
-  std::iota(parent.begin(), parent.end(), 0);
-  auto faces_of = [&](int64_t r, auto&& fn) {
-    const int32_t f0 = first[static_cast<size_t>(r)];
-    if (f0 < 0) return;
-    for (int64_t f = f0; f < surface.size() && surface.voxel[static_cast<size_t>(f)] == r; ++f) fn(f);
-  };
-  for (int64_t i = 0; i < surface.size(); ++i) {
-    if (seen[static_cast<size_t>(i)]) continue;
-    const int64_t r = surface.voxel[static_cast<size_t>(i)];
-    const Index3 ijk = region.box_ijk_of(r);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int64_t n = region.region_index_box_ijk(ijk[0] + dx, ijk[1] + dy, ijk[2] + dz);
-          if (n < r) continue;  // each pair once (and the voxel itself)
-          faces_of(n, [&](int64_t f) {
-            if (f != i && !seen[static_cast<size_t>(f)]) unite(parent, i, f);
-          });
-        }
-  }
+  // The unseen faces grouped into patches (label_unseen_patches), summed per patch.
+  int32_t patches = 0;
+  const std::vector<int32_t> label = label_unseen_patches(surface, region, seen, &patches);
   struct Acc {
     double area = 0;
     int64_t faces = 0;
     Vec3 weighted;
     Vec3 centroid() const { return weighted / area; }
   };
-  std::vector<Acc> acc(static_cast<size_t>(surface.size()));
+  std::vector<Acc> acc(static_cast<size_t>(patches));
   for (int64_t i = 0; i < surface.size(); ++i) {
     if (seen[static_cast<size_t>(i)]) continue;
-    Acc& a = acc[static_cast<size_t>(find_root(parent, i))];
+    Acc& a = acc[static_cast<size_t>(label[static_cast<size_t>(i)])];
     const double w = surface.area_mm2[static_cast<size_t>(i)];
     a.area += w;
     ++a.faces;
@@ -282,20 +299,20 @@ CoverageSummary summarize_coverage(const WallSurface& surface, const Region& reg
   }
   // A point of each patch itself: its face nearest the centroid (the centroid of a curved patch,
   // a ring around a fold or a bronchus's side, may lie off the wall, in the lumen or beyond it).
-  std::vector<int64_t> on_wall(static_cast<size_t>(surface.size()), -1);
-  std::vector<double> on_wall_distance(static_cast<size_t>(surface.size()), std::numeric_limits<double>::infinity());
+  std::vector<int64_t> on_wall(static_cast<size_t>(patches), -1);
+  std::vector<double> on_wall_distance(static_cast<size_t>(patches), std::numeric_limits<double>::infinity());
   for (int64_t i = 0; i < surface.size(); ++i) {
     if (seen[static_cast<size_t>(i)]) continue;
-    const size_t root = static_cast<size_t>(find_root(parent, i));
+    const size_t root = static_cast<size_t>(label[static_cast<size_t>(i)]);
     const double d = distance(surface.centre_mm[static_cast<size_t>(i)], acc[root].centroid());
     if (d < on_wall_distance[root]) {
       on_wall_distance[root] = d;
       on_wall[root] = i;
     }
   }
-  for (int64_t i = 0; i < surface.size(); ++i) {
+  for (int32_t i = 0; i < patches; ++i) {
     const Acc& a = acc[static_cast<size_t>(i)];
-    if (a.faces == 0 || a.area < min_patch_mm2) continue;
+    if (a.area < min_patch_mm2) continue;
     MissedPatch p;
     p.area_mm2 = a.area;
     p.faces = a.faces;

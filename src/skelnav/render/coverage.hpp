@@ -80,6 +80,11 @@ struct CoverageSummary {
   std::vector<MissedPatch> missed;  // area >= min_patch_mm2, largest first (ties: smallest centroid)
 };
 
+/// Labels of the unseen faces' patches: label[f] = the patch of face f (0, 1, ... in order of
+/// each patch's first face), -1 for a seen face. `patches` gets the number of patches.
+std::vector<int32_t> label_unseen_patches(const WallSurface& surface, const Region& region,
+                                          std::span<const uint8_t> seen, int32_t* patches = nullptr);
+
 /// Percentage seen and missed patches. path_points_mm / path_dfs_mm (same length, may be empty)
 /// give each patch's DFS from the nearest path point.
 CoverageSummary summarize_coverage(const WallSurface& surface, const Region& region, std::span<const uint8_t> seen,

@@ -13,59 +13,10 @@
 #include <numeric>
 
 #include "skelnav/core/error.hpp"
-#include "skelnav/core/union_find.hpp"
 
 namespace skelnav {
 
 // ---- 1. Patches -------------------------------------------------------------------------------
-
-namespace {
-
-using detail::find_root;  // (core/union_find.hpp)
-
-}  // namespace
-
-std::vector<int32_t> label_unseen_patches(const WallSurface& surface, const Region& region,
-                                          std::span<const uint8_t> seen, int32_t* patches) {
-  if (static_cast<int64_t>(seen.size()) != surface.size())
-    throw InputError("seen flags (" + std::to_string(seen.size()) + ") do not match the wall faces (" +
-                     std::to_string(surface.size()) + ")");
-  const int64_t n = surface.size();
-  // First face of each region voxel (faces are sorted by voxel), as summarize_coverage does.
-  std::vector<int64_t> first(static_cast<size_t>(region.size()), -1);
-  for (int64_t i = n - 1; i >= 0; --i) first[static_cast<size_t>(surface.voxel[static_cast<size_t>(i)])] = i;
-  std::vector<int64_t> parent(static_cast<size_t>(n));
-  std::iota(parent.begin(), parent.end(), 0);
-  for (int64_t i = 0; i < n; ++i) {
-    if (seen[static_cast<size_t>(i)]) continue;
-    const int64_t r = surface.voxel[static_cast<size_t>(i)];
-    const Index3 ijk = region.box_ijk_of(r);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int64_t q = region.region_index_box_ijk(ijk[0] + dx, ijk[1] + dy, ijk[2] + dz);
-          if (q < r || first[static_cast<size_t>(q)] < 0) continue;
-          for (int64_t f = first[static_cast<size_t>(q)]; f < n && surface.voxel[static_cast<size_t>(f)] == q; ++f) {
-            if (f == i || seen[static_cast<size_t>(f)]) continue;
-            int64_t a = find_root(parent, i), b = find_root(parent, f);
-            if (a == b) continue;
-            if (a < b) std::swap(a, b);
-            parent[static_cast<size_t>(a)] = b;  // the smaller index is the root: deterministic
-          }
-        }
-  }
-  std::vector<int32_t> label(static_cast<size_t>(n), -1);
-  std::vector<int32_t> of_root(static_cast<size_t>(n), -1);
-  int32_t count = 0;
-  for (int64_t i = 0; i < n; ++i) {
-    if (seen[static_cast<size_t>(i)]) continue;
-    const size_t root = static_cast<size_t>(find_root(parent, i));
-    if (of_root[root] < 0) of_root[root] = count++;
-    label[static_cast<size_t>(i)] = of_root[root];
-  }
-  if (patches) *patches = count;
-  return label;
-}
 
 // ---- 2. Region tests --------------------------------------------------------------------------------
 

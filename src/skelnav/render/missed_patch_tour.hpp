@@ -95,11 +95,6 @@ PatchTourPlan plan_patch_tour(const WallSurface& surface, const Region& region, 
 std::vector<CameraFrame> patch_tour_camera_frames(const PatchTourPlan& plan, const CameraWorld& world,
                                                   const CameraParams& params, double step_mm);
 
-/// Labels of the unseen faces' patches: label[f] = the patch of face f (0, 1, ... in order of
-/// each patch's first face), -1 for a seen face. `patches` gets the number of patches.
-std::vector<int32_t> label_unseen_patches(const WallSurface& surface, const Region& region,
-                                          std::span<const uint8_t> seen, int32_t* patches = nullptr);
-
 /// True when the straight segment a-b stays in the region at least clearance_mm from the wall
 /// (the DFB of the voxel nearest each sample, every half smallest spacing).
 bool segment_in_region(const Region& region, std::span<const float> dfb_mm, const Vec3& a_mm, const Vec3& b_mm,
