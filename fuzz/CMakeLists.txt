@@ -5,20 +5,25 @@
 #   fuzz-<target>        libFuzzer executables, only with -DSKELNAV_FUZZ=ON (clang-14;
 #                        scripts/fuzz.sh, `make fuzz`)
 # (one line: scripts/fuzz.sh reads the list from it)
-set(SKELNAV_FUZZ_TARGETS skeleton_json pose camera_script camera_params transfer_function nrrd nhdr nifti nifti_gz mha mhd dicom)
+set(SKELNAV_FUZZ_TARGETS skeleton_json pose camera_script camera_params transfer_function viewer_script findings nrrd nhdr nifti nifti_gz mha mhd dicom)
 set(SKELNAV_FUZZ_LIBS skelnav_render skelnav_camera skelnav_io skelnav_phantom skelnav_skeleton
     skelnav_distance skelnav_core)
+
+# The viewer's own files (scripts, findings) are read by apps/viewer code that needs no
+# window: those sources are compiled into every fuzz executable (apps/ is above fuzz's libs).
+set(SKELNAV_FUZZ_VIEWER_SOURCES ${CMAKE_SOURCE_DIR}/apps/viewer/script.cpp ${CMAKE_SOURCE_DIR}/apps/viewer/input.cpp
+    ${CMAKE_SOURCE_DIR}/apps/viewer/slices.cpp ${CMAKE_SOURCE_DIR}/apps/viewer/findings.cpp)
 
 set(target_sources "")
 foreach(t ${SKELNAV_FUZZ_TARGETS})
   list(APPEND target_sources ${CMAKE_CURRENT_SOURCE_DIR}/targets/${t}.cpp)
 endforeach()
 
-add_executable(skelnav-fuzz-replay replay_main.cpp fuzz_target.cpp ${target_sources})
-add_executable(skelnav-fuzz-seeds seeds_main.cpp fuzz_target.cpp)
+add_executable(skelnav-fuzz-replay replay_main.cpp fuzz_target.cpp ${target_sources} ${SKELNAV_FUZZ_VIEWER_SOURCES})
+add_executable(skelnav-fuzz-seeds seeds_main.cpp fuzz_target.cpp ${SKELNAV_FUZZ_VIEWER_SOURCES})
 foreach(exe skelnav-fuzz-replay skelnav-fuzz-seeds)
-  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${exe} PRIVATE ${SKELNAV_FUZZ_LIBS})
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/apps)
+  target_link_libraries(${exe} PRIVATE ${SKELNAV_FUZZ_LIBS} nlohmann_json::nlohmann_json)
   target_compile_options(${exe} PRIVATE ${SKELNAV_WARNINGS})
 endforeach()
 
@@ -30,10 +35,10 @@ endif()
 
 if(SKELNAV_FUZZ)
   foreach(t ${SKELNAV_FUZZ_TARGETS})
-    add_executable(fuzz-${t} targets/${t}.cpp fuzz_target.cpp)
-    target_include_directories(fuzz-${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    add_executable(fuzz-${t} targets/${t}.cpp fuzz_target.cpp ${SKELNAV_FUZZ_VIEWER_SOURCES})
+    target_include_directories(fuzz-${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/apps)
     target_compile_definitions(fuzz-${t} PRIVATE SKELNAV_FUZZ_ENTRY_POINT)
-    target_link_libraries(fuzz-${t} PRIVATE ${SKELNAV_FUZZ_LIBS})
+    target_link_libraries(fuzz-${t} PRIVATE ${SKELNAV_FUZZ_LIBS} nlohmann_json::nlohmann_json)
     target_link_options(fuzz-${t} PRIVATE -fsanitize=fuzzer)
   endforeach()
   add_custom_target(fuzz-all DEPENDS skelnav-fuzz-seeds)

@@ -2,9 +2,15 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <fstream>
 
 namespace skelnav::fuzz {
+
+bool show_refusals() {
+  static const bool show = std::getenv("SKELNAV_FUZZ_SHOW_REFUSALS") != nullptr;
+  return show;
+}
 
 std::filesystem::path fresh_scratch_dir() {
   namespace fs = std::filesystem;

@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -37,12 +38,17 @@ std::pair<std::string_view, std::string_view> split_header_and_data(const uint8_
 /// plain file name (no folder): where a detached header says its data are.
 std::string data_file_named_in(std::string_view header, std::string_view key, char separator);
 
+/// True when SKELNAV_FUZZ_SHOW_REFUSALS is set: guarded() then prints each refusal's message
+/// (to read the messages a corpus gets, or to check that a seed is read, not refused).
+bool show_refusals();
+
 /// Runs the reader; a clean refusal (InputError) counts as handled.
 template <class Fn>
 int guarded(Fn&& read) {
   try {
     read();
-  } catch (const InputError&) {
+  } catch (const InputError& e) {
+    if (show_refusals()) std::fprintf(stderr, "  refused: %s\n", e.what());
   }
   return 0;
 }

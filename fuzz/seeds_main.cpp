@@ -21,6 +21,7 @@
 #include "skelnav/render/transfer_function.hpp"
 #include "skelnav/render/transfer_function_json.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
+#include "viewer/findings.hpp"
 
 namespace fs = std::filesystem;
 using namespace skelnav;
@@ -120,6 +121,19 @@ int main(int argc, char** argv) {
         R"({"format": "skelnav-camera-script", "version": 1, "duration_s": 4, "params": )" + params +
             R"(, "start": {"position_mm": [0, 0, 0], "view": [1, 0, 0]}, "events": [{"t_s": 0.5, "event": "forward_down"},)"
             R"( {"t_s": 1, "event": "cursor", "x": 0.3, "y": -0.2}, {"t_s": 2, "event": "forward_up"}, {"t_s": 2.5, "event": "toggle_automatic"}]})");
+
+    viewer::Findings marks;
+    marks.scan = "colon.nrrd";
+    marks.marks = {{"polyp 1", {12.5, -40, 101}, 35.25}, {"finding 2", {0, 0, 0}, 0}};
+    viewer::write_findings_json(marks, dir / "findings.json");
+    put(out, "findings", "two", slurp(dir / "findings.json"));
+    put(out, "viewer_script", "events",
+        R"({"format": "skelnav-viewer-script", "version": 1, "fps": 30, "events": [)"
+        R"({"frame": 0, "type": "mouse_down", "button": "left", "x": 0.2, "y": 0}, {"frame": 5, "type": "key_down", "key": "space"},)"
+        R"( {"frame": 9, "type": "window_level", "window": 400, "level": 40}, {"frame": 12, "type": "slice_click", "plane": "axial", "x": 0.1, "y": -0.3},)"
+        R"( {"frame": 14, "type": "slice_scroll", "plane": "coronal", "steps": -2}, {"frame": 20, "type": "mark", "name": "polyp"},)"
+        R"( {"frame": 30, "type": "mouse_up", "button": "left"}]})");
+    put(out, "viewer_script", "array", R"([{"frame": 1, "type": "preset", "name": "endoluminal"}, {"frame": 2, "type": "jump", "index": 0}])");
 
     if (argc > 2) {
       const fs::path series = fs::path(argv[2]) / "lidc-idri-0314-chest-ct";

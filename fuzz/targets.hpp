@@ -13,6 +13,8 @@ int pose(const uint8_t* data, size_t size);               // a pose or a poses f
 int camera_script(const uint8_t* data, size_t size);      // navigate --script
 int camera_params(const uint8_t* data, size_t size);      // a script's or the viewer's "params"
 int transfer_function(const uint8_t* data, size_t size);  // *.tf.json
+int viewer_script(const uint8_t* data, size_t size);      // skelnav-view --script
+int findings(const uint8_t* data, size_t size);           // skelnav-view --findings
 // Scans, through the readers a user's file reaches (header only, as `info`, then the voxels).
 int nrrd(const uint8_t* data, size_t size);               // .nrrd (attached data)
 int nhdr(const uint8_t* data, size_t size);               // .nhdr + its data file (split_header_and_data)
@@ -30,7 +32,8 @@ struct NamedTarget {
 inline constexpr std::array kTargets = {
     NamedTarget{"skeleton_json", skeleton_json}, NamedTarget{"pose", pose},
     NamedTarget{"camera_script", camera_script}, NamedTarget{"camera_params", camera_params},
-    NamedTarget{"transfer_function", transfer_function}, NamedTarget{"nrrd", nrrd},
+    NamedTarget{"transfer_function", transfer_function}, NamedTarget{"viewer_script", viewer_script},
+    NamedTarget{"findings", findings}, NamedTarget{"nrrd", nrrd},
     NamedTarget{"nhdr", nhdr}, NamedTarget{"nifti", nifti},
     NamedTarget{"nifti_gz", nifti_gz}, NamedTarget{"mha", mha},
     NamedTarget{"mhd", mhd}, NamedTarget{"dicom", dicom},
