@@ -17,25 +17,30 @@ LabelSkeletons skeletonize_labels(const LabelVolumeView& volume, const LabelsCal
   if (lc.connectivity != 6 && lc.connectivity != 26)
     throw InputError("connectivity=" + std::to_string(lc.connectivity) + " is not valid: give 6 or 26");
   if (lc.min_voxels < 1) throw InputError("min_voxels=" + std::to_string(lc.min_voxels) + " is not valid: give 1 or more");
-  std::vector<LabelExtent> extents = label_extents(volume);
+  // Every label's runs in the one pass: a label's region is then built from its own voxels,
+  // not by reading its box again (tubes across a volume have boxes 30x their voxels).
+  std::vector<LabelVoxels> found = label_voxels(volume);
   if (lc.labels) {
-    std::vector<LabelExtent> chosen;
+    std::vector<LabelVoxels> chosen;
     for (const int64_t l : *lc.labels) {
-      const auto it = std::find_if(extents.begin(), extents.end(), [l](const LabelExtent& e) { return e.label == l; });
-      if (it == extents.end())
+      const auto it = std::find_if(found.begin(), found.end(), [l](const LabelVoxels& e) { return e.extent.label == l; });
+      if (it == found.end())
         throw InputError("labels= names label " + std::to_string(l) + ", which the volume does not hold");
       chosen.push_back(*it);
     }
-    extents = std::move(chosen);
+    found = std::move(chosen);
   }
   LabelSkeletons out;
-  std::erase_if(extents, [&](const LabelExtent& e) {
-    if (e.voxels >= lc.min_voxels) return false;
-    out.skipped_voxels[e.label] = e.voxels;
+  std::erase_if(found, [&](const LabelVoxels& e) {
+    if (e.extent.voxels >= lc.min_voxels) return false;
+    out.skipped_voxels[e.extent.label] = e.extent.voxels;
     return true;
   });
   // Largest first: the workers end at about the same time.
-  std::stable_sort(extents.begin(), extents.end(), [](const auto& a, const auto& b) { return a.voxels > b.voxels; });
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.extent.voxels > b.extent.voxels; });
+  std::vector<LabelExtent> extents;
+  for (const LabelVoxels& e : found) extents.push_back(e.extent);
 
   const size_t n = extents.size();
   std::vector<std::vector<SkeletonResult>> results(n);
@@ -57,7 +62,8 @@ LabelSkeletons skeletonize_labels(const LabelVolumeView& volume, const LabelsCal
         mo.name = "the label volume";
         Segmentation s;
         try {
-          s = label_region(volume, e, mo);
+          s = label_region(volume, found[t], mo);
+          std::vector<LabelRun>().swap(found[t].runs);  // (not needed again)
         } catch (const InputError&) {
           if (!lc.all_components) throw;
           continue;  // no component of min_voxels: the label is skipped (skipped_voxels)

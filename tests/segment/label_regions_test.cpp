@@ -74,7 +74,17 @@ TEST(LabelRegions, EveryLabelAsRegionFromMaskOfTheWholeVolume) {
   const LabelVolumeView c_view{c.data(), LabelType::kUint16, v.geometry, {d[1] * d[2], d[2], 1}};
   const std::vector<LabelExtent> extents = label_extents(x_fastest);
   ASSERT_EQ(extents.size(), 12u);
-  for (const LabelExtent& e : extents) {
+  const std::vector<LabelVoxels> x_runs = label_voxels(x_fastest), c_runs = label_voxels(c_view);
+  ASSERT_EQ(x_runs.size(), extents.size());
+  ASSERT_EQ(c_runs.size(), extents.size());
+  for (size_t l = 0; l < extents.size(); ++l) {
+    const LabelExtent& e = extents[l];
+    for (const LabelVoxels* lv : {&x_runs[l], &c_runs[l]}) {
+      EXPECT_EQ(lv->extent.label, e.label);
+      EXPECT_EQ(lv->extent.voxels, e.voxels);
+      EXPECT_EQ(lv->extent.min_ijk, e.min_ijk);
+      EXPECT_EQ(lv->extent.max_ijk, e.max_ijk);
+    }
     int64_t count = 0;
     for (const int64_t x : v.voxels) count += x == e.label;
     EXPECT_EQ(e.voxels, count);
@@ -88,11 +98,14 @@ TEST(LabelRegions, EveryLabelAsRegionFromMaskOfTheWholeVolume) {
           whole = region_from_mask(v, o);
         } catch (const InputError&) {
           EXPECT_THROW(label_region(x_fastest, e, o), InputError);  // (no component of 2 voxels)
+          EXPECT_THROW(label_region(c_view, c_runs[l], o), InputError);
           continue;
         }
         SCOPED_TRACE("label " + std::to_string(e.label) + ", connectivity " + std::to_string(connectivity));
         expect_same_regions(label_region(x_fastest, e, o), whole);
         expect_same_regions(label_region(c_view, e, o), whole);
+        expect_same_regions(label_region(x_fastest, x_runs[l], o), whole);
+        expect_same_regions(label_region(c_view, c_runs[l], o), whole);
       }
   }
   EXPECT_EQ(label_extents(c_view).size(), extents.size());

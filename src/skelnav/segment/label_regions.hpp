@@ -9,10 +9,12 @@
 // Voxels: x fastest (voxels[i + nx * (j + ny * k)]), one of a closed set of integer types
 // (bool is uint8); 64-bit unsigned values above 2^63 - 1 are taken as their int64 bits.
 //
-// Cost: label_extents and nonzero_extent: one pass over the volume, O(voxels) time, one
-// LabelExtent per label present (a map while scanning, one lookup per run of equal values).
-// label_region: O(box voxels) time and two bits per box voxel (membership, and the labelling's
-// visited set), plus 8 bytes per voxel of the components kept. Serial;
+// Cost: label_extents, label_voxels and nonzero_extent: one pass over the volume, O(voxels)
+// time, one LabelExtent per label present (a map while scanning, one lookup per run of equal
+// values); label_voxels also keeps every run of a label (16 bytes a run). label_region from a
+// LabelExtent: O(box voxels) time to read the box; from LabelVoxels: O(label voxels) time
+// (the box is not read again); then one bit per box voxel (membership), O(runs along x) union-
+// find work for the components, and 8 bytes per voxel of the components kept. Serial;
 // label_region calls on different labels may run concurrently (they only read the voxels).
 // Inputs are not modified.
 
@@ -50,6 +52,24 @@ struct LabelExtent {
 /// Every nonzero label present, ascending, with its count and box: one pass.
 std::vector<LabelExtent> label_extents(const LabelVolumeView& volume);
 
+/// `length` voxels of one label from scan voxel `first` (linear index) along LabelVoxels::axis.
+struct LabelRun {
+  int64_t first = 0;
+  int32_t length = 0;
+};
+
+/// One label's count, box and runs (along the axis of the view's smallest stride, in the
+/// order the pass met them).
+struct LabelVoxels {
+  LabelExtent extent;
+  int axis = 0;
+  std::vector<LabelRun> runs;
+};
+
+/// label_extents with every label's runs: the same one pass, so that label_region need not
+/// read a label's box again (many labels with large, sparse boxes: tubes across a volume).
+std::vector<LabelVoxels> label_voxels(const LabelVolumeView& volume);
+
 /// The count and box of all nonzero voxels (label 0 in the result); voxels 0 when there are none.
 LabelExtent nonzero_extent(const LabelVolumeView& volume);
 
@@ -64,5 +84,8 @@ LabelExtent nonzero_extent(const LabelVolumeView& volume);
 Region nonzero_region(const LabelVolumeView& volume);
 
 Segmentation label_region(const LabelVolumeView& volume, const LabelExtent& extent, const MaskOptions& options);
+/// The same from a label's runs (label_voxels; options.label must be its label); the volume
+/// gives only the geometry.
+Segmentation label_region(const LabelVolumeView& volume, const LabelVoxels& voxels, const MaskOptions& options);
 
 }  // namespace skelnav
