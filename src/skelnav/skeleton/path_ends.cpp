@@ -98,15 +98,20 @@ int64_t cap_centre(const Region& region, int64_t top, double radius_mm, const Ve
   const auto nbrs = neighbours26(g);
   std::vector<int64_t> cap{top};
   std::vector<double> ahead_mm{0.0};
-  std::unordered_set<int64_t> seen{top};
+  // Taken into the cap: a bit per region voxel, tested before the voxel's position is computed
+  // (most of a cap voxel's 26 neighbours are in it already).
+  std::vector<uint64_t> seen(static_cast<size_t>((region.size() + 63) / 64), 0);
+  const auto mark = [&seen](int64_t b) { seen[static_cast<size_t>(b >> 6)] |= uint64_t{1} << (b & 63); };
+  mark(top);
   for (size_t head = 0; head < cap.size(); ++head) {
     const int64_t box_v = region.box_index_of(cap[head]);
     for (const Neighbour& nb : nbrs) {
       const int64_t b = region.region_index(box_v + nb.offset);
-      if (b < 0) continue;
+      if (b < 0 || ((seen[static_cast<size_t>(b >> 6)] >> (b & 63)) & 1u)) continue;
       const Vec3 d = region.mm_of(b) - origin;
       const double u = dot(d, axis);
-      if (u < -half_thickness || norm(d) > reach_mm || !seen.insert(b).second) continue;
+      if (u < -half_thickness || norm(d) > reach_mm) continue;
+      mark(b);
       cap.push_back(b);
       ahead_mm.push_back(u);
     }
