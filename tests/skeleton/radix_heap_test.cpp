@@ -27,7 +27,7 @@ TEST(RadixHeap, PopsInCostThenVoxelOrderLikeABinaryHeap) {
     std::uniform_int_distribution<int> small_step(0, 3);  // coarse costs: many exact ties, and 0 steps
     auto push = [&](double cost) {
       const int32_t v = voxel(random);
-      heap.push(cost, v, 3 * int64_t{v} + 1, 0.5f * static_cast<float>(v));
+      heap.push(cost, v, 0.5f * static_cast<float>(v));
       truth.emplace(cost, v);
     };
     push(0.0);
@@ -39,8 +39,7 @@ TEST(RadixHeap, PopsInCostThenVoxelOrderLikeABinaryHeap) {
       const auto got = heap.pop();
       ASSERT_EQ(got.cost, expected.first) << "pop " << popped;
       ASSERT_EQ(got.voxel, expected.second) << "pop " << popped;
-      ASSERT_EQ(got.box, 3 * int64_t{got.voxel} + 1) << "pop " << popped;  // the payload travels with it
-      ASSERT_EQ(got.dfs_mm, 0.5f * static_cast<float>(got.voxel)) << "pop " << popped;
+      ASSERT_EQ(got.dfs_mm, 0.5f * static_cast<float>(got.voxel)) << "pop " << popped;  // the payload travels with it
       ++popped;
       // Like Dijkstra: new entries cost at least the popped one.
       if (popped < 20000)

@@ -77,12 +77,12 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
   const int64_t box_source = region.box_index_of(tree.source);
   undiscovered[static_cast<size_t>(box_source >> 6)] &= ~(uint64_t{1} << (box_source & 63));
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
-  heap.push(inverse_power<Power>(dfb_mm[static_cast<size_t>(tree.source)]), static_cast<int32_t>(tree.source),
-            box_source, 0.0f);
+  heap.push(inverse_power<Power>(dfb_mm[static_cast<size_t>(tree.source)]), static_cast<int32_t>(tree.source), 0.0f);
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   int64_t until_report = report_every;
   while (!heap.empty()) {
-    const auto [cost_c, c, box_c, dfs_c] = heap.pop();
+    const auto [cost_c, c, dfs_c] = heap.pop();
+    const int64_t box_c = region.box_index_of(c);
     tree.order.push_back(c);
     if (--until_report == 0) {  // (a countdown: a division per voxel cost more than the heap)
       until_report = report_every;
@@ -109,7 +109,7 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
           tree.order.push_back(static_cast<int32_t>(b));
           continue;
         }
-        heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<int32_t>(b), box_b, dfs_b);
+        heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<int32_t>(b), dfs_b);
       }
     }
   }
@@ -140,11 +140,12 @@ void dijkstra_length_weighted(const Region& region, std::span<const float> dfb_m
   detail::RadixHeap heap;
   state[static_cast<size_t>(tree.source)].cost = 0;
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
-  heap.push(0.0, static_cast<int32_t>(tree.source), region.box_index_of(tree.source), 0.0f);
+  heap.push(0.0, static_cast<int32_t>(tree.source), 0.0f);
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   int64_t until_report = report_every;
   while (!heap.empty()) {
-    const auto [cost_c, c, box_c, dfs_c] = heap.pop();
+    const auto [cost_c, c, dfs_c] = heap.pop();
+    const int64_t box_c = region.box_index_of(c);
     uint64_t& word_c = unsettled[static_cast<size_t>(box_c >> 6)];
     const uint64_t bit_c = uint64_t{1} << (box_c & 63);
     if (!(word_c & bit_c)) continue;  // a stale entry: c was settled at a lower cost
@@ -167,7 +168,7 @@ void dijkstra_length_weighted(const Region& region, std::span<const float> dfb_m
         tree.parent[static_cast<size_t>(b)] = c;
         const float dfs_b = dfs_c + static_cast<float>(nb.length_mm);
         tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
-        heap.push(candidate, static_cast<int32_t>(b), box_b, dfs_b);
+        heap.push(candidate, static_cast<int32_t>(b), dfs_b);
       }
     }
   }

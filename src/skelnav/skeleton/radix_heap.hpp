@@ -14,27 +14,29 @@ namespace skelnav::detail {
 
 /// Pops (cost, voxel) pairs in increasing order of cost, then of voxel: the order of a binary
 /// heap ordered so, so the tree does not depend on which of the two holds the queue. Each
-/// carries what the search needs of its voxel when it leaves the heap, `box` (its box index)
-/// and `dfs_mm`, which it would otherwise look up at about two cache misses a voxel. Monotone:
-/// a pushed cost must not be below the last popped one (Dijkstra's, whose edge costs are not
-/// negative). Costs are finite and not negative: their bit patterns, as unsigned integers,
-/// are ordered as they are. An entry moves to a lower bucket at most 64 times, in practice a
-/// few: O(1) amortised a push, O(64) a pop at worst; memory: 24 bytes an entry.
+/// carries what the search needs of its voxel when it leaves the heap, `dfs_mm`, which it would
+/// otherwise look up (the search finds the voxel's box index from its region index, a lookup
+/// in region order, mostly cached). Monotone: a pushed cost must not be below the last popped
+/// one (Dijkstra's, whose edge costs are not negative). Costs are finite and not negative:
+/// their bit patterns, as unsigned integers, are ordered as they are. An entry moves to a
+/// lower bucket at most 64 times, in practice a few: O(1) amortised a push, O(64) a pop at
+/// worst; memory: 16 bytes an entry (moved in a pop's redistribution: kept small).
 class RadixHeap {
  public:
   bool empty() const { return size_ == 0; }
 
-  void push(double cost, int32_t voxel, int64_t box = 0, float dfs_mm = 0) {
+  void push(double cost, int32_t voxel, float dfs_mm = 0) {
     const uint64_t key = std::bit_cast<uint64_t>(cost);
     assert(cost >= 0 && key >= last_);
     const int b = bucket_of(key);
+    const Entry e{key, voxel, dfs_mm};
     if (b == 0) {
       // Equal to the last cost popped (ties are rare): kept in descending voxel order.
       auto& ties = buckets_[0];
-      const Entry e{key, box, voxel, dfs_mm};
       ties.insert(std::upper_bound(ties.begin(), ties.end(), e, [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; }), e);
     } else {
-      buckets_[static_cast<size_t>(b)].push_back({key, box, voxel, dfs_mm});
+      buckets_[static_cast<size_t>(b)].push_back(e);
+      nonempty_ |= uint64_t{1} << b;
     }
     ++size_;
   }
@@ -43,7 +45,6 @@ class RadixHeap {
   struct Popped {
     double cost;
     int32_t voxel;
-    int64_t box;
     float dfs_mm;
   };
   Popped pop() {
@@ -52,37 +53,40 @@ class RadixHeap {
     if (ties.empty()) {
       // The first non-empty bucket holds the smallest cost: it becomes the last one, and the
       // bucket's entries, all within its bit range, spread over the buckets below.
-      size_t b = 1;
-      while (buckets_[b].empty()) ++b;
-      auto& from = buckets_[b];
+      assert(nonempty_ != 0);
+      const int b = std::countr_zero(nonempty_);
+      auto& from = buckets_[static_cast<size_t>(b)];
       uint64_t smallest = from.front().key;
       for (const Entry& e : from) smallest = std::min(smallest, e.key);
       last_ = smallest;
       for (const Entry& e : from) {
         const int to = bucket_of(e.key);
-        assert(static_cast<size_t>(to) < b);  // the new last agrees with them above bit b - 1
+        assert(to < b);  // the new last agrees with them above bit b - 1
         buckets_[static_cast<size_t>(to)].push_back(e);
+        nonempty_ |= uint64_t{1} << to;
       }
       from.clear();
+      nonempty_ &= ~(uint64_t{1} << b) & ~uint64_t{1};  // (bucket 0 is not in the mask)
       std::sort(ties.begin(), ties.end(), [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; });
     }
     const Entry e = ties.back();
     ties.pop_back();
     --size_;
-    return {std::bit_cast<double>(e.key), e.voxel, e.box, e.dfs_mm};
+    return {std::bit_cast<double>(e.key), e.voxel, e.dfs_mm};
   }
 
  private:
   struct Entry {
     uint64_t key;
-    int64_t box;
     int32_t voxel;
-    float dfs_mm;  // (in what would be padding)
+    float dfs_mm;
   };
-  // 0: equal to the last popped; b >= 1: the highest bit in which it differs is bit b - 1.
+  // 0: equal to the last popped; b >= 1: the highest bit in which it differs is bit b - 1
+  // (b <= 63: bit 63, the sign, is 0 in every cost).
   int bucket_of(uint64_t key) const { return key == last_ ? 0 : 64 - std::countl_zero(key ^ last_); }
 
-  std::array<std::vector<Entry>, 65> buckets_;
+  std::array<std::vector<Entry>, 64> buckets_;
+  uint64_t nonempty_ = 0;  // bit b: buckets_[b] (b >= 1) holds entries
   uint64_t last_ = 0;
   size_t size_ = 0;
 };
