@@ -67,7 +67,8 @@ class RadixHeap {
       }
       from.clear();
       nonempty_ &= ~(uint64_t{1} << b) & ~uint64_t{1};  // (bucket 0 is not in the mask)
-      std::sort(ties.begin(), ties.end(), [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; });
+      if (ties.size() > 1)  // (usually the one smallest)
+        std::sort(ties.begin(), ties.end(), [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; });
     }
     const Entry e = ties.back();
     ties.pop_back();
