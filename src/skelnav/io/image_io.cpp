@@ -1,6 +1,6 @@
 // Image reading and writing. Sections:
 //   1. format detection and ITK header -> Geometry
-//   2. the payload of each file format (NRRD, NIfTI, MetaImage), read by voxel_stream
+//   2. (the payload of each file format: nrrd_header, nifti_payload, metaimage_payload)
 //   3. header-only reading (read_image_info), NIfTI-2 and 4-D included
 //   4. reading voxels (read_scan, read_labels): one volume, exact values
 //   5. writing (write_volume), atomic, including detached-header formats
@@ -33,9 +33,11 @@
 #include "skelnav/io/itk_types.hpp"
 #include "skelnav/io/library_quiet.hpp"
 #include "skelnav/io/metaimage_header_check.hpp"
+#include "skelnav/io/metaimage_payload.hpp"
 #include "skelnav/io/nifti_geometry_check.hpp"
 #include "skelnav/io/nifti_payload.hpp"
 #include "skelnav/io/nrrd_header.hpp"
+#include "skelnav/io/scan_slabs.hpp"
 #include "skelnav/io/voxel_stream.hpp"
 
 // ITK (private to io/)
@@ -140,62 +142,6 @@ void require_exists(const fs::path& path) {
 }
 
 // ---------------------------------------------------------------- 2. payloads
-
-// The data of a MetaImage: its header's ElementDataFile (LOCAL: after the header's last line),
-// HeaderSize (bytes to skip; -1: the data are the file's end), CompressedData (zlib),
-// ElementByteOrderMSB, and the type and sizes ITK read.
-PayloadSource meta_payload_source(const fs::path& path, const itk::ImageIOBase& io) {
-  auto meta_io = itk::MetaImageIO::New();
-  meta_io->SetFileName(path.string());
-  meta_io->ReadImageInformation();
-  const MetaImage* meta = meta_io->GetMetaImagePointer();
-  PayloadSource s;
-  s.what = path.string();
-  const std::optional<StoredType> type = detail::stored_type_of(io.GetComponentType());
-  if (!type)
-    throw InputError("cannot read " + path.string() + ": its ElementType " + detail::component_name(io.GetComponentType()) +
-                     " is not one skelnav reads; store the voxels as 8-64 bit integers, float or double");
-  s.type = *type;
-  s.values = io.GetNumberOfComponents();
-  for (unsigned a = 0; a < io.GetNumberOfDimensions(); ++a) s.values *= io.GetDimensions(a);
-  s.big_endian = meta->BinaryDataByteOrderMSB();
-  s.encoding = meta->CompressedData() ? PayloadEncoding::kGzip : PayloadEncoding::kRaw;
-  s.byte_skip = meta->HeaderSize() == -1 ? -1 : std::max(0, meta->HeaderSize());
-  s.byte_skip_field = "HeaderSize";
-  if (s.byte_skip == -1 && s.encoding != PayloadEncoding::kRaw)
-    throw InputError("cannot read " + path.string() + ": its 'HeaderSize = -1' (the data are the file's last bytes) "
-                     "is allowed only for uncompressed data; give the header's size in bytes instead");
-  const std::string data = meta->ElementDataFileName();
-  if (data.empty())
-    throw InputError("cannot read " + path.string() + ": its MetaImage header has no ElementDataFile line; add "
-                     "'ElementDataFile = LOCAL' (data after the header) or the data file's name as its last line");
-  if (data == "LOCAL" || data == "Local" || data == "local") {
-    s.file = path;
-    std::ifstream in(path, std::ios::binary);
-    std::string line;
-    uint64_t at = 0;
-    bool found = false;
-    while (at < (1u << 20) && std::getline(in, line)) {
-      at += line.size() + 1;
-      if (line.rfind("ElementDataFile", 0) == 0) {
-        found = true;
-        break;
-      }
-    }
-    if (!found)
-      throw InputError("cannot read " + path.string() + ": its ElementDataFile line is not found in its first MB; "
-                       "the header is damaged");
-    s.offset = at;
-  } else {
-    if (data.rfind("LIST", 0) == 0 || data.find('%') != std::string::npos)
-      throw InputError("cannot read " + path.string() + ": its 'ElementDataFile = " + data.substr(0, 80) +
-                       "' splits the voxels over several files, which skelnav does not read; join them into one");
-    const fs::path named(data);
-    s.file = named.is_absolute() || !path.has_parent_path() ? named : path.parent_path() / named;
-    s.what = path.string() + " (data file " + s.file.filename().string() + ")";
-  }
-  return s;
-}
 
 // A header ITK can read in place of the file's own (a NIfTI-2's fields as NIfTI-1, a 4-D
 // NRRD's first three axes), in a temporary file with the given extension.
@@ -382,14 +328,14 @@ void require_scalar_3d(const ImageInfo& info) {
 }
 
 // Stored values to T, scaled (labels: exact, and a scaling must give integers).
-void convert(const PayloadSource& s, const std::vector<unsigned char>& raw, float* dst, uint64_t n, double slope,
+void convert(const PayloadSource& s, const unsigned char* raw, float* dst, uint64_t n, double slope,
              double intercept) {
-  convert_stored(s.type, raw.data(), dst, n, slope, intercept);
+  convert_stored(s.type, raw, dst, n, slope, intercept);
 }
 
-void convert(const PayloadSource& s, const std::vector<unsigned char>& raw, int64_t* dst, uint64_t n, double slope,
+void convert(const PayloadSource& s, const unsigned char* raw, int64_t* dst, uint64_t n, double slope,
              double intercept) {
-  convert_stored(s.type, raw.data(), dst, n, s.what);
+  convert_stored(s.type, raw, dst, n, s.what);
   if (slope == 1 && intercept == 0) return;
   for (uint64_t i = 0; i < n; ++i) {
     const double v = static_cast<double>(dst[i]) * slope + intercept;
@@ -401,45 +347,100 @@ void convert(const PayloadSource& s, const std::vector<unsigned char>& raw, int6
   }
 }
 
-// The voxels of a scan whose header `info` is read: the chosen volume only.
-template <class T>
-Volume<T> read_voxels(const ImageInfo& info, const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
-  require_scalar_3d(info);
-  if (info.format == std::string(format_name(Format::kDicom))) {
-    if constexpr (std::is_same_v<T, float>) return detail::read_dicom_voxels(info, ctx);
-    else return detail::read_dicom_labels(info, ctx);
-  }
-  const Format format = detect_file_format(path);
+// Where the chosen volume's values lie in the file `info` describes (not DICOM), and their scaling.
+struct VolumePayload {
   PayloadSource source;
   double slope = 1, intercept = 0;
+  uint64_t first = 0, count = 0;  // the chosen volume's values
+};
+
+VolumePayload volume_payload(const ImageInfo& info, const fs::path& path, const ReadOptions& options) {
+  const Format format = detect_file_format(path);
+  VolumePayload p;
   if (format == Format::kNrrd) {
-    source = nrrd_payload_source(path);
+    p.source = nrrd_payload_source(path);
   } else if (format == Format::kNifti) {
     const NiftiLayout layout = nifti_layout(path);
-    source = layout.source;
-    slope = layout.slope;
-    intercept = layout.intercept;
+    p.source = layout.source;
+    p.slope = layout.slope;
+    p.intercept = layout.intercept;
   } else {
-    auto io = make_io(format);
-    io->SetFileName(path.string());
     try {
-      io->ReadImageInformation();
-      source = meta_payload_source(path, *io);
+      p.source = metaimage_payload_source(path);
     } catch (const itk::ExceptionObject&) {
       throw InputError("cannot read " + path.string() + ": its MetaImage header cannot be read (check its NDims, "
                        "DimSize, ElementType and ElementDataFile lines, or export the scan again)");
     }
   }
-  const uint64_t per_volume = static_cast<uint64_t>(info.geometry.voxel_count());
-  const uint64_t volume = static_cast<uint64_t>(std::max<int64_t>(options.volume, 0));
-  if (source.values != per_volume * static_cast<uint64_t>(volume_count(info)))
+  p.count = static_cast<uint64_t>(info.geometry.voxel_count());
+  if (p.source.values != p.count * static_cast<uint64_t>(volume_count(info)))
     throw InputError("cannot read " + path.string() + ": its header's sizes (" + sizes_text(info.sizes) +
-                     ") do not match its voxel count " + std::to_string(source.values) + "; fix the header");
-  const std::vector<unsigned char> raw = read_payload(source, volume * per_volume, per_volume);
+                     ") do not match its voxel count " + std::to_string(p.source.values) + "; fix the header");
+  p.first = static_cast<uint64_t>(std::max<int64_t>(options.volume, 0)) * p.count;
+  return p;
+}
+
+bool is_dicom(const ImageInfo& info) { return info.format == std::string(format_name(Format::kDicom)); }
+
+// The values of payload `p` (a volume of grid g) as T, slab by slab.
+template <class T>
+void read_payload_slabs(const VolumePayload& p, const Geometry& g, int64_t per_slab, const std::string& stage,
+                        const SlabVisitor<T>& visit, const RunContext& ctx) {
+  const int64_t slice = g.dims[0] * g.dims[1];
+  std::vector<T> converted;
+  read_payload_pieces(p.source, p.first, p.count, static_cast<uint64_t>(per_slab * slice),
+                      [&](const unsigned char* values, uint64_t first, uint64_t n) {
+                        converted.resize(static_cast<size_t>(n));
+                        convert(p.source, values, converted.data(), n, p.slope, p.intercept);
+                        const int64_t k0 = static_cast<int64_t>(first - p.first) / slice;
+                        visit(k0, static_cast<int64_t>(n) / slice, converted.data());
+                        ctx.report(stage, static_cast<double>(first - p.first + n) / static_cast<double>(p.count));
+                      });
+}
+
+// The chosen volume's values as T, slab by slab (scan_slabs.hpp).
+template <class T>
+void read_voxel_slabs(const ImageInfo& info, const ReadOptions& options, int64_t slab_slices,
+                      const std::string& stage, const SlabVisitor<T>& visit, const RunContext& ctx) {
+  require_scalar_3d(info);
+  const Geometry& g = info.geometry;
+  const int64_t per_slab = std::clamp<int64_t>(slab_slices, 1, g.dims[2]);
+  if (is_dicom(info)) {  // (GDCM reads a series whole: handed out in slabs from memory)
+    Volume<T> v;
+    if constexpr (std::is_same_v<T, float>) v = detail::read_dicom_voxels(info, ctx);
+    else v = detail::read_dicom_labels(info, ctx);
+    const int64_t slice = g.dims[0] * g.dims[1];
+    for (int64_t k0 = 0; k0 < g.dims[2]; k0 += per_slab)
+      visit(k0, std::min(per_slab, g.dims[2] - k0), v.voxels.data() + k0 * slice);
+    return;
+  }
+  read_payload_slabs<T>(volume_payload(info, info.path, options), g, per_slab, stage, visit, ctx);
+}
+
+// The voxels of a scan whose header `info` is read: the chosen volume only.
+template <class T>
+Volume<T> read_voxels(const ImageInfo& info, const ReadOptions& options, const RunContext& ctx) {
+  require_scalar_3d(info);
+  if (is_dicom(info)) {
+    if constexpr (std::is_same_v<T, float>) return detail::read_dicom_voxels(info, ctx);
+    else return detail::read_dicom_labels(info, ctx);
+  }
+  const VolumePayload p = volume_payload(info, info.path, options);
   Volume<T> v;
   v.geometry = info.geometry;
-  v.voxels.resize(static_cast<size_t>(per_volume));
-  convert(source, raw, v.voxels.data(), per_volume, slope, intercept);
+  // In slabs: the stored bytes are never held whole beside the values. Sizes a header claims
+  // are not trusted for an allocation: a raw payload's size is checked before its first slab;
+  // a compressed one's only at its end, so its values grow with the data that arrives.
+  const size_t total = static_cast<size_t>(p.count);
+  const bool checked = p.source.encoding == PayloadEncoding::kRaw;
+  read_payload_slabs<T>(p, info.geometry, default_slab_slices(info.geometry), "reading scan",
+                        [&](int64_t, int64_t slices, const T* values) {
+                          const size_t n = static_cast<size_t>(slices * info.geometry.dims[0] * info.geometry.dims[1]);
+                          const size_t need = v.voxels.size() + n;
+                          if (need > v.voxels.capacity())
+                            v.voxels.reserve(checked ? total : std::min(total, std::max(need, 2 * v.voxels.capacity())));
+                          v.voxels.insert(v.voxels.end(), values, values + n);
+                        }, {});
   ctx.report("reading scan", 1.0);
   return v;
 }
@@ -447,12 +448,12 @@ Volume<T> read_voxels(const ImageInfo& info, const fs::path& path, const ReadOpt
 }  // namespace
 
 ScalarVolume read_scan(const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
-  return read_voxels<float>(read_image_info(path, options), path, options, ctx);
+  return read_voxels<float>(read_image_info(path, options), options, ctx);
 }
 
 ScanAndNotes read_scan_and_notes(const fs::path& path, const ReadOptions& options, const RunContext& ctx) {
   ImageInfo info = read_image_info(path, options);
-  ScanAndNotes out{read_voxels<float>(info, path, options, ctx), std::move(info.notes)};
+  ScanAndNotes out{read_voxels<float>(info, options, ctx), std::move(info.notes)};
   return out;
 }
 
@@ -476,7 +477,33 @@ LabelVolume read_labels(const fs::path& path, const ReadOptions& options, const 
   if (!stores_integers(info))
     throw InputError(path.string() + " stores " + info.component_type +
                      " values, not integer labels; read it as a scan, or save the labels as integers");
-  return read_voxels<int64_t>(info, path, options, ctx);
+  return read_voxels<int64_t>(info, options, ctx);
+}
+
+int64_t default_slab_slices(const Geometry& g) {
+  constexpr int64_t kSlabVoxels = int64_t{1} << 22;  // 4M: 16 MB of floats, a few ms of work
+  return std::clamp<int64_t>(kSlabVoxels / std::max<int64_t>(g.dims[0] * g.dims[1], 1), 1, std::max<int64_t>(g.dims[2], 1));
+}
+
+namespace {
+
+int64_t slab_slices_of(const SlabReadOptions& slabs, const ImageInfo& info) {
+  return slabs.slab_slices > 0 ? slabs.slab_slices : default_slab_slices(info.geometry);
+}
+
+}  // namespace
+
+void read_scan_slabs(const ImageInfo& info, const ReadOptions& options, const SlabReadOptions& slabs,
+                     const SlabVisitor<float>& visit, const RunContext& ctx) {
+  read_voxel_slabs<float>(info, options, slab_slices_of(slabs, info), slabs.stage, visit, ctx);
+}
+
+void read_label_slabs(const ImageInfo& info, const ReadOptions& options, const SlabReadOptions& slabs,
+                      const SlabVisitor<int64_t>& visit, const RunContext& ctx) {
+  if (!stores_integers(info))
+    throw InputError(info.path.string() + " stores " + info.component_type +
+                     " values, not integer labels; read it as a scan, or save the labels as integers");
+  read_voxel_slabs<int64_t>(info, options, slab_slices_of(slabs, info), slabs.stage, visit, ctx);
 }
 
 // ---------------------------------------------------------------- 5. writing

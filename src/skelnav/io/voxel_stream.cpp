@@ -3,7 +3,7 @@
 //   2. the file: regular files only, line skip
 //   3. the decoded byte stream (a sink that skips, keeps a range and counts)
 //   4. decoders: raw, gzip/zlib, bzip2, hex, ascii
-//   5. read_payload and conversions
+//   5. read_payload, read_payload_pieces and conversions
 
 #include "skelnav/io/voxel_stream.hpp"
 
@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <type_traits>
 
@@ -121,11 +122,14 @@ uint64_t skip_lines(const File& f, uint64_t at, int64_t lines, const PayloadSour
 // ---------------------------------------------------------------- 3. the decoded stream
 
 // Receives the decoded bytes: drops the first `skip`, keeps [keep_begin, keep_end) of the
-// rest, counts them all.
+// rest, counts them all. With piece_bytes > 0, hands every piece_bytes kept to `full` (which
+// empties `kept`), so only one piece is ever held.
 struct Sink {
   uint64_t skip = 0, keep_begin = 0, keep_end = 0;
   uint64_t skipped = 0, seen = 0;
   std::vector<unsigned char> kept;
+  uint64_t piece_bytes = 0;
+  std::function<void(std::vector<unsigned char>&)> full;
 
   void put(const unsigned char* p, size_t n) {
     if (skipped < skip) {
@@ -135,8 +139,15 @@ struct Sink {
       n -= s;
     }
     const uint64_t b = seen, e = seen + n;
-    const uint64_t kb = std::max(b, keep_begin), ke = std::min(e, keep_end);
-    if (kb < ke) kept.insert(kept.end(), p + (kb - b), p + (ke - b));
+    uint64_t kb = std::max(b, keep_begin);
+    const uint64_t ke = std::min(e, keep_end);
+    while (kb < ke) {
+      uint64_t take = ke - kb;
+      if (piece_bytes > 0) take = std::min<uint64_t>(take, piece_bytes - kept.size());
+      kept.insert(kept.end(), p + (kb - b), p + (kb - b + take));
+      kb += take;
+      if (piece_bytes > 0 && kept.size() == piece_bytes) full(kept);
+    }
     seen = e;
   }
 };
@@ -168,10 +179,13 @@ std::string bytes_text(uint64_t n) { return std::to_string(n) + (n == 1 ? " byte
 bool decode_gzip(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
   z_stream z{};
   if (inflateInit2(&z, 15 + 32) != Z_OK) throw std::runtime_error("zlib: inflateInit2 failed");
+  struct End {  // (also when the sink's visitor throws)
+    z_stream& z;
+    ~End() { inflateEnd(&z); }
+  } end{z};
   std::vector<unsigned char> in(kChunk), out(kChunk);
   bool ended = false;  // the last member ended (nothing may follow but another member)
   auto fail = [&](const std::string& why) {
-    inflateEnd(&z);
     throw InputError("cannot read " + s.what + ": its compressed voxel data " + why +
                      "; the file is damaged or cut: copy or export it again");
   };
@@ -202,17 +216,19 @@ bool decode_gzip(const File& f, uint64_t at, Sink& sink, const PayloadSource& s)
     if (r != Z_OK && !(r == Z_BUF_ERROR && z.avail_in == 0))
       fail("is corrupt at compressed byte " + std::to_string(z.total_in) + " (" + (z.msg ? z.msg : "zlib error") + ")");
   }
-  inflateEnd(&z);
   return ended;
 }
 
 bool decode_bzip2(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
   bz_stream z{};
   if (BZ2_bzDecompressInit(&z, 0, 0) != BZ_OK) throw std::runtime_error("bzip2: init failed");
+  struct End {  // (also when the sink's visitor throws)
+    bz_stream& z;
+    ~End() { BZ2_bzDecompressEnd(&z); }
+  } end{z};
   std::vector<char> in(kChunk), out(kChunk);
   bool ended = false;
   auto fail = [&](const std::string& why) {
-    BZ2_bzDecompressEnd(&z);
     throw InputError("cannot read " + s.what + ": its bzip2 voxel data " + why +
                      "; the file is damaged or cut: copy or export it again");
   };
@@ -248,7 +264,6 @@ bool decode_bzip2(const File& f, uint64_t at, Sink& sink, const PayloadSource& s
     }
     if (r != BZ_OK) fail("is corrupt (bzip2 error " + std::to_string(r) + ")");
   }
-  BZ2_bzDecompressEnd(&z);
   return ended;
 }
 
@@ -367,9 +382,12 @@ void swap_bytes(std::vector<unsigned char>& bytes, uint64_t width) {
                                                                             bytes.begin() + static_cast<long>(at + width));
 }
 
-}  // namespace
-
-std::vector<unsigned char> read_payload(const PayloadSource& s, uint64_t first, uint64_t count) {
+// Decodes the payload into `sink` (keep range and pieces set by the caller) and checks its
+// size. Raw data is read where it lies, into sink.kept a piece at a time (the whole range
+// without pieces), each handed to `raw_range` (offset and bytes; byte order as stored).
+// Returns whether the kept bytes need swapping.
+bool decode_payload(const PayloadSource& s, uint64_t first, uint64_t count, Sink& sink,
+                    const std::function<void(uint64_t at, uint64_t bytes)>& raw_range) {
   const uint64_t width = stored_type_bytes(s.type);
   if (first > s.values || count > s.values - first)
     throw InputError("cannot read " + s.what + ": values " + std::to_string(first) + " to " +
@@ -381,10 +399,9 @@ std::vector<unsigned char> read_payload(const PayloadSource& s, uint64_t first, 
   const File f(s);
   uint64_t at = s.offset;
   if (s.line_skip > 0) at = skip_lines(f, at, s.line_skip, s);
-  Sink sink;
   sink.keep_begin = first * width;
   sink.keep_end = (first + count) * width;
-  const bool native_big = std::endian::native == std::endian::big;
+  const bool swap = s.big_endian != (std::endian::native == std::endian::big);
   switch (s.encoding) {
     case PayloadEncoding::kRaw: {
       uint64_t start = at + static_cast<uint64_t>(std::max<int64_t>(s.byte_skip, 0));
@@ -395,10 +412,15 @@ std::vector<unsigned char> read_payload(const PayloadSource& s, uint64_t first, 
       } else if (holds != promised) {
         refuse_size(s, holds, promised, "bytes", false);
       }
-      sink.kept.resize(static_cast<size_t>(count * width));
-      if (f.read_at(start + first * width, sink.kept.data(), sink.kept.size()) != sink.kept.size())
-        refuse_size(s, holds, promised, "bytes", false);  // the file shrank while read
-      break;
+      const uint64_t piece = sink.piece_bytes > 0 ? sink.piece_bytes : count * width;
+      for (uint64_t done = 0; done < count * width; done += piece) {
+        const uint64_t n = std::min(piece, count * width - done);
+        sink.kept.resize(static_cast<size_t>(n));
+        if (f.read_at(start + first * width + done, sink.kept.data(), sink.kept.size()) != sink.kept.size())
+          refuse_size(s, holds, promised, "bytes", false);  // the file shrank while read
+        if (raw_range) raw_range(done, n);
+      }
+      return swap;
     }
     case PayloadEncoding::kGzip:
     case PayloadEncoding::kBzip2: {
@@ -411,20 +433,53 @@ std::vector<unsigned char> read_payload(const PayloadSource& s, uint64_t first, 
                          ") ends before the byte skip of " + std::to_string(sink.skip) +
                          "; the file is truncated or its header is wrong");
       if (sink.seen != promised) refuse_size(s, sink.seen, promised, "bytes", true);
-      break;
+      return swap;
     }
     case PayloadEncoding::kHex:
       decode_hex(f, at + static_cast<uint64_t>(std::max<int64_t>(s.byte_skip, 0)), sink, s);
       if (sink.seen != promised) refuse_size(s, sink.seen, promised, "bytes (decoded from hex)", false);
-      break;
+      return swap;
     case PayloadEncoding::kAscii: {
       const uint64_t n = decode_ascii(f, at + static_cast<uint64_t>(std::max<int64_t>(s.byte_skip, 0)), sink, s);
       if (n != s.values) refuse_size(s, n, s.values, "numbers", false);
-      return std::move(sink.kept);  // parsed into the machine's order already
+      return false;  // parsed into the machine's order already
     }
   }
-  if (s.big_endian != native_big) swap_bytes(sink.kept, width);
+  return false;
+}
+
+}  // namespace
+
+std::vector<unsigned char> read_payload(const PayloadSource& s, uint64_t first, uint64_t count) {
+  Sink sink;
+  if (decode_payload(s, first, count, sink, {})) swap_bytes(sink.kept, stored_type_bytes(s.type));
   return std::move(sink.kept);
+}
+
+void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count, uint64_t piece_values,
+                         const PayloadVisitor& visit) {
+  const uint64_t width = stored_type_bytes(s.type);
+  Sink sink;
+  sink.piece_bytes = (piece_values == 0 || piece_values > count ? count : piece_values) * width;
+  if (sink.piece_bytes == 0) {  // nothing asked: the file is still checked
+    decode_payload(s, first, count, sink, {});
+    return;
+  }
+  // Whether to swap is known once the encoding is (ascii is parsed in the machine's order).
+  const bool native_big = std::endian::native == std::endian::big;
+  const bool swap = s.encoding != PayloadEncoding::kAscii && s.big_endian != native_big;
+  uint64_t next = first;
+  auto hand_over = [&](std::vector<unsigned char>& bytes) {
+    if (swap) swap_bytes(bytes, width);
+    const uint64_t n = bytes.size() / width;
+    visit(bytes.data(), next, n);
+    next += n;
+    bytes.clear();
+  };
+  sink.full = hand_over;
+  sink.kept.reserve(static_cast<size_t>(sink.piece_bytes));
+  decode_payload(s, first, count, sink, [&](uint64_t, uint64_t) { hand_over(sink.kept); });
+  if (!sink.kept.empty()) hand_over(sink.kept);  // the last, shorter piece, once the size is checked
 }
 
 namespace {

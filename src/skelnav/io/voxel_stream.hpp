@@ -12,10 +12,11 @@
 // and stops one chunk past the promise (gzip's stored size, modulo 2^32, is not read).
 //
 // Cost: one pass over the payload (decompression included); memory: the kept values in their
-// stored type plus a 1 MB buffer. Thread safety: independent calls may run concurrently.
+// stored type plus a 1 MB buffer (read_payload_pieces: one piece of them). Thread safety: independent calls may run concurrently.
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,18 @@ struct PayloadSource {
 /// is corrupt or cut, the payload holds more or fewer than `values` values, a number of an
 /// ascii payload does not parse or does not fit the type, or first + count > values.
 std::vector<unsigned char> read_payload(const PayloadSource& source, uint64_t first, uint64_t count);
+
+/// The same values in pieces, so a scan never has to be in memory as a whole: calls
+/// visit(values, first_value, value_count) for consecutive pieces of [first, first + count),
+/// each of `piece_values` values (the last may be shorter; piece_values 0: one piece), in
+/// the machine's byte order as stored. The buffer handed to visit is reused for the next piece.
+/// Refuses what read_payload refuses, with the same messages. A raw payload's size is checked
+/// before any piece; a compressed or text payload's only at its end, after its pieces were
+/// visited: a caller keeps nothing it built from them unless this returns.
+/// Memory: one piece plus a 1 MB buffer.
+using PayloadVisitor = std::function<void(const unsigned char* values, uint64_t first_value, uint64_t value_count)>;
+void read_payload_pieces(const PayloadSource& source, uint64_t first, uint64_t count, uint64_t piece_values,
+                         const PayloadVisitor& visit);
 
 /// Converts n stored values (machine byte order) to float, as value * slope + intercept
 /// (slope 1, intercept 0: the plain values).
