@@ -499,11 +499,23 @@ TEST(ChestCtDicom, SeriesWithASliceTwiceOrMissingSlicesIsAnInputError) {
     }
     return std::string("read");
   };
+  // The header alone (what `info --header-only` reads) refuses too, before GDCM's false spacing
+  // can be shown.
+  auto header_message = [&] {
+    try {
+      read_image_info(dir);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("read");
+  };
   EXPECT_NE(message().find("holds a slice twice"), std::string::npos) << message();
+  EXPECT_NE(header_message().find("holds a slice twice"), std::string::npos) << header_message();
   fs::remove(dir / "zz_copy.dcm");
   fs::remove(dir / dicom_name(kLowestTen[2]));
   fs::remove(dir / dicom_name(kLowestTen[3]));
   EXPECT_NE(message().find("not evenly spaced"), std::string::npos) << message();
+  EXPECT_NE(header_message().find("not evenly spaced"), std::string::npos) << header_message();
 }
 
 TEST(ChestCtDicom, VoxelsAreHounsfieldUnitsWithAirNearMinus1000) {

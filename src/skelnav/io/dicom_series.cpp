@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -28,6 +29,9 @@
 #include <itkGDCMSeriesFileNames.h>
 #include <itkImage.h>
 #include <itkImageSeriesReader.h>
+
+// GDCM (private to io/)
+#include <gdcmScanner.h>
 
 namespace skelnav::detail {
 namespace {
@@ -185,6 +189,56 @@ std::string values_of(const std::string& modality, double dose) {
   return "as stored, rescale applied" + (modality.empty() ? std::string() : " (" + modality + ")");
 }
 
+// The volume stacks the files in order at one spacing, so their positions along the slice
+// normal must step evenly. A file present twice (GDCM then cannot sort and keeps the names'
+// order) or missing slices would otherwise give a volume whose mm coordinates are invented.
+void check_slice_positions(const std::vector<std::string>& files, const std::vector<Vec3>& positions_mm,
+                           const Geometry& g) {
+  const Vec3 normal{g.direction[2], g.direction[5], g.direction[8]};  // the k axis (column 2)
+  std::vector<double> along(files.size());
+  for (size_t f = 0; f < files.size(); ++f) along[f] = dot(positions_mm[f], normal);
+  std::vector<size_t> order(files.size());
+  for (size_t f = 0; f < order.size(); ++f) order[f] = f;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return along[a] < along[b]; });
+  for (size_t i = 0; i + 1 < order.size(); ++i)
+    if (std::abs(along[order[i + 1]] - along[order[i]]) < 1e-3)
+      throw InputError("DICOM files " + files[order[i]] + " and " + files[order[i + 1]] +
+                       " lie at the same slice position (" + number_text(along[order[i]]) +
+                       " mm along the normal): the folder holds a slice twice; remove the copy");
+  std::vector<double> steps;
+  for (size_t f = 0; f + 1 < files.size(); ++f) steps.push_back(along[f + 1] - along[f]);
+  std::vector<double> sorted_steps = steps;
+  std::nth_element(sorted_steps.begin(), sorted_steps.begin() + static_cast<long>(sorted_steps.size() / 2),
+                   sorted_steps.end());
+  const double typical = sorted_steps[sorted_steps.size() / 2];
+  const double tolerance = std::max(0.01, 0.02 * std::abs(typical));
+  for (size_t f = 0; f < steps.size(); ++f)
+    if (std::abs(steps[f] - typical) > tolerance)
+      throw InputError("the slices of this DICOM series are not evenly spaced: " + files[f] + " and " + files[f + 1] +
+                       " lie " + number_text(std::abs(steps[f])) + " mm apart, most neighbours " +
+                       number_text(std::abs(typical)) + " mm" +
+                       (std::abs(steps[f]) > std::abs(typical) ? " (missing slices?)" : "") +
+                       "; skelnav needs one spacing: export the series again, or resample it");
+}
+
+// Each file's ImagePositionPatient (mm) from its header alone: GDCM's scanner stops reading
+// a file at the tag, so the pixel data are not read. Empty when a file has none that is
+// finite (then only the voxel read checks the positions, from what GDCM gives).
+std::vector<Vec3> header_positions_mm(const std::vector<std::string>& files) {
+  const gdcm::Tag position(0x0020, 0x0032);
+  gdcm::Scanner scanner;
+  scanner.AddTag(position);
+  if (!scanner.Scan(files)) return {};
+  std::vector<Vec3> positions(files.size());
+  for (size_t f = 0; f < files.size(); ++f) {
+    const char* text = scanner.GetValue(files[f].c_str(), position);
+    Vec3& p = positions[f];
+    if (!text || std::sscanf(text, "%lf\\%lf\\%lf", &p[0], &p[1], &p[2]) != 3) return {};
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return {};
+  }
+  return positions;
+}
+
 }  // namespace
 
 ImageInfo read_dicom_info(const fs::path& path, const ReadOptions& options) {
@@ -223,44 +277,16 @@ ImageInfo read_dicom_info(const fs::path& path, const ReadOptions& options) {
   info.values = values_of(tag_value(*io, "0008|0060"), dose);
   if (const std::string cine = dicom_cine_frames(files.front()); !cine.empty())
     info.notes.push_back("note: a cine (time) series, not a volume: " + cine + "; its spacing along k is a time");
+  else if (files.size() > 1)
+    // Before anything is shown: a missing or doubled slice makes GDCM's spacing a false one.
+    if (const std::vector<Vec3> positions_mm = header_positions_mm(files); !positions_mm.empty())
+      check_slice_positions(files, positions_mm, info.geometry);
   return info;
 }
 
 // ---------------------------------------------------------------- 3. the voxels
 
 namespace {
-
-// The volume stacks the files in order at one spacing, so their positions along the slice
-// normal must step evenly. A file present twice (GDCM then cannot sort and keeps the names'
-// order) or missing slices would otherwise give a volume whose mm coordinates are invented.
-void check_slice_positions(const std::vector<std::string>& files, const std::vector<Vec3>& positions_mm,
-                           const Geometry& g) {
-  const Vec3 normal{g.direction[2], g.direction[5], g.direction[8]};  // the k axis (column 2)
-  std::vector<double> along(files.size());
-  for (size_t f = 0; f < files.size(); ++f) along[f] = dot(positions_mm[f], normal);
-  std::vector<size_t> order(files.size());
-  for (size_t f = 0; f < order.size(); ++f) order[f] = f;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return along[a] < along[b]; });
-  for (size_t i = 0; i + 1 < order.size(); ++i)
-    if (std::abs(along[order[i + 1]] - along[order[i]]) < 1e-3)
-      throw InputError("DICOM files " + files[order[i]] + " and " + files[order[i + 1]] +
-                       " lie at the same slice position (" + number_text(along[order[i]]) +
-                       " mm along the normal): the folder holds a slice twice; remove the copy");
-  std::vector<double> steps;
-  for (size_t f = 0; f + 1 < files.size(); ++f) steps.push_back(along[f + 1] - along[f]);
-  std::vector<double> sorted_steps = steps;
-  std::nth_element(sorted_steps.begin(), sorted_steps.begin() + static_cast<long>(sorted_steps.size() / 2),
-                   sorted_steps.end());
-  const double typical = sorted_steps[sorted_steps.size() / 2];
-  const double tolerance = std::max(0.01, 0.02 * std::abs(typical));
-  for (size_t f = 0; f < steps.size(); ++f)
-    if (std::abs(steps[f] - typical) > tolerance)
-      throw InputError("the slices of this DICOM series are not evenly spaced: " + files[f] + " and " + files[f + 1] +
-                       " lie " + number_text(std::abs(steps[f])) + " mm apart, most neighbours " +
-                       number_text(std::abs(typical)) + " mm" +
-                       (std::abs(steps[f]) > std::abs(typical) ? " (missing slices?)" : "") +
-                       "; skelnav needs one spacing: export the series again, or resample it");
-}
 
 // One file of a series into its slab (n values), returning its ImagePositionPatient.
 template <class T>
