@@ -4,11 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <set>
 #include <type_traits>
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/segment/components_impl.hpp"
+#include "skelnav/segment/slab_components.hpp"
 
 namespace skelnav {
 namespace {
@@ -90,18 +92,25 @@ std::string value_text(int64_t x) { return std::to_string(x); }
 bool is_unset(float x) { return x == 0 || std::isnan(x); }
 bool is_unset(int64_t x) { return x == 0; }
 
+// The first 17 distinct values of a mask (NaN left out), for throw_empty_mask to list.
 template <class T>
-[[noreturn]] void throw_empty_mask(const Volume<T>& mask, const MaskOptions& options) {
+struct PresentValues {
+  std::set<T> values;
+  void add(const T* v, int64_t n) {
+    for (int64_t i = 0; i < n && values.size() <= 16; ++i) {
+      if constexpr (std::is_floating_point_v<T>)
+        if (std::isnan(v[i])) continue;
+      if (i > 0 && v[i] == v[i - 1]) continue;  // (a mask is long stretches of one value)
+      values.insert(v[i]);
+    }
+  }
+};
+
+template <class T>
+[[noreturn]] void throw_empty_mask(const std::set<T>& present, const MaskOptions& options) {
   if (!options.label) {
     throw InputError(options.name + " has no nonzero voxel, so the region would be empty; check that it is the "
                      "right mask (or use --threshold/--seed or --auto-lumen)");
-  }
-  std::set<T> present;
-  for (const T x : mask.voxels) {
-    if constexpr (std::is_floating_point_v<T>)
-      if (std::isnan(x)) continue;
-    present.insert(x);
-    if (present.size() > 16) break;
   }
   std::string list;
   int shown = 0;
@@ -114,6 +123,13 @@ template <class T>
   }
   throw InputError("label " + std::to_string(*options.label) + " is not present in " + options.name +
                    " (values present: " + list + "); pass one of them to --label");
+}
+
+template <class T>
+[[noreturn]] void throw_empty_mask(const Volume<T>& mask, const MaskOptions& options) {
+  PresentValues<T> present;
+  if (options.label) present.add(mask.voxels.data(), static_cast<int64_t>(mask.voxels.size()));
+  throw_empty_mask(present.values, options);
 }
 
 template <class T>
@@ -146,6 +162,81 @@ Segmentation region_from_mask(const LabelVolume& labels, const MaskOptions& opti
   return region_of_mask(labels, options);
 }
 
+// ---------------------------------------------------------------- a mask slab by slab
+
+struct MaskRegionSlabs::State {
+  SlabComponents components;
+  std::vector<uint8_t> selected;  // one slab's selection
+  PresentValues<float> floats;
+  PresentValues<int64_t> labels;
+  bool integer = false;
+  int64_t voxels = 0;
+  State(const Geometry& g, int connectivity) : components(g, connectivity) {}
+};
+
+MaskRegionSlabs::MaskRegionSlabs(const Geometry& mask_grid, const MaskOptions& options)
+    : grid_(mask_grid), options_(options) {
+  check_connectivity(options.choice.connectivity);
+  state_ = std::make_unique<State>(mask_grid, options.choice.connectivity);
+}
+
+MaskRegionSlabs::~MaskRegionSlabs() = default;
+
+namespace {
+
+// The selection of region_of_mask: != 0 (NaN counts as 0), or == label (a float mask compares
+// the label as a float, as its values were read).
+template <class T>
+void select(const T* v, int64_t n, const std::optional<int64_t>& label, uint8_t* out) {
+  if (label) {
+    const T l = static_cast<T>(*label);
+    for (int64_t i = 0; i < n; ++i) out[i] = v[i] == l;
+  } else {
+    for (int64_t i = 0; i < n; ++i) out[i] = !is_unset(v[i]);
+  }
+}
+
+}  // namespace
+
+template <class T>
+void MaskRegionSlabs::add(int64_t k0, int64_t slices, const T* values) {
+  const int64_t n = slices * grid_.dims[0] * grid_.dims[1];
+  state_->selected.resize(static_cast<size_t>(n));
+  select(values, n, options_.label, state_->selected.data());
+  state_->components.add_slab(k0, slices, state_->selected.data());
+  if (options_.label) {
+    if constexpr (std::is_same_v<T, float>) state_->floats.add(values, n);
+    else state_->labels.add(values, n);
+  }
+  state_->integer = std::is_same_v<T, int64_t>;
+  state_->voxels += n;
+}
+
+void MaskRegionSlabs::add_slab(int64_t k0, int64_t slices, const float* values) { add(k0, slices, values); }
+void MaskRegionSlabs::add_slab(int64_t k0, int64_t slices, const int64_t* values) { add(k0, slices, values); }
+
+Segmentation MaskRegionSlabs::finish() {
+  std::vector<ComponentReport> all = state_->components.components();
+  if (all.empty()) {
+    if (state_->integer) throw_empty_mask(state_->labels.values, options_);
+    throw_empty_mask(state_->floats.values, options_);
+  }
+  Segmentation s;
+  s.voxels_tested = state_->voxels;
+  for (size_t i : choose(all, options_.choice, options_.name)) {
+    s.regions.push_back(state_->components.region_of(all[i]));
+    s.selected.push_back(all[i]);
+  }
+  s.components = std::move(all);
+  return s;
+}
+
+int64_t MaskRegionSlabs::memory_bytes() const {
+  return state_->components.memory_bytes() + static_cast<int64_t>(state_->selected.capacity());
+}
+
+// ---------------------------------------------------------------- seeds
+
 Index3 seed_ijk_from_mm(const Geometry& g, const Vec3& xyz_mm) {
   const Vec3 c = g.mm_to_index(xyz_mm);
   Index3 ijk{};
@@ -165,9 +256,10 @@ Index3 seed_ijk_from_mm(const Geometry& g, const Vec3& xyz_mm) {
   return ijk;
 }
 
-Segmentation region_from_seed(const ScalarVolume& scan, const SeedOptions& o) {
+namespace {
+
+void check_seed_options(const Geometry& g, const SeedOptions& o) {
   check_connectivity(o.connectivity);
-  const Geometry& g = scan.geometry;
   if (!(o.lo <= o.hi)) {
     throw InputError("threshold window " + num(o.lo) + ":" + num(o.hi) + " is empty; give LO:HI with LO <= HI");
   }
@@ -175,28 +267,70 @@ Segmentation region_from_seed(const ScalarVolume& scan, const SeedOptions& o) {
     throw InputError("seed " + ijk_text(o.seed_ijk) + " lies outside the volume (dims " + dims_text(g.dims) +
                      "; voxel indices run from 0 to dims-1); give a voxel inside the scan");
   }
+}
+
+// What the window selects besides the seed, for the message when the seed is outside it.
+struct WindowTally {
+  int64_t in_window = 0;
+  float vmin = std::numeric_limits<float>::infinity(), vmax = -std::numeric_limits<float>::infinity();
+  void add(const float* v, int64_t n, float lo, float hi) {
+    for (int64_t i = 0; i < n; ++i) {
+      in_window += (v[i] >= lo && v[i] <= hi);
+      vmin = std::min(vmin, v[i]);
+      vmax = std::max(vmax, v[i]);
+    }
+  }
+};
+
+[[noreturn]] void throw_seed_outside_window(const SeedOptions& o, float seed_value, const WindowTally& t) {
+  const std::string window = num(o.lo) + ":" + num(o.hi);
+  if (t.in_window == 0) {
+    throw InputError("the threshold window " + window + " selects no voxel of the scan (its values run from " +
+                     num(t.vmin) + " to " + num(t.vmax) + "); choose a window inside that range");
+  }
+  const std::string side = seed_value > o.hi ? "above the " + num(o.hi) + " HU upper threshold"
+                                             : "below the " + num(o.lo) + " HU lower threshold";
+  throw InputError("seed " + ijk_text(o.seed_ijk) + " has " + num(seed_value) + " HU, " + side + " (window " +
+                   window + "), so it lies outside the navigable region; move the seed into the structure or "
+                   "widen the window");
+}
+
+// Auto-lumen's candidates (the air components not touching the border) and the chosen ones.
+struct AirChoice {
+  std::vector<ComponentReport> inside;
+  std::vector<size_t> keep;  // into inside
+};
+
+AirChoice choose_air(const std::vector<ComponentReport>& all, const AutoLumenOptions& options) {
+  const float air = options.air_max;
+  if (all.empty()) {
+    throw InputError("no air voxel (<= " + num(air) + " HU) in the scan; is it a CT in HU? use --threshold and "
+                     "--seed, or --mask, instead of --auto-lumen");
+  }
+  AirChoice c;
+  for (const ComponentReport& r : all)
+    if (!r.touches_border) c.inside.push_back(r);
+  if (c.inside.empty()) {
+    throw InputError("every air component (<= " + num(air) + " HU) touches the scan border (air around the "
+                     "patient), so --auto-lumen found no lumen inside the body; use --threshold LO:HI with --seed "
+                     "in the structure instead");
+  }
+  c.keep = choose(c.inside, options.choice, "the air inside the body");
+  return c;
+}
+
+}  // namespace
+
+Segmentation region_from_seed(const ScalarVolume& scan, const SeedOptions& o) {
+  const Geometry& g = scan.geometry;
+  check_seed_options(g, o);
   const float* v = scan.voxels.data();
   const float lo = o.lo, hi = o.hi;
   const auto pred = [v, lo, hi](int64_t l) { return v[l] >= lo && v[l] <= hi; };
-  const float seed_value = scan.at(o.seed_ijk);
-  const std::string window = num(lo) + ":" + num(hi);
   if (!pred(g.linear_index(o.seed_ijk))) {
-    int64_t in_window = 0;
-    float vmin = std::numeric_limits<float>::infinity(), vmax = -vmin;
-    for (float x : scan.voxels) {
-      in_window += (x >= lo && x <= hi);
-      vmin = std::min(vmin, x);
-      vmax = std::max(vmax, x);
-    }
-    if (in_window == 0) {
-      throw InputError("the threshold window " + window + " selects no voxel of the scan (its values run from " +
-                       num(vmin) + " to " + num(vmax) + "); choose a window inside that range");
-    }
-    const std::string side = seed_value > hi ? "above the " + num(hi) + " HU upper threshold"
-                                             : "below the " + num(lo) + " HU lower threshold";
-    throw InputError("seed " + ijk_text(o.seed_ijk) + " has " + num(seed_value) + " HU, " + side +
-                     " (window " + window + "), so it lies outside the navigable region; move the seed into the "
-                     "structure or widen the window");
+    WindowTally t;
+    t.add(v, static_cast<int64_t>(scan.voxels.size()), lo, hi);
+    throw_seed_outside_window(o, scan.at(o.seed_ijk), t);
   }
   FloodResult f = detail::flood_component(g, pred, o.connectivity, o.seed_ijk);
   Segmentation s;
@@ -215,21 +349,88 @@ Segmentation auto_lumen(const ScalarVolume& scan, const AutoLumenOptions& option
   const float air = options.air_max;
   const auto pred = [v, air](int64_t l) { return v[l] <= air; };
   std::vector<ComponentReport> all = detail::label_components(g, pred, options.choice.connectivity);
-  if (all.empty()) {
-    throw InputError("no air voxel (<= " + num(air) + " HU) in the scan; is it a CT in HU? use --threshold and "
-                     "--seed, or --mask, instead of --auto-lumen");
-  }
-  std::vector<ComponentReport> inside;
-  for (const ComponentReport& c : all)
-    if (!c.touches_border) inside.push_back(c);
-  if (inside.empty()) {
-    throw InputError("every air component (<= " + num(air) + " HU) touches the scan border (air around the "
-                     "patient), so --auto-lumen found no lumen inside the body; use --threshold LO:HI with --seed "
-                     "in the structure instead");
-  }
-  const std::vector<size_t> keep = choose(inside, options.choice, "the air inside the body");
-  Segmentation s = collect(g, pred, options.choice.connectivity, inside, keep, g.voxel_count());
+  const AirChoice c = choose_air(all, options);
+  Segmentation s = collect(g, pred, options.choice.connectivity, c.inside, c.keep, g.voxel_count());
   s.components = std::move(all);  // report the border components too (they are marked)
+  return s;
+}
+
+// ---------------------------------------------------------------- a scan slab by slab
+
+struct ScanRegionSlabs::State {
+  SlabComponents components;
+  std::vector<uint8_t> selected;
+  WindowTally tally;
+  float seed_value = 0;
+  bool finite = true;
+  int64_t voxels = 0;
+  State(const Geometry& g, int connectivity) : components(g, connectivity) {}
+};
+
+ScanRegionSlabs::ScanRegionSlabs(const Geometry& scan, const SeedOptions& seed) : grid_(scan), seed_(seed) {
+  check_seed_options(scan, seed);
+  state_ = std::make_unique<State>(scan, seed.connectivity);
+}
+
+ScanRegionSlabs::ScanRegionSlabs(const Geometry& scan, const AutoLumenOptions& options)
+    : grid_(scan), air_(options) {
+  check_connectivity(options.choice.connectivity);
+  state_ = std::make_unique<State>(scan, options.choice.connectivity);
+}
+
+ScanRegionSlabs::~ScanRegionSlabs() = default;
+
+void ScanRegionSlabs::add_slab(int64_t k0, int64_t slices, const float* v) {
+  const int64_t slice = grid_.dims[0] * grid_.dims[1], n = slices * slice;
+  State& st = *state_;
+  st.selected.resize(static_cast<size_t>(n));
+  uint8_t* out = st.selected.data();
+  bool finite = true;
+  if (seed_) {
+    const float lo = seed_->lo, hi = seed_->hi;
+    for (int64_t i = 0; i < n; ++i) {
+      out[i] = v[i] >= lo && v[i] <= hi;
+      finite = finite && std::isfinite(v[i]);
+    }
+    st.tally.add(v, n, lo, hi);
+    const Index3& q = seed_->seed_ijk;
+    if (q[2] >= k0 && q[2] < k0 + slices) st.seed_value = v[grid_.linear_index(q) - k0 * slice];
+  } else {
+    const float air = air_->air_max;
+    for (int64_t i = 0; i < n; ++i) {
+      out[i] = v[i] <= air;
+      finite = finite && std::isfinite(v[i]);
+    }
+  }
+  st.finite = st.finite && finite;
+  st.components.add_slab(k0, slices, out);
+  st.voxels += n;
+}
+
+std::optional<Segmentation> ScanRegionSlabs::finish() {
+  State& st = *state_;
+  if (!st.finite) return std::nullopt;
+  std::vector<ComponentReport> all = st.components.components();
+  Segmentation s;
+  s.voxels_tested = st.voxels;
+  if (seed_) {
+    const int64_t label = st.components.label_at(seed_->seed_ijk);
+    if (label == 0) throw_seed_outside_window(*seed_, st.seed_value, st.tally);
+    // As region_from_seed reports it: label 1, first voxel the seed.
+    ComponentReport r = all[static_cast<size_t>(label - 1)];
+    s.regions.push_back(st.components.region_of(r));
+    r.label = 1;
+    r.first_ijk = seed_->seed_ijk;
+    s.components = {r};
+    s.selected = {r};
+    return s;
+  }
+  const AirChoice c = choose_air(all, *air_);
+  for (size_t i : c.keep) {
+    s.regions.push_back(st.components.region_of(c.inside[i]));
+    s.selected.push_back(c.inside[i]);
+  }
+  s.components = std::move(all);
   return s;
 }
 

@@ -22,6 +22,7 @@
 // inside the body, no component large enough.
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,6 +57,34 @@ Segmentation region_from_mask(const ScalarVolume& mask, const MaskOptions& optio
 /// The same for an integer label image, its labels compared exactly (any int64 value).
 Segmentation region_from_mask(const LabelVolume& labels, const MaskOptions& options = {});
 
+/// region_from_mask on a mask that arrives slab by slab (io's read_scan_slabs or
+/// read_label_slabs feed it), so the mask never exists as a whole: the same Segmentation
+/// (components, labels, selection, Regions) and the same errors, from the selected voxels' runs
+/// (segment/slab_components.hpp). Float slabs are tested as region_from_mask(ScalarVolume)
+/// tests, int64 ones as region_from_mask(LabelVolume); give one kind only.
+/// Cost: O(mask voxels) time; memory: one slab of bytes plus 24 bytes a run of the selection.
+class MaskRegionSlabs {
+ public:
+  MaskRegionSlabs(const Geometry& mask_grid, const MaskOptions& options = {});
+  ~MaskRegionSlabs();
+  MaskRegionSlabs(const MaskRegionSlabs&) = delete;
+  MaskRegionSlabs& operator=(const MaskRegionSlabs&) = delete;
+  /// Slices [k0, k0 + slices), x fastest; slabs in order from slice 0.
+  void add_slab(int64_t k0, int64_t slices, const float* values);
+  void add_slab(int64_t k0, int64_t slices, const int64_t* values);
+  /// Once every slice was added: region_from_mask's answer, or its InputError.
+  Segmentation finish();
+  int64_t memory_bytes() const;
+
+ private:
+  template <class T>
+  void add(int64_t k0, int64_t slices, const T* values);
+  struct State;
+  Geometry grid_;
+  MaskOptions options_;
+  std::unique_ptr<State> state_;
+};
+
 struct SeedOptions {
   float lo = -1024, hi = -900;   // inclusive window, scan units (HU for CT)
   Index3 seed_ijk{0, 0, 0};
@@ -80,6 +109,34 @@ struct AutoLumenOptions {
 /// Air inside the body: components of air that touch a face of the scan (air around
 /// the patient, and the padding outside the reconstruction circle) are dropped.
 Segmentation auto_lumen(const ScalarVolume& scan, const AutoLumenOptions& options = {});
+
+/// region_from_seed or auto_lumen on a scan that arrives slab by slab (read_scan_slabs' floats),
+/// so the scan never exists as a whole: the same Segmentation and errors, from the runs of the
+/// window's (or the air's) voxels (segment/slab_components.hpp). The options' errors (an empty
+/// window, a seed outside the volume) are thrown by the constructor, before any slab.
+/// NaN or infinite voxels are read by the CLI as the scan's lowest or highest value, which only
+/// the whole scan tells: finish() then gives nullopt, and the caller segments the whole scan.
+/// Cost: O(scan voxels) time; memory: one slab of bytes plus 24 bytes a run of the selection
+/// (air around a patient is a few runs a row).
+class ScanRegionSlabs {
+ public:
+  ScanRegionSlabs(const Geometry& scan, const SeedOptions& seed);
+  ScanRegionSlabs(const Geometry& scan, const AutoLumenOptions& options);
+  ~ScanRegionSlabs();
+  ScanRegionSlabs(const ScanRegionSlabs&) = delete;
+  ScanRegionSlabs& operator=(const ScanRegionSlabs&) = delete;
+  /// Slices [k0, k0 + slices), x fastest; slabs in order from slice 0.
+  void add_slab(int64_t k0, int64_t slices, const float* values);
+  /// Once every slice was added: region_from_seed's or auto_lumen's answer (or its InputError).
+  std::optional<Segmentation> finish();
+
+ private:
+  struct State;
+  Geometry grid_;
+  std::optional<SeedOptions> seed_;
+  std::optional<AutoLumenOptions> air_;
+  std::unique_ptr<State> state_;
+};
 
 /// "ijk (12,3,4)-(40,50,60)" style one-line description of a component.
 std::string describe_component(const ComponentReport& c);
