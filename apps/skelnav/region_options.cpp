@@ -15,12 +15,15 @@
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/image_info.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "skelnav/io/scan_slabs.hpp"
 #include "skelnav/segment/airway_region.hpp"
 #include "skelnav/segment/fill_holes.hpp"
 #include "skelnav/segment/navigable_region.hpp"
 
 namespace skelnav::cli {
 namespace {
+
+const char* const kInputIsMask = "\x1f<INPUT>";  // --mask given without FILE
 
 const char* kModes =
     "choose exactly one region mode: --mask FILE [--label N], --threshold LO:HI with --seed I,J,K (or "
@@ -112,7 +115,27 @@ std::string lines_for(const std::vector<ComponentReport>& components, const std:
 
 void add_region_options(CLI::App& sub, RegionOptions& o) {
   auto* g = "Navigable region";
-  sub.add_option("--mask", o.mask_path, "Mask or label file on the scan's grid: its nonzero voxels")->group(g);
+  // `--mask` without a value: INPUT is its own mask (a mask as the only input). CLI11 hands an
+  // option given without its value its default_str: a sentinel no path is, resolved to the
+  // command's positional input once the command line is parsed.
+  sub.add_option("--mask", o.mask_path,
+                 "Mask or label file on the scan's grid: its nonzero voxels; without FILE, INPUT itself is the mask")
+      ->expected(0, 1)
+      ->default_str(kInputIsMask)
+      ->option_text("[FILE]")
+      ->group(g);
+  CLI::Option* input = nullptr;  // every command's first positional is its scan (INPUT, SCAN)
+  for (CLI::Option* opt : sub.get_options())
+    if (opt->get_positional()) {
+      input = opt;
+      break;
+    }
+  sub.parse_complete_callback([&o, input] {
+    if (o.mask_path != kInputIsMask) return;
+    if (!input || input->count() == 0 || input->results().empty())
+      throw CLI::ValidationError("--mask", "without FILE it takes INPUT as the mask, but no INPUT was given");
+    o.mask_path = input->results().front();
+  });
   sub.add_option("--label", o.label, "With --mask: the voxels equal to this label")->group(g);
   sub.add_option("--threshold", o.threshold,
                  "Window LO:HI (HU) of the structure, with --seed; e.g. -1024:-950 for airways")
@@ -205,33 +228,30 @@ std::string make_voxels_finite(ScalarVolume& scan) {
 }
 
 // The distinct nonzero values of a mask (NaN left out), the first kMaxListed of them in order,
-// and whether any is not a whole number.
+// and whether any is not a whole number; gathered slab by slab.
 struct MaskValues {
   static constexpr size_t kMaxListed = 8;
   std::set<double> first;
-  bool more = false, fractional = false;
+  bool more = false, fractional = false, any = false;
   double lo = 0, hi = 0;  // the nonzero range
-};
 
-template <class T>
-MaskValues distinct_nonzero_values(const Volume<T>& mask) {
-  MaskValues m;
-  bool any = false;
-  for (const T v : mask.voxels) {
-    const double x = static_cast<double>(v);
-    if (x == 0 || std::isnan(x)) continue;
-    m.lo = any ? std::min(m.lo, x) : x;
-    m.hi = any ? std::max(m.hi, x) : x;
-    any = true;
-    m.fractional = m.fractional || x != std::floor(x);
-    if (m.first.size() < MaskValues::kMaxListed || m.first.count(x)) {
-      m.first.insert(x);
-    } else {
-      m.more = true;
+  template <class T>
+  void add(const T* v, int64_t n) {
+    for (int64_t i = 0; i < n; ++i) {
+      const double x = static_cast<double>(v[i]);
+      if (x == 0 || std::isnan(x)) continue;
+      lo = any ? std::min(lo, x) : x;
+      hi = any ? std::max(hi, x) : x;
+      any = true;
+      fractional = fractional || x != std::floor(x);
+      if (first.size() < kMaxListed || first.count(x)) {
+        first.insert(x);
+      } else {
+        more = true;
+      }
     }
   }
-  return m;
-}
+};
 
 // A mask taken as "every nonzero voxel" that holds several labels or fractions: those are
 // taken as one region, which is rarely what was meant (organs that touch merge; a soft mask
@@ -326,6 +346,64 @@ int64_t fill_holes_in_place(Region& region) {
   return filled.filled_voxels;
 }
 
+// Slices per slab of a streamed read: SKELNAV_SLAB_SLICES when set (a test's knob: 1 slice, 7, or
+// the whole scan must give the same region), else the reader's default (about 4M voxels).
+int64_t slab_slices_knob() {
+  const char* text = std::getenv("SKELNAV_SLAB_SLICES");
+  if (!text || !*text) return 0;
+  char* end = nullptr;
+  const long long n = std::strtoll(text, &end, 10);
+  return *end == '\0' && n > 0 ? static_cast<int64_t>(n) : 0;
+}
+
+// The region of a --mask, built slab by slab as the mask file is decoded (it never exists as a
+// whole scan in memory), or from `scan` when the mask is INPUT and its voxels were read already.
+// 32- and 64-bit integer labels are read as integers: through a float, labels above 2^24 would
+// merge; narrower ones are exact as floats. A DICOM mask is read whole (GDCM's series reader),
+// its values then handed out in slabs as well.
+Segmentation mask_region(const std::string& input, const RegionOptions& o, const MaskOptions& mo,
+                         const ScalarVolume& scan, bool grid_only, MaskValues& values, const RunContext& ctx) {
+  std::error_code ec;
+  const bool same_file = std::filesystem::equivalent(o.mask_path, input, ec) && !ec;
+  const ReadOptions read_options =
+      same_file ? ReadOptions{.series_uid = o.series_uid, .volume = o.volume} : ReadOptions{};
+  const ImageInfo info = read_image_info(o.mask_path, read_options);
+  MaskRegionSlabs slabs(info.geometry, mo);
+  const bool labels = may_exceed_float_integers(info);
+  if (same_file && !grid_only && !labels) {
+    slabs.add_slab(0, scan.geometry.dims[2], scan.voxels.data());
+    values.add(scan.voxels.data(), static_cast<int64_t>(scan.voxels.size()));
+    return slabs.finish();
+  }
+  const SlabReadOptions slab_options{.slab_slices = slab_slices_knob(), .stage = "reading mask"};
+  auto visit = [&](int64_t k0, int64_t slices, const auto* v) {
+    // (At the first slab: the file's own refusals, a 2-D image say, come first.)
+    if (k0 == 0) require_scan_grid(info.geometry, scan.geometry, o.mask_path, input);
+    slabs.add_slab(k0, slices, v);
+    values.add(v, slices * info.geometry.dims[0] * info.geometry.dims[1]);
+  };
+  if (labels) {
+    read_label_slabs(info, read_options, slab_options,
+                     [&](int64_t k0, int64_t n, const int64_t* v) { visit(k0, n, v); }, ctx);
+  } else {
+    read_scan_slabs(info, read_options, slab_options, [&](int64_t k0, int64_t n, const float* v) { visit(k0, n, v); },
+                    ctx);
+  }
+  return slabs.finish();
+}
+
+// --threshold/--seed or --auto-lumen built slab by slab as INPUT is decoded, for a command that
+// needs the region only (the scan never exists as a whole float array); nullopt for a scan with
+// NaN or infinite voxels, which read as its lowest or highest value: it is segmented whole.
+std::optional<Segmentation> streamed_scan_region(const std::string& input, const RegionOptions& o,
+                                                 ScanRegionSlabs& slabs, const RunContext& ctx) {
+  const ReadOptions read_options{.series_uid = o.series_uid, .volume = o.volume};
+  const ImageInfo info = read_image_info(input, read_options);
+  read_scan_slabs(info, read_options, {.slab_slices = slab_slices_knob(), .stage = "reading scan"},
+                  [&](int64_t k0, int64_t n, const float* v) { slabs.add_slab(k0, n, v); }, ctx);
+  return slabs.finish();
+}
+
 }  // namespace
 
 void require_one_component(const RegionOptions& o, const std::string& command) {
@@ -395,7 +473,9 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
   LoadedScan out;
   std::vector<std::string> read_notes;
   const bool grid_only = mask_mode && need == ScanNeed::grid_only;
-  if (grid_only) {
+  // Without a need for intensities, a window's or the air's region is built as the scan is read.
+  const bool streamed = need == ScanNeed::grid_only && (threshold_mode || o.auto_lumen);
+  if (grid_only || streamed) {
     GeometryAndNotes header = read_scan_geometry(input, {.series_uid = o.series_uid, .volume = o.volume});
     out.scan.geometry = header.geometry;
     read_notes = std::move(header.notes);
@@ -413,39 +493,34 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
     } else {
       ++it;
     }
+  const ComponentChoice choice{connectivity_of(o), o.all_components, o.min_component_voxels};
+  AutoLumenOptions air;
+  air.air_max = static_cast<float>(o.air_max_hu);
+  air.choice = choice;
+  std::optional<Segmentation> streamed_s;
+  if (streamed) {
+    if (seed_mm) seed.seed_ijk = seed_ijk_from_mm(out.scan.geometry, *seed_mm);
+    ScanRegionSlabs slabs = threshold_mode ? ScanRegionSlabs(out.scan.geometry, seed)
+                                           : ScanRegionSlabs(out.scan.geometry, air);
+    streamed_s = streamed_scan_region(input, o, slabs, ctx);
+    if (!streamed_s)  // (NaN or infinite voxels: the whole scan, made finite below)
+      out.scan = read_scan(input, {.series_uid = o.series_uid, .volume = o.volume}, ctx);
+  }
   const std::string finite_note = make_voxels_finite(out.scan);
   ctx.report("segmenting", 0.0);
 
-  const ComponentChoice choice{connectivity_of(o), o.all_components, o.min_component_voxels};
   Segmentation s;
   std::string what, mask_note, airway_note;
+  MaskValues mask_values;
   if (mask_mode) {
-    // 32- and 64-bit integer labels are read as integers: through a float, labels above 2^24
-    // would merge. Narrower ones are exact as floats, at half the memory of int64.
     const MaskOptions mo{o.label, choice, "mask " + name_of(o.mask_path)};
-    MaskValues mask_values;
-    if (may_exceed_float_integers(read_image_info(o.mask_path))) {
-      const LabelVolume labels = read_labels(o.mask_path);
-      require_scan_grid(labels.geometry, out.scan.geometry, o.mask_path, input);
-      s = region_from_mask(labels, mo);
-      mask_values = distinct_nonzero_values(labels);
-    } else {
-      ScalarVolume mask_copy;
-      // (The mask may be INPUT itself, read already unless only its grid was.)
-      const bool mask_read = !grid_only && std::filesystem::exists(o.mask_path) && std::filesystem::exists(input) &&
-                             std::filesystem::equivalent(o.mask_path, input);
-      if (!mask_read) mask_copy = read_scan(o.mask_path);
-      const ScalarVolume& mask = mask_read ? out.scan : mask_copy;
-      require_scan_grid(mask.geometry, out.scan.geometry, o.mask_path, input);
-      s = region_from_mask(mask, mo);
-      mask_values = distinct_nonzero_values(mask);
-    }
+    s = mask_region(input, o, mo, out.scan, grid_only, mask_values, ctx);
     if (!o.label) mask_note = mask_values_note(mask_values);
     out.mode = o.label ? "label" : "mask";
     what = o.label ? "label " + std::to_string(*o.label) + " of " + mo.name : mo.name;
   } else if (threshold_mode) {
     if (seed_mm) seed.seed_ijk = seed_ijk_from_mm(out.scan.geometry, *seed_mm);
-    s = region_from_seed(out.scan, seed);
+    s = streamed_s ? std::move(*streamed_s) : region_from_seed(out.scan, seed);
     out.mode = "threshold";
     const Index3& q = seed.seed_ijk;
     what = "window " + o.threshold + " from seed (" + std::to_string(q[0]) + "," + std::to_string(q[1]) + "," +
@@ -469,10 +544,7 @@ LoadedScan load_scan_and_region(const std::string& input, const RegionOptions& o
                      std::to_string(a.holes_filled) +
                      " enclosed non-region voxels (noise inside the lumen); --keep-holes keeps them";
   } else {
-    AutoLumenOptions ao;
-    ao.air_max = static_cast<float>(o.air_max_hu);
-    ao.choice = choice;
-    s = auto_lumen(out.scan, ao);
+    s = streamed_s ? std::move(*streamed_s) : auto_lumen(out.scan, air);
     out.mode = "auto-lumen";
     int64_t border = 0;
     for (const auto& c : s.components) border += c.touches_border;

@@ -2,6 +2,7 @@
 // The navigable-region options every subcommand that needs a region shares, and
 // the one call that reads the scan and builds the region from them:
 //   --mask FILE [--label N]            nonzero voxels (or label N) of a mask/label file
+//   --mask [--label N]                 (no FILE) the same of INPUT itself: a mask as the only input
 //   --threshold LO:HI --seed X,Y,Z     connected component holding the seed (voxel ijk)
 //                     --seed-mm X,Y,Z  (the same, physical LPS mm)
 //   --airway --seed X,Y,Z              the airway tree from a seed in the trachea, its window
@@ -57,12 +58,14 @@ int connectivity_of(const RegionOptions& options);
 /// recorded too, as "airway_window": "LO:HI".
 std::string region_options_json(const RegionOptions& options, const std::string& airway_window = "");
 
-/// What a command needs of INPUT: its intensities (to segment, render), or only its grid when
-/// a --mask gives the region (skeleton, region: reading a large scan's voxels costs seconds).
+/// What a command needs of INPUT: its intensities (to render), or only its grid and the region
+/// (skeleton, region). With grid_only a --mask's INPUT is not read beyond its header, and the
+/// region of --mask, --threshold or --auto-lumen is built slab by slab as its file is decoded
+/// (--airway still reads the scan whole).
 enum class ScanNeed { intensities, grid_only };
 
 struct LoadedScan {
-  ScalarVolume scan;        // the intensities (HU); no voxels, the geometry only, for ScanNeed::grid_only with --mask
+  ScalarVolume scan;        // the intensities (HU); no voxels, the geometry only, for ScanNeed::grid_only (but --airway)
   Region region;            // the navigable region (the largest selected component); never empty
   std::string description;  // how the region was chosen and its size, one line per component
 

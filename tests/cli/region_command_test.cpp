@@ -110,6 +110,22 @@ TEST(RegionCommand, MaskWithSeveralComponentsSaysSoAndUsesTheLargest) {
   EXPECT_EQ(j["selected"][0]["min_ijk"], nlohmann::json::array({5, 10, 5}));
 }
 
+TEST(RegionCommand, AMaskWithoutAFileIsTheInputItself) {
+  const Fixture f = make_fixture();
+  const auto r = testing::run_cli("region " + q(f.mask) + " --mask --json " + q(f.dir / "report.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "mask mask.nrrd: 3 components (26-connected); using the largest (320 voxels)"))
+      << r.output;
+  std::ifstream in(f.dir / "report.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["options"]["mask"], f.mask.string());
+  EXPECT_EQ(j["region_voxels"], 320);
+  const auto label = testing::run_cli("region " + q(f.mask) + " --mask --label 2");
+  ASSERT_EQ(label.exit_status, 0) << label.output;
+  EXPECT_TRUE(contains(label.output, "label 2 of mask mask.nrrd: 1 component (26-connected), 8 voxels"))
+      << label.output;
+}
+
 TEST(RegionCommand, AllComponentsWritesOneLabelPerComponentLargestFirst) {
   const Fixture f = make_fixture();
   const auto r = testing::run_cli("region " + q(f.scan) + " --mask " + q(f.mask) +

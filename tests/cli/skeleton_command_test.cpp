@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <cstdlib>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "skelnav/io/image_io.hpp"
@@ -239,6 +242,126 @@ TEST(SkeletonCommand, AMaskNeedsOnlyTheScansGrid) {
                                           q(dir / "c.skel.json"));
   EXPECT_EQ(threshold.exit_status, 2) << threshold.output;
   EXPECT_FALSE(fs::exists(dir / "c.skel.json"));
+}
+
+TEST(SkeletonCommand, AMaskWithoutAFileIsTheInputItself) {
+  // `skeleton m.nrrd --mask` is `skeleton m.nrrd --mask m.nrrd`: the same skeleton, byte for byte.
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  const auto twice = testing::run_cli("skeleton " + q(mask) + " --mask " + q(mask) + " -o " + q(dir / "a.skel.json"));
+  ASSERT_EQ(twice.exit_status, 0) << twice.output;
+  const auto once = testing::run_cli("skeleton " + q(mask) + " --mask -o " + q(dir / "b.skel.json"));
+  ASSERT_EQ(once.exit_status, 0) << once.output;
+  EXPECT_EQ(slurp(dir / "a.skel.json"), slurp(dir / "b.skel.json"));
+  const auto last = testing::run_cli("skeleton " + q(mask) + " -o " + q(dir / "c.skel.json") + " --mask");
+  ASSERT_EQ(last.exit_status, 0) << last.output;
+  EXPECT_EQ(slurp(dir / "a.skel.json"), slurp(dir / "c.skel.json"));
+  // --label still applies to it.
+  const auto label = testing::run_cli("skeleton " + q(mask) + " --mask --label 1 -o " + q(dir / "d.skel.json"));
+  EXPECT_EQ(label.exit_status, 0) << label.output;
+  const auto absent = testing::run_cli("skeleton " + q(mask) + " --mask --label 7 -o " + q(dir / "e.skel.json"));
+  EXPECT_EQ(absent.exit_status, 2) << absent.output;
+  EXPECT_NE(absent.output.find("label 7 is not present in mask u.nrrd"), std::string::npos) << absent.output;
+  EXPECT_FALSE(fs::exists(dir / "e.skel.json"));
+}
+
+// The skeleton file without its options (which name the input's path).
+nlohmann::json without_paths(const fs::path& skel) {
+  nlohmann::json j = nlohmann::json::parse(slurp(skel));
+  j.erase("options");
+  return j;
+}
+
+// A mask is read slab by slab as it is decoded: every format, and slabs of 1 slice, 7 slices
+// or the whole scan (SKELNAV_SLAB_SLICES), give the skeleton of the whole-volume read.
+TEST(SkeletonCommand, AMaskReadInSlabsGivesTheSameSkeletonInEveryFormat) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  const MaskVolume m = [&] {
+    const ScalarVolume v = read_scan(mask);
+    MaskVolume out(v.geometry, 0);
+    for (size_t i = 0; i < v.voxels.size(); ++i) out.voxels[i] = v.voxels[i] != 0;
+    return out;
+  }();
+  // The reference: the whole scan as one slab, from the file write_u_tube wrote.
+  ::setenv("SKELNAV_SLAB_SLICES", "100000", 1);
+  auto r = testing::run_cli("skeleton " + q(mask) + " --mask -o " + q(dir / "ref.skel.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const nlohmann::json want = without_paths(dir / "ref.skel.json");
+  int n = 0;
+  for (const std::string ext : {".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd"})
+    for (const bool compress : {false, true}) {
+      if ((ext == ".nii" || ext == ".nii.gz") && !compress) continue;  // (the extension decides)
+      const fs::path file = dir / ("m" + std::to_string(n++) + ext);
+      write_volume(m, file, {.compress = compress});
+      for (const char* slab : {"1", "7", "100000"}) {
+        ::setenv("SKELNAV_SLAB_SLICES", slab, 1);
+        const fs::path out = dir / ("s" + std::to_string(n) + "-" + slab + ".skel.json");
+        r = testing::run_cli("skeleton " + q(file) + " --mask -o " + q(out));
+        ASSERT_EQ(r.exit_status, 0) << file << " " << slab << ": " << r.output;
+        EXPECT_EQ(without_paths(out), want) << file << ", slabs of " << slab;
+      }
+    }
+  ::unsetenv("SKELNAV_SLAB_SLICES");
+}
+
+// --auto-lumen and --threshold are built slab by slab as the scan is read too: the same
+// skeleton for any slab size, the mask's (the region is the same tube), and a scan with a NaN
+// voxel (read as its lowest value, which only the whole scan tells) segmented whole instead.
+TEST(SkeletonCommand, AWindowOrAirRegionReadInSlabsGivesTheMasksSkeleton) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  ScalarVolume scan = read_scan(mask);
+  for (float& v : scan.voxels) v = v > 0 ? -1000.0f : 40.0f;
+  write_volume(scan, dir / "ct.nii.gz");
+  scan.voxels[0] = std::numeric_limits<float>::quiet_NaN();  // a border voxel: dropped with the outside air
+  write_volume(scan, dir / "nan.nrrd");
+  auto r = testing::run_cli("skeleton " + q(mask) + " --mask -o " + q(dir / "ref.skel.json"));
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  const nlohmann::json want = without_paths(dir / "ref.skel.json");
+  int n = 0;
+  for (const char* slab : {"1", "7", "100000"}) {
+    ::setenv("SKELNAV_SLAB_SLICES", slab, 1);
+    for (const std::string mode : {"--auto-lumen", "--threshold=-1100:-900 --seed 10,10,12"}) {
+      const fs::path out = dir / ("s" + std::to_string(n++) + ".skel.json");
+      r = testing::run_cli("skeleton " + q(dir / "ct.nii.gz") + " " + mode + " -o " + q(out));
+      ASSERT_EQ(r.exit_status, 0) << mode << " " << slab << ": " << r.output;
+      EXPECT_EQ(without_paths(out)["paths"], want["paths"]) << mode << ", slabs of " << slab;
+    }
+    const fs::path out = dir / ("nan" + std::to_string(n++) + ".skel.json");
+    r = testing::run_cli("skeleton " + q(dir / "nan.nrrd") + " --auto-lumen -o " + q(out));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    EXPECT_NE(r.output.find("1 voxel of the scan is NaN or infinite; read as its lowest value, -1000"),
+              std::string::npos) << r.output;
+    EXPECT_EQ(without_paths(out)["paths"], want["paths"]) << "NaN, slabs of " << slab;
+  }
+  ::unsetenv("SKELNAV_SLAB_SLICES");
+}
+
+// A cut-off mask is refused as before, whatever the slab size: exit 2, the reader's message, no output.
+TEST(SkeletonCommand, ATruncatedMaskIsRefusedWithNoOutput) {
+  const fs::path dir = testing::scratch_dir();
+  const fs::path mask = write_u_tube(dir);
+  const ScalarVolume v = read_scan(mask);
+  for (const std::string name : {"m.nii.gz", "m.nrrd", "m.nii"}) {
+    write_volume(v, dir / name);
+    fs::resize_file(dir / name, fs::file_size(dir / name) - 9);
+    std::string want;
+    try {
+      read_scan(dir / name);
+    } catch (const std::exception& e) {
+      want = e.what();
+    }
+    ASSERT_FALSE(want.empty()) << name;
+    for (const char* slab : {"1", "7", "100000"}) {
+      ::setenv("SKELNAV_SLAB_SLICES", slab, 1);
+      const auto r = testing::run_cli("skeleton " + q(dir / name) + " --mask -o " + q(dir / "x.skel.json"));
+      EXPECT_EQ(r.exit_status, 2) << name << " " << slab << ": " << r.output;
+      EXPECT_NE(r.output.find(want), std::string::npos) << name << " " << slab << ": " << r.output;
+      EXPECT_FALSE(fs::exists(dir / "x.skel.json"));
+    }
+    ::unsetenv("SKELNAV_SLAB_SLICES");
+  }
 }
 
 TEST(SkeletonCommand, ExistingOutputIsKeptUnlessForced) {
