@@ -25,7 +25,12 @@ skelnav_test_suite(render DEPS skelnav_render skelnav_phantom skelnav_segment sk
 if(TARGET tests_render)
   target_compile_definitions(tests_render PRIVATE SKELNAV_RENDER_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/render/data")
 endif()
-skelnav_test_suite(cli DEPS skelnav_io nlohmann_json::nlohmann_json)
+skelnav_test_suite(cli DEPS skelnav_io skelnav_render nlohmann_json::nlohmann_json)
+# The frames folder of `flythrough` is the command's own code: its test builds it in.
+if(TARGET tests_cli)
+  target_sources(tests_cli PRIVATE ${CMAKE_SOURCE_DIR}/apps/skelnav/frames_folder.cpp)
+  target_include_directories(tests_cli PRIVATE ${CMAKE_SOURCE_DIR}/apps/skelnav)
+endif()
 # The navigator's tests need the navigator (-DSKELNAV_BUILD_VIEWER=OFF builds without both).
 if(TARGET skelnav_viewer_testing)
   skelnav_test_suite(viewer DEPS skelnav_viewer_testing skelnav_phantom skelnav_io)

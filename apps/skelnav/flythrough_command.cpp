@@ -193,7 +193,7 @@ void run_flythrough(const FlythroughOptions& o) {
     return render_frame(scene, frames[i].pose, fo, ctx);
   };
   if (!frames_dir.empty()) {
-    write_frames_folder(frames_dir, frames.size(), render_one);
+    write_frames_folder(frames_dir, frames.size(), render_one, o.common.force, ctx.thread_count());
   } else {
     OutputStage outputs(o.common.force);  // no file that appeared meanwhile is replaced
     write_file_atomically(outputs.stage(o.output), [&](const fs::path& tmp) {
