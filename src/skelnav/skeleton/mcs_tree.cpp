@@ -8,6 +8,7 @@
 #include <bit>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "skelnav/core/neighbourhood.hpp"
@@ -60,14 +61,26 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
   const int64_t n = region.size();
   detail::RadixHeap heap;
   // Region voxels not reached yet (the region's bits, cleared as the search finds them).
-  std::vector<uint64_t> undiscovered = region.box_bits();
-  // The three bits of a row starting at box index `first`.
-  const auto row_bits = [&](int64_t first) {
-    const size_t w = static_cast<size_t>(first >> 6);
-    const int shift = static_cast<int>(first & 63);
-    uint64_t bits = undiscovered[w] >> shift;
-    if (shift > 61) bits |= undiscovered[w + 1] << (64 - shift);
-    return bits & 7;
+  std::vector<uint64_t> undiscovered;
+  undiscovered.reserve(region.box_bits().size() + 1);
+  undiscovered.assign(region.box_bits().begin(), region.box_bits().end());
+  undiscovered.push_back(0);  // (a row's read below may load up to 7 bytes past the last word)
+  const auto* undiscovered_bytes = reinterpret_cast<const unsigned char*>(undiscovered.data());
+  // The three bits of a row starting at box index `first`: 8 bytes loaded from the byte that
+  // holds bit `first` always hold all three (little-endian: no branch for a row across words,
+  // read 18 times a voxel).
+  const auto row_bits = [&](int64_t first) -> uint64_t {
+    if constexpr (std::endian::native == std::endian::little) {
+      uint64_t word;
+      std::memcpy(&word, undiscovered_bytes + (first >> 3), sizeof word);
+      return (word >> (first & 7)) & 7;
+    } else {
+      const size_t w = static_cast<size_t>(first >> 6);
+      const int shift = static_cast<int>(first & 63);
+      uint64_t bits = undiscovered[w] >> shift;
+      if (shift > 61) bits |= undiscovered[w + 1] << (64 - shift);
+      return bits & 7;
+    }
   };
   const auto undiscovered_near = [&](int64_t box) {
     for (const Row& row : rows)
