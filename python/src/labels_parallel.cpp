@@ -19,7 +19,9 @@ LabelSkeletons skeletonize_labels(const LabelVolumeView& volume, const LabelsCal
   if (lc.min_voxels < 1) throw InputError("min_voxels=" + std::to_string(lc.min_voxels) + " is not valid: give 1 or more");
   // Every label's runs in the one pass: a label's region is then built from its own voxels,
   // not by reading its box again (tubes across a volume have boxes 30x their voxels).
-  std::vector<LabelVoxels> found = label_voxels(volume);
+  RunContext pass;
+  pass.threads = lc.threads;
+  std::vector<LabelVoxels> found = label_voxels(volume, pass);
   if (lc.labels) {
     std::vector<LabelVoxels> chosen;
     for (const int64_t l : *lc.labels) {

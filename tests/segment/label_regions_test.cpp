@@ -77,6 +77,22 @@ TEST(LabelRegions, EveryLabelAsRegionFromMaskOfTheWholeVolume) {
   const std::vector<LabelVoxels> x_runs = label_voxels(x_fastest), c_runs = label_voxels(c_view);
   ASSERT_EQ(x_runs.size(), extents.size());
   ASSERT_EQ(c_runs.size(), extents.size());
+  {
+    RunContext two;
+    two.threads = 2;
+    const std::vector<LabelVoxels> threaded = label_voxels(c_view, two);  // slabs merged in order
+    ASSERT_EQ(threaded.size(), c_runs.size());
+    for (size_t l = 0; l < threaded.size(); ++l) {
+      EXPECT_EQ(threaded[l].extent.voxels, c_runs[l].extent.voxels);
+      EXPECT_EQ(threaded[l].extent.min_ijk, c_runs[l].extent.min_ijk);
+      EXPECT_EQ(threaded[l].extent.max_ijk, c_runs[l].extent.max_ijk);
+      ASSERT_EQ(threaded[l].runs.size(), c_runs[l].runs.size());
+      for (size_t r = 0; r < threaded[l].runs.size(); ++r) {
+        EXPECT_EQ(threaded[l].runs[r].first, c_runs[l].runs[r].first);
+        EXPECT_EQ(threaded[l].runs[r].length, c_runs[l].runs[r].length);
+      }
+    }
+  }
   for (size_t l = 0; l < extents.size(); ++l) {
     const LabelExtent& e = extents[l];
     for (const LabelVoxels* lv : {&x_runs[l], &c_runs[l]}) {

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/parallel.hpp"
 
 namespace skelnav {
 namespace {
@@ -42,13 +43,19 @@ std::array<int64_t, 3> strides_of(const LabelVolumeView& v) {
 // The box [lo, lo + dims) walked in memory order: fn(p, line, n, step) for each line of n voxels
 // along the axis of smallest stride (p: the line's first voxel, line: its first value, step:
 // the stride along it).
-template <class T, class Fn>
-void for_each_line(const T* v, const std::array<int64_t, 3>& s, const Index3& lo, const Index3& dims, Fn&& fn) {
+// The axes by increasing |stride|: [0] innermost in memory, [2] outermost.
+std::array<int, 3> axes_by_stride(const std::array<int64_t, 3>& s) {
   std::array<int, 3> ax{0, 1, 2};
   std::sort(ax.begin(), ax.end(), [&](int a, int b) {
     const int64_t sa = s[a] < 0 ? -s[a] : s[a], sb = s[b] < 0 ? -s[b] : s[b];
     return sa < sb;
   });
+  return ax;
+}
+
+template <class T, class Fn>
+void for_each_line(const T* v, const std::array<int64_t, 3>& s, const Index3& lo, const Index3& dims, Fn&& fn) {
+  const std::array<int, 3> ax = axes_by_stride(s);
   const int a0 = ax[0], a1 = ax[1], a2 = ax[2];
   Index3 p = lo;
   for (int64_t z = 0; z < dims[a2]; ++z)
@@ -77,38 +84,63 @@ void grow(LabelExtent& e, const Index3& p, int axis, int64_t count) {
 
 // One pass; a run of equal values along the innermost axis is one map update (labels come in
 // runs), and a run of the previous run's label needs no lookup. With `runs`, each run is also
-// kept (LabelVoxels::runs), so a label's region needs no second look at its box.
+// kept (LabelVoxels::runs), so a label's region needs no second look at its box. The volume
+// is cut into slabs across its outermost memory axis, scanned by ctx's threads and merged in
+// slab order: the same result, runs in the same order, for any thread count.
 template <class Key>
-std::map<int64_t, LabelVoxels> scan_runs(const LabelVolumeView& view, const Key& key, bool runs) {
-  std::map<int64_t, LabelVoxels> out;
-  with_voxels(view, [&](const auto* v) {
-    using T = std::remove_cv_t<std::remove_pointer_t<decltype(v)>>;
-    LabelVoxels* last = nullptr;
-    int64_t last_key = 0;
-    const Geometry& g = view.geometry;
-    for_each_line(v, strides_of(view), {0, 0, 0}, g.dims,
-                  [&](Index3 p, int axis, const T* line, int64_t n, int64_t step) {
-                    const int64_t start = p[axis];
-                    for (int64_t x = 0; x < n;) {
-                      const T value = line[x * step];
-                      int64_t run = 1;
-                      while (x + run < n && line[(x + run) * step] == value) ++run;
-                      if (value != T{0}) {
-                        const int64_t k = key(value);
-                        if (!last || k != last_key) {
-                          last = &out[k];
-                          last->extent.label = k;
-                          last->axis = axis;
-                          last_key = k;
-                        }
-                        p[axis] = start + x;
-                        grow(last->extent, p, axis, run);
-                        if (runs) last->runs.push_back({g.linear_index(p), static_cast<int32_t>(run)});
-                      }
-                      x += run;
-                    }
-                  });
+std::map<int64_t, LabelVoxels> scan_runs(const LabelVolumeView& view, const Key& key, bool runs,
+                                         const RunContext& ctx = {}) {
+  const Geometry& g = view.geometry;
+  const std::array<int64_t, 3> strides = strides_of(view);
+  const int outer = axes_by_stride(strides)[2];
+  const int64_t slabs = std::min<int64_t>(g.dims[outer], 16);
+  std::vector<std::map<int64_t, LabelVoxels>> found(static_cast<size_t>(std::max<int64_t>(slabs, 1)));
+  parallel_for(ctx, 0, slabs, [&](int64_t slab) {
+    std::map<int64_t, LabelVoxels>& out = found[static_cast<size_t>(slab)];
+    Index3 lo{0, 0, 0}, dims = g.dims;
+    lo[outer] = g.dims[outer] * slab / slabs;
+    dims[outer] = g.dims[outer] * (slab + 1) / slabs - lo[outer];
+    with_voxels(view, [&](const auto* v) {
+      using T = std::remove_cv_t<std::remove_pointer_t<decltype(v)>>;
+      LabelVoxels* last = nullptr;
+      int64_t last_key = 0;
+      for_each_line(v, strides, lo, dims, [&](Index3 p, int axis, const T* line, int64_t n, int64_t step) {
+        const int64_t start = p[axis];
+        for (int64_t x = 0; x < n;) {
+          const T value = line[x * step];
+          int64_t run = 1;
+          while (x + run < n && line[(x + run) * step] == value) ++run;
+          if (value != T{0}) {
+            const int64_t k = key(value);
+            if (!last || k != last_key) {
+              last = &out[k];
+              last->extent.label = k;
+              last->axis = axis;
+              last_key = k;
+            }
+            p[axis] = start + x;
+            grow(last->extent, p, axis, run);
+            if (runs) last->runs.push_back({g.linear_index(p), static_cast<int32_t>(run)});
+          }
+          x += run;
+        }
+      });
+    });
   });
+  std::map<int64_t, LabelVoxels> out = std::move(found[0]);
+  for (size_t slab = 1; slab < found.size(); ++slab)
+    for (auto& [k, lv] : found[slab]) {
+      auto [it, inserted] = out.try_emplace(k, std::move(lv));
+      if (inserted) continue;
+      LabelExtent& e = it->second.extent;
+      for (int a = 0; a < 3; ++a) {
+        e.min_ijk[a] = std::min(e.min_ijk[a], lv.extent.min_ijk[a]);
+        e.max_ijk[a] = std::max(e.max_ijk[a], lv.extent.max_ijk[a]);
+      }
+      e.voxels += lv.extent.voxels;
+      std::vector<LabelRun>& r = it->second.runs;
+      r.insert(r.end(), lv.runs.begin(), lv.runs.end());
+    }
   return out;
 }
 
@@ -122,8 +154,8 @@ std::vector<LabelExtent> label_extents(const LabelVolumeView& volume) {
   return out;
 }
 
-std::vector<LabelVoxels> label_voxels(const LabelVolumeView& volume) {
-  std::map<int64_t, LabelVoxels> found = scan_runs(volume, [](auto x) { return as_label(x); }, true);
+std::vector<LabelVoxels> label_voxels(const LabelVolumeView& volume, const RunContext& ctx) {
+  std::map<int64_t, LabelVoxels> found = scan_runs(volume, [](auto x) { return as_label(x); }, true, ctx);
   std::vector<LabelVoxels> out;
   out.reserve(found.size());
   for (auto& [label, e] : found) out.push_back(std::move(e));

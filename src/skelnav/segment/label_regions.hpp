@@ -14,8 +14,9 @@
 // values); label_voxels also keeps every run of a label (16 bytes a run). label_region from a
 // LabelExtent: O(box voxels) time to read the box; from LabelVoxels: O(label voxels) time
 // (the box is not read again); then one bit per box voxel (membership), O(runs along x) union-
-// find work for the components, and 8 bytes per voxel of the components kept. Serial;
-// label_region calls on different labels may run concurrently (they only read the voxels).
+// find work for the components, and 8 bytes per voxel of the components kept. label_voxels
+// runs over ctx.threads, the rest serially; label_region calls on different labels may run
+// concurrently (they only read the voxels).
 // Inputs are not modified.
 
 #include <array>
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "skelnav/core/geometry.hpp"
+#include "skelnav/core/run_context.hpp"
 #include "skelnav/segment/navigable_region.hpp"
 
 namespace skelnav {
@@ -68,7 +70,8 @@ struct LabelVoxels {
 
 /// label_extents with every label's runs: the same one pass, so that label_region need not
 /// read a label's box again (many labels with large, sparse boxes: tubes across a volume).
-std::vector<LabelVoxels> label_voxels(const LabelVolumeView& volume);
+/// Over ctx.threads (slabs of the volume; the same result for any thread count).
+std::vector<LabelVoxels> label_voxels(const LabelVolumeView& volume, const RunContext& ctx = {});
 
 /// The count and box of all nonzero voxels (label 0 in the result); voxels 0 when there are none.
 LabelExtent nonzero_extent(const LabelVolumeView& volume);
