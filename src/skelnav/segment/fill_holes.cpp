@@ -1,47 +1,47 @@
 #include "skelnav/segment/fill_holes.hpp"
 
+#include <algorithm>
+#include <iterator>
 #include <vector>
+
+#include "skelnav/segment/slab_components.hpp"
 
 namespace skelnav {
 
 HoleFillResult fill_region_holes(const Region& region) {
   const Geometry& box = region.box_geometry();
   const int64_t nx = box.dims[0], ny = box.dims[1], nz = box.dims[2];
-  const int64_t total = box.voxel_count();
-  // 1: region, 2: outside reached from the box border; 0 left at the end: a hole.
-  std::vector<uint8_t> state(static_cast<size_t>(total), 0);
-  for (int64_t b : region.box_indices()) state[static_cast<size_t>(b)] = 1;
-  std::vector<int64_t> stack;
-  auto visit = [&](int64_t b) {
-    if (state[static_cast<size_t>(b)] == 0) {
-      state[static_cast<size_t>(b)] = 2;
-      stack.push_back(b);
-    }
-  };
-  // The box is padded, so every border voxel is outside the region: start there.
-  for (int64_t k = 0; k < nz; ++k)
-    for (int64_t j = 0; j < ny; ++j)
-      for (int64_t i = 0; i < nx; ++i)
-        if (i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1) visit(box.linear_index(i, j, k));
-  while (!stack.empty()) {
-    const int64_t b = stack.back();
-    stack.pop_back();
-    const int64_t i = b % nx, j = (b / nx) % ny, k = b / (nx * ny);
-    if (i > 0) visit(b - 1);
-    if (i + 1 < nx) visit(b + 1);
-    if (j > 0) visit(b - nx);
-    if (j + 1 < ny) visit(b + nx);
-    if (k > 0) visit(b - nx * ny);
-    if (k + 1 < nz) visit(b + nx * ny);
+  const int64_t slice = nx * ny;
+  // The complement's 6-connected components on the box's grid, a slice at a time: those that
+  // do not reach the box's faces are the holes (the padded box's faces are all outside).
+  SlabComponents outside(box, 6);
+  std::vector<uint8_t> selected(static_cast<size_t>(slice));
+  for (int64_t k = 0; k < nz; ++k) {
+    for (int64_t b = 0; b < slice; ++b) selected[static_cast<size_t>(b)] = !region.contains_box_index(k * slice + b);
+    outside.add_slab(k, 1, selected.data());
   }
+  const std::vector<ComponentReport> parts = outside.components();
+  std::vector<uint8_t> hole(parts.size() + 1, 0);
   HoleFillResult result;
-  std::vector<int64_t> indices;
-  indices.reserve(region.box_indices().size());
-  for (int64_t b = 0; b < total; ++b) {
-    if (state[static_cast<size_t>(b)] == 2) continue;
-    if (state[static_cast<size_t>(b)] == 0) ++result.filled_voxels;
-    indices.push_back(b);
+  for (const ComponentReport& c : parts)
+    if (!c.touches_border) {
+      hole[static_cast<size_t>(c.label)] = 1;
+      result.filled_voxels += c.voxels;
+    }
+  if (result.filled_voxels == 0) {
+    result.region = region;
+    return result;
   }
+  std::vector<int64_t> holes;
+  holes.reserve(static_cast<size_t>(result.filled_voxels));
+  outside.for_each_run([&](int64_t start, int64_t length, int64_t label) {
+    if (hole[static_cast<size_t>(label)])
+      for (int64_t v = 0; v < length; ++v) holes.push_back(start + v);
+  });
+  std::vector<int64_t> indices;
+  indices.reserve(region.box_indices().size() + holes.size());
+  std::merge(region.box_indices().begin(), region.box_indices().end(), holes.begin(), holes.end(),
+             std::back_inserter(indices));
   result.region = Region::from_box_indices(region.scan_geometry(), region.box_min_ijk(), box.dims, std::move(indices));
   return result;
 }

@@ -15,7 +15,10 @@ struct HoleFillResult {
   int64_t filled_voxels = 0;
 };
 
-/// Cost: O(box voxels) time, one byte per box voxel of scratch. The box stays the same.
+/// The complement's components are found a box slice at a time on their runs along x
+/// (segment/slab_components.hpp), so no box-sized array is made.
+/// Cost: O(box voxels) time; memory: one box slice of bytes plus 24 bytes a run of the
+/// complement (about one run a box row more than the region's). The box stays the same.
 HoleFillResult fill_region_holes(const Region& region);
 
 }  // namespace skelnav

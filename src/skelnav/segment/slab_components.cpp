@@ -174,6 +174,12 @@ int64_t SlabComponents::label_at(const Index3& ijk) const {
   return label[static_cast<size_t>(it - 1 - runs_.begin())];
 }
 
+void SlabComponents::for_each_run(const std::function<void(int64_t, int64_t, int64_t)>& f) const {
+  int64_t count = 0;
+  const std::vector<int64_t> label = labels(count);
+  for (size_t r = 0; r < runs_.size(); ++r) f(runs_[r].start, runs_[r].length, label[r]);
+}
+
 int64_t SlabComponents::memory_bytes() const {
   return static_cast<int64_t>(runs_.capacity() * sizeof(Run) + parent_.capacity() * sizeof(int64_t) +
                               (prev_rows_.capacity() + rows_.capacity()) * sizeof(int64_t));

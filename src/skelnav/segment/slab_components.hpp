@@ -15,6 +15,7 @@
 // r has about one run per 1.6 r voxels). Serial; deterministic.
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "skelnav/core/geometry.hpp"
@@ -42,6 +43,10 @@ class SlabComponents {
   /// The label (as components() numbers them) of the component holding scan voxel ijk, 0 when
   /// the voxel is not selected. Cost: O(runs).
   int64_t label_at(const Index3& ijk) const;
+
+  /// Calls f(start, length, label) for every run in scan order (start: the scan linear index of
+  /// its first voxel; label: as components() numbers them).
+  void for_each_run(const std::function<void(int64_t start, int64_t length, int64_t label)>& f) const;
 
   int64_t run_count() const { return static_cast<int64_t>(runs_.size()); }
   int64_t memory_bytes() const;
