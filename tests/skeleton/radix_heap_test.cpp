@@ -20,7 +20,7 @@ struct Smaller {
 TEST(RadixHeap, PopsInCostThenVoxelOrderLikeABinaryHeap) {
   for (const bool coarse_costs : {false, true}) {
     std::mt19937 random(7);
-    RadixHeap heap;
+    RadixHeap<int32_t> heap;
     std::priority_queue<std::pair<double, int32_t>, std::vector<std::pair<double, int32_t>>, Smaller> truth;
     std::uniform_int_distribution<int32_t> voxel(0, 1 << 20);
     std::uniform_real_distribution<double> step(0.01, 3.0);
@@ -38,8 +38,8 @@ TEST(RadixHeap, PopsInCostThenVoxelOrderLikeABinaryHeap) {
       truth.pop();
       const auto got = heap.pop();
       ASSERT_EQ(got.cost, expected.first) << "pop " << popped;
-      ASSERT_EQ(got.voxel, expected.second) << "pop " << popped;
-      ASSERT_EQ(got.dfs_mm, 0.5f * static_cast<float>(got.voxel)) << "pop " << popped;  // the payload travels with it
+      ASSERT_EQ(got.id, expected.second) << "pop " << popped;
+      ASSERT_EQ(got.dfs_mm, 0.5f * static_cast<float>(got.id)) << "pop " << popped;  // the payload travels with it
       ++popped;
       // Like Dijkstra: new entries cost at least the popped one.
       if (popped < 20000)

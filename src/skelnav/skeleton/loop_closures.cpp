@@ -105,65 +105,44 @@ SkeletonLink make_link(const Region& region, std::span<const float> dfb_mm, cons
   return link;
 }
 
-// What the contact test reads of a voxel u, in one record (not four lookups through its
-// anchor's path): its anchor a, its tree distance up to a (dfs(u) - dfs(a), as float), and
-// dfs(a), dfb(a). The same floats the test would read, so the same contacts.
-struct Hang {
-  Anchor anchor;
-  float up_mm = 0;
-  float anchor_dfs_mm = 0;
-  float anchor_dfb_mm = 0;
-};
-
 }  // namespace
 
 std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
                                              const std::vector<PathVoxels>& paths, const RunContext& ctx) {
   if (paths.empty() || paths[0].voxels.empty()) return {};
+  const std::vector<Anchor> anchor = anchors(region, tree, paths);
   const SkeletonDistance skeleton_distance(tree, paths);
   const auto nbrs = neighbours26(region.box_geometry());
   const auto point = [&](const Anchor& a) {
     return paths[static_cast<size_t>(a.path)].voxels[static_cast<size_t>(a.index)];
   };
-  std::vector<Hang> hang(static_cast<size_t>(region.size()));
-  {
-    const std::vector<Anchor> anchor = anchors(region, tree, paths);
-    for (size_t u = 0; u < hang.size(); ++u) {
-      Hang& h = hang[u];
-      h.anchor = anchor[u];
-      if (h.anchor.path < 0) continue;
-      const auto pa = static_cast<size_t>(point(h.anchor));
-      h.up_mm = tree.dfs_mm[u] - tree.dfs_mm[pa];
-      h.anchor_dfs_mm = tree.dfs_mm[pa];
-      h.anchor_dfb_mm = dfb_mm[pa];
-    }
-  }
   // Threads take blocks of voxels; the contacts are gathered in block order, then sorted by a
   // total order: the same links for any thread count.
   constexpr int64_t kBlock = 1 << 16;
   const int64_t blocks = (region.size() + kBlock - 1) / kBlock;
   std::vector<std::vector<Contact>> found(static_cast<size_t>(blocks));
-  std::vector<Neighbour> forward;  // each pair once
-  for (const Neighbour& nb : nbrs)
-    if (nb.offset > 0) forward.push_back(nb);
   parallel_for(ctx, 0, blocks, [&](int64_t block) {
     std::vector<Contact>& contacts = found[static_cast<size_t>(block)];
     for (int64_t u = block * kBlock; u < std::min(region.size(), (block + 1) * kBlock); ++u) {
-      const Hang hu = hang[static_cast<size_t>(u)];
-      const Anchor au = hu.anchor;
+      const Anchor au = anchor[static_cast<size_t>(u)];
       if (au.path < 0) continue;
       const int64_t box_u = region.box_index_of(u);
-      for (const Neighbour& nb : forward) {
+      for (const Neighbour& nb : nbrs) {
+        if (nb.offset < 0) continue;  // each pair once
         const int64_t v = region.region_index(box_u + nb.offset);
         if (v < 0) continue;
-        const Hang& hv = hang[static_cast<size_t>(v)];
-        const Anchor av = hv.anchor;
+        const Anchor av = anchor[static_cast<size_t>(v)];
         if (av.path < 0 || (av.path == au.path && av.index == au.index)) continue;
-        const double radii = static_cast<double>(hu.anchor_dfb_mm) + hv.anchor_dfb_mm;
-        const double through = (hu.up_mm + nb.length_mm) + hv.up_mm;
+        const int64_t pa = point(au), pb = point(av);
+        const double radii = dfb_mm[static_cast<size_t>(pa)] + dfb_mm[static_cast<size_t>(pb)];
+        const double through = (tree.dfs_mm[static_cast<size_t>(u)] - tree.dfs_mm[static_cast<size_t>(pa)]) +
+                               nb.length_mm +
+                               (tree.dfs_mm[static_cast<size_t>(v)] - tree.dfs_mm[static_cast<size_t>(pb)]);
         const double threshold = 2 * (through + radii);
         // Cheap first: along one path the skeleton distance is the DFS difference.
-        if (av.path == au.path && std::abs(hu.anchor_dfs_mm - hv.anchor_dfs_mm) <= threshold) continue;
+        if (av.path == au.path &&
+            std::abs(tree.dfs_mm[static_cast<size_t>(pa)] - tree.dfs_mm[static_cast<size_t>(pb)]) <= threshold)
+          continue;
         if (skeleton_distance(au, av) <= threshold) continue;
         Contact c{au, av, u, v, through};
         if (std::make_pair(c.b.path, c.b.index) < std::make_pair(c.a.path, c.a.index)) {

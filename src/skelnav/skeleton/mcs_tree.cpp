@@ -37,7 +37,7 @@ double inverse_power(float dfb_mm) {
   else return 1.0 / (d * d);
 }
 
-template <int Power>
+template <int Power, class Id>
 void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, McsTree& tree, const RunContext& ctx) {
   // The 9 rows of a voxel's 3x3x3 neighbourhood: the offset of each row's middle voxel and the
   // lengths of the steps to its three voxels (i - 1, i, i + 1).
@@ -59,7 +59,7 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
       }
   }
   const int64_t n = region.size();
-  detail::RadixHeap heap;
+  detail::RadixHeap<Id> heap;  // ids: box indices
   // Region voxels not reached yet (the region's bits, cleared as the search finds them).
   std::vector<uint64_t> undiscovered;
   undiscovered.reserve(region.box_bits().size() + 1);
@@ -90,12 +90,13 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
   const int64_t box_source = region.box_index_of(tree.source);
   undiscovered[static_cast<size_t>(box_source >> 6)] &= ~(uint64_t{1} << (box_source & 63));
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
-  heap.push(inverse_power<Power>(dfb_mm[static_cast<size_t>(tree.source)]), static_cast<int32_t>(tree.source), 0.0f);
+  heap.push(inverse_power<Power>(dfb_mm[static_cast<size_t>(tree.source)]), static_cast<Id>(box_source), 0.0f);
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   int64_t until_report = report_every;
   while (!heap.empty()) {
-    const auto [cost_c, c, dfs_c] = heap.pop();
-    const int64_t box_c = region.box_index_of(c);
+    const auto [cost_c, id_c, dfs_c] = heap.pop();
+    const auto box_c = static_cast<int64_t>(id_c);
+    const auto c = static_cast<int32_t>(region.region_index(box_c));
     tree.order.push_back(c);
     if (--until_report == 0) {  // (a countdown: a division per voxel cost more than the heap)
       until_report = report_every;
@@ -122,7 +123,7 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
           tree.order.push_back(static_cast<int32_t>(b));
           continue;
         }
-        heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<int32_t>(b), dfs_b);
+        heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<Id>(box_b), dfs_b);
       }
     }
   }
@@ -132,12 +133,13 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
 // What a relaxation reads of B, its cost so far and its weight per mm, sits in one 8-byte
 // record. The voxels settled are bits over the box (as `undiscovered` above), so the about
 // 13 of 26 neighbours already settled cost one bit test each, not a region-index lookup;
-// each heap entry carries its box index and DFS, so a pop needs no lookup either.
+// each heap entry carries its box index and DFS, so a stale pop needs no lookup either.
 struct CostAndWeight {
   float cost;           // lowest cost found so far (+inf: not reached)
   float weight_per_mm;  // 1 / dfb^power
 };
 
+template <class Id>
 void dijkstra_length_weighted(const Region& region, std::span<const float> dfb_mm, int power, McsTree& tree,
                               const RunContext& ctx) {
   const auto nbrs = neighbours26(region.box_geometry());
@@ -150,19 +152,20 @@ void dijkstra_length_weighted(const Region& region, std::span<const float> dfb_m
     state[v] = {std::numeric_limits<float>::infinity(), static_cast<float>(w)};
   }
   std::vector<uint64_t> unsettled = region.box_bits();
-  detail::RadixHeap heap;
+  detail::RadixHeap<Id> heap;  // ids: box indices
   state[static_cast<size_t>(tree.source)].cost = 0;
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
-  heap.push(0.0, static_cast<int32_t>(tree.source), 0.0f);
+  heap.push(0.0, static_cast<Id>(region.box_index_of(tree.source)), 0.0f);
   const int64_t report_every = std::max<int64_t>(1, n / 100);
   int64_t until_report = report_every;
   while (!heap.empty()) {
-    const auto [cost_c, c, dfs_c] = heap.pop();
-    const int64_t box_c = region.box_index_of(c);
+    const auto [cost_c, id_c, dfs_c] = heap.pop();
+    const auto box_c = static_cast<int64_t>(id_c);
     uint64_t& word_c = unsettled[static_cast<size_t>(box_c >> 6)];
     const uint64_t bit_c = uint64_t{1} << (box_c & 63);
     if (!(word_c & bit_c)) continue;  // a stale entry: c was settled at a lower cost
     word_c &= ~bit_c;
+    const auto c = static_cast<int32_t>(region.region_index(box_c));
     tree.order.push_back(c);
     if (--until_report == 0) {  // (a countdown: a division per voxel cost more than the heap)
       until_report = report_every;
@@ -181,10 +184,20 @@ void dijkstra_length_weighted(const Region& region, std::span<const float> dfb_m
         tree.parent[static_cast<size_t>(b)] = c;
         const float dfs_b = dfs_c + static_cast<float>(nb.length_mm);
         tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
-        heap.push(candidate, static_cast<int32_t>(b), dfs_b);
+        heap.push(candidate, static_cast<Id>(box_b), dfs_b);
       }
     }
   }
+}
+
+template <class Id>
+void run_dijkstra(const Region& region, std::span<const float> dfb_mm, EdgeCost cost, McsTree& tree, const RunContext& ctx) {
+  if (cost == EdgeCost::kInverseDfb)
+    dijkstra_inverse_dfb<1, Id>(region, dfb_mm, tree, ctx);
+  else if (cost == EdgeCost::kInverseDfbSquared)
+    dijkstra_inverse_dfb<2, Id>(region, dfb_mm, tree, ctx);
+  else
+    dijkstra_length_weighted<Id>(region, dfb_mm, dfb_power(cost), tree, ctx);
 }
 
 }  // namespace
@@ -195,12 +208,11 @@ McsTree build_mcs_tree(const Region& region, std::span<const float> dfb_mm, int6
   assert(static_cast<int64_t>(dfb_mm.size()) == region.size());
   assert(region.size() < std::numeric_limits<int32_t>::max());
   McsTree tree = empty_tree(region.size(), source);
-  if (cost == EdgeCost::kInverseDfb)
-    dijkstra_inverse_dfb<1>(region, dfb_mm, tree, ctx);
-  else if (cost == EdgeCost::kInverseDfbSquared)
-    dijkstra_inverse_dfb<2>(region, dfb_mm, tree, ctx);
+  // Heap ids are box indices: 32 bits for boxes below 2^32 voxels (16-byte entries).
+  if (region.box_geometry().voxel_count() <= int64_t{std::numeric_limits<uint32_t>::max()})
+    run_dijkstra<uint32_t>(region, dfb_mm, cost, tree, ctx);
   else
-    dijkstra_length_weighted(region, dfb_mm, dfb_power(cost), tree, ctx);
+    run_dijkstra<int64_t>(region, dfb_mm, cost, tree, ctx);
   ctx.report("minimum-cost tree", 1.0);
   return tree;
 }

@@ -12,28 +12,30 @@
 
 namespace skelnav::detail {
 
-/// Pops (cost, voxel) pairs in increasing order of cost, then of voxel: the order of a binary
-/// heap ordered so, so the tree does not depend on which of the two holds the queue. Each
-/// carries what the search needs of its voxel when it leaves the heap, `dfs_mm`, which it would
-/// otherwise look up (the search finds the voxel's box index from its region index, a lookup
-/// in region order, mostly cached). Monotone: a pushed cost must not be below the last popped
-/// one (Dijkstra's, whose edge costs are not negative). Costs are finite and not negative:
-/// their bit patterns, as unsigned integers, are ordered as they are. An entry moves to a
-/// lower bucket at most 64 times, in practice a few: O(1) amortised a push, O(64) a pop at
-/// worst; memory: 16 bytes an entry (moved in a pop's redistribution: kept small).
+/// Pops (cost, id) pairs in increasing order of cost, then of id: the order of a binary heap
+/// ordered so, so the tree does not depend on which of the two holds the queue. The tree's
+/// ids are box indices, which order region voxels as their region indices do; a box index
+/// needs no lookup to find a voxel's neighbours, and as a 32-bit Id (boxes below 2^32 voxels)
+/// keeps an entry at 16 bytes, moved in a pop's redistribution. Each entry carries `dfs_mm`,
+/// which the search would otherwise look up. Monotone: a pushed cost must not be below the
+/// last popped one (Dijkstra's, whose edge costs are not negative). Costs are finite and not
+/// negative: their bit patterns, as unsigned integers, are ordered as they are. An entry moves
+/// to a lower bucket at most 64 times, in practice a few: O(1) amortised a push, O(64) a pop at
+/// worst; memory: 16 bytes an entry (24 with a 64-bit Id).
+template <class Id>
 class RadixHeap {
  public:
   bool empty() const { return size_ == 0; }
 
-  void push(double cost, int32_t voxel, float dfs_mm = 0) {
+  void push(double cost, Id id, float dfs_mm = 0) {
     const uint64_t key = std::bit_cast<uint64_t>(cost);
     assert(cost >= 0 && key >= last_);
     const int b = bucket_of(key);
-    const Entry e{key, voxel, dfs_mm};
+    const Entry e{key, id, dfs_mm};
     if (b == 0) {
-      // Equal to the last cost popped (ties are rare): kept in descending voxel order.
+      // Equal to the last cost popped (ties are rare): kept in descending id order.
       auto& ties = buckets_[0];
-      ties.insert(std::upper_bound(ties.begin(), ties.end(), e, [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; }), e);
+      ties.insert(std::upper_bound(ties.begin(), ties.end(), e, [](const Entry& x, const Entry& y) { return x.id > y.id; }), e);
     } else {
       buckets_[static_cast<size_t>(b)].push_back(e);
       nonempty_ |= uint64_t{1} << b;
@@ -41,10 +43,10 @@ class RadixHeap {
     ++size_;
   }
 
-  /// The entry of smallest (cost, voxel). Not empty().
+  /// The entry of smallest (cost, id). Not empty().
   struct Popped {
     double cost;
-    int32_t voxel;
+    Id id;
     float dfs_mm;
   };
   Popped pop() {
@@ -68,18 +70,18 @@ class RadixHeap {
       from.clear();
       nonempty_ &= ~(uint64_t{1} << b) & ~uint64_t{1};  // (bucket 0 is not in the mask)
       if (ties.size() > 1)  // (usually the one smallest)
-        std::sort(ties.begin(), ties.end(), [](const Entry& x, const Entry& y) { return x.voxel > y.voxel; });
+        std::sort(ties.begin(), ties.end(), [](const Entry& x, const Entry& y) { return x.id > y.id; });
     }
     const Entry e = ties.back();
     ties.pop_back();
     --size_;
-    return {std::bit_cast<double>(e.key), e.voxel, e.dfs_mm};
+    return {std::bit_cast<double>(e.key), e.id, e.dfs_mm};
   }
 
  private:
   struct Entry {
     uint64_t key;
-    int32_t voxel;
+    Id id;
     float dfs_mm;
   };
   // 0: equal to the last popped; b >= 1: the highest bit in which it differs is bit b - 1
