@@ -4,6 +4,8 @@
 #include <cassert>
 #include <limits>
 
+#include "skelnav/core/huge_pages.hpp"
+
 namespace skelnav {
 
 Region Region::from_box_indices(const Geometry& scan, const Index3& box_min_ijk, const Index3& box_dims,
@@ -17,6 +19,9 @@ Region Region::from_box_indices(const Geometry& scan, const Index3& box_min_ijk,
   assert(std::is_sorted(box_indices.begin(), box_indices.end()));
   r.box_indices_ = std::move(box_indices);
   const int64_t words = (r.box_.voxel_count() + 63) / 64;
+  // (looked up at random over the box for every neighbour: on huge pages, see huge_pages.hpp)
+  reserve_on_huge_pages(r.bits_, static_cast<size_t>(words));
+  reserve_on_huge_pages(r.rank_, static_cast<size_t>(words));
   r.bits_.assign(static_cast<size_t>(words), 0);
   for (int64_t b : r.box_indices_) r.bits_[static_cast<size_t>(b >> 6)] |= uint64_t{1} << (b & 63);
   r.rank_.resize(static_cast<size_t>(words));

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <limits>
 
+#include "skelnav/core/huge_pages.hpp"
 #include "skelnav/core/neighbourhood.hpp"
 #include "skelnav/skeleton/radix_heap.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
@@ -62,7 +63,7 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
   detail::RadixHeap<Id> heap;  // ids: box indices
   // Region voxels not reached yet (the region's bits, cleared as the search finds them).
   std::vector<uint64_t> undiscovered;
-  undiscovered.reserve(region.box_bits().size() + 1);
+  reserve_on_huge_pages(undiscovered, region.box_bits().size() + 1);  // (as the region's own bits)
   undiscovered.assign(region.box_bits().begin(), region.box_bits().end());
   undiscovered.push_back(0);  // (a row's read below may load up to 7 bytes past the last word)
   const auto* undiscovered_bytes = reinterpret_cast<const unsigned char*>(undiscovered.data());
@@ -151,7 +152,9 @@ void dijkstra_length_weighted(const Region& region, std::span<const float> dfb_m
     for (int p = 1; p < power; ++p) w *= inv;
     state[v] = {std::numeric_limits<float>::infinity(), static_cast<float>(w)};
   }
-  std::vector<uint64_t> unsettled = region.box_bits();
+  std::vector<uint64_t> unsettled;
+  reserve_on_huge_pages(unsettled, region.box_bits().size());  // (as the region's own bits)
+  unsettled.assign(region.box_bits().begin(), region.box_bits().end());
   detail::RadixHeap<Id> heap;  // ids: box indices
   state[static_cast<size_t>(tree.source)].cost = 0;
   tree.dfs_mm[static_cast<size_t>(tree.source)] = 0.0f;
