@@ -121,28 +121,32 @@ std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<con
   constexpr int64_t kBlock = 1 << 16;
   const int64_t blocks = (region.size() + kBlock - 1) / kBlock;
   std::vector<std::vector<Contact>> found(static_cast<size_t>(blocks));
+  std::vector<Neighbour> forward;  // each pair once
+  for (const Neighbour& nb : nbrs)
+    if (nb.offset > 0) forward.push_back(nb);
   parallel_for(ctx, 0, blocks, [&](int64_t block) {
     std::vector<Contact>& contacts = found[static_cast<size_t>(block)];
     for (int64_t u = block * kBlock; u < std::min(region.size(), (block + 1) * kBlock); ++u) {
       const Anchor au = anchor[static_cast<size_t>(u)];
       if (au.path < 0) continue;
       const int64_t box_u = region.box_index_of(u);
-      for (const Neighbour& nb : nbrs) {
-        if (nb.offset < 0) continue;  // each pair once
+      // What the test reads of u and its anchor, once for its 13 neighbours (the same floats).
+      const int64_t pa = point(au);
+      const float dfs_pa = tree.dfs_mm[static_cast<size_t>(pa)];
+      const float up_u = tree.dfs_mm[static_cast<size_t>(u)] - dfs_pa;
+      const float dfb_pa = dfb_mm[static_cast<size_t>(pa)];
+      for (const Neighbour& nb : forward) {
         const int64_t v = region.region_index(box_u + nb.offset);
         if (v < 0) continue;
         const Anchor av = anchor[static_cast<size_t>(v)];
         if (av.path < 0 || (av.path == au.path && av.index == au.index)) continue;
-        const int64_t pa = point(au), pb = point(av);
-        const double radii = dfb_mm[static_cast<size_t>(pa)] + dfb_mm[static_cast<size_t>(pb)];
-        const double through = (tree.dfs_mm[static_cast<size_t>(u)] - tree.dfs_mm[static_cast<size_t>(pa)]) +
-                               nb.length_mm +
-                               (tree.dfs_mm[static_cast<size_t>(v)] - tree.dfs_mm[static_cast<size_t>(pb)]);
+        const int64_t pb = point(av);
+        const float dfs_pb = tree.dfs_mm[static_cast<size_t>(pb)];
+        const double radii = static_cast<double>(dfb_pa) + dfb_mm[static_cast<size_t>(pb)];
+        const double through = (up_u + nb.length_mm) + (tree.dfs_mm[static_cast<size_t>(v)] - dfs_pb);
         const double threshold = 2 * (through + radii);
         // Cheap first: along one path the skeleton distance is the DFS difference.
-        if (av.path == au.path &&
-            std::abs(tree.dfs_mm[static_cast<size_t>(pa)] - tree.dfs_mm[static_cast<size_t>(pb)]) <= threshold)
-          continue;
+        if (av.path == au.path && std::abs(dfs_pa - dfs_pb) <= threshold) continue;
         if (skeleton_distance(au, av) <= threshold) continue;
         Contact c{au, av, u, v, through};
         if (std::make_pair(c.b.path, c.b.index) < std::make_pair(c.a.path, c.a.index)) {
