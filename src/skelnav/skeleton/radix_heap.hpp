@@ -39,6 +39,7 @@ class RadixHeap {
     } else {
       buckets_[static_cast<size_t>(b)].push_back(e);
       nonempty_ |= uint64_t{1} << b;
+      smallest_[static_cast<size_t>(b)] = std::min(smallest_[static_cast<size_t>(b)], key);
     }
     ++size_;
   }
@@ -58,16 +59,16 @@ class RadixHeap {
       assert(nonempty_ != 0);
       const int b = std::countr_zero(nonempty_);
       auto& from = buckets_[static_cast<size_t>(b)];
-      uint64_t smallest = from.front().key;
-      for (const Entry& e : from) smallest = std::min(smallest, e.key);
-      last_ = smallest;
+      last_ = smallest_[static_cast<size_t>(b)];  // (kept as entries came: no pass to find it)
       for (const Entry& e : from) {
         const int to = bucket_of(e.key);
         assert(to < b);  // the new last agrees with them above bit b - 1
         buckets_[static_cast<size_t>(to)].push_back(e);
         nonempty_ |= uint64_t{1} << to;
+        smallest_[static_cast<size_t>(to)] = std::min(smallest_[static_cast<size_t>(to)], e.key);
       }
       from.clear();
+      smallest_[static_cast<size_t>(b)] = kNone;
       nonempty_ &= ~(uint64_t{1} << b) & ~uint64_t{1};  // (bucket 0 is not in the mask)
       if (ties.size() > 1)  // (usually the one smallest)
         std::sort(ties.begin(), ties.end(), [](const Entry& x, const Entry& y) { return x.id > y.id; });
@@ -84,11 +85,18 @@ class RadixHeap {
     Id id;
     float dfs_mm;
   };
+  static constexpr std::array<uint64_t, 64> filled(uint64_t x) {
+    std::array<uint64_t, 64> a{};
+    a.fill(x);
+    return a;
+  }
   // 0: equal to the last popped; b >= 1: the highest bit in which it differs is bit b - 1
   // (b <= 63: bit 63, the sign, is 0 in every cost).
   int bucket_of(uint64_t key) const { return key == last_ ? 0 : 64 - std::countl_zero(key ^ last_); }
 
+  static constexpr uint64_t kNone = ~uint64_t{0};
   std::array<std::vector<Entry>, 64> buckets_;
+  std::array<uint64_t, 64> smallest_ = filled(kNone);  // the smallest key in each bucket (b >= 1)
   uint64_t nonempty_ = 0;  // bit b: buckets_[b] (b >= 1) holds entries
   uint64_t last_ = 0;
   size_t size_ = 0;
