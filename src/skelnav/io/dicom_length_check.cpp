@@ -14,11 +14,24 @@ namespace {
 constexpr int kMaxDepth = 32;
 constexpr uint32_t kUndefined = 0xFFFFFFFFu;
 
+// The value representations of DICOM (PS3.5 6.2), as GDCM knows them.
+bool is_known_vr(unsigned char a, unsigned char b) {
+  static constexpr const char* kVrs[] = {"AE", "AS", "AT", "CS", "DA", "DS", "DT", "FD", "FL", "IS", "LO",
+                                         "LT", "OB", "OD", "OF", "OL", "OV", "OW", "PN", "SH", "SL", "SQ",
+                                         "SS", "ST", "SV", "TM", "UC", "UI", "UL", "UN", "UR", "US", "UT", "UV"};
+  for (const char* vr : kVrs)
+    if (vr[0] == a && vr[1] == b) return true;
+  return false;
+}
+
 struct Walker {
   std::ifstream in;
   const std::filesystem::path& path;
   uint64_t file_size = 0;
   bool explicit_vr = true, big_endian = false;
+  // A dataset without the Part 10 header: the VR encoding guessed element by element, as GDCM
+  // reads such files (explicit when the two bytes after the tag are a VR it knows).
+  bool guess_vr = false;
   bool native = false;  // an uncompressed transfer syntax: pixel data of a defined length
   std::string syntax;
 
@@ -82,7 +95,13 @@ struct Walker {
       }
       uint32_t length = 0;
       bool sequence = false;
-      if (explicit_vr || meta_only) {
+      bool explicit_here = explicit_vr || meta_only;
+      if (guess_vr) {
+        if (!read(h + 4, 2)) return false;
+        explicit_here = is_known_vr(h[4], h[5]);
+        in.seekg(-2, std::ios::cur);
+      }
+      if (explicit_here) {
         if (!read(h + 4, 2)) return false;
         const std::string vr{static_cast<char>(h[4]), static_cast<char>(h[5])};
         if (!std::isupper(h[4]) || !std::isupper(h[5])) {
@@ -139,11 +158,26 @@ struct Walker {
 void require_dicom_lengths_within_file(const std::filesystem::path& path) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size < 132) return;
+  if (ec || size < 8) return;
   Walker w{std::ifstream(path, std::ios::binary), path, static_cast<uint64_t>(size)};
   char magic[4];
   w.in.seekg(128);
-  if (!w.in.read(magic, 4) || std::string(magic, 4) != "DICM") return;
+  if (size < 132 || !w.in.read(magic, 4) || std::string(magic, 4) != "DICM") {
+    // No Part 10 header: GDCM still reads a file that starts like a dataset (an even group up
+    // to 0008, little endian: command, meta, directory or identifying elements), and allocates
+    // what its lengths claim (fuzz-dicom: 805 MB from 46 bytes). Other files are left alone.
+    w.in.clear();
+    w.in.seekg(0);
+    unsigned char first[2];
+    if (!w.read(first, 2)) return;
+    const uint32_t group = w.number(first, 2, false);
+    if (group > 0x0008 || group % 2 != 0) return;
+    w.in.seekg(0);
+    w.explicit_vr = false;
+    w.guess_vr = true;
+    w.elements(w.file_size, 0);
+    return;
+  }
   if (!w.elements(w.file_size, 0, true, &w.syntax)) return;
   // (GDCM asserts on a Part 10 file whose meta group is missing, e.g. a copy cut after "DICM".)
   if (w.syntax.empty()) w.refuse("it has no transfer syntax (0002,0010) in its file meta information");
