@@ -3,10 +3,12 @@
 // region as a mask on the scan's grid (uint8; with --all-components, voxel value n
 // marks the n-th selected component, largest first) and a JSON report.
 
+#include <algorithm>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "region_options.hpp"
@@ -14,6 +16,7 @@
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/io/output_stage.hpp"
+#include "skelnav/io/region_field_io.hpp"
 #include "subcommands.hpp"
 
 namespace skelnav::cli {
@@ -55,12 +58,14 @@ void run_region(const RegionCommandOptions& o) {
 
   OutputStage outputs(o.common.force);  // the mask and the report: all or none (io/output_stage.hpp)
   if (!o.output_mask.empty()) {
-    MaskVolume mask = loaded.region.to_scan_mask();
+    // Voxel value n for the n-th region (at most 255); a .nrrd is written slab by slab.
+    std::vector<const Region*> regions{&loaded.region};
+    std::vector<uint8_t> labels{1};
     for (size_t n = 0; n < loaded.more_regions.size(); ++n) {
-      const Region& r = loaded.more_regions[n];
-      for (int64_t v = 0; v < r.size(); ++v) mask.at(r.scan_ijk_of(v)) = static_cast<uint8_t>(std::min<size_t>(n + 2, 255));
+      regions.push_back(&loaded.more_regions[n]);
+      labels.push_back(static_cast<uint8_t>(std::min<size_t>(n + 2, 255)));
     }
-    write_volume(mask, outputs.stage(o.output_mask));
+    write_region_labels(regions, labels, outputs.stage(o.output_mask));
   }
   if (!o.json_report.empty()) {
     const Geometry& g = loaded.scan.geometry;

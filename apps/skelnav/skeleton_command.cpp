@@ -20,6 +20,7 @@
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/io/png_io.hpp"
+#include "skelnav/io/region_field_io.hpp"
 #include "skelnav/io/skeleton_exports.hpp"
 #include "skelnav/io/skeleton_json.hpp"
 #include "skelnav/io/output_stage.hpp"
@@ -99,24 +100,6 @@ std::string component_path(const std::string& path, size_t n) {
   return path.substr(0, path.size() - ext.size()) + ".c" + std::to_string(n) + ext;
 }
 
-ScalarVolume scan_sized_field(const Region& region, std::span<const float> values, float outside) {
-  ScalarVolume field(region.scan_geometry(), outside);
-  // Region voxels come in box order, mostly several to a row: the row's scan offset is found
-  // once per row, not with two divisions per voxel.
-  const int64_t box_nx = region.box_dims()[0];
-  int64_t row_end = 0;         // the box index after the current box row
-  int64_t scan_minus_box = 0;  // scan index - box index within that row
-  for (int64_t r = 0; r < region.size(); ++r) {
-    const int64_t b = region.box_index_of(r);
-    if (b >= row_end) {
-      row_end = b - b % box_nx + box_nx;
-      scan_minus_box = region.scan_geometry().linear_index(region.scan_ijk_of(r)) - b;
-    }
-    field.voxels[static_cast<size_t>(b + scan_minus_box)] = values[static_cast<size_t>(r)];
-  }
-  return field;
-}
-
 void skeletonize_component(const SkeletonCommandOptions& o, const Region& region, size_t component,
                            const RunContext& ctx, double read_s, const std::string& airway_window) {
   auto out = [&](const std::string& p) { return component_path(p, component); };
@@ -178,8 +161,9 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
     const Image image = render_skeleton_preview(region, dfb, skeleton);
     write_png_rgba8(staged(o.preview), image.width, image.height, image.rgba);
   }
-  if (!o.save_dfb.empty()) write_volume(scan_sized_field(region, dfb, 0.0f), staged(o.save_dfb));
-  if (!o.save_dfs.empty()) write_volume(scan_sized_field(region, tree.dfs_mm, -1.0f), staged(o.save_dfs));
+  // (A .nrrd slab by slab: the fields never exist on the scan's grid as a whole.)
+  if (!o.save_dfb.empty()) write_region_field(region, dfb, 0.0f, staged(o.save_dfb));
+  if (!o.save_dfs.empty()) write_region_field(region, tree.dfs_mm, -1.0f, staged(o.save_dfs));
   outputs.publish();
   const double write_s = seconds_since(t0);
   stage_mb["write"] = peak_memory_mb();  // scan-sized fields (--save-dfb/dfs) and exports
