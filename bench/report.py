@@ -233,6 +233,26 @@ def main():
         w("*Not measured in this run.*")
         w("")
 
+    # --- whole commands -----------------------------------------------------------------
+    cli = sorted(((j, os.path.basename(p)[4:-5]) for j, p in
+                  ((load(p), p) for p in glob.glob(os.path.join(work, "cli_*.json"))) if j), key=lambda t: t[1])
+    w("## Whole commands on real masks: time and memory")
+    w("")
+    if cli:
+        w("`skelnav skeleton MASK --mask` as a user runs it, one process per run (file read, region, skeleton "
+          "and write included), median of 3 runs; peak memory is the process's maximum resident set size "
+          "(`/usr/bin/time -v`), the median over the runs.")
+        w("")
+        w("| mask | median wall (s) | peak RSS (MB) |")
+        w("|---|---:|---:|")
+        for j, name in cli:
+            w(f"| {name} | {fmt_s(j['median_s'])} | {j['peak_rss_mb']:.0f} |")
+        for _, name in cli:
+            w(cmd(f"cli_{name}"))
+    else:
+        w("*Not measured in this run (../shared/data absent).*")
+        w("")
+
     # --- micro-benchmarks ---------------------------------------------------------------
     w("## Micro-benchmarks (Google Benchmark)")
     w("")

@@ -78,6 +78,21 @@ for n in 300000 1000000 3000000 10000000; do
     --json "$WORK/series_$n.json" || log "series $n failed"
 done
 
+# Whole commands on real masks, file read included: time and peak memory (issue 30).
+DATA=${SKELNAV_DATA_DIR:-$ROOT/../shared/data}
+if [[ -d "$DATA" ]]; then
+  log "4b/6 whole commands on real masks (skeleton MASK --mask)"
+  cmake --build "$BUILD" --target skelnav -j "$(nproc)" >/dev/null
+  for m in totalsegmentator-example/masks/colon.nii.gz med-rad-trees/airway_resp1.nii.gz \
+           med-rad-trees/brain_vessels_1.nii.gz; do
+    [[ -f "$DATA/$m" ]] || continue
+    name=$(basename "$m" .nii.gz)
+    run "cli_$name" "$PY" "$ROOT/bench/cli_runs.py" --repeats 3 --json "$WORK/cli_$name.json" -- \
+      "$BUILD/bin/skelnav" skeleton "$DATA/$m" --mask -o "$WORK/cli.skel.json" --force -q >/dev/null \
+      || log "whole command on $m failed"
+  done
+fi
+
 if [[ -x "$MICRO" ]]; then
   log "5/6 micro-benchmarks"
   run micro "$MICRO" --benchmark_min_time=0.5 --benchmark_format=console --benchmark_out_format=json \
