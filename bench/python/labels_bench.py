@@ -49,13 +49,18 @@ def tube_volume(n=384, tubes=120, seed=27):
     return v
 
 
+CPU = {}  # fn -> the CPU times (s, all threads of this process) of median_time's runs
+
+
 def median_time(fn, repeats):
-    times = []
+    times, cpu = [], []
     result = None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = fn()
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    CPU[id(times)] = cpu
     return statistics.median(times), times, result
 
 
@@ -121,14 +126,20 @@ def main():
     log(f"skimage skeletonize_3d label by label {sk:.3f} s ({', '.join(f'{t:.3f}' for t in sk_all)}), {len(sk_result)} labels")
     cores = os.cpu_count()
     rows = [
-        ("skelnav.skeletonize_labels, all cores", ours, ours_all),
+        (f"skelnav.skeletonize_labels, threads={a.threads}" + (" (all cores)" if a.threads == 0 else ""), ours, ours_all),
         ("skelnav.skeletonize_labels, 1 thread", one, one_all),
         ("skimage skeletonize_3d, label by label (1 thread)", sk, sk_all),
     ]
+    region_voxels = sum(s.region_voxels for s in result.values())
     lines = [f"Volume: 384^3 uint16, 120 tubes (radius 3-6 voxels, random 3-segment polylines, crossing ones touch), "
-             f"{labelled} labels >= 1000 voxels; {cores} cores; medians of {a.repeats} runs.", "",
-             "| run | median (s) | runs (s) |", "|---|---|---|"]
-    lines += [f"| {name} | {m:.3f} | {', '.join(f'{t:.3f}' for t in ts)} |" for name, m, ts in rows]
+             f"{labelled} labels >= 1000 voxels ({region_voxels:,} region voxels skeletonized); {cores} cores "
+             f"({len(os.sched_getaffinity(0))} usable by this process); medians of {a.repeats} runs; CPU: the process's "
+             "CPU time over all its threads (less sensitive than wall time to other work on the machine).", "",
+             "| run | median wall (s) | median CPU (s) | runs, wall (s) |", "|---|---|---|---|"]
+    lines += [f"| {name} | {m:.3f} | {statistics.median(CPU[id(ts)]):.3f} | {', '.join(f'{t:.3f}' for t in ts)} |"
+              for name, m, ts in rows]
+    lines += ["", f"- skelnav throughput: {region_voxels / ours / 1e6:.2f} M region voxels/s (all cores), "
+              f"{region_voxels / one / 1e6:.2f} M/s (1 thread)"]
     lines += ["", f"- skimage / skelnav (all cores): **{sk / ours:.1f}x** (target >= 10x); 1 thread against 1 thread: "
               f"{sk / one:.1f}x",
               f"- kimimaro's figure quoted in issue 27: {KIMIMARO_S} s on a volume like this one, i.e. "
