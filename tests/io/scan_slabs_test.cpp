@@ -166,6 +166,29 @@ TEST(ScanSlabs, TruncatedOrCorruptFilesAreRefusedAsReadScanRefusesThem) {
             want);
 }
 
+// Decoding on a second thread (ctx.threads != 1) hands out the same slabs in the same order,
+// and a visitor that throws (a cancel) stops the decoder.
+TEST(ScanSlabs, TheSameSlabsOnOneThreadOrTwo) {
+  const fs::path dir = testing::scratch_dir();
+  const ScalarVolume v = values(slab_grid());
+  write_volume(v, dir / "s.nii.gz");
+  const ImageInfo info = read_image_info(dir / "s.nii.gz");
+  for (const int threads : {1, 2}) {
+    RunContext ctx;
+    ctx.threads = threads;
+    std::vector<float> got;
+    read_scan_slabs(info, {}, {.slab_slices = 2}, [&](int64_t, int64_t n, const float* x) {
+      got.insert(got.end(), x, x + n * 9 * 6);
+    }, ctx);
+    EXPECT_EQ(got, v.voxels) << threads;
+    int seen = 0;
+    EXPECT_THROW(read_scan_slabs(info, {}, {.slab_slices = 2}, [&](int64_t, int64_t, const float*) {
+      if (++seen == 3) throw Cancelled();
+    }, ctx), Cancelled) << threads;
+    EXPECT_EQ(seen, 3);
+  }
+}
+
 TEST(ScanSlabs, AScanOfFloatsIsNotReadAsLabels) {
   const fs::path dir = testing::scratch_dir();
   write_volume(values(slab_grid()), dir / "f.nrrd");

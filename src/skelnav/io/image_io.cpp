@@ -395,7 +395,8 @@ void read_payload_slabs(const VolumePayload& p, const Geometry& g, int64_t per_s
                         const int64_t k0 = static_cast<int64_t>(first - p.first) / slice;
                         visit(k0, static_cast<int64_t>(n) / slice, converted.data());
                         ctx.report(stage, static_cast<double>(first - p.first + n) / static_cast<double>(p.count));
-                      });
+                      },
+                      ctx.threads);
 }
 
 // The chosen volume's values as T, slab by slab (scan_slabs.hpp).
@@ -433,6 +434,8 @@ Volume<T> read_voxels(const ImageInfo& info, const ReadOptions& options, const R
   // a compressed one's only at its end, so its values grow with the data that arrives.
   const size_t total = static_cast<size_t>(p.count);
   const bool checked = p.source.encoding == PayloadEncoding::kRaw;
+  RunContext threads_only;  // (the progress is reported once, at the end)
+  threads_only.threads = ctx.threads;
   read_payload_slabs<T>(p, info.geometry, default_slab_slices(info.geometry), "reading scan",
                         [&](int64_t, int64_t slices, const T* values) {
                           const size_t n = static_cast<size_t>(slices * info.geometry.dims[0] * info.geometry.dims[1]);
@@ -440,7 +443,7 @@ Volume<T> read_voxels(const ImageInfo& info, const ReadOptions& options, const R
                           if (need > v.voxels.capacity())
                             v.voxels.reserve(checked ? total : std::min(total, std::max(need, 2 * v.voxels.capacity())));
                           v.voxels.insert(v.voxels.end(), values, values + n);
-                        }, {});
+                        }, threads_only);
   ctx.report("reading scan", 1.0);
   return v;
 }

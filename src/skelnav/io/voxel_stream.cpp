@@ -15,12 +15,16 @@
 
 #include <algorithm>
 #include <bit>
+#include <condition_variable>
+#include <exception>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <mutex>
+#include <thread>
 #include <type_traits>
 
 #include "skelnav/core/error.hpp"
@@ -456,8 +460,10 @@ std::vector<unsigned char> read_payload(const PayloadSource& s, uint64_t first, 
   return std::move(sink.kept);
 }
 
-void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count, uint64_t piece_values,
-                         const PayloadVisitor& visit) {
+namespace {
+
+void read_pieces_serially(const PayloadSource& s, uint64_t first, uint64_t count, uint64_t piece_values,
+                          const PayloadVisitor& visit) {
   const uint64_t width = stored_type_bytes(s.type);
   Sink sink;
   sink.piece_bytes = (piece_values == 0 || piece_values > count ? count : piece_values) * width;
@@ -480,6 +486,68 @@ void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count,
   sink.kept.reserve(static_cast<size_t>(sink.piece_bytes));
   decode_payload(s, first, count, sink, [&](uint64_t, uint64_t) { hand_over(sink.kept); });
   if (!sink.kept.empty()) hand_over(sink.kept);  // the last, shorter piece, once the size is checked
+}
+
+// The caller stopped (its visitor threw): the decoder thread unwinds with this.
+struct Stopped {};
+
+}  // namespace
+
+void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count, uint64_t piece_values,
+                         const PayloadVisitor& visit, int threads) {
+  if (threads == 1 || std::thread::hardware_concurrency() < 2)
+    return read_pieces_serially(s, first, count, piece_values, visit);
+  // The decoder runs a piece ahead on its own thread; visit stays on the caller's, in order.
+  const uint64_t width = stored_type_bytes(s.type);
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<unsigned char> ready, mine;
+  uint64_t ready_first = 0, ready_count = 0;
+  bool has_ready = false, done = false, stop = false;
+  std::exception_ptr error;
+  std::thread decoder([&] {
+    try {
+      read_pieces_serially(s, first, count, piece_values, [&](const unsigned char* v, uint64_t f, uint64_t n) {
+        std::unique_lock lock(m);
+        cv.wait(lock, [&] { return !has_ready || stop; });
+        if (stop) throw Stopped{};
+        ready.assign(v, v + n * width);
+        ready_first = f;
+        ready_count = n;
+        has_ready = true;
+        cv.notify_all();
+      });
+    } catch (const Stopped&) {
+    } catch (...) {
+      error = std::current_exception();
+    }
+    std::lock_guard lock(m);
+    done = true;
+    cv.notify_all();
+  });
+  try {
+    while (true) {
+      std::unique_lock lock(m);
+      cv.wait(lock, [&] { return has_ready || done; });
+      if (!has_ready) break;
+      mine.swap(ready);
+      const uint64_t f = ready_first, n = ready_count;
+      has_ready = false;
+      lock.unlock();
+      cv.notify_all();
+      visit(mine.data(), f, n);
+    }
+  } catch (...) {
+    {
+      std::lock_guard lock(m);
+      stop = true;
+    }
+    cv.notify_all();
+    decoder.join();
+    throw;
+  }
+  decoder.join();
+  if (error) std::rethrow_exception(error);
 }
 
 namespace {

@@ -71,10 +71,12 @@ std::vector<unsigned char> read_payload(const PayloadSource& source, uint64_t fi
 /// Refuses what read_payload refuses, with the same messages. A raw payload's size is checked
 /// before any piece; a compressed or text payload's only at its end, after its pieces were
 /// visited: a caller keeps nothing it built from them unless this returns.
-/// Memory: one piece plus a 1 MB buffer.
+/// threads != 1 (and two cores): the payload is decoded (inflated) on a second thread a piece
+/// ahead while visit runs on the caller's; the same pieces in the same order either way.
+/// Memory: one piece plus a 1 MB buffer (two pieces more with the second thread).
 using PayloadVisitor = std::function<void(const unsigned char* values, uint64_t first_value, uint64_t value_count)>;
 void read_payload_pieces(const PayloadSource& source, uint64_t first, uint64_t count, uint64_t piece_values,
-                         const PayloadVisitor& visit);
+                         const PayloadVisitor& visit, int threads = 1);
 
 /// Converts n stored values (machine byte order) to float, as value * slope + intercept
 /// (slope 1, intercept 0: the plain values).
