@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <optional>
@@ -108,6 +109,18 @@ std::map<int64_t, LabelVoxels> scan_runs(const LabelVolumeView& view, const Key&
         const int64_t start = p[axis];
         for (int64_t x = 0; x < n;) {
           const T value = line[x * step];
+          if (value == T{0} && step == 1) {
+            // Background, mostly: skipped 8 bytes at a time where the line is contiguous.
+            int64_t y = x + 1;
+            constexpr int64_t kPerWord = static_cast<int64_t>(sizeof(uint64_t) / sizeof(T));
+            for (uint64_t word = 0; y + kPerWord <= n; y += kPerWord) {
+              std::memcpy(&word, line + y, sizeof word);
+              if (word != 0) break;
+            }
+            while (y < n && line[y] == T{0}) ++y;
+            x = y;
+            continue;
+          }
           int64_t run = 1;
           while (x + run < n && line[(x + run) * step] == value) ++run;
           if (value != T{0}) {
