@@ -16,7 +16,9 @@ namespace skelnav::viewer {
 namespace {
 
 std::string ijk_text(const Index3& q) {
-  return "(" + std::to_string(q[0]) + "," + std::to_string(q[1]) + "," + std::to_string(q[2]) + ")";
+  std::string text = "(";  // (appended step by step: GCC 12 warns falsely on "(" + string)
+  text += std::to_string(q[0]) + "," + std::to_string(q[1]) + "," + std::to_string(q[2]) + ")";
+  return text;
 }
 
 std::string size_text(const Region& r) {
