@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <set>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
@@ -238,6 +239,16 @@ struct MaskValues {
   template <class T>
   void add(const T* v, int64_t n) {
     for (int64_t i = 0; i < n; ++i) {
+      if constexpr (std::is_integral_v<T>) {  // (a mask is mostly zeros: eight at a time)
+        if (i + 8 <= n) {
+          T any = 0;
+          for (int64_t j = 0; j < 8; ++j) any |= v[i + j];
+          if (any == 0) {
+            i += 7;
+            continue;
+          }
+        }
+      }
       const double x = static_cast<double>(v[i]);
       if (x == 0 || std::isnan(x)) continue;
       lo = any ? std::min(lo, x) : x;
@@ -382,10 +393,22 @@ Segmentation mask_region(const std::string& input, const RegionOptions& o, const
     slabs.add_slab(k0, slices, v);
     values.add(v, slices * info.geometry.dims[0] * info.geometry.dims[1]);
   };
-  if (labels) {
+  // 8- and 16-bit integers (most masks) are tested as stored, without a conversion per voxel.
+  const bool stored = !labels && read_small_integer_slabs(
+      info, read_options, slab_options,
+      [&](int64_t k0, int64_t n, StoredType type, const void* v) {
+        switch (type) {
+          case StoredType::kUint8: return visit(k0, n, static_cast<const uint8_t*>(v));
+          case StoredType::kInt8: return visit(k0, n, static_cast<const int8_t*>(v));
+          case StoredType::kUint16: return visit(k0, n, static_cast<const uint16_t*>(v));
+          default: return visit(k0, n, static_cast<const int16_t*>(v));
+        }
+      },
+      ctx);
+  if (!stored && labels) {
     read_label_slabs(info, read_options, slab_options,
                      [&](int64_t k0, int64_t n, const int64_t* v) { visit(k0, n, v); }, ctx);
-  } else {
+  } else if (!stored) {
     read_scan_slabs(info, read_options, slab_options, [&](int64_t k0, int64_t n, const float* v) { visit(k0, n, v); },
                     ctx);
   }

@@ -175,6 +175,36 @@ std::string message_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
+// A file's 8- and 16-bit integers, tested as stored: region_from_mask's answer on their floats.
+template <class T>
+Segmentation streamed_stored(const ScalarVolume& v, const MaskOptions& options, int64_t slab) {
+  std::vector<T> stored(v.voxels.size());
+  for (size_t i = 0; i < stored.size(); ++i) stored[i] = static_cast<T>(std::isnan(v.voxels[i]) ? 0 : v.voxels[i]);
+  MaskRegionSlabs m(v.geometry, options);
+  const int64_t slice = v.geometry.dims[0] * v.geometry.dims[1];
+  for (int64_t k0 = 0; k0 < v.geometry.dims[2]; k0 += slab)
+    m.add_slab(k0, std::min(slab, v.geometry.dims[2] - k0), stored.data() + k0 * slice);
+  return m.finish();
+}
+
+TEST(MaskRegionSlabs, StoredSmallIntegersGiveTheSameSegmentation) {
+  ScalarVolume v = random_labels(grid({23, 14, 15}), 9);
+  for (float& x : v.voxels)
+    if (std::isnan(x)) x = 0;
+  for (const std::optional<int64_t> label : {std::optional<int64_t>{}, std::optional<int64_t>{2}}) {
+    const MaskOptions o{label, {26, true, 3}, "mask m.nrrd"};
+    const Segmentation want = region_from_mask(v, o);
+    expect_same(streamed_stored<uint8_t>(v, o, 4), want);
+    expect_same(streamed_stored<int8_t>(v, o, 7), want);
+    expect_same(streamed_stored<uint16_t>(v, o, 1), want);
+    expect_same(streamed_stored<int16_t>(v, o, 15), want);
+  }
+  // A label no 8-bit value is (300 would wrap to 44 as a uint8): absent, with the values listed.
+  const MaskOptions absent{int64_t{300}, {}, "mask m.nrrd"};
+  EXPECT_EQ(message_of([&] { streamed_stored<uint8_t>(v, absent, 4); }),
+            message_of([&] { region_from_mask(v, absent); }));
+}
+
 TEST(MaskRegionSlabs, SameErrorsAsRegionFromMask) {
   const ScalarVolume v = random_labels(grid({9, 8, 10}), 3);
   const ScalarVolume empty(v.geometry, 0.0f);

@@ -483,11 +483,6 @@ LabelVolume read_labels(const fs::path& path, const ReadOptions& options, const 
   return read_voxels<int64_t>(info, options, ctx);
 }
 
-int64_t default_slab_slices(const Geometry& g) {
-  constexpr int64_t kSlabVoxels = int64_t{1} << 22;  // 4M: 16 MB of floats, a few ms of work
-  return std::clamp<int64_t>(kSlabVoxels / std::max<int64_t>(g.dims[0] * g.dims[1], 1), 1, std::max<int64_t>(g.dims[2], 1));
-}
-
 namespace {
 
 int64_t slab_slices_of(const SlabReadOptions& slabs, const ImageInfo& info) {
@@ -495,6 +490,34 @@ int64_t slab_slices_of(const SlabReadOptions& slabs, const ImageInfo& info) {
 }
 
 }  // namespace
+
+bool read_small_integer_slabs(const ImageInfo& info, const ReadOptions& options, const SlabReadOptions& slabs,
+                              const StoredSlabVisitor& visit, const RunContext& ctx) {
+  if (is_dicom(info)) return false;
+  require_scalar_3d(info);
+  const VolumePayload p = volume_payload(info, info.path, options);
+  const StoredType t = p.source.type;
+  const bool small = t == StoredType::kUint8 || t == StoredType::kInt8 || t == StoredType::kUint16 ||
+                     t == StoredType::kInt16;
+  if (!small || p.slope != 1 || p.intercept != 0) return false;
+  const Geometry& g = info.geometry;
+  const int64_t slice = g.dims[0] * g.dims[1];
+  const int64_t per_slab = std::clamp<int64_t>(slab_slices_of(slabs, info), 1, g.dims[2]);
+  read_payload_pieces(p.source, p.first, p.count, static_cast<uint64_t>(per_slab * slice),
+                      [&](const unsigned char* values, uint64_t first, uint64_t n) {
+                        const int64_t k0 = static_cast<int64_t>(first - p.first) / slice;
+                        visit(k0, static_cast<int64_t>(n) / slice, t, values);
+                        ctx.report(slabs.stage, static_cast<double>(first - p.first + n) / static_cast<double>(p.count));
+                      },
+                      ctx.threads);
+  return true;
+}
+
+int64_t default_slab_slices(const Geometry& g) {
+  constexpr int64_t kSlabVoxels = int64_t{1} << 22;  // 4M: 16 MB of floats, a few ms of work
+  return std::clamp<int64_t>(kSlabVoxels / std::max<int64_t>(g.dims[0] * g.dims[1], 1), 1, std::max<int64_t>(g.dims[2], 1));
+}
+
 
 void read_scan_slabs(const ImageInfo& info, const ReadOptions& options, const SlabReadOptions& slabs,
                      const SlabVisitor<float>& visit, const RunContext& ctx) {

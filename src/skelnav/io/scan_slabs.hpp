@@ -21,6 +21,7 @@
 
 #include "skelnav/core/run_context.hpp"
 #include "skelnav/io/image_info.hpp"
+#include "skelnav/io/voxel_stream.hpp"
 
 namespace skelnav {
 
@@ -41,6 +42,14 @@ void read_scan_slabs(const ImageInfo& info, const ReadOptions& options, const Sl
 /// read_labels' values, slab by slab; InputError as read_labels for a file of floats.
 void read_label_slabs(const ImageInfo& info, const ReadOptions& options, const SlabReadOptions& slabs,
                       const SlabVisitor<int64_t>& visit, const RunContext& ctx = {});
+
+/// The stored values themselves (machine byte order), slab by slab, for a file of 8- or 16-bit
+/// integers read as they are (no scaling; not DICOM): a mask tested on them skips the
+/// conversion of every voxel. Returns false, reading nothing, for any other file (then
+/// read_scan_slabs or read_label_slabs give its values).
+using StoredSlabVisitor = std::function<void(int64_t k0, int64_t slices, StoredType type, const void* values)>;
+bool read_small_integer_slabs(const ImageInfo& info, const ReadOptions& options, const SlabReadOptions& slabs,
+                              const StoredSlabVisitor& visit, const RunContext& ctx = {});
 
 /// The slices per slab that SlabReadOptions{slab_slices = 0} gives for a grid.
 int64_t default_slab_slices(const Geometry& grid);

@@ -96,12 +96,13 @@ bool is_unset(int64_t x) { return x == 0; }
 template <class T>
 struct PresentValues {
   std::set<T> values;
-  void add(const T* v, int64_t n) {
+  template <class U>
+  void add(const U* v, int64_t n) {
     for (int64_t i = 0; i < n && values.size() <= 16; ++i) {
-      if constexpr (std::is_floating_point_v<T>)
+      if constexpr (std::is_floating_point_v<U>)
         if (std::isnan(v[i])) continue;
       if (i > 0 && v[i] == v[i - 1]) continue;  // (a mask is long stretches of one value)
-      values.insert(v[i]);
+      values.insert(static_cast<T>(v[i]));
     }
   }
 };
@@ -186,9 +187,18 @@ namespace {
 
 // The selection of region_of_mask: != 0 (NaN counts as 0), or == label (a float mask compares
 // the label as a float, as its values were read).
+// Integers of 8 and 16 bits (a mask tested on its stored values) compare exactly, as int64
+// labels do: the same as through floats, which hold them exactly.
 template <class T>
 void select(const T* v, int64_t n, const std::optional<int64_t>& label, uint8_t* out) {
-  if (label) {
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, int64_t>) {
+    if (label) {
+      const int64_t l = *label;
+      for (int64_t i = 0; i < n; ++i) out[i] = static_cast<int64_t>(v[i]) == l;
+    } else {
+      for (int64_t i = 0; i < n; ++i) out[i] = v[i] != 0;
+    }
+  } else if (label) {
     const T l = static_cast<T>(*label);
     for (int64_t i = 0; i < n; ++i) out[i] = v[i] == l;
   } else {
@@ -208,12 +218,16 @@ void MaskRegionSlabs::add(int64_t k0, int64_t slices, const T* values) {
     if constexpr (std::is_same_v<T, float>) state_->floats.add(values, n);
     else state_->labels.add(values, n);
   }
-  state_->integer = std::is_same_v<T, int64_t>;
+  state_->integer = !std::is_same_v<T, float>;
   state_->voxels += n;
 }
 
 void MaskRegionSlabs::add_slab(int64_t k0, int64_t slices, const float* values) { add(k0, slices, values); }
 void MaskRegionSlabs::add_slab(int64_t k0, int64_t slices, const int64_t* values) { add(k0, slices, values); }
+void MaskRegionSlabs::add_slab(int64_t k0, int64_t slices, const uint8_t* values) { add(k0, slices, values); }
+void MaskRegionSlabs::add_slab(int64_t k0, int64_t slices, const int8_t* values) { add(k0, slices, values); }
+void MaskRegionSlabs::add_slab(int64_t k0, int64_t slices, const uint16_t* values) { add(k0, slices, values); }
+void MaskRegionSlabs::add_slab(int64_t k0, int64_t slices, const int16_t* values) { add(k0, slices, values); }
 
 Segmentation MaskRegionSlabs::finish() {
   std::vector<ComponentReport> all = state_->components.components();

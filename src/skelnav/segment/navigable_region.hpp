@@ -61,7 +61,8 @@ Segmentation region_from_mask(const LabelVolume& labels, const MaskOptions& opti
 /// read_label_slabs feed it), so the mask never exists as a whole: the same Segmentation
 /// (components, labels, selection, Regions) and the same errors, from the selected voxels' runs
 /// (segment/slab_components.hpp). Float slabs are tested as region_from_mask(ScalarVolume)
-/// tests, int64 ones as region_from_mask(LabelVolume); give one kind only.
+/// tests, int64 ones as region_from_mask(LabelVolume); give one kind only (the small integer
+/// kinds count as int64).
 /// Cost: O(mask voxels) time; memory: one slab of bytes plus 24 bytes a run of the selection.
 class MaskRegionSlabs {
  public:
@@ -72,6 +73,12 @@ class MaskRegionSlabs {
   /// Slices [k0, k0 + slices), x fastest; slabs in order from slice 0.
   void add_slab(int64_t k0, int64_t slices, const float* values);
   void add_slab(int64_t k0, int64_t slices, const int64_t* values);
+  /// A file's own 8- and 16-bit integers (no scaling): tested as their float or int64 values
+  /// would be, without converting each voxel.
+  void add_slab(int64_t k0, int64_t slices, const uint8_t* values);
+  void add_slab(int64_t k0, int64_t slices, const int8_t* values);
+  void add_slab(int64_t k0, int64_t slices, const uint16_t* values);
+  void add_slab(int64_t k0, int64_t slices, const int16_t* values);
   /// Once every slice was added: region_from_mask's answer, or its InputError.
   Segmentation finish();
   int64_t memory_bytes() const;
