@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
 #include <thread>
 #include <type_traits>
@@ -31,6 +32,9 @@
 #include <itkImageSeriesReader.h>
 
 // GDCM (private to io/)
+#include <gdcmImage.h>
+#include <gdcmImageHelper.h>
+#include <gdcmImageReader.h>
 #include <gdcmScanner.h>
 
 namespace skelnav::detail {
@@ -172,13 +176,13 @@ std::string tag_value(itk::GDCMImageIO& io, const char* tag) {
   return io.GetValueFromTag(tag, value) ? trimmed(value) : std::string();
 }
 
-// DoseGridScaling of an RT dose (Gy per stored unit); 1 for anything else.
-double dose_scaling(itk::GDCMImageIO& io) {
-  if (tag_value(io, "0008|0060") != "RTDOSE") return 1;
-  const std::string text = tag_value(io, "3004|000e");
+// DoseGridScaling of an RT dose (Gy per stored unit), from the Modality and DoseGridScaling
+// texts; 1 for anything else.
+double dose_scaling(const std::string& modality, const std::string& scaling) {
+  if (modality != "RTDOSE") return 1;
   char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  return !text.empty() && end != text.c_str() && std::isfinite(v) && v != 0 ? v : 1;
+  const double v = std::strtod(scaling.c_str(), &end);
+  return !scaling.empty() && end != scaling.c_str() && std::isfinite(v) && v != 0 ? v : 1;
 }
 
 std::string values_of(const std::string& modality, double dose) {
@@ -271,7 +275,7 @@ ImageInfo read_dicom_info(const fs::path& path, const ReadOptions& options) {
   info.geometry = geometry_of(reader->GetOutput());
   info.dimension = files.size() > 1 || info.geometry.dims[2] > 1 ? 3 : 2;
   info.sizes.assign(info.geometry.dims.begin(), info.geometry.dims.begin() + info.dimension);
-  const double dose = dose_scaling(*io);
+  const double dose = dose_scaling(tag_value(*io, "0008|0060"), tag_value(*io, "3004|000e"));
   info.component_type = dose != 1 ? "float32" : component_name(io->GetComponentType());
   info.components = static_cast<int>(io->GetNumberOfComponents());
   info.values = values_of(tag_value(*io, "0008|0060"), dose);
@@ -288,57 +292,88 @@ ImageInfo read_dicom_info(const fs::path& path, const ReadOptions& options) {
 
 namespace {
 
-// One file of a series into its slab (n values), returning its ImagePositionPatient.
+// A data element's text (a DS, CS... value), trimmed; empty when absent.
+std::string element_text(const gdcm::DataSet& ds, uint16_t group, uint16_t element) {
+  const gdcm::Tag tag(group, element);
+  if (!ds.FindDataElement(tag)) return {};
+  const gdcm::ByteValue* value = ds.GetDataElement(tag).GetByteValue();
+  return value ? trimmed(std::string(value->GetPointer(), value->GetLength())) : std::string();
+}
+
+std::optional<StoredType> stored_type_of(const gdcm::PixelFormat& pf) {
+  switch (pf.GetScalarType()) {
+    case gdcm::PixelFormat::UINT8: return StoredType::kUint8;
+    case gdcm::PixelFormat::INT8: return StoredType::kInt8;
+    case gdcm::PixelFormat::UINT16: return StoredType::kUint16;
+    case gdcm::PixelFormat::INT16: return StoredType::kInt16;
+    case gdcm::PixelFormat::UINT32: return StoredType::kUint32;
+    case gdcm::PixelFormat::INT32: return StoredType::kInt32;
+    case gdcm::PixelFormat::UINT64: return StoredType::kUint64;
+    case gdcm::PixelFormat::INT64: return StoredType::kInt64;
+    case gdcm::PixelFormat::FLOAT32: return StoredType::kFloat32;
+    case gdcm::PixelFormat::FLOAT64: return StoredType::kFloat64;
+    default: return std::nullopt;  // (12-bit packed, single bit, 16-bit float)
+  }
+}
+
+// One file of a series into its slab (n values), returning its ImagePositionPatient. GDCM
+// parses and decodes the file once (ITK's image IO parsed it twice); the values are then
+// rescaled here as ITK would: stored * RescaleSlope + RescaleIntercept in double (HU for CT),
+// times DoseGridScaling for an RT dose.
 template <class T>
 Vec3 read_file(const std::string& file, T* dst, size_t n) {
   const DicomPixelFacts facts = check_dicom_payload(file);
-  auto io = itk::GDCMImageIO::New();
-  io->LoadPrivateTagsOff();
-  io->SetFileName(file);
-  try {
-    io->ReadImageInformation();
-    const unsigned nd = io->GetNumberOfDimensions();
-    itk::ImageIORegion region(nd);
-    size_t count = 1;
-    for (unsigned a = 0; a < nd; ++a) {
-      region.SetIndex(a, 0);
-      region.SetSize(a, io->GetDimensions(a));
-      count *= io->GetDimensions(a);
+  const auto undecodable = [&] {
+    return InputError("cannot read " + file + ": the DICOM library could not decode its pixel data (damaged, cut, or "
+                      "a compression it does not know); check that the file is complete, or export the series again "
+                      "uncompressed");
+  };
+  gdcm::ImageReader reader;
+  reader.SetFileName(file.c_str());
+  if (!reader.Read()) throw undecodable();
+  const gdcm::Image& image = reader.GetImage();
+  const unsigned* dims = image.GetDimensions();
+  size_t count = 1;
+  for (unsigned a = 0; a < image.GetNumberOfDimensions(); ++a) count *= dims[a];
+  const gdcm::PixelFormat pf = image.GetPixelFormat();
+  if (count != n || pf.GetSamplesPerPixel() != 1)
+    throw InputError("cannot read " + file + ": it holds " + std::to_string(count) + " voxels of " +
+                     std::to_string(pf.GetSamplesPerPixel()) + " components where " + std::to_string(n) +
+                     " scalars were expected; every file of a series must have the same size: remove the odd file");
+  const std::optional<StoredType> type = stored_type_of(pf);
+  if (!type)
+    throw InputError("cannot read " + file + ": its pixel type " + std::string(pf.GetScalarTypeAsString()) +
+                     " is not one skelnav reads; convert the series to 8-32 bit integers");
+  std::vector<unsigned char> raw(static_cast<size_t>(image.GetBufferLength()));
+  if (raw.size() != n * stored_type_bytes(*type))
+    throw InputError("cannot read " + file + ": its pixel data size does not match its Rows x Columns; the file is "
+                     "damaged: export the series again");
+  if (!image.GetBuffer(reinterpret_cast<char*>(raw.data()))) throw undecodable();
+  if (facts.big_endian_32 && stored_type_bytes(*type) == 4)
+    for (size_t at = 0; at + 4 <= raw.size(); at += 4) {
+      std::swap(raw[at], raw[at + 2]);
+      std::swap(raw[at + 1], raw[at + 3]);
     }
-    if (count != n || io->GetNumberOfComponents() != 1)
-      throw InputError("cannot read " + file + ": it holds " + std::to_string(count) + " voxels of " +
-                       std::to_string(io->GetNumberOfComponents()) + " components where " + std::to_string(n) +
-                       " scalars were expected; every file of a series must have the same size: remove the odd file");
-    const std::optional<StoredType> type = stored_type_of(io->GetComponentType());
-    if (!type)
-      throw InputError("cannot read " + file + ": its pixel type " + component_name(io->GetComponentType()) +
-                       " is not one skelnav reads; convert the series to 8-32 bit integers");
-    io->SetIORegion(region);
-    std::vector<unsigned char> raw(static_cast<size_t>(io->GetImageSizeInBytes()));
-    if (raw.size() != n * stored_type_bytes(*type))
-      throw InputError("cannot read " + file + ": its pixel data size does not match its Rows x Columns; the file is "
-                       "damaged: export the series again");
-    io->Read(raw.data());
-    if (facts.big_endian_32 && stored_type_bytes(*type) == 4)
-      for (size_t at = 0; at + 4 <= raw.size(); at += 4) {
-        std::swap(raw[at], raw[at + 2]);
-        std::swap(raw[at + 1], raw[at + 3]);
-      }
-    const double dose = dose_scaling(*io);
-    if constexpr (std::is_same_v<T, float>) {
-      convert_stored(*type, raw.data(), dst, n, dose, 0);
-    } else {
-      if (dose != 1)
-        throw InputError(file + " is an RT dose with DoseGridScaling " + number_text(dose) +
-                         ": its values are doses, not integer labels; read it as a scan");
-      convert_stored(*type, raw.data(), dst, n, file);
+  const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
+  const double dose = dose_scaling(element_text(ds, 0x0008, 0x0060), element_text(ds, 0x3004, 0x000e));
+  const double slope = image.GetSlope(), intercept = image.GetIntercept();
+  if constexpr (std::is_same_v<T, float>) {
+    convert_stored(*type, raw.data(), dst, n, slope * dose, intercept * dose);
+  } else {
+    if (dose != 1)
+      throw InputError(file + " is an RT dose with DoseGridScaling " + number_text(dose) +
+                       ": its values are doses, not integer labels; read it as a scan");
+    convert_stored(*type, raw.data(), dst, n, file);
+    if (slope != 1 || intercept != 0) {
+      if (slope != std::round(slope) || intercept != std::round(intercept))
+        throw InputError(file + " has RescaleSlope " + number_text(slope) + " and RescaleIntercept " +
+                         number_text(intercept) + ": its values are not whole numbers, not labels; read it as a scan");
+      const auto s = static_cast<int64_t>(slope), i = static_cast<int64_t>(intercept);
+      for (size_t v = 0; v < n; ++v) dst[v] = dst[v] * s + i;
     }
-    return {io->GetOrigin(0), io->GetOrigin(1), io->GetOrigin(2)};
-  } catch (const itk::ExceptionObject&) {
-    throw InputError("cannot read " + file + ": the DICOM library could not decode its pixel data (damaged, cut, or "
-                     "a compression it does not know); check that the file is complete, or export the series again "
-                     "uncompressed");
   }
+  const double* origin = image.GetOrigin();
+  return {origin[0], origin[1], origin[2]};
 }
 
 template <class T>
@@ -351,6 +386,9 @@ Volume<T> read_series(const ImageInfo& info, const RunContext& ctx) {
     throw InputError(files.front() + " is a cine (time) series, not a volume: " + cine +
                      ", so its third axis is time, not space; skelnav needs a 3-D scan (a CT or MR series of "
                      "slices with positions)");
+  // As ITK's DICOM reader sets it (a global of GDCM, set before any thread reads): the rescale
+  // applied whatever the modality.
+  gdcm::ImageHelper::SetForceRescaleInterceptSlope(true);
   Volume<T> v;
   v.geometry = info.geometry;
   v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
