@@ -16,8 +16,12 @@ HoleFillResult fill_region_holes(const Region& region) {
   // do not reach the box's faces are the holes (the padded box's faces are all outside).
   SlabComponents outside(box, 6);
   std::vector<uint8_t> selected(static_cast<size_t>(slice));
+  const std::vector<int64_t>& inside = region.box_indices();  // ascending: slice by slice
+  size_t cursor = 0;
   for (int64_t k = 0; k < nz; ++k) {
-    for (int64_t b = 0; b < slice; ++b) selected[static_cast<size_t>(b)] = !region.contains_box_index(k * slice + b);
+    std::fill(selected.begin(), selected.end(), uint8_t{1});
+    for (; cursor < inside.size() && inside[cursor] < (k + 1) * slice; ++cursor)
+      selected[static_cast<size_t>(inside[cursor] - k * slice)] = 0;
     outside.add_slab(k, 1, selected.data());
   }
   const std::vector<ComponentReport> parts = outside.components();
