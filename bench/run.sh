@@ -92,6 +92,16 @@ if [[ -d "$DATA" ]]; then
       || log "whole command on $m failed"
   done
 fi
+# The 2048x2048x1536 uint8 mask of a 17M-voxel tube (6.4 GB, written a slice at a time; issue 30's
+# case): only with SKELNAV_BENCH_BIG=1, as it needs the disk space and about 2 minutes.
+if [[ "${SKELNAV_BENCH_BIG:-0}" = 1 ]]; then
+  log "4c/6 the 2048x2048x1536 tube mask"
+  "$PY" "$ROOT/bench/big_tube_mask.py" "$WORK/big_tube.nrrd" >/dev/null
+  run cli_big_tube "$PY" "$ROOT/bench/cli_runs.py" --repeats 3 --json "$WORK/cli_big_tube.json" -- \
+    "$BUILD/bin/skelnav" skeleton "$WORK/big_tube.nrrd" --mask -o "$WORK/cli.skel.json" --force -q >/dev/null \
+    || log "whole command on the big tube mask failed"
+  rm -f "$WORK/big_tube.nrrd"
+fi
 
 if [[ -x "$MICRO" ]]; then
   log "5/6 micro-benchmarks"
