@@ -2,6 +2,7 @@
 // anisotropic spacing, values), header-only info, every read/write error, and the
 // real chest CT DICOM series.
 
+#include "skelnav/io/dicom_length_check.hpp"
 #include "skelnav/io/image_io.hpp"
 
 #include <gtest/gtest.h>
@@ -516,6 +517,28 @@ TEST(ChestCtDicom, SeriesWithASliceTwiceOrMissingSlicesIsAnInputError) {
   fs::remove(dir / dicom_name(kLowestTen[3]));
   EXPECT_NE(message().find("not evenly spaced"), std::string::npos) << message();
   EXPECT_NE(header_message().find("not evenly spaced"), std::string::npos) << header_message();
+}
+
+TEST(ChestCtDicom, TextXmlAndBrokenBareFilesBesideTheSlicesAreLeftOut) {
+  // An export often holds more than slices (LIDC's folders hold their XML annotations). GDCM
+  // reads a file without a Part 10 header as a bare data set and allocates what its lengths
+  // claim (a text file's first bytes claim about 1.9 GB), so such files are left out of the
+  // listing; the series reads as without them. Named alone, such a file is refused.
+  SKELNAV_REQUIRE_SHARED_DATA(kChest);
+  const fs::path dir = testing::scratch_dir();
+  for (int n = 0; n < 6; ++n)
+    fs::create_symlink(testing::shared_data(kChest) / dicom_name(kLowestTen[n]), dir / dicom_name(kLowestTen[n]));
+  const ScalarVolume alone = read_scan(dir);
+  std::ofstream(dir / "README.txt") << "This is a readme for the export.\n";
+  std::ofstream(dir / "069.xml") << "<?xml version=\"1.0\"?>\n<LidcReadMessage></LidcReadMessage>\n";
+  // (a bare data set whose second element claims 805 MB: fuzz-dicom's finding)
+  const std::string bare("\x2d\0\0\0OV\0\0\0\0\0\0\0\0\0\0\0\x3f\0\x30" "028|1051\0\0\0\0\0" "00zzzzzzD#ICM", 46);
+  std::ofstream(dir / "odd.bin", std::ios::binary) << bare;
+  const ScalarVolume with_others = read_scan(dir);
+  EXPECT_EQ(with_others.geometry.dims, alone.geometry.dims);
+  EXPECT_EQ(with_others.voxels, alone.voxels);
+  EXPECT_EQ(read_image_info(dir).series_files.size(), 6u);
+  EXPECT_THROW(require_dicom_lengths_within_file(dir / "odd.bin"), InputError);
 }
 
 TEST(ChestCtDicom, VoxelsAreHounsfieldUnitsWithAirNearMinus1000) {

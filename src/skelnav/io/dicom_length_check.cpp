@@ -155,37 +155,64 @@ struct Walker {
 
 }  // namespace
 
-void require_dicom_lengths_within_file(const std::filesystem::path& path) {
+namespace {
+
+enum class Layout { kPart10, kBareDataSet, kOther };
+
+// Walks the file (see the header); InputError from a Part 10 file or a bare data set alike.
+Layout walk(const std::filesystem::path& path) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size < 8) return;
+  if (ec || size < 8) return Layout::kOther;
   Walker w{std::ifstream(path, std::ios::binary), path, static_cast<uint64_t>(size)};
   char magic[4];
   w.in.seekg(128);
   if (size < 132 || !w.in.read(magic, 4) || std::string(magic, 4) != "DICM") {
-    // No Part 10 header: GDCM still reads a file that starts like a dataset (an even group up
-    // to 0008, little endian: command, meta, directory or identifying elements), and allocates
-    // what its lengths claim (fuzz-dicom: 805 MB from 46 bytes). Other files are left alone.
+    // No Part 10 header: GDCM still reads the file as a bare data set and allocates what its
+    // lengths claim (fuzz-dicom: 805 MB from 46 bytes), so it is walked as GDCM reads it.
     w.in.clear();
     w.in.seekg(0);
     unsigned char first[2];
-    if (!w.read(first, 2)) return;
+    if (!w.read(first, 2)) return Layout::kOther;
+    // A first group of 0x0800 or 0x0200 is 0008 or 0002 in big endian, as GDCM takes it.
     const uint32_t group = w.number(first, 2, false);
-    if (group > 0x0008 || group % 2 != 0) return;
+    w.big_endian = group == 0x0800 || group == 0x0200;
     w.in.seekg(0);
     w.explicit_vr = false;
     w.guess_vr = true;
     w.elements(w.file_size, 0);
-    return;
+    return Layout::kBareDataSet;
   }
-  if (!w.elements(w.file_size, 0, true, &w.syntax)) return;
+  if (!w.elements(w.file_size, 0, true, &w.syntax)) return Layout::kPart10;
   // (GDCM asserts on a Part 10 file whose meta group is missing, e.g. a copy cut after "DICM".)
   if (w.syntax.empty()) w.refuse("it has no transfer syntax (0002,0010) in its file meta information");
-  if (w.syntax == "1.2.840.10008.1.2.1.99") return;  // deflated: GDCM inflates it first
+  if (w.syntax == "1.2.840.10008.1.2.1.99") return Layout::kPart10;  // deflated: GDCM inflates it first
   w.explicit_vr = w.syntax != "1.2.840.10008.1.2";
   w.big_endian = w.syntax == "1.2.840.10008.1.2.2";
   w.native = w.syntax == "1.2.840.10008.1.2" || w.syntax == "1.2.840.10008.1.2.1" || w.syntax == "1.2.840.10008.1.2.2";
   w.elements(w.file_size, 0);
+  return Layout::kPart10;
+}
+
+bool has_part10_header(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[4];
+  in.seekg(128);
+  return in.read(magic, 4) && std::string(magic, 4) == "DICM";
+}
+
+}  // namespace
+
+void require_dicom_lengths_within_file(const std::filesystem::path& path) { walk(path); }
+
+bool dicom_folder_file_is_safe(const std::filesystem::path& path) {
+  try {
+    walk(path);
+    return true;
+  } catch (const InputError&) {
+    if (has_part10_header(path)) throw;
+    return false;
+  }
 }
 
 }  // namespace skelnav

@@ -8,13 +8,23 @@
 // set is left to GDCM). Sequences and items of undefined length are followed to their
 // delimiters, encapsulated pixel data fragment by fragment, at most 32 levels deep.
 // InputError when an element, item or fragment claims more bytes than the file has left, or
-// when nesting passes 32 levels. A file without "DICM" is left to GDCM. Cost: one read of
-// each element header (seeks over the values).
+// when nesting passes 32 levels.
+// A file without "DICM" GDCM still reads as a bare data set, whatever it holds (a text file
+// too), guessing the VR encoding element by element: such a file is walked the same way.
+// Cost: one read of each element header (seeks over the values).
 
 #include <filesystem>
 
 namespace skelnav {
 
+/// Throws InputError (which file, which element, what to do) when an element claims more
+/// bytes than the file has: for a file a user names.
 void require_dicom_lengths_within_file(const std::filesystem::path& path);
+
+/// For the files of a folder: a Part 10 file is checked as above (InputError: a damaged slice
+/// is the user's to fix); a file without "DICM" whose lengths run past its end (a text or XML
+/// file beside the slices, or a damaged bare data set) gives false, so the folder's scan can
+/// leave it out rather than let GDCM allocate what it claims.
+bool dicom_folder_file_is_safe(const std::filesystem::path& path);
 
 }  // namespace skelnav

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>  // mkdtemp
 #include <cstring>
 #include <exception>
 #include <optional>
@@ -73,15 +74,56 @@ std::string trimmed(std::string s) {
   return s.substr(b);
 }
 
+// A private folder of symbolic links to `files` (none when empty), removed with it.
+class LinkFolder {
+ public:
+  explicit LinkFolder(const std::vector<fs::path>& files) {
+    if (files.empty()) return;
+    std::string name = (fs::temp_directory_path() / "skelnav-dicom-XXXXXX").string();
+    if (!mkdtemp(name.data()))
+      throw InputError("cannot create a temporary folder in " + fs::temp_directory_path().string() +
+                       " to list the DICOM files; check TMPDIR and free space");
+    path_ = name;
+    for (const fs::path& f : files) {
+      std::error_code error;
+      fs::create_symlink(fs::absolute(f), path_ / f.filename(), error);
+      if (error)
+        throw InputError("cannot list the DICOM files of " + f.parent_path().string() + ": a link in " + path_.string() +
+                         " cannot be made (" + error.message() + "); check TMPDIR and free space");
+    }
+  }
+  ~LinkFolder() {
+    std::error_code ignored;
+    if (!path_.empty()) fs::remove_all(path_, ignored);
+  }
+  LinkFolder(const LinkFolder&) = delete;
+  LinkFolder& operator=(const LinkFolder&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
 DicomFolder scan_dicom_folder(const fs::path& folder) {
   DicomFolder result;
   result.folder = folder;
   // Every file's element lengths against its size before GDCM lists them (dicom_length_check.hpp).
+  // GDCM lists a whole folder; when a file there is not safe to hand it (a text or XML file
+  // beside the slices), it lists a private folder of links to the others instead.
+  std::vector<fs::path> safe;
+  bool all_safe = true;
   for (const auto& entry : fs::directory_iterator(folder))
-    if (entry.is_regular_file()) require_dicom_lengths_within_file(entry.path());
+    if (entry.is_regular_file()) {
+      if (dicom_folder_file_is_safe(entry.path()))
+        safe.push_back(entry.path());
+      else
+        all_safe = false;
+    }
+  const LinkFolder links(all_safe ? std::vector<fs::path>{} : safe);
+  const fs::path listed = all_safe ? folder : links.path();
   auto names = itk::GDCMSeriesFileNames::New();
   names->SetUseSeriesDetails(true);
-  names->SetDirectory(folder.string());
+  names->SetDirectory(listed.string());
   std::vector<std::string> ids;
   try {
     ids = names->GetSeriesUIDs();
@@ -92,6 +134,8 @@ DicomFolder scan_dicom_folder(const fs::path& folder) {
   for (const std::string& id : ids) {
     std::vector<std::string> files = names->GetFileNames(id);
     if (files.empty()) continue;
+    if (!all_safe)  // the links' names are the files' own
+      for (std::string& f : files) f = (folder / fs::path(f).filename()).string();
     DicomSeriesInfo info;
     info.gdcm_id = id;
     info.uid = id;
