@@ -74,11 +74,10 @@ std::string trimmed(std::string s) {
   return s.substr(b);
 }
 
-// A private folder of symbolic links to `files` (none when empty), removed with it.
+// A private folder of symbolic links to `files`, removed with it.
 class LinkFolder {
  public:
   explicit LinkFolder(const std::vector<fs::path>& files) {
-    if (files.empty()) return;
     std::string name = (fs::temp_directory_path() / "skelnav-dicom-XXXXXX").string();
     if (!mkdtemp(name.data()))
       throw InputError("cannot create a temporary folder in " + fs::temp_directory_path().string() +
@@ -87,14 +86,17 @@ class LinkFolder {
     for (const fs::path& f : files) {
       std::error_code error;
       fs::create_symlink(fs::absolute(f), path_ / f.filename(), error);
-      if (error)
-        throw InputError("cannot list the DICOM files of " + f.parent_path().string() + ": a link in " + path_.string() +
-                         " cannot be made (" + error.message() + "); check TMPDIR and free space");
+      if (error) {
+        const std::string folder = path_.string(), reason = error.message();
+        fs::remove_all(path_, error);
+        throw InputError("cannot list the DICOM files of " + f.parent_path().string() + ": a link in " + folder +
+                         " cannot be made (" + reason + "); check TMPDIR and free space");
+      }
     }
   }
   ~LinkFolder() {
     std::error_code ignored;
-    if (!path_.empty()) fs::remove_all(path_, ignored);
+    fs::remove_all(path_, ignored);
   }
   LinkFolder(const LinkFolder&) = delete;
   LinkFolder& operator=(const LinkFolder&) = delete;
@@ -119,8 +121,9 @@ DicomFolder scan_dicom_folder(const fs::path& folder) {
       else
         all_safe = false;
     }
-  const LinkFolder links(all_safe ? std::vector<fs::path>{} : safe);
-  const fs::path listed = all_safe ? folder : links.path();
+  std::optional<LinkFolder> links;
+  if (!all_safe) links.emplace(safe);
+  const fs::path listed = links ? links->path() : folder;
   auto names = itk::GDCMSeriesFileNames::New();
   names->SetUseSeriesDetails(true);
   names->SetDirectory(listed.string());
