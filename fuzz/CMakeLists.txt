@@ -10,17 +10,20 @@ set(SKELNAV_FUZZ_LIBS skelnav_render skelnav_camera skelnav_io skelnav_phantom s
     skelnav_distance skelnav_core)
 
 # The viewer's own files (scripts, findings) are read by apps/viewer code that needs no
-# window: those sources are compiled into every fuzz executable (apps/ is above fuzz's libs).
-set(SKELNAV_FUZZ_VIEWER_SOURCES ${CMAKE_SOURCE_DIR}/apps/viewer/script.cpp ${CMAKE_SOURCE_DIR}/apps/viewer/input.cpp
-    ${CMAKE_SOURCE_DIR}/apps/viewer/slices.cpp ${CMAKE_SOURCE_DIR}/apps/viewer/findings.cpp)
+# window: those sources, compiled once here, are linked into every fuzz executable.
+add_library(skelnav_fuzz_viewer_readers STATIC ${CMAKE_SOURCE_DIR}/apps/viewer/script.cpp
+            ${CMAKE_SOURCE_DIR}/apps/viewer/input.cpp ${CMAKE_SOURCE_DIR}/apps/viewer/slices.cpp
+            ${CMAKE_SOURCE_DIR}/apps/viewer/findings.cpp)
+target_link_libraries(skelnav_fuzz_viewer_readers PUBLIC skelnav_render skelnav_io nlohmann_json::nlohmann_json)
+list(APPEND SKELNAV_FUZZ_LIBS skelnav_fuzz_viewer_readers)
 
 set(target_sources "")
 foreach(t ${SKELNAV_FUZZ_TARGETS})
   list(APPEND target_sources ${CMAKE_CURRENT_SOURCE_DIR}/targets/${t}.cpp)
 endforeach()
 
-add_executable(skelnav-fuzz-replay replay_main.cpp fuzz_target.cpp ${target_sources} ${SKELNAV_FUZZ_VIEWER_SOURCES})
-add_executable(skelnav-fuzz-seeds seeds_main.cpp fuzz_target.cpp ${SKELNAV_FUZZ_VIEWER_SOURCES})
+add_executable(skelnav-fuzz-replay replay_main.cpp fuzz_target.cpp ${target_sources})
+add_executable(skelnav-fuzz-seeds seeds_main.cpp fuzz_target.cpp)
 foreach(exe skelnav-fuzz-replay skelnav-fuzz-seeds)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/apps)
   target_link_libraries(${exe} PRIVATE ${SKELNAV_FUZZ_LIBS} nlohmann_json::nlohmann_json)
@@ -35,7 +38,7 @@ endif()
 
 if(SKELNAV_FUZZ)
   foreach(t ${SKELNAV_FUZZ_TARGETS})
-    add_executable(fuzz-${t} targets/${t}.cpp fuzz_target.cpp ${SKELNAV_FUZZ_VIEWER_SOURCES})
+    add_executable(fuzz-${t} targets/${t}.cpp fuzz_target.cpp)
     target_include_directories(fuzz-${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/apps)
     target_compile_definitions(fuzz-${t} PRIVATE SKELNAV_FUZZ_ENTRY_POINT)
     target_link_libraries(fuzz-${t} PRIVATE ${SKELNAV_FUZZ_LIBS} nlohmann_json::nlohmann_json)
