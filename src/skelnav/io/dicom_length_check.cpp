@@ -59,10 +59,11 @@ struct Walker {
     in.seekg(static_cast<std::streamoff>(length), std::ios::cur);
   }
 
-  // A read of an element's header ran out of file: GDCM stops there for a Part 10 file, but
-  // asserts in a bare data set (fuzz-dicom), which is refused.
-  bool cut_header() {
-    if (guess_vr) refuse("it ends inside the header of an element, at byte " + std::to_string(file_size));
+  // A read of an element's header ran out of file: GDCM stops there in a Part 10 file's data
+  // set, but asserts in its file meta group and in a bare data set (fuzz-dicom): refused.
+  bool cut_header(bool meta_only) {
+    if (guess_vr || meta_only)
+      refuse("it ends inside the header of an element, at byte " + std::to_string(file_size));
     return false;
   }
 
@@ -75,7 +76,7 @@ struct Walker {
     while (pos() < end) {
       const uint64_t start = pos();
       unsigned char h[8];
-      if (!read(h, 4)) return cut_header();
+      if (!read(h, 4)) return cut_header(meta_only);
       const bool be = big_endian && !meta_only;
       const uint32_t group = number(h, 2, be), element = number(h + 2, 2, be);
       if (meta_only && group != 0x0002) {
@@ -83,7 +84,7 @@ struct Walker {
         return true;
       }
       if (group == 0xFFFE) {  // item or delimiter: a 4-byte length, no VR
-        if (!read(h + 4, 4)) return cut_header();
+        if (!read(h + 4, 4)) return cut_header(meta_only);
         const uint32_t length = number(h + 4, 4, be);
         if (element == 0xE00D || element == 0xE0DD) return true;  // the end of what contains it
         if (element != 0xE000) return true;                      // not ours to judge
@@ -104,12 +105,12 @@ struct Walker {
       bool sequence = false;
       bool explicit_here = explicit_vr || meta_only;
       if (guess_vr) {
-        if (!read(h + 4, 2)) return cut_header();
+        if (!read(h + 4, 2)) return cut_header(meta_only);
         explicit_here = is_known_vr(h[4], h[5]);
         in.seekg(-2, std::ios::cur);
       }
       if (explicit_here) {
-        if (!read(h + 4, 2)) return cut_header();
+        if (!read(h + 4, 2)) return cut_header(meta_only);
         const std::string vr{static_cast<char>(h[4]), static_cast<char>(h[5])};
         if (!std::isupper(h[4]) || !std::isupper(h[5])) {
           // GDCM asserts on a file meta group not in explicit VR, as DICOM requires it to be.
@@ -122,16 +123,16 @@ struct Walker {
         sequence = vr == "SQ";
         if (long_form) {
           unsigned char l[6];
-          if (!read(l, 6)) return cut_header();
+          if (!read(l, 6)) return cut_header(meta_only);
           length = number(l + 2, 4, be);
         } else {
           unsigned char l[2];
-          if (!read(l, 2)) return cut_header();
+          if (!read(l, 2)) return cut_header(meta_only);
           length = number(l, 2, be);
         }
       } else {
         unsigned char l[4];
-        if (!read(l, 4)) return cut_header();
+        if (!read(l, 4)) return cut_header(meta_only);
         length = number(l, 4, be);
       }
       if (length == kUndefined) {  // a sequence, or encapsulated pixel data: items to a delimiter
