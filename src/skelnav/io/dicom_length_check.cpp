@@ -171,7 +171,7 @@ enum class Layout { kPart10, kBareDataSet, kOther };
 Layout walk(const std::filesystem::path& path) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size < 8) return Layout::kOther;
+  if (ec || size < 2) return Layout::kOther;
   Walker w{std::ifstream(path, std::ios::binary), path, static_cast<uint64_t>(size)};
   char magic[4];
   w.in.seekg(128);
@@ -182,9 +182,10 @@ Layout walk(const std::filesystem::path& path) {
     w.in.seekg(0);
     unsigned char first[2];
     if (!w.read(first, 2)) return Layout::kOther;
-    // A first group of 0x0800 or 0x0200 is 0008 or 0002 in big endian, as GDCM takes it.
+    // A first group whose low byte is 0 and high byte is not (0800: 0008 byte-swapped) is big
+    // endian, as GDCM takes it (fuzz-dicom: 5500).
     const uint32_t group = w.number(first, 2, false);
-    w.big_endian = group == 0x0800 || group == 0x0200;
+    w.big_endian = group != 0 && (group & 0xFF) == 0;
     w.in.seekg(0);
     w.explicit_vr = false;
     w.guess_vr = true;
