@@ -112,6 +112,9 @@ struct Walker {
       if (explicit_here) {
         if (!read(h + 4, 2)) return cut_header(meta_only);
         const std::string vr{static_cast<char>(h[4]), static_cast<char>(h[5])};
+        if (!is_known_vr(h[4], h[5]) && meta_only)  // (GDCM asserts on it: fuzz-dicom, "UM")
+          refuse("its file meta information (group 0002) has an element " + tag_text(group, element) +
+                 " whose value representation is not one DICOM defines");
         if (!std::isupper(h[4]) || !std::isupper(h[5])) {
           // GDCM asserts on a file meta group not in explicit VR, as DICOM requires it to be.
           if (meta_only) refuse("its file meta information (group 0002) is not in explicit VR little endian");
