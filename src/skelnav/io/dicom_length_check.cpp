@@ -112,14 +112,14 @@ struct Walker {
       if (explicit_here) {
         if (!read(h + 4, 2)) return cut_header(meta_only);
         const std::string vr{static_cast<char>(h[4]), static_cast<char>(h[5])};
-        if (!is_known_vr(h[4], h[5]) && meta_only)  // (GDCM asserts on it: fuzz-dicom, "UM")
-          refuse("its file meta information (group 0002) has an element " + tag_text(group, element) +
-                 " whose value representation is not one DICOM defines");
         if (!std::isupper(h[4]) || !std::isupper(h[5])) {
           // GDCM asserts on a file meta group not in explicit VR, as DICOM requires it to be.
           if (meta_only) refuse("its file meta information (group 0002) is not in explicit VR little endian");
           return false;  // not a VR: leave the file to GDCM
         }
+        if (meta_only && !is_known_vr(h[4], h[5]))  // (GDCM asserts on it: fuzz-dicom, "UM")
+          refuse("its file meta information (group 0002) has an element " + tag_text(group, element) +
+                 " whose value representation is not one DICOM defines");
         const bool long_form = vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OW" || vr == "OV" ||
                                vr == "SQ" || vr == "SV" || vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT" ||
                                vr == "UV";
@@ -168,13 +168,11 @@ struct Walker {
 
 namespace {
 
-enum class Layout { kPart10, kBareDataSet, kOther };
-
 // Walks the file (see the header); InputError from a Part 10 file or a bare data set alike.
-Layout walk(const std::filesystem::path& path) {
+void walk(const std::filesystem::path& path) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size < 2) return Layout::kOther;
+  if (ec || size < 2) return;
   Walker w{std::ifstream(path, std::ios::binary), path, static_cast<uint64_t>(size)};
   char magic[4];
   w.in.seekg(128);
@@ -184,7 +182,7 @@ Layout walk(const std::filesystem::path& path) {
     w.in.clear();
     w.in.seekg(0);
     unsigned char first[2];
-    if (!w.read(first, 2)) return Layout::kOther;
+    if (!w.read(first, 2)) return;
     // A first group whose low byte is 0 and high byte is not (0800: 0008 byte-swapped) is big
     // endian, as GDCM takes it (fuzz-dicom: 5500).
     const uint32_t group = w.number(first, 2, false);
@@ -193,17 +191,16 @@ Layout walk(const std::filesystem::path& path) {
     w.explicit_vr = false;
     w.guess_vr = true;
     w.elements(w.file_size, 0);
-    return Layout::kBareDataSet;
+    return;
   }
-  if (!w.elements(w.file_size, 0, true, &w.syntax)) return Layout::kPart10;
+  if (!w.elements(w.file_size, 0, true, &w.syntax)) return;
   // (GDCM asserts on a Part 10 file whose meta group is missing, e.g. a copy cut after "DICM".)
   if (w.syntax.empty()) w.refuse("it has no transfer syntax (0002,0010) in its file meta information");
-  if (w.syntax == "1.2.840.10008.1.2.1.99") return Layout::kPart10;  // deflated: GDCM inflates it first
+  if (w.syntax == "1.2.840.10008.1.2.1.99") return;  // deflated: GDCM inflates it first
   w.explicit_vr = w.syntax != "1.2.840.10008.1.2";
   w.big_endian = w.syntax == "1.2.840.10008.1.2.2";
   w.native = w.syntax == "1.2.840.10008.1.2" || w.syntax == "1.2.840.10008.1.2.1" || w.syntax == "1.2.840.10008.1.2.2";
   w.elements(w.file_size, 0);
-  return Layout::kPart10;
 }
 
 bool has_part10_header(const std::filesystem::path& path) {
