@@ -183,14 +183,21 @@ void walk(const std::filesystem::path& path) {
     w.in.seekg(0);
     unsigned char first[2];
     if (!w.read(first, 2)) return;
-    // A first group whose low byte is 0 and high byte is not (0800: 0008 byte-swapped) is big
-    // endian, as GDCM takes it (fuzz-dicom: 5500).
+    // The byte order GDCM picks: big endian for a first group 0800 or 0200 (0008 or 0002
+    // byte-swapped), little endian for one whose low byte is not 0; for another with a zero low
+    // byte GDCM has taken either (fuzz-dicom: 5500 big, 5B00 little), so both are walked.
     const uint32_t group = w.number(first, 2, false);
-    w.big_endian = group != 0 && (group & 0xFF) == 0;
-    w.in.seekg(0);
-    w.explicit_vr = false;
-    w.guess_vr = true;
-    w.elements(w.file_size, 0);
+    const bool swapped = group == 0x0800 || group == 0x0200;
+    const bool either = !swapped && group != 0 && (group & 0xFF) == 0;
+    for (const bool big_endian : {swapped, either}) {
+      w.in.clear();
+      w.in.seekg(0);
+      w.big_endian = big_endian;
+      w.explicit_vr = false;
+      w.guess_vr = true;
+      w.elements(w.file_size, 0);
+      if (!either) break;
+    }
     return;
   }
   if (!w.elements(w.file_size, 0, true, &w.syntax)) return;
