@@ -172,7 +172,7 @@ namespace {
 void walk(const std::filesystem::path& path) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size < 2) return;
+  if (ec) return;
   Walker w{std::ifstream(path, std::ios::binary), path, static_cast<uint64_t>(size)};
   char magic[4];
   w.in.seekg(128);
@@ -182,22 +182,19 @@ void walk(const std::filesystem::path& path) {
     w.in.clear();
     w.in.seekg(0);
     unsigned char first[2];
-    if (!w.read(first, 2)) return;
-    // The byte order GDCM picks: big endian for a first group 0800 or 0200 (0008 or 0002
-    // byte-swapped), little endian for one whose low byte is not 0; for another with a zero low
-    // byte GDCM has taken either (fuzz-dicom: 5500 big, 5B00 little), so both are walked.
+    if (!w.read(first, 2)) w.refuse("it is " + std::to_string(size) + " bytes long, too short for DICOM");
     const uint32_t group = w.number(first, 2, false);
-    const bool swapped = group == 0x0800 || group == 0x0200;
-    const bool either = !swapped && group != 0 && (group & 0xFF) == 0;
-    for (const bool big_endian : {swapped, either}) {
-      w.in.clear();
-      w.in.seekg(0);
-      w.big_endian = big_endian;
-      w.explicit_vr = false;
-      w.guess_vr = true;
-      w.elements(w.file_size, 0);
-      if (!either) break;
-    }
+    // An image's data set without a Part 10 header starts with group 0008 (identifying
+    // elements), in either byte order. GDCM reads anything else too, and it is where the
+    // fuzzer kept finding GDCM's failures (groups 0000, 002D, 5500, 5B00): not handed over.
+    if (group != 0x0008 && group != 0x0800)
+      w.refuse("it has no DICOM Part 10 header (\"DICM\" at byte 128), and does not start as an image's data set "
+               "does (group 0008)");
+    w.in.seekg(0);
+    w.big_endian = group == 0x0800;  // (0008 byte-swapped)
+    w.explicit_vr = false;
+    w.guess_vr = true;
+    w.elements(w.file_size, 0);
     return;
   }
   if (!w.elements(w.file_size, 0, true, &w.syntax)) return;

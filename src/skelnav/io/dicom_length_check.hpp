@@ -10,7 +10,8 @@
 // InputError when an element, item or fragment claims more bytes than the file has left, or
 // when nesting passes 32 levels.
 // A file without "DICM" GDCM still reads as a bare data set, whatever it holds (a text file
-// too), guessing the VR encoding element by element: such a file is walked the same way.
+// too), guessing the VR encoding element by element. Such a file is refused unless it starts
+// as an image's data set does (group 0008, either byte order), and then walked the same way.
 // Cost: one read of each element header (seeks over the values).
 
 #include <filesystem>
