@@ -22,8 +22,8 @@ std::string frame_file_name(size_t i);
 /// Whether `name` is a frame file name (frame_ and at least five digits, .png).
 bool is_frame_file_name(const std::string& name);
 
-/// zlib level of the frames: 1 (fastest) writes a 512x512 frame about 6x faster than the
-/// default 6, for files about 1.3x larger. Frames are a movie's input, not an archive.
+/// zlib level of the frames: 1, the fastest, so that encoding keeps up with the rendering;
+/// the files are somewhat larger than at the default 6. Frames are a movie's input, not an archive.
 inline constexpr int kFrameCompressionLevel = 1;
 
 /// Calls frame(0..count-1) in order on the calling thread and writes each as PNG into
