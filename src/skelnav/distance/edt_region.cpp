@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 
+#include "skelnav/core/huge_pages.hpp"
 #include "skelnav/core/parallel.hpp"
 
 namespace skelnav {
@@ -154,7 +155,10 @@ void axis_pass(const Region& region, int64_t stride, int64_t max_run, double s_m
 
 std::vector<float> distance_from_boundary_mm(const Region& region, const RunContext& ctx, DfbWork& work) {
   work = {};
-  std::vector<float> out(static_cast<size_t>(region.size()));
+  // (read at random by the tree's search and the branch search: on huge pages, huge_pages.hpp)
+  std::vector<float> out;
+  reserve_on_huge_pages(out, static_cast<size_t>(region.size()));
+  out.resize(static_cast<size_t>(region.size()));
   if (region.empty()) return out;
   ctx.report("dfb", 0.0);
   const Index3& dims = region.box_dims();

@@ -22,9 +22,12 @@ namespace {
 McsTree empty_tree(int64_t n, int64_t source) {
   McsTree tree;
   tree.source = source;
+  // (written at random by the search: on huge pages, see huge_pages.hpp)
+  reserve_on_huge_pages(tree.parent, static_cast<size_t>(n));
+  reserve_on_huge_pages(tree.dfs_mm, static_cast<size_t>(n));
+  reserve_on_huge_pages(tree.order, static_cast<size_t>(n));
   tree.parent.assign(static_cast<size_t>(n), -1);
   tree.dfs_mm.assign(static_cast<size_t>(n), -1.0f);
-  tree.order.reserve(static_cast<size_t>(n));
   return tree;
 }
 
