@@ -17,7 +17,8 @@ TARGETS = {"dfb_s": 0.15, "skeleton_s": 0.6, "extra_mb": 300.0}
 SKELETON_STAGES = ["dfb", "tree", "centerline + branches"]
 EXTRA_STAGES = {"auto source": " (extra: automatic S; not in the totals)",
                 "tree, the paper's cost": " (extra: inverse-dfb, the default before issue 25; not in the totals)",
-                "of which centerline": " (part of the row above)", "of which branches": " (part of the row above)"}
+                "of which centerline": " (part of the row above)", "of which branches": " (part of the row above)",
+                "of which links": " (part of the centerline + branches row: the loops the tree cut)"}
 
 
 def total(j, key="median_s"):
@@ -132,6 +133,19 @@ def main():
             w(f"The tree stage with the default cost (inverse-dfb-squared) took {tree_now / tree_paper:.2f} x the "
               f"time of the same tree with the paper's inverse-dfb, measured in this run (issue 25's target: no "
               f"slower; docs/accuracy.md has the offsets each cost gives).")
+            w("")
+        filed = load(os.path.join(work, "filed_tree.json"))
+        if filed and "median_s" in filed:
+            m = filed["median_s"]
+            w(f"Against the default of the day issue 25 was filed (inverse-dfb in commit {filed['filed_commit']}'s "
+              f"code, built from the history and run alternately with this build, same phantom and S): tree "
+              f"{fmt_s(m['filed_default'])} s then, {fmt_s(m['default'])} s now with inverse-dfb-squared, "
+              f"{filed['default_over_filed_default']:.2f} x (the target: no slower); the paper's cost in today's code "
+              f"{fmt_s(m.get('paper_cost_now'))} s. Medians of {len(filed['runs_s']['default'])} runs each; command: "
+              f"`{filed['command']}`.")
+            w("")
+        elif filed:
+            w(f"The tree against the default of the day issue 25 was filed: not measured ({filed.get('skipped')}).")
             w("")
         w("| target (paper-scale colon, this machine) | goal | measured, wall | met? | CPU time (all threads) |")
         w("|---|---:|---:|:---:|---:|")

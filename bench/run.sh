@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # make bench (= bash bench/run.sh BUILD_DIR): speed of skelnav against peers, in one run.
 #   1. the paper-scale colon phantom: every stage (read .. write), peak memory   (2 threads)
+#      1b. its tree with today's default against the default when issue 25 was filed (a build of
+#          that commit, kept in BUILD_DIR/filed-<commit>; the first run builds it, ~5 min)
 #   2. the same DFB on 1 thread (for the single-threaded peers)
 #   3. peers on the very same mask: scipy distance_transform_edt, skimage skeletonize_3d
 #   4. scaling series: a tube of about 0.3M, 1M, 3M, 10M voxels in the same scan
@@ -57,6 +59,10 @@ log "1/6 paper-scale colon phantom, $THREADS threads (phantom generation + NRRD 
 run colon "$STAGES" --case colon --repeats 5 --threads "$THREADS" --work-dir "$WORK" \
   --mask-npy "$WORK/colon_mask.npy" --dfb-npy "$WORK/colon_dfb.npy" --json "$WORK/colon.json" \
   || log "colon case failed"
+
+log "1b/6 the colon's tree: today's default against the default of the day issue 25 was filed"
+run filed_tree "$PY" "$ROOT/bench/filed_default_tree.py" "$BUILD" "$WORK" --threads "$THREADS" \
+  >"$WORK/filed_tree.json" || log "the filed default's tree failed"
 
 log "2/6 the colon DFB on 1 thread"
 run colon_t1 "$STAGES" --case colon --repeats 3 --threads 1 --no-skeleton --work-dir "$WORK" \

@@ -11,7 +11,8 @@
 //            source end of the lumen), flooding only the seeded component
 //   dfb      distance_from_boundary_mm
 //   tree     build_mcs_tree from the given source S (the paper: S is user-given)
-//   centerline + branches   skeletonize_with_tree (its own split is reported too)
+//   centerline + branches   skeletonize_with_tree (its own split is reported too: centerline,
+//                           branches, links)
 //   write    write_skeleton_json
 //   auto source (extra, not in the totals): automatic_source, when S is not given
 //   tree, the paper's cost (extra): build_mcs_tree with EdgeCost::kInverseDfb, the default
@@ -214,7 +215,7 @@ Outcome pipeline(const Options& o, const Case& c, const ScalarVolume& ct, const 
   stage(4, [&] { sk = skeletonize_with_tree(region, dfb, tree, so, ctx); });
   if (t) {
     // skeletonize's own split of stage 4 (wall clock only).
-    for (auto [i, key] : {std::pair<size_t, const char*>{7, "centerline"}, {8, "branches"}}) {
+    for (auto [i, key] : {std::pair<size_t, const char*>{7, "centerline"}, {8, "branches"}, {9, "links"}}) {
       const auto it = sk.timings_s.find(key);
       (*t)[i].runs_s.push_back(it == sk.timings_s.end() ? 0.0 : it->second);
       (*t)[i].cpu_runs_s.push_back(-1);
@@ -228,7 +229,7 @@ Outcome pipeline(const Options& o, const Case& c, const ScalarVolume& ct, const 
   if (t) stage(6, [&] { automatic_source(region, dfb, SourceSide::kFarthest, so.edge_cost, ctx); });
   // The same tree with the paper's cost, the default before issue 25: the target is a default
   // no slower than it, measured in the same run.
-  if (t) stage(9, [&] { tree = build_mcs_tree(region, dfb, *so.source, EdgeCost::kInverseDfb, ctx); });
+  if (t) stage(10, [&] { tree = build_mcs_tree(region, dfb, *so.source, EdgeCost::kInverseDfb, ctx); });
   out.centerline_mm = sk.centerline().length_mm();
   for (int level = 1; level <= sk.max_level(); ++level) out.branches += sk.branch_count(level);
   return out;
@@ -242,7 +243,8 @@ int run(const Options& o) {
   std::vector<StageTimes> t{{"read", {}, {}},        {"region", {}, {}},     {"dfb", {}, {}},
                             {"tree", {}, {}},        {"centerline + branches", {}, {}},
                             {"write", {}, {}},       {"auto source", {}, {}}, {"of which centerline", {}, {}},
-                            {"of which branches", {}, {}}, {"tree, the paper's cost", {}, {}}};
+                            {"of which branches", {}, {}}, {"of which links", {}, {}},
+                            {"tree, the paper's cost", {}, {}}};
 
   // The input CT: read from disk (colon) or the one in memory (tube).
   ScalarVolume read_ct;

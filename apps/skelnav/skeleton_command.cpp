@@ -211,7 +211,8 @@ void skeletonize_component(const SkeletonCommandOptions& o, const Region& region
       << "--edge-cost length-over-dfb weighs each step by its length (or resample to near-isotropic voxels)\n";
   s << "  time (s): read+region " << format("%.3f", read_s) << ", dfb " << format("%.3f", dfb_s) << ", tree "
     << format("%.3f", skeleton.timings_s["mcs"]) << ", centerline " << format("%.4f", skeleton.timings_s["centerline"])
-    << ", branches " << format("%.4f", skeleton.timings_s["branches"]) << ", write " << format("%.3f", write_s) << "\n";
+    << ", branches " << format("%.4f", skeleton.timings_s["branches"]) << ", links "
+    << format("%.4f", skeleton.timings_s["links"]) << ", write " << format("%.3f", write_s) << "\n";
   s << "  peak memory (MB): after dfb " << format("%.0f", stage_mb["dfb"]) << ", after skeleton "
     << format("%.0f", stage_mb["skeleton"]) << ", after write " << format("%.0f", stage_mb["write"]) << "\n";
   s << "  wrote " << out(o.output);

@@ -153,8 +153,10 @@ Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_
         std::find(parent.voxels.begin(), parent.voxels.end(), branch.voxels.back()) - parent.voxels.begin();
     skeleton.paths.push_back(std::move(path));
   }
-  skeleton.links = detail::find_loop_closures(region, dfb_mm, tree, all, ctx);
   skeleton.timings_s["branches"] = seconds_since(t0);
+  t0 = Clock::now();
+  skeleton.links = detail::find_loop_closures(region, dfb_mm, tree, all, ctx);
+  skeleton.timings_s["links"] = seconds_since(t0);
   skeleton.options["levels"] = std::to_string(options.levels);
   skeleton.options["tip_clearance_ratio"] = std::to_string(options.tip_clearance_ratio);
   skeleton.options["min_branch_salience"] = std::to_string(options.min_branch_salience);
