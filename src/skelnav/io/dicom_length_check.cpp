@@ -1,10 +1,21 @@
 #include "skelnav/io/dicom_length_check.hpp"
 
+// Sections: the value representations as GDCM tells them; the walker (one element, a sequence,
+// an item, a data set); GDCM's second readings after a parse failure; the file meta group and
+// the entry points.
+
+#include <algorithm>
 #include <cctype>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
+
+#include <zlib.h>
+
+#include <gdcmTransferSyntax.h>  // (the transfer syntax UID told as GDCM tells it)
 
 #include "skelnav/core/error.hpp"
 
@@ -14,25 +25,59 @@ namespace {
 constexpr int kMaxDepth = 32;
 constexpr uint32_t kUndefined = 0xFFFFFFFFu;
 
-// The value representations of DICOM (PS3.5 6.2), as GDCM knows them.
+// ---- Value representations, as GDCM tells them from a file's two bytes ---------------------
+
+// GDCM's VR::GetVRTypeFromFile: one DICOM defines (PS3.5 6.2); else, when both bytes are
+// printable (0x20..0x7E), "UN" (a VR newer than GDCM, read with a 4-byte length); else invalid.
+enum class VrKind { kKnown, kUnknownPrintable, kInvalid };
+
 bool is_known_vr(unsigned char a, unsigned char b) {
-  static constexpr const char* kVrs[] = {"AE", "AS", "AT", "CS", "DA", "DS", "DT", "FD", "FL", "IS", "LO",
-                                         "LT", "OB", "OD", "OF", "OL", "OV", "OW", "PN", "SH", "SL", "SQ",
-                                         "SS", "ST", "SV", "TM", "UC", "UI", "UL", "UN", "UR", "US", "UT", "UV"};
+  static constexpr const char* kVrs[] = {"AE", "AS", "AT", "CS", "DA", "DS", "DT", "FD", "FL", "IS", "LO", "LT",
+                                         "OB", "OD", "OF", "OL", "OV", "OW", "PN", "SH", "SL", "SQ", "SS", "ST",
+                                         "SV", "TM", "UC", "UI", "UL", "UN", "UR", "US", "UT", "UV"};
   for (const char* vr : kVrs)
     if (vr[0] == a && vr[1] == b) return true;
   return false;
 }
 
+VrKind vr_kind(unsigned char a, unsigned char b) {
+  if (is_known_vr(a, b)) return VrKind::kKnown;
+  if (a >= 0x20 && a <= 0x7E && b >= 0x20 && b <= 0x7E) return VrKind::kUnknownPrintable;
+  return VrKind::kInvalid;
+}
+
+// A VR whose length is 4 bytes after 2 reserved ones (GDCM's VR::VL32).
+bool long_form(const std::string& vr) {
+  for (const char* v : {"OB", "OD", "OF", "OL", "OV", "OW", "SQ", "SV", "UC", "UN", "UR", "UT", "UV"})
+    if (vr == v) return true;
+  return false;
+}
+
+// How GDCM reads an element's header (its element classes):
+// - kExplicit: the VR from the file; an invalid one is a parse failure (ExplicitDataElement);
+// - kImplicit: no VR, a 4-byte length (ImplicitDataElement);
+// - kGuess: explicit where the VR bytes are not invalid, else implicit (ExplicitImplicitDataElement);
+// - kVr16: explicit, an invalid VR read as one with a 2-byte length (VR16ExplicitDataElement).
+enum class Encoding { kExplicit, kImplicit, kGuess, kVr16 };
+
+// What GDCM throws, as far as the walk needs it: a ParseException (which makes its Reader read
+// the data set again another way, gdcmReader.cxx) or any other exception (it gives up cleanly:
+// Read() returns false, after allocating only what the walk checked so far).
+struct GdcmThrows {
+  bool parse = false;
+  bool invalid_vr = false;    // the failing element's VR as GDCM holds it
+  bool un_vr = false;
+  bool gives_up = false;      // a C string, which only GDCM's last catch (...) takes
+  uint32_t group = 0, element = 0;
+  uint64_t at = 0;            // where the failing element starts
+};
+
 struct Walker {
-  std::ifstream in;
+  std::istream& in;
   const std::filesystem::path& path;
   uint64_t file_size = 0;
-  bool explicit_vr = true, big_endian = false;
-  // A dataset without the Part 10 header: the VR encoding guessed element by element, as GDCM
-  // reads such files (explicit when the two bytes after the tag are a VR it knows).
-  bool guess_vr = false;
   bool native = false;  // an uncompressed transfer syntax: pixel data of a defined length
+  bool bare = false;    // a data set without the Part 10 header (GDCM asserts where it is cut)
   std::string syntax;
 
   [[noreturn]] void refuse(const std::string& what) const {
@@ -40,8 +85,18 @@ struct Walker {
                      " (a damaged or incomplete copy); copy it again, or remove it from the folder");
   }
   uint64_t pos() { return static_cast<uint64_t>(in.tellg()); }
-  bool read(unsigned char* b, size_t n) { return static_cast<bool>(in.read(reinterpret_cast<char*>(b), static_cast<std::streamsize>(n))); }
-  uint32_t number(const unsigned char* b, size_t n, bool be) const {
+  uint64_t left() { return file_size - pos(); }
+  bool read(unsigned char* b, size_t n) {
+    return static_cast<bool>(in.read(reinterpret_cast<char*>(b), static_cast<std::streamsize>(n)));
+  }
+  void need(unsigned char* b, size_t n) {
+    if (!read(b, n)) refuse("it ends inside the header of an element, at byte " + std::to_string(file_size));
+  }
+  void seek(uint64_t to) {
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(to));
+  }
+  static uint32_t number(const unsigned char* b, size_t n, bool be) {
     uint32_t v = 0;
     for (size_t i = 0; i < n; ++i) v |= uint32_t{b[be ? n - 1 - i : i]} << (8 * i);
     return v;
@@ -51,160 +106,427 @@ struct Walker {
     std::snprintf(text, sizeof text, "(%04X,%04X)", group, element);
     return text;
   }
+  // A value GDCM allocates (ByteValue::SetLength) before it reads it: first against the file.
   void skip(uint64_t length, uint32_t group, uint32_t element) {
-    if (length > file_size - pos())
+    if (length > left())
       refuse(std::string(group == 0x7FE0 && element == 0x0010 ? "its pixel data is truncated" : "it is truncated") +
              ": element " + tag_text(group, element) + " claims " + std::to_string(length) + " bytes where " +
-             std::to_string(file_size - pos()) + " are left");
+             std::to_string(left()) + " are left");
     in.seekg(static_cast<std::streamoff>(length), std::ios::cur);
   }
 
-  // A read of an element's header ran out of file: GDCM stops there in a Part 10 file's data
-  // set, but asserts in its file meta group and in a bare data set (fuzz-dicom): refused.
-  bool cut_header(bool meta_only) {
-    if (guess_vr || meta_only)
-      refuse("it ends inside the header of an element, at byte " + std::to_string(file_size));
-    return false;
+  // ---- One element -------------------------------------------------------------------------
+
+  // The end of what an element read tells its data set.
+  enum class Read { kElement, kItemEnd, kEndOfFile };
+
+  // One element at the current position, read as GDCM reads it with `enc`. Sequences and
+  // encapsulated pixel data are walked to their ends. `vr_before`: the VR GDCM's reused element
+  // still holds from the one before (a parse failure reports it); updated.
+  Read element(Encoding enc, bool be, int depth, std::string& vr_before) {
+    const uint64_t start = pos();
+    unsigned char h[4];
+    if (!read(h, 4)) {
+      // GDCM's data set loop ends where a tag cannot be read; it asserts on a bare data set cut there.
+      if (bare && in.gcount() != 0) refuse("it ends inside the header of an element, at byte " + std::to_string(file_size));
+      return Read::kEndOfFile;
+    }
+    const uint32_t group = number(h, 2, be), elem = number(h + 2, 2, be);
+    GdcmThrows fail{.group = group, .element = elem, .at = start};
+    if (group == 0xFFFE && elem == 0xE0DD) {  // a sequence's end, outside a sequence
+      if (enc == Encoding::kVr16) refuse("it has a sequence delimiter " + tag_text(group, elem) + " outside a sequence");
+      if (enc != Encoding::kImplicit) {
+        fail.parse = true;
+        fail.invalid_vr = vr_before == "";
+        fail.un_vr = vr_before == "UN";
+        throw fail;
+      }
+    }
+    if (group == 0xFFFE && elem == 0xE00D) {  // an item's end: a length GDCM ignores
+      unsigned char l[4];
+      need(l, 4);
+      vr_before = "";
+      return Read::kItemEnd;
+    }
+    if (group == 0xFFFE && (elem == 0xE000 || elem == 0x0000))
+      // (GDCM asserts on it in implicit VR, and reads it by guesswork in explicit VR)
+      refuse("it has an item " + tag_text(group, elem) + " outside a sequence");
+    if (group == 0x00FF && elem == 0x4AA5) {  // GDCM takes the rest of the file as pixel data
+      if (enc == Encoding::kVr16 || enc == Encoding::kImplicit) refuse("it has an element " + tag_text(group, elem) + " GDCM cannot read");
+      in.seekg(0, std::ios::end);
+      return Read::kEndOfFile;
+    }
+
+    std::string vr;  // "" when read without a VR (implicit)
+    bool vr_invalid = false;
+    uint32_t length = 0;
+    if (enc != Encoding::kImplicit) {
+      unsigned char v[2];
+      need(v, 2);
+      const VrKind kind = vr_kind(v[0], v[1]);
+      if (kind == VrKind::kInvalid) {
+        if (enc == Encoding::kExplicit) {
+          fail.parse = true;
+          fail.invalid_vr = true;
+          throw fail;
+        }
+        vr_invalid = true;
+        if (enc == Encoding::kGuess) in.seekg(-2, std::ios::cur);  // then read as implicit
+      }
+      if (!vr_invalid) vr = kind == VrKind::kKnown ? std::string{char(v[0]), char(v[1])} : "UN";
+    }
+    unsigned char l[6];
+    if (vr_invalid && enc == Encoding::kVr16) {
+      if (group == 0x7FE0 && elem == 0x0010) {  // 2 reserved bytes (GDCM asserts they are zero), 4-byte length
+        need(l, 6);
+        if (l[0] != 0 || l[1] != 0) refuse("its pixel data has an element header GDCM cannot read");
+        length = number(l + 2, 4, be);
+      } else {
+        need(l, 2);
+        length = number(l, 2, be);
+      }
+    } else if (vr.empty()) {
+      need(l, 4);
+      length = number(l, 4, be);
+    } else if (long_form(vr)) {
+      need(l, 6);
+      length = number(l + 2, 4, be);
+    } else {
+      need(l, 2);
+      length = number(l, 2, be);
+    }
+    vr_before = vr;
+    const bool implicit_read = enc == Encoding::kImplicit || (enc == Encoding::kGuess && vr_invalid);
+    // GDCM's repairs of lengths some scanners wrote wrong: it then reads the shorter value.
+    if (vr == "UL" && length == 6 && group == 0x0009) length = 4;
+    if (implicit_read && length == 13 && !(group == 0x0008 && (elem == 0x0070 || elem == 0x0080))) length = 10;
+    if (implicit_read && length == 0x31F031C && group == 0x031E && elem == 0x0324) length = 202;
+    if (enc == Encoding::kVr16 && vr_invalid && group == 0 && elem == 0 && length == 0) {
+      fail.parse = true;
+      fail.invalid_vr = true;
+      throw fail;
+    }
+    if (length == 0) return Read::kElement;
+
+    const bool pixel_data = group == 0x7FE0 && elem == 0x0010;
+    if (vr == "SQ") {
+      if (pixel_data) refuse("its pixel data has the value representation SQ");  // (GDCM asserts)
+      sequence(length, enc, be, depth + 1);
+      return Read::kElement;
+    }
+    if (length == kUndefined) {
+      if (pixel_data) {
+        // GDCM asserts on undefined-length pixel data in a syntax that does not encapsulate,
+        // and on one whose VR is not OB or OW (also UN, read as explicit VR).
+        if (native) refuse("its pixel data has an undefined length in the uncompressed transfer syntax " + syntax);
+        if (!implicit_read && vr != "OB" && vr != "OW" && !(vr == "UN" && enc == Encoding::kExplicit))
+          refuse("its pixel data has an undefined length and the value representation " + (vr.empty() ? "(none)" : vr));
+        fragments(be);
+        return Read::kElement;
+      }
+      if (implicit_read) {  // a sequence, read in implicit VR
+        sequence(length, Encoding::kImplicit, be, depth + 1);
+        return Read::kElement;
+      }
+      if (vr == "UN") {  // a sequence in implicit VR (CP 246)
+        try {
+          sequence(length, Encoding::kImplicit, be, depth + 1);
+        } catch (const GdcmThrows&) {
+          // (GDCM then reads the whole data set again in pre-CP-246 ways this walk does not follow)
+          refuse("element " + tag_text(group, elem) + " (UN, undefined length) is not a sequence GDCM can read");
+        }
+        return Read::kElement;
+      }
+      if (enc == Encoding::kVr16) {
+        fail.parse = true;
+        fail.invalid_vr = vr_invalid;
+        throw fail;
+      }
+      // (GDCM asserts on an undefined length of any other VR)
+      refuse("element " + tag_text(group, elem) + " has an undefined length and the value representation " + vr);
+    }
+    skip(length, group, elem);
+    return Read::kElement;
   }
 
-  // Elements until `end` (a defined length), or until the delimiter (fffe,e00d / e0dd) that
-  // ends an undefined length; returns false at the end of the file.
-  // `fragments`: the items of encapsulated pixel data, whose values are compressed bytes.
-  bool elements(uint64_t end, int depth, bool meta_only = false, std::string* transfer_syntax = nullptr,
-                bool fragments = false) {
+  // ---- Sequences, items, fragments ---------------------------------------------------------
+
+  // The items of a sequence (GDCM's SequenceOfItems::Read), to its delimiter or its length.
+  void sequence(uint32_t length, Encoding enc, bool be, int depth) {
     if (depth > kMaxDepth) refuse("nests sequences deeper than " + std::to_string(kMaxDepth) + " levels");
-    while (pos() < end) {
-      const uint64_t start = pos();
+    if (length != kUndefined && length > left())
+      refuse("it is truncated: a sequence claims " + std::to_string(length) + " bytes where " + std::to_string(left()) +
+             " are left");
+    const uint64_t start = pos();
+    while (length == kUndefined || pos() - start != length) {
       unsigned char h[8];
-      if (!read(h, 4)) return cut_header(meta_only);
-      const bool be = big_endian && !meta_only;
-      const uint32_t group = number(h, 2, be), element = number(h + 2, 2, be);
-      if (meta_only && group != 0x0002) {
-        in.seekg(static_cast<std::streamoff>(start));
-        return true;
+      need(h, 4);
+      const uint32_t group = number(h, 2, be), elem = number(h + 2, 2, be);
+      if (group == 0xFEFF && (elem == 0x00E0 || elem == 0xDDE0))
+        refuse("it has a byte-swapped item " + tag_text(group, elem) + " in a sequence");
+      if (group != 0xFFFE || (elem != 0xE000 && elem != 0xE0DD)) throw GdcmThrows{.group = group, .element = elem};
+      need(h + 4, 4);
+      const uint32_t item_length = number(h + 4, 4, be);
+      if (elem == 0xE0DD) {
+        if (length == kUndefined) return;
+        continue;  // (GDCM skips one in a sequence of a defined length)
       }
-      if (group == 0xFFFE) {  // item or delimiter: a 4-byte length, no VR
-        if (!read(h + 4, 4)) return cut_header(meta_only);
-        const uint32_t length = number(h + 4, 4, be);
-        if (element == 0xE00D || element == 0xE0DD) return true;  // the end of what contains it
-        if (element != 0xE000) return true;                      // not ours to judge
-        if (fragments) {
-          if (length == kUndefined) refuse("has a pixel data fragment of undefined length");
-          skip(length, group, element);
-          continue;
-        }
-        if (length == kUndefined) {
-          if (!elements(UINT64_MAX, depth + 1)) return false;
-        } else {
-          if (length > file_size - pos()) skip(length, group, element);
-          if (!elements(pos() + length, depth + 1)) return false;
-        }
-        continue;
-      }
-      uint32_t length = 0;
-      bool sequence = false;
-      bool explicit_here = explicit_vr || meta_only;
-      if (guess_vr) {
-        if (!read(h + 4, 2)) return cut_header(meta_only);
-        explicit_here = is_known_vr(h[4], h[5]);
-        in.seekg(-2, std::ios::cur);
-      }
-      if (explicit_here) {
-        if (!read(h + 4, 2)) return cut_header(meta_only);
-        const std::string vr{static_cast<char>(h[4]), static_cast<char>(h[5])};
-        if (!std::isupper(h[4]) || !std::isupper(h[5])) {
-          // GDCM asserts on a file meta group not in explicit VR, as DICOM requires it to be.
-          if (meta_only) refuse("its file meta information (group 0002) is not in explicit VR little endian");
-          return false;  // not a VR: leave the file to GDCM
-        }
-        if (meta_only && !is_known_vr(h[4], h[5]))  // (GDCM asserts on it: fuzz-dicom, "UM")
-          refuse("its file meta information (group 0002) has an element " + tag_text(group, element) +
-                 " whose value representation is not one DICOM defines");
-        const bool long_form = vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OW" || vr == "OV" ||
-                               vr == "SQ" || vr == "SV" || vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT" ||
-                               vr == "UV";
-        sequence = vr == "SQ";
-        if (long_form) {
-          unsigned char l[6];
-          if (!read(l, 6)) return cut_header(meta_only);
-          length = number(l + 2, 4, be);
-        } else {
-          unsigned char l[2];
-          if (!read(l, 2)) return cut_header(meta_only);
-          length = number(l, 2, be);
-        }
-      } else {
-        unsigned char l[4];
-        if (!read(l, 4)) return cut_header(meta_only);
-        length = number(l, 4, be);
-      }
-      if (length == kUndefined) {  // a sequence, or encapsulated pixel data: items to a delimiter
-        const bool pixel_data = group == 0x7FE0 && element == 0x0010;
-        // GDCM asserts on undefined-length pixel data in a syntax that does not encapsulate.
-        if (pixel_data && native) refuse("its pixel data has an undefined length in the uncompressed transfer syntax " + syntax);
-        if (!elements(UINT64_MAX, depth + 1, false, nullptr, pixel_data)) return false;
-        continue;
-      }
-      if (transfer_syntax && group == 0x0002 && element == 0x0010 && length < 256) {
-        std::string uid(length, '\0');
-        if (length > file_size - pos()) skip(length, group, element);
-        in.read(uid.data(), length);
-        while (!uid.empty() && (uid.back() == '\0' || uid.back() == ' ')) uid.pop_back();
-        *transfer_syntax = uid;
-        continue;
-      }
-      if (sequence) {
-        if (length > file_size - pos()) skip(length, group, element);
-        if (!elements(pos() + length, depth + 1)) return false;
-        continue;
-      }
-      skip(length, group, element);
+      if (item_length == kUndefined)
+        nested_to_delimiter(enc, be, depth);
+      else
+        nested_with_length(item_length, enc, be, depth);
+      // GDCM throws a C string (not an exception class) when the items pass the length.
+      if (length != kUndefined && pos() - start > length) throw GdcmThrows{.gives_up = true};
     }
-    return true;
+  }
+
+  // An item of undefined length: its elements to the item delimiter (DataSet::ReadNested).
+  void nested_to_delimiter(Encoding enc, bool be, int depth) {
+    if (depth > kMaxDepth) refuse("nests sequences deeper than " + std::to_string(kMaxDepth) + " levels");
+    std::string vr_before;
+    for (;;) {
+      Read r;
+      try {
+        r = element(enc, be, depth, vr_before);
+      } catch (const GdcmThrows& t) {
+        if (t.parse && t.group == 0xFFFE && t.element == 0xE0DD) {  // the sequence ends the item too
+          seek(t.at);
+          return;
+        }
+        throw;
+      }
+      if (r == Read::kItemEnd) return;
+      if (r == Read::kEndOfFile) refuse("it ends inside a sequence item, at byte " + std::to_string(file_size));
+    }
+  }
+
+  // An item of a defined length (DataSet::ReadWithLength): its elements to its length. Where
+  // they pass it GDCM repairs the length by guesswork: refused.
+  void nested_with_length(uint32_t length, Encoding enc, bool be, int depth) {
+    if (depth > kMaxDepth) refuse("nests sequences deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (length > left())
+      refuse("it is truncated: an item claims " + std::to_string(length) + " bytes where " + std::to_string(left()) +
+             " are left");
+    const uint64_t start = pos();
+    std::string vr_before;
+    while (pos() - start != length) {
+      Read r;
+      try {
+        r = element(enc, be, depth, vr_before);
+      } catch (GdcmThrows& t) {
+        t.parse = false;  // GDCM rethrows a parse failure in such an item as an exception ("Unhandled")
+        throw;
+      }
+      if (r == Read::kEndOfFile) refuse("it ends inside a sequence item, at byte " + std::to_string(file_size));
+      if (pos() - start > length)
+        refuse("the elements of an item run past its length of " + std::to_string(length) + " bytes");
+    }
+  }
+
+  // Encapsulated pixel data: items of compressed bytes to the sequence delimiter.
+  void fragments(bool be) {
+    for (;;) {
+      unsigned char h[8];
+      need(h, 8);
+      const uint32_t group = number(h, 2, be), elem = number(h + 2, 2, be), length = number(h + 4, 4, be);
+      if (group == 0xFFFE && elem == 0xE0DD) return;
+      if (group != 0xFFFE || elem != 0xE000) throw GdcmThrows{.group = group, .element = elem};
+      if (length == kUndefined) refuse("has a pixel data fragment of undefined length");
+      skip(length, group, elem);
+    }
+  }
+
+  // ---- A data set, and GDCM's second readings ----------------------------------------------
+
+  // The elements of a data set to the end of the file (DataSet::Read).
+  void data_set(Encoding enc, bool be) {
+    std::string vr_before;  // (GDCM's element starts with an invalid VR)
+    while (element(enc, be, 0, vr_before) != Read::kEndOfFile) {
+    }
+  }
+
+  // The data set from `start` as GDCM's Reader reads it: in `enc` and then, where that fails to
+  // parse, the ways gdcmReader.cxx tries next. Every way GDCM takes is walked (each checks
+  // the lengths it trusts); a way that ends in an exception ends GDCM's reading (no allocation
+  // after it).
+  void read_like_gdcm(uint64_t start, Encoding enc, bool be) {
+    seek(start);
+    try {
+      data_set(enc, be);
+      return;
+    } catch (const GdcmThrows& t) {
+      if (!t.parse || t.gives_up) return;  // GDCM gives up: Read() returns false
+      if (enc == Encoding::kImplicit) return;
+      if (t.un_vr) refuse("its data set has an element of VR UN GDCM reads only by guesswork, near byte " + std::to_string(t.at));
+      if (t.group == 0xFEFF && t.element == 0x00E0) refuse("it has a byte-swapped item outside a sequence");  // (GDCM asserts)
+      if (!t.invalid_vr) {
+        if (be) return;
+        return guess_from(start);  // "mixture of explicit/implicit": the whole data set again
+      }
+      if (t.group == 0xFFFE && t.element == 0xE0DD) refuse("it has a sequence delimiter outside a sequence");
+      // An element whose VR bytes are not a VR: GDCM reads from it on (little endian, whatever
+      // the syntax) with 2-byte lengths for such VRs, and where that fails, the whole data set
+      // again with the VR guessed element by element.
+      seek(t.at);
+      try {
+        data_set(Encoding::kVr16, false);
+        return;
+      } catch (const GdcmThrows& t2) {
+        if (t2.gives_up) return;
+      }
+      guess_from(start);
+    }
+  }
+
+  void guess_from(uint64_t start) {
+    seek(start);
+    try {
+      data_set(Encoding::kGuess, false);
+    } catch (const GdcmThrows&) {
+      // GDCM gives up
+    }
   }
 };
 
-}  // namespace
+// ---- The file meta group and the entry points ------------------------------------------------
 
-namespace {
+// The file meta group (group 0002), as GDCM's FileMetaInformation reads it: explicit VR little
+// endian, each value allocated before it is read. Returns the transfer syntax; leaves the
+// stream at the first element of the data set.
+std::string meta_group(Walker& w) {
+  std::string syntax;
+  for (;;) {
+    const uint64_t start = w.pos();
+    unsigned char h[6];
+    if (!w.read(h, 4)) {
+      if (w.in.gcount() != 0) w.refuse("it ends inside the header of an element, at byte " + std::to_string(w.file_size));
+      w.seek(start);
+      break;
+    }
+    const uint32_t group = Walker::number(h, 2, false), elem = Walker::number(h + 2, 2, false);
+    if (group != 0x0002) {
+      w.seek(start);
+      break;
+    }
+    w.need(h + 4, 2);
+    if (!std::isupper(h[4]) || !std::isupper(h[5]))
+      // GDCM asserts on a file meta group not in explicit VR, as DICOM requires it to be.
+      w.refuse("its file meta information (group 0002) is not in explicit VR little endian");
+    if (!is_known_vr(h[4], h[5]))  // (GDCM asserts on it: fuzz-dicom, "UM")
+      w.refuse("its file meta information (group 0002) has an element " + Walker::tag_text(group, elem) +
+               " whose value representation is not one DICOM defines");
+    const std::string vr{char(h[4]), char(h[5])};
+    unsigned char l[6];
+    uint32_t length;
+    if (long_form(vr)) {
+      w.need(l, 6);
+      length = Walker::number(l + 2, 4, false);
+    } else {
+      w.need(l, 2);
+      length = Walker::number(l, 2, false);
+    }
+    if (vr == "SQ" || length == kUndefined)  // (GDCM asserts on both in group 0002: fuzz-dicom)
+      w.refuse("its file meta information (group 0002) has a sequence or an undefined length, at element " +
+               Walker::tag_text(group, elem));
+    if (elem == 0x0010) {  // GDCM takes the value to its first NUL
+      if (length > w.left()) w.skip(length, group, elem);
+      std::string value(std::min<uint32_t>(length, 4096), '\0');
+      w.in.read(value.data(), static_cast<std::streamsize>(value.size()));
+      w.in.seekg(length - static_cast<std::streamoff>(value.size()), std::ios::cur);
+      syntax = length <= 4096 || value.find('\0') != std::string::npos ? std::string(value.c_str()) : "?";
+      if (syntax.empty()) syntax = "?";  // (present, but no syntax GDCM knows)
+      continue;
+    }
+    w.skip(length, group, elem);
+  }
+  return syntax;
+}
+
+// A deflated data set (explicit VR little endian once inflated): GDCM reads it through an
+// inflating stream, holding it whole, and allocates what its lengths claim (fuzz-dicom). So it
+// is inflated here (at most kMaxInflated bytes: a bound on what GDCM would hold) and walked in
+// memory, its lengths against the inflated size. Inflation that fails ends the stream, as it
+// ends GDCM's; GDCM does not read such a data set again another way.
+constexpr uint64_t kMaxInflated = uint64_t{256} << 20;
+
+void walk_deflated(Walker& w) {
+  std::string inflated;
+  z_stream z{};
+  if (inflateInit2(&z, -MAX_WBITS) != Z_OK) return;
+  std::vector<char> input(1 << 16), output(1 << 16);
+  int status = Z_OK;
+  while (status == Z_OK) {
+    if (z.avail_in == 0) {
+      w.in.read(input.data(), static_cast<std::streamsize>(input.size()));
+      z.avail_in = static_cast<uInt>(w.in.gcount());
+      z.next_in = reinterpret_cast<Bytef*>(input.data());
+      if (z.avail_in == 0) break;
+    }
+    z.next_out = reinterpret_cast<Bytef*>(output.data());
+    z.avail_out = static_cast<uInt>(output.size());
+    status = inflate(&z, Z_NO_FLUSH);
+    inflated.append(output.data(), output.size() - z.avail_out);
+    if (inflated.size() > kMaxInflated) {
+      inflateEnd(&z);
+      w.refuse("its deflated data set inflates to more than " + std::to_string(kMaxInflated >> 20) + " MB");
+    }
+  }
+  inflateEnd(&z);
+  std::istringstream data(std::move(inflated));
+  data.seekg(0, std::ios::end);
+  Walker d{data, w.path, static_cast<uint64_t>(data.tellg()), w.native, false, w.syntax};
+  d.seek(0);
+  try {
+    d.data_set(Encoding::kExplicit, false);
+  } catch (const GdcmThrows&) {
+    // GDCM gives up
+  }
+}
 
 // Walks the file (see the header); InputError from a Part 10 file or a bare data set alike.
 void walk(const std::filesystem::path& path) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) return;
-  Walker w{std::ifstream(path, std::ios::binary), path, static_cast<uint64_t>(size)};
+  std::ifstream file(path, std::ios::binary);
+  Walker w{file, path, static_cast<uint64_t>(size), false, false, {}};
   char magic[4];
   w.in.seekg(128);
   if (size < 132 || !w.in.read(magic, 4) || std::string(magic, 4) != "DICM") {
     // No Part 10 header: GDCM still reads the file as a bare data set and allocates what its
     // lengths claim (fuzz-dicom: 805 MB from 46 bytes), so it is walked as GDCM reads it.
-    w.in.clear();
-    w.in.seekg(0);
-    unsigned char first[2];
+    w.seek(0);
+    unsigned char first[6];
     if (!w.read(first, 2)) w.refuse("it is " + std::to_string(size) + " bytes long, too short for DICOM");
-    const uint32_t group = w.number(first, 2, false);
+    const uint32_t group = Walker::number(first, 2, false);
     // An image's data set without a Part 10 header starts with group 0008 (identifying
     // elements), in either byte order. GDCM reads anything else too, and it is where the
     // fuzzer kept finding GDCM's failures (groups 0000, 002D, 5500, 5B00): not handed over.
     if (group != 0x0008 && group != 0x0800)
       w.refuse("it has no DICOM Part 10 header (\"DICM\" at byte 128), and does not start as an image's data set "
                "does (group 0008)");
-    w.in.seekg(0);
-    w.big_endian = group == 0x0800;  // (0008 byte-swapped)
-    w.explicit_vr = false;
-    w.guess_vr = true;
-    w.elements(w.file_size, 0);
+    w.bare = true;
+    w.seek(0);
+    w.need(first, 6);
+    // GDCM's FileMetaInformation::ReadCompat: explicit VR when the first element's VR bytes
+    // are a VR (or "??"), big endian when the group reads 0800; implicit VR big endian it refuses.
+    const bool be = group == 0x0800;
+    const bool explicit_vr = is_known_vr(first[4], first[5]) || (first[4] == '?' && first[5] == '?');
+    if (be && !explicit_vr) return;  // GDCM gives up at once ("Virtual Big Endian Implicit")
+    w.read_like_gdcm(0, explicit_vr ? Encoding::kExplicit : Encoding::kImplicit, be);
     return;
   }
-  if (!w.elements(w.file_size, 0, true, &w.syntax)) return;
+  w.syntax = meta_group(w);
   // (GDCM asserts on a Part 10 file whose meta group is missing, e.g. a copy cut after "DICM".)
   if (w.syntax.empty()) w.refuse("it has no transfer syntax (0002,0010) in its file meta information");
-  if (w.syntax == "1.2.840.10008.1.2.1.99") return;  // deflated: GDCM inflates it first
-  w.explicit_vr = w.syntax != "1.2.840.10008.1.2";
-  w.big_endian = w.syntax == "1.2.840.10008.1.2.2";
-  w.native = w.syntax == "1.2.840.10008.1.2" || w.syntax == "1.2.840.10008.1.2.1" || w.syntax == "1.2.840.10008.1.2.2";
-  w.elements(w.file_size, 0);
+  const gdcm::TransferSyntax ts(gdcm::TransferSyntax::GetTSType(w.syntax.c_str()));
+  if (!ts.IsValid()) return;  // a syntax GDCM does not know: it reads no further ("Meta Header issue")
+  if (ts == gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian) return walk_deflated(w);
+  const bool explicit_vr = ts.GetNegociatedType() == gdcm::TransferSyntax::Explicit;
+  const bool be = ts.GetSwapCode() == gdcm::SwapCode::BigEndian;
+  if (be && !explicit_vr) return;  // GDCM gives up at once ("Virtual Big Endian Implicit")
+  w.native = !ts.IsEncapsulated();
+  w.read_like_gdcm(w.pos(), explicit_vr ? Encoding::kExplicit : Encoding::kImplicit, be);
 }
 
 bool has_part10_header(const std::filesystem::path& path) {

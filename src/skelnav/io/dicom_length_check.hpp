@@ -2,17 +2,27 @@
 // The element lengths of a DICOM file checked against the file's size before GDCM reads it
 // (issue 28). GDCM allocates the length an element claims before reading its value: a fuzzed
 // 23 KB file asked for 2.9 GB, a PixelData length of 0x7FFFFFFF took a minute and 6 GB.
-// Walks the element headers (not their values) of a Part 10 file ("DICM" after the
-// preamble): the file meta group in explicit VR little endian, then the data set in its
-// transfer syntax's encoding (implicit or explicit VR, little or big endian; a deflated data
-// set is left to GDCM). Sequences and items of undefined length are followed to their
-// delimiters, encapsulated pixel data fragment by fragment, at most 32 levels deep.
-// InputError when an element, item or fragment claims more bytes than the file has left, or
-// when nesting passes 32 levels.
+// The walk reads each element header as GDCM 3.0 does (gdcmReader.cxx and its element classes),
+// not as DICOM says, so that every length GDCM will trust is one the walk checked:
+// - the file meta group in explicit VR little endian; its transfer syntax told by GDCM's own
+//   table (a syntax GDCM does not know ends the walk: GDCM reads no further);
+// - the data set in that syntax's encoding. VR bytes GDCM does not know but are printable
+//   are "UN" (a 4-byte length); bytes that are not printable make GDCM read on from that
+//   element with 2-byte lengths ("VR16"), and where that fails, the whole data set again with
+//   the VR guessed element by element: the walk follows each of these readings in turn;
+// - a deflated data set inflated (at most 256 MB) and walked in memory;
+// - sequences and items to their delimiters or lengths, encapsulated pixel data fragment by
+//   fragment, at most 32 levels deep.
+// InputError when a length runs past the end of the file, and where GDCM would assert (a
+// sequence or an undefined length in group 0002, an undefined length of a VR other than SQ/UN
+// outside the pixel data, an item outside a sequence, a header cut short) or would repair the
+// file by guesswork the walk does not follow (items whose elements run past the item's length,
+// byte-swapped items, an unreadable UN sequence).
 // A file without "DICM" GDCM still reads as a bare data set, whatever it holds (a text file
-// too), guessing the VR encoding element by element. Such a file is refused unless it starts
-// as an image's data set does (group 0008, either byte order), and then walked the same way.
-// Cost: one read of each element header (seeks over the values).
+// too). Such a file is refused unless it starts as an image's data set does (group 0008,
+// either byte order), and then walked in the encoding GDCM takes from its first element.
+// Cost: one read of each element header (seeks over the values); a deflated data set is held
+// inflated while it is walked.
 
 #include <filesystem>
 

@@ -1,0 +1,148 @@
+// The walk of a DICOM file's elements before GDCM reads it (issue 28): files written byte by
+// byte here, each the smallest case of one way GDCM reads an element, and GDCM's own reading of
+// the ones the walk lets through.
+
+#include "skelnav/io/dicom_length_check.hpp"
+
+#include <gdcmReader.h>
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+
+#include "skelnav/core/error.hpp"
+#include "testing/test_support.hpp"
+
+namespace skelnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string le16(uint32_t v) { return {char(v & 0xFF), char((v >> 8) & 0xFF)}; }
+std::string le32(uint32_t v) { return le16(v & 0xFFFF) + le16(v >> 16); }
+std::string tag(uint16_t group, uint16_t element) { return le16(group) + le16(element); }
+
+// An explicit VR element: a 2-byte length, or 2 reserved bytes and a 4-byte length (`long_form`).
+std::string explicit_element(uint16_t group, uint16_t element, const std::string& vr, const std::string& value,
+                             bool long_form = false) {
+  if (long_form) return tag(group, element) + vr + le16(0) + le32(static_cast<uint32_t>(value.size())) + value;
+  return tag(group, element) + vr + le16(static_cast<uint32_t>(value.size())) + value;
+}
+
+// A Part 10 file: preamble, "DICM", a file meta group naming `syntax`, then `data_set`.
+std::string part10(const std::string& syntax, const std::string& data_set) {
+  std::string uid = syntax;
+  if (uid.size() % 2) uid += '\0';
+  const std::string meta = explicit_element(0x0002, 0x0010, "UI", uid);
+  return std::string(128, '\0') + "DICM" + explicit_element(0x0002, 0x0000, "UL", le32(static_cast<uint32_t>(meta.size()))) +
+         meta + data_set;
+}
+
+constexpr const char* kExplicitLittle = "1.2.840.10008.1.2.1";
+constexpr const char* kDeflated = "1.2.840.10008.1.2.1.99";
+
+const std::string kCharset = explicit_element(0x0008, 0x0005, "CS", "ISO_IR 100");
+
+std::string refusal(const fs::path& path) {
+  try {
+    require_dicom_lengths_within_file(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool gdcm_reads(const fs::path& path) {
+  gdcm::Reader reader;
+  reader.SetFileName(path.c_str());
+  return reader.Read();
+}
+
+class DicomLengthCheck : public ::testing::Test {
+ protected:
+  fs::path write(const std::string& name, const std::string& bytes) const {
+    const fs::path path = dir_ / name;
+    std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    return path;
+  }
+
+ private:
+  const fs::path dir_ = testing::scratch_dir();
+};
+
+TEST_F(DicomLengthCheck, AWellFormedFileIsLetThrough) {
+  const auto path = write("plain.dcm", part10(kExplicitLittle, kCharset + explicit_element(0x0010, 0x0010, "PN", "DOE^J ")));
+  EXPECT_EQ(refusal(path), "");
+  EXPECT_TRUE(gdcm_reads(path));
+}
+
+// The seed-31 class (fuzz-dicom): VR bytes that are not a VR (not printable). GDCM reads on
+// from that element with 2-byte lengths, and where that fails, the whole data set again with
+// the VR guessed element by element: there the element's VR and length bytes are one 4-byte
+// length, 1 GB here.
+TEST_F(DicomLengthCheck, AnInvalidVrIsWalkedAsGdcmReadsItAgain) {
+  const std::string bad = tag(0x0008, 0x0008) + std::string("\x01\x00", 2) + le16(0x4000);
+  EXPECT_NE(refusal(write("invalid-vr.dcm", part10(kExplicitLittle, kCharset + bad + std::string(8, '\0')))), "");
+
+  // The same element with a length the file has: GDCM reads it (VR16), and so does the walk.
+  const std::string fine = tag(0x0008, 0x0008) + std::string("\x01\x00", 2) + le16(4) + "ABCD";
+  const auto ok = write("invalid-vr-short.dcm", part10(kExplicitLittle, kCharset + fine + explicit_element(0x0010, 0x0010, "PN", "DOE^J ")));
+  EXPECT_EQ(refusal(ok), "");
+  EXPECT_TRUE(gdcm_reads(ok));
+}
+
+// GDCM reads a printable VR it does not know ("ZZ") as UN: 2 reserved bytes, a 4-byte length.
+TEST_F(DicomLengthCheck, AnUnknownPrintableVrHasAFourByteLength) {
+  const std::string zz = tag(0x0009, 0x1010) + "ZZ" + le16(0) + le32(0x40000000u) + std::string(8, '\0');
+  const std::string message = refusal(write("zz.dcm", part10(kExplicitLittle, kCharset + zz)));
+  EXPECT_NE(message.find("claims 1073741824 bytes"), std::string::npos) << message;
+
+  const auto ok = write("zz-short.dcm", part10(kExplicitLittle, kCharset + explicit_element(0x0009, 0x1010, "ZZ", "ABCD", true)));
+  EXPECT_EQ(refusal(ok), "");
+  EXPECT_TRUE(gdcm_reads(ok));
+}
+
+// GDCM asserts on these (fuzz-dicom): a sequence in the file meta group; an undefined length
+// of a VR that is neither SQ nor UN outside the pixel data.
+TEST_F(DicomLengthCheck, WhatGdcmAssertsOnIsRefused) {
+  std::string meta_sq = std::string(128, '\0') + "DICM" + tag(0x0002, 0x0000) + "SQ" + le16(0) + le32(8) +
+                        tag(0xFFFE, 0xE000) + le32(0);
+  EXPECT_NE(refusal(write("meta-sq.dcm", meta_sq)).find("sequence"), std::string::npos);
+
+  const std::string ob = tag(0x0009, 0x1010) + "OB" + le16(0) + le32(0xFFFFFFFFu) + tag(0xFFFE, 0xE0DD) + le32(0);
+  EXPECT_NE(refusal(write("undefined-ob.dcm", part10(kExplicitLittle, kCharset + ob))).find("undefined length"),
+            std::string::npos);
+}
+
+// A deflated data set is inflated and walked: its element claims 1 GB of a 38-byte data set.
+TEST_F(DicomLengthCheck, ADeflatedDataSetIsWalkedInflated) {
+  const unsigned char deflated[] = {0xe3, 0x60, 0x60, 0x65, 0x70, 0x0e, 0xe6, 0x62, 0xf0, 0x0c, 0xf6,
+                                    0x8f, 0xf7, 0x0c, 0x52, 0x30, 0x34, 0x30, 0xe0, 0x64, 0x10, 0x10,
+                                    0xf0, 0x77, 0x62, 0x00, 0x01, 0x07, 0x06, 0x28, 0x00, 0x00};
+  const std::string data(reinterpret_cast<const char*>(deflated), sizeof deflated);
+  const std::string message = refusal(write("deflated.dcm", part10(kDeflated, data)));
+  EXPECT_NE(message.find("claims 1073741824 bytes where 8 are left"), std::string::npos) << message;
+}
+
+// Fuzz seed 31's 583-byte file: GDCM takes the transfer syntax UID to its first NUL, here
+// implicit VR little endian with bytes after the NUL. The walk, which kept them, did not know
+// the syntax, and GDCM allocated the 1.9 GB an implicit element claimed.
+TEST_F(DicomLengthCheck, TheTransferSyntaxEndsAtItsFirstNul) {
+  const std::string uid = std::string("1.2.840.10008.1.2") + '\0' + "\x08\x00junk!";
+  std::string file = part10(uid, tag(0x0000, 0x2D43) + le32(0x70000854u) + std::string(16, '\0'));
+  const std::string message = refusal(write("nul-in-syntax.dcm", file));
+  EXPECT_NE(message.find("claims 1879050324 bytes"), std::string::npos) << message;
+}
+
+// A transfer syntax GDCM does not know: it reads no further than the meta group, so neither
+// does the walk (the data set's bytes are then not DICOM's business).
+TEST_F(DicomLengthCheck, AnUnknownTransferSyntaxEndsTheWalk) {
+  const std::string huge = tag(0x0009, 0x1010) + "OB" + le16(0) + le32(0x40000000u);
+  const auto path = write("unknown-syntax.dcm", part10("1.2.840.10008.99.1", huge));
+  EXPECT_EQ(refusal(path), "");
+  EXPECT_FALSE(gdcm_reads(path));
+}
+
+}  // namespace
+}  // namespace skelnav
