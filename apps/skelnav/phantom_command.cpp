@@ -1,5 +1,6 @@
 // skelnav phantom KIND -o VOLUME [--truth TRUTH.json] [--mask LUMEN] [--seed N] [--scale S]
-// [--levels N] [--ribs N] [--noise HU]: writes a synthetic CT (HU) with its analytic
+// [--levels N] [--ribs N] [--noise HU] [--ct-type int16|float32]: writes a synthetic CT (HU,
+// int16 by default, as a scanner stores it) with its analytic
 // ground truth (src/skelnav/phantom/phantom.hpp; docs/phantoms.md). Every output is
 // checked before any work and written atomically.
 
@@ -9,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "skelnav/core/error.hpp"
@@ -32,9 +34,21 @@ struct PhantomCommandOptions {
   int levels = 3;
   int ribs = 24;
   double noise_hu = 20.0;
+  std::string ct_type = "int16";  // as a scanner stores HU; "float32" keeps the generator's values
   bool levels_given = false, ribs_given = false;
   CommonOptions common;
 };
+
+// The CT as a scanner stores it: whole HU in int16 (rounded half away from zero; the
+// phantoms' values lie within -1100..2100 HU, far inside int16's range, clamped regardless).
+Volume<int16_t> rounded_hu(const ScalarVolume& ct) {
+  Volume<int16_t> out;
+  out.geometry = ct.geometry;
+  out.voxels.resize(ct.voxels.size());
+  for (size_t v = 0; v < ct.voxels.size(); ++v)
+    out.voxels[v] = static_cast<int16_t>(std::clamp<long>(std::lround(ct.voxels[v]), -32768, 32767));
+  return out;
+}
 
 void check_volume_extension(const std::string& path, const char* what) {
   if (path.empty()) return;
@@ -94,7 +108,13 @@ void run_phantom(const PhantomCommandOptions& o) {
   }
   check_resolution(p, o);
   OutputStage outputs(o.common.force);  // all or none (io/output_stage.hpp)
-  write_volume(p.ct, outputs.stage(o.output));
+  if (o.ct_type == "float32") {
+    write_volume(p.ct, outputs.stage(o.output));
+  } else {
+    const Volume<int16_t> ct = rounded_hu(p.ct);
+    std::vector<float>().swap(p.ct.voxels);  // (freed: the int16 copy replaces it while writing)
+    write_volume(ct, outputs.stage(o.output));
+  }
   if (!o.mask.empty()) write_volume(p.lumen, outputs.stage(o.mask));
   if (!o.truth.empty()) write_phantom_truth_json(p, outputs.stage(o.truth));
   outputs.publish();
@@ -119,6 +139,10 @@ void add_phantom_command(CLI::App& app) {
       "phantom", "Write a synthetic CT (colon, tree or ribcage) with its analytic centerline as ground truth");
   sub->add_option("kind", o->kind, "colon | tree | ribcage")->required()->check(CLI::IsMember({"colon", "tree", "ribcage"}));
   sub->add_option("-o,--output", o->output, "The CT volume (HU): .nrrd, .nii.gz, .nii, .mha, .mhd")->required();
+  sub->add_option("--ct-type", o->ct_type,
+                  "How the CT is stored: int16 (whole HU, as a scanner writes it; default) or float32 (the "
+                  "generator's values unrounded)")
+      ->check(CLI::IsMember({"int16", "float32"}));
   sub->add_option("--truth", o->truth, "Ground truth JSON: curves in mm and ijk with radii, tips (docs/phantoms.md)");
   sub->add_option("--mask", o->mask, "The analytic navigable region (air lumen; bone for the ribcage) as a 0/1 volume");
   sub->add_option("--seed", o->seed, "Another seed gives another phantom (deterministic for a seed)");

@@ -3,12 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 #include <nlohmann/json.hpp>
 
+#include "skelnav/io/image_info.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/phantom/phantom.hpp"
 #include "testing/test_support.hpp"
@@ -36,10 +38,13 @@ TEST(PhantomCli, WritesVolumeMaskAndTruth) {
   ASSERT_EQ(r.exit_status, 0) << r.output;
   EXPECT_NE(r.output.find("colon phantom (seed 3"), std::string::npos) << r.output;
   const Phantom expected = make_colon_phantom({.seed = 3, .scale = 0.25});
+  // The CT as a scanner stores it: whole HU in int16.
+  EXPECT_EQ(read_image_info(ct).component_type, "int16");
   const ScalarVolume read = read_scan(ct);
   EXPECT_TRUE(same_grid(read.geometry, expected.ct.geometry));
   ASSERT_EQ(read.voxels.size(), expected.ct.voxels.size());
-  for (size_t v = 0; v < read.voxels.size(); v += 997) ASSERT_NEAR(read.voxels[v], expected.ct.voxels[v], 1e-3);
+  for (size_t v = 0; v < read.voxels.size(); ++v)
+    ASSERT_EQ(read.voxels[v], std::round(expected.ct.voxels[v])) << "voxel " << v;
   const ScalarVolume m = read_scan(mask);
   int64_t lumen = 0, expected_lumen = 0;
   for (const float v : m.voxels) lumen += v > 0.5f;
@@ -51,6 +56,21 @@ TEST(PhantomCli, WritesVolumeMaskAndTruth) {
   EXPECT_EQ(j["seed"], 3);
   EXPECT_EQ(j["lumen_voxels"], expected_lumen);
   EXPECT_EQ(j["curves"][0]["xyz_mm"].size(), expected.truth.curves[0].points_mm.size());
+}
+
+TEST(PhantomCli, Float32KeepsTheGeneratorsValues) {
+  const fs::path dir = scratch_dir();
+  const fs::path ct = dir / "colon.mha";
+  const auto r = run_cli("phantom colon -o " + q(ct) + " --ct-type float32 --scale 0.25 --seed 3 --quiet");
+  ASSERT_EQ(r.exit_status, 0) << r.output;
+  EXPECT_EQ(read_image_info(ct).component_type, "float32");
+  const Phantom expected = make_colon_phantom({.seed = 3, .scale = 0.25});
+  const ScalarVolume read = read_scan(ct);
+  ASSERT_EQ(read.voxels.size(), expected.ct.voxels.size());
+  for (size_t v = 0; v < read.voxels.size(); ++v) ASSERT_EQ(read.voxels[v], expected.ct.voxels[v]) << "voxel " << v;
+  const auto bad = run_cli("phantom colon -o " + q(dir / "x.nrrd") + " --ct-type int8 --scale 0.25");
+  EXPECT_EQ(bad.exit_status, 2) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "x.nrrd"));
 }
 
 TEST(PhantomCli, TreeAndRibcageOptions) {

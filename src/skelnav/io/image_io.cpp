@@ -643,4 +643,8 @@ void write_volume(const MaskVolume& volume, const fs::path& path, const WriteOpt
   write_any(volume, path, options);
 }
 
+void write_volume(const Volume<int16_t>& volume, const fs::path& path, const WriteOptions& options) {
+  write_any(volume, path, options);
+}
+
 }  // namespace skelnav

@@ -80,11 +80,13 @@ struct WriteOptions {
 
 /// Writes a field with its geometry; the format follows the extension
 /// (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd). Float volumes are stored as float32,
-/// masks as uint8. Atomic: no partial file on failure (for the detached-header formats
+/// masks as uint8, int16 volumes as int16. Atomic: no partial file on failure (for the detached-header formats
 /// .nhdr/.mhd, the data file is moved into place before the header appears).
 /// Throws InputError for an unknown extension or when the file cannot be written.
 void write_volume(const ScalarVolume& volume, const std::filesystem::path& path, const WriteOptions& options = {});
 void write_volume(const MaskVolume& volume, const std::filesystem::path& path, const WriteOptions& options = {});
+/// As above, stored as int16 (a CT in HU as a scanner writes it).
+void write_volume(const Volume<int16_t>& volume, const std::filesystem::path& path, const WriteOptions& options = {});
 
 /// The extensions write_volume accepts, for messages: ".nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd".
 std::string writable_volume_extensions();
