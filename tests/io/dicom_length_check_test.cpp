@@ -135,6 +135,57 @@ TEST_F(DicomLengthCheck, TheTransferSyntaxEndsAtItsFirstNul) {
   EXPECT_NE(message.find("claims 1879050324 bytes"), std::string::npos) << message;
 }
 
+// GDCM asserts where the file ends after the meta group (fuzz seed 32, 272 bytes).
+TEST_F(DicomLengthCheck, AFileOfAMetaGroupAloneIsRefused) {
+  const std::string message = refusal(write("meta-only.dcm", part10(kExplicitLittle, "")));
+  EXPECT_NE(message.find("no data set"), std::string::npos) << message;
+}
+
+// A meta group with two transfer syntaxes: GDCM keeps the first (fuzz-dicom: 839 MB).
+TEST_F(DicomLengthCheck, TheFirstTransferSyntaxCounts) {
+  std::string file = part10(kExplicitLittle, explicit_element(0x0002, 0x0010, "UI", "1.2.840.") + kCharset +
+                                                 tag(0x0009, 0x1010) + "OB" + le16(0) + le32(0x40000000u) +
+                                                 std::string(8, '\0'));
+  const std::string message = refusal(write("two-syntaxes.dcm", file));
+  EXPECT_NE(message.find("claims 1073741824 bytes"), std::string::npos) << message;
+}
+
+// Encapsulated pixel data: at a header that is neither a fragment nor the delimiter GDCM stops
+// taking fragments and reads the data set on after it (fuzz-dicom: 1.1 GB claimed after it).
+TEST_F(DicomLengthCheck, AfterAFragmentHeaderThatIsNotAnItemTheDataSetGoesOn) {
+  const std::string pixels = tag(0x7FE0, 0x0010) + "OB" + le16(0) + le32(0xFFFFFFFFu) + tag(0xFFFE, 0xE000) + le32(0) +
+                             tag(0x0000, 0x0000) + le32(0);
+  const std::string after = tag(0x7FE1, 0x0010) + "OB" + le16(0) + le32(0x40000000u) + std::string(8, '\0');
+  const std::string message = refusal(write("fragments.dcm", part10("1.2.840.10008.1.2.4.50", kCharset + pixels + after)));
+  EXPECT_NE(message.find("(7FE1,0010) claims 1073741824 bytes"), std::string::npos) << message;
+}
+
+// GDCM's VR16 reading keeps an item delimiter's length and reads that many bytes as a value
+// (fuzz-dicom: 14 MB from 1.4 KB).
+TEST_F(DicomLengthCheck, AnItemDelimiterWithALengthInVr16IsAValue) {
+  const std::string invalid = tag(0x0008, 0x0008) + std::string("\0\0", 2) + le16(0);
+  const std::string sequence = tag(0x0008, 0x1111) + "SQ" + le16(0) + le32(0xFFFFFFFFu) + tag(0xFFFE, 0xE000) +
+                               le32(0xFFFFFFFFu) + explicit_element(0x0008, 0x0100, "SH", "AB") + tag(0xFFFE, 0xE00D) +
+                               le32(0x01000000u) + tag(0xFFFE, 0xE0DD) + le32(0);
+  const std::string message = refusal(write("vr16-delimiter.dcm", part10(kExplicitLittle, kCharset + invalid + sequence)));
+  EXPECT_NE(message.find("(FFFE,E00D) claims 16777216 bytes"), std::string::npos) << message;
+}
+
+// GDCM asserts that an item's lengths add up to an even number where it adds them up: in a
+// sequence of a defined length, not in one of undefined length (fuzz-dicom; the undefined one
+// is pydicom's nested_priv_SQ.dcm, which GDCM reads).
+TEST_F(DicomLengthCheck, AnItemOfOddLengthIsRefusedWhereGdcmAddsItUp) {
+  const std::string item = tag(0xFFFE, 0xE000) + le32(0xFFFFFFFFu) + explicit_element(0x0008, 0x0100, "SH", "Nested SQ") +
+                           tag(0xFFFE, 0xE00D) + le32(0);
+  const std::string defined = tag(0x0008, 0x1111) + "SQ" + le16(0) + le32(static_cast<uint32_t>(item.size())) + item;
+  const std::string undefined = tag(0x0008, 0x1111) + "SQ" + le16(0) + le32(0xFFFFFFFFu) + item + tag(0xFFFE, 0xE0DD) + le32(0);
+  const std::string message = refusal(write("odd-defined.dcm", part10(kExplicitLittle, kCharset + defined)));
+  EXPECT_NE(message.find("odd length"), std::string::npos) << message;
+  const auto ok = write("odd-undefined.dcm", part10(kExplicitLittle, kCharset + undefined));
+  EXPECT_EQ(refusal(ok), "");
+  EXPECT_TRUE(gdcm_reads(ok));
+}
+
 // A transfer syntax GDCM does not know: it reads no further than the meta group, so neither
 // does the walk (the data set's bytes are then not DICOM's business).
 TEST_F(DicomLengthCheck, AnUnknownTransferSyntaxEndsTheWalk) {

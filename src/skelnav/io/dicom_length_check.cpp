@@ -79,6 +79,13 @@ struct Walker {
   bool native = false;  // an uncompressed transfer syntax: pixel data of a defined length
   bool bare = false;    // a data set without the Part 10 header (GDCM asserts where it is cut)
   std::string syntax;
+  bool odd_value = false;  // the last element read had a value of odd length
+  // GDCM adds up the lengths of what is being read here (Item::GetLength): in a sequence or an
+  // item of a defined length, and in a bare data set in implicit VR, down to its innermost items.
+  bool lengths_added = false;
+  // GDCM reads an implicit VR data set with the file's length (ReadWithLength, adding lengths up)
+  // when it has no Part 10 header, or when its meta group does not start with (0002,0000) UL.
+  bool implicit_with_length = false;
 
   [[noreturn]] void refuse(const std::string& what) const {
     throw InputError("cannot read DICOM file " + path.string() + ": " + what +
@@ -125,6 +132,7 @@ struct Walker {
   // still holds from the one before (a parse failure reports it); updated.
   Read element(Encoding enc, bool be, int depth, std::string& vr_before) {
     const uint64_t start = pos();
+    odd_value = false;
     unsigned char h[4];
     if (!read(h, 4)) {
       // GDCM's data set loop ends where a tag cannot be read; it asserts on a bare data set cut there.
@@ -142,10 +150,19 @@ struct Walker {
         throw fail;
       }
     }
-    if (group == 0xFFFE && elem == 0xE00D) {  // an item's end: a length GDCM ignores
+    if (group == 0xFFFE && elem == 0xE00D) {  // an item's end: a length GDCM ignores, but in VR16
       unsigned char l[4];
       need(l, 4);
-      vr_before = "";
+      const uint32_t length = number(l, 4, be);
+      if (enc == Encoding::kVr16 && length != 0) {
+        // (VR16ExplicitDataElement keeps the length and reads it as a value of the VR the
+        // element before left: fuzz-dicom, 14 MB from 1.4 KB)
+        if (length == kUndefined || vr_before == "SQ")
+          refuse("it has an item delimiter with a length GDCM reads as a value, at byte " + std::to_string(start));
+        skip(length, group, elem);
+        return Read::kItemEnd;
+      }
+      if (enc != Encoding::kVr16) vr_before = "";
       return Read::kItemEnd;
     }
     if (group == 0xFFFE && (elem == 0xE000 || elem == 0x0000))
@@ -246,7 +263,14 @@ struct Walker {
       refuse("element " + tag_text(group, elem) + " has an undefined length and the value representation " + vr);
     }
     skip(length, group, elem);
+    odd_value = length % 2 == 1;
     return Read::kElement;
+  }
+
+  // GDCM asserts that an item's elements add up to an even length where it adds them up (see
+  // lengths_added): there an odd number of values of odd length in one item is refused.
+  void require_even_item(bool odd, uint64_t start) const {
+    if (odd && lengths_added) refuse("a sequence item's elements add up to an odd length, at byte " + std::to_string(start));
   }
 
   // ---- Sequences, items, fragments ---------------------------------------------------------
@@ -258,6 +282,8 @@ struct Walker {
       refuse("it is truncated: a sequence claims " + std::to_string(length) + " bytes where " + std::to_string(left()) +
              " are left");
     const uint64_t start = pos();
+    const bool added_before = lengths_added;
+    lengths_added = added_before || length != kUndefined;
     while (length == kUndefined || pos() - start != length) {
       unsigned char h[8];
       need(h, 4);
@@ -268,7 +294,7 @@ struct Walker {
       need(h + 4, 4);
       const uint32_t item_length = number(h + 4, 4, be);
       if (elem == 0xE0DD) {
-        if (length == kUndefined) return;
+        if (length == kUndefined) break;
         continue;  // (GDCM skips one in a sequence of a defined length)
       }
       if (item_length == kUndefined)
@@ -278,12 +304,15 @@ struct Walker {
       // GDCM throws a C string (not an exception class) when the items pass the length.
       if (length != kUndefined && pos() - start > length) throw GdcmThrows{.gives_up = true};
     }
+    lengths_added = added_before;
   }
 
   // An item of undefined length: its elements to the item delimiter (DataSet::ReadNested).
   void nested_to_delimiter(Encoding enc, bool be, int depth) {
     if (depth > kMaxDepth) refuse("nests sequences deeper than " + std::to_string(kMaxDepth) + " levels");
     std::string vr_before;
+    const uint64_t start = pos();
+    bool odd = false;
     for (;;) {
       Read r;
       try {
@@ -291,11 +320,12 @@ struct Walker {
       } catch (const GdcmThrows& t) {
         if (t.parse && t.group == 0xFFFE && t.element == 0xE0DD) {  // the sequence ends the item too
           seek(t.at);
-          return;
+          return require_even_item(odd, start);
         }
         throw;
       }
-      if (r == Read::kItemEnd) return;
+      odd ^= odd_value;
+      if (r == Read::kItemEnd) return require_even_item(odd, start);
       if (r == Read::kEndOfFile) refuse("it ends inside a sequence item, at byte " + std::to_string(file_size));
     }
   }
@@ -309,6 +339,9 @@ struct Walker {
              " are left");
     const uint64_t start = pos();
     std::string vr_before;
+    bool odd = false;
+    const bool added_before = lengths_added;
+    lengths_added = true;
     while (pos() - start != length) {
       Read r;
       try {
@@ -317,22 +350,43 @@ struct Walker {
         t.parse = false;  // GDCM rethrows a parse failure in such an item as an exception ("Unhandled")
         throw;
       }
+      odd ^= odd_value;
       if (r == Read::kEndOfFile) refuse("it ends inside a sequence item, at byte " + std::to_string(file_size));
       if (pos() - start > length)
         refuse("the elements of an item run past its length of " + std::to_string(length) + " bytes");
     }
+    lengths_added = added_before;
+    require_even_item(odd, start);
   }
 
-  // Encapsulated pixel data: items of compressed bytes to the sequence delimiter.
+  // Encapsulated pixel data as GDCM's SequenceOfFragments reads it: the basic offset table (an
+  // item, read whole), then fragments to the sequence delimiter. At a header that is neither,
+  // GDCM stops taking fragments and reads the data set on after it, except for the tags it
+  // takes for a fragment length one to three bytes off, which it repairs by backtracking and
+  // asserts on: refused.
   void fragments(bool be) {
+    unsigned char h[8];
+    need(h, 8);
+    uint32_t group = number(h, 2, be), elem = number(h + 2, 2, be), length = number(h + 4, 4, be);
+    if (group != 0xFFFE || elem != 0xE000) refuse("its encapsulated pixel data does not start with an item");
+    if (length == kUndefined) refuse("its pixel data's offset table has an undefined length");
+    skip(length, group, elem);
     for (;;) {
-      unsigned char h[8];
       need(h, 8);
-      const uint32_t group = number(h, 2, be), elem = number(h + 2, 2, be), length = number(h + 4, 4, be);
-      if (group == 0xFFFE && elem == 0xE0DD) return;
-      if (group != 0xFFFE || elem != 0xE000) throw GdcmThrows{.group = group, .element = elem};
-      if (length == kUndefined) refuse("has a pixel data fragment of undefined length");
-      skip(length, group, elem);
+      group = number(h, 2, be), elem = number(h + 2, 2, be), length = number(h + 4, 4, be);
+      if (group == 0xFFFE && elem == 0xE0DD) {
+        if (length != 0) refuse("its pixel data's sequence delimiter has a length");  // (GDCM asserts)
+        return;
+      }
+      if (group == 0xFFFE && elem == 0xE000) {
+        if (length == kUndefined) refuse("has a pixel data fragment of undefined length");
+        skip(length, group, elem);
+        continue;
+      }
+      if ((group == 0xDDFF && elem == 0x00E0) || (group == 0x00FF && (elem & 0xFF) == 0xE0) || group == 0xE000 ||
+          ((group & 0xFF) == 0xE0 && (elem & 0xFF00) == 0))
+        refuse("its pixel data has a fragment header " + tag_text(group, elem) + " GDCM repairs by guesswork");
+      return;
     }
   }
 
@@ -340,6 +394,7 @@ struct Walker {
 
   // The elements of a data set to the end of the file (DataSet::Read).
   void data_set(Encoding enc, bool be) {
+    lengths_added = implicit_with_length && enc == Encoding::kImplicit;
     std::string vr_before;  // (GDCM's element starts with an invalid VR)
     while (element(enc, be, 0, vr_before) != Read::kEndOfFile) {
     }
@@ -395,13 +450,13 @@ struct Walker {
 // stream at the first element of the data set.
 std::string meta_group(Walker& w) {
   std::string syntax;
+  bool first = true;
   for (;;) {
     const uint64_t start = w.pos();
     unsigned char h[6];
-    if (!w.read(h, 4)) {
+    if (!w.read(h, 4)) {  // (GDCM asserts where it cannot read the tag after the group: fuzz-dicom)
       if (w.in.gcount() != 0) w.refuse("it ends inside the header of an element, at byte " + std::to_string(w.file_size));
-      w.seek(start);
-      break;
+      w.refuse("it ends after its file meta information: it has no data set");
     }
     const uint32_t group = Walker::number(h, 2, false), elem = Walker::number(h + 2, 2, false);
     if (group != 0x0002) {
@@ -416,6 +471,9 @@ std::string meta_group(Walker& w) {
       w.refuse("its file meta information (group 0002) has an element " + Walker::tag_text(group, elem) +
                " whose value representation is not one DICOM defines");
     const std::string vr{char(h[4]), char(h[5])};
+    // (FileMetaInformation::Read wants it first; else GDCM reads the group as ReadCompat does)
+    if (first) w.implicit_with_length = !(elem == 0x0000 && vr == "UL");
+    first = false;
     unsigned char l[6];
     uint32_t length;
     if (long_form(vr)) {
@@ -428,13 +486,15 @@ std::string meta_group(Walker& w) {
     if (vr == "SQ" || length == kUndefined)  // (GDCM asserts on both in group 0002: fuzz-dicom)
       w.refuse("its file meta information (group 0002) has a sequence or an undefined length, at element " +
                Walker::tag_text(group, elem));
-    if (elem == 0x0010) {  // GDCM takes the value to its first NUL
+    if (elem == 0x0010 && syntax.empty()) {  // GDCM keeps the first, to its first NUL
       if (length > w.left()) w.skip(length, group, elem);
       std::string value(std::min<uint32_t>(length, 4096), '\0');
       w.in.read(value.data(), static_cast<std::streamsize>(value.size()));
       w.in.seekg(length - static_cast<std::streamoff>(value.size()), std::ios::cur);
-      syntax = length <= 4096 || value.find('\0') != std::string::npos ? std::string(value.c_str()) : "?";
-      if (syntax.empty()) syntax = "?";  // (present, but no syntax GDCM knows)
+      std::string uid(value.c_str());
+      // (present, but no syntax GDCM knows: "?"; assign() spares GCC 12 a false -Wrestrict)
+      if (uid.empty() || (length > 4096 && value.find('\0') == std::string::npos)) uid.assign(1, '?');
+      syntax = std::move(uid);
       continue;
     }
     w.skip(length, group, elem);
@@ -506,6 +566,7 @@ void walk(const std::filesystem::path& path) {
       w.refuse("it has no DICOM Part 10 header (\"DICM\" at byte 128), and does not start as an image's data set "
                "does (group 0008)");
     w.bare = true;
+    w.implicit_with_length = true;
     w.seek(0);
     w.need(first, 6);
     // GDCM's FileMetaInformation::ReadCompat: explicit VR when the first element's VR bytes
