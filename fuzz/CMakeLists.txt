@@ -4,6 +4,7 @@
 #   skelnav-fuzz-seeds   writes every target's seed corpus with our phantom and writer code
 #   fuzz-<target>        libFuzzer executables, only with -DSKELNAV_FUZZ=ON (clang-14;
 #                        scripts/fuzz.sh, `make fuzz`)
+#   fuzz-dicom-vs-gdcm   the DICOM walk against GDCM's own reading (dicom_vs_gdcm.cpp)
 # (one line: scripts/fuzz.sh reads the list from it)
 set(SKELNAV_FUZZ_TARGETS skeleton_json pose camera_script camera_params transfer_function viewer_script findings nrrd nhdr nifti nifti_gz mha mhd dicom)
 set(SKELNAV_FUZZ_LIBS skelnav_render skelnav_camera skelnav_io skelnav_phantom skelnav_skeleton
@@ -44,7 +45,13 @@ if(SKELNAV_FUZZ)
     target_link_libraries(fuzz-${t} PRIVATE ${SKELNAV_FUZZ_LIBS} nlohmann_json::nlohmann_json)
     target_link_options(fuzz-${t} PRIVATE -fsanitize=fuzzer)
   endforeach()
-  add_custom_target(fuzz-all DEPENDS skelnav-fuzz-seeds)
+  # The DICOM walk against GDCM's own reading (dicom_vs_gdcm.cpp; not a reader target).
+  add_executable(fuzz-dicom-vs-gdcm dicom_vs_gdcm.cpp fuzz_target.cpp)
+  target_include_directories(fuzz-dicom-vs-gdcm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(fuzz-dicom-vs-gdcm SYSTEM PRIVATE ${GDCM_INCLUDE_DIRS})
+  target_link_libraries(fuzz-dicom-vs-gdcm PRIVATE skelnav_io skelnav_core gdcmDSED)
+  target_link_options(fuzz-dicom-vs-gdcm PRIVATE -fsanitize=fuzzer)
+  add_custom_target(fuzz-all DEPENDS skelnav-fuzz-seeds fuzz-dicom-vs-gdcm)
   foreach(t ${SKELNAV_FUZZ_TARGETS})
     add_dependencies(fuzz-all fuzz-${t})
   endforeach()

@@ -104,7 +104,8 @@ TEST_F(DicomLengthCheck, AnUnknownPrintableVrHasAFourByteLength) {
 }
 
 // GDCM asserts on these (fuzz-dicom): a sequence in the file meta group; an undefined length
-// of a VR that is neither SQ nor UN outside the pixel data.
+// of a VR that is neither SQ nor UN outside the pixel data; a sequence delimiter with a length
+// in a sequence of a defined length.
 TEST_F(DicomLengthCheck, WhatGdcmAssertsOnIsRefused) {
   std::string meta_sq = std::string(128, '\0') + "DICM" + tag(0x0002, 0x0000) + "SQ" + le16(0) + le32(8) +
                         tag(0xFFFE, 0xE000) + le32(0);
@@ -112,6 +113,11 @@ TEST_F(DicomLengthCheck, WhatGdcmAssertsOnIsRefused) {
 
   const std::string ob = tag(0x0009, 0x1010) + "OB" + le16(0) + le32(0xFFFFFFFFu) + tag(0xFFFE, 0xE0DD) + le32(0);
   EXPECT_NE(refusal(write("undefined-ob.dcm", part10(kExplicitLittle, kCharset + ob))).find("undefined length"),
+            std::string::npos);
+
+  // (a sequence delimiter with a length, in a sequence of a defined length)
+  const std::string sq = tag(0x0008, 0x1111) + "SQ" + le16(0) + le32(8) + tag(0xFFFE, 0xE0DD) + le32(4);
+  EXPECT_NE(refusal(write("delimiter-length.dcm", part10(kExplicitLittle, kCharset + sq))).find("delimiter with a length"),
             std::string::npos);
 }
 

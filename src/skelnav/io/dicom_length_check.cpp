@@ -295,7 +295,9 @@ struct Walker {
       const uint32_t item_length = number(h + 4, 4, be);
       if (elem == 0xE0DD) {
         if (length == kUndefined) break;
-        continue;  // (GDCM skips one in a sequence of a defined length)
+        // (GDCM skips one in a sequence of a defined length, asserting that its length is 0)
+        if (item_length != 0) refuse("it has a sequence delimiter with a length, at byte " + std::to_string(pos() - 8));
+        continue;
       }
       if (item_length == kUndefined)
         nested_to_delimiter(enc, be, depth);
