@@ -86,6 +86,30 @@ TEST(ScanSlabs, EveryFormatGivesReadScansValues) {
     }
 }
 
+// A DICOM series a slab's files at a time (dicom_series.hpp): the values of the whole read, as
+// floats (HU) and as exact integers, on one thread or two.
+TEST(ScanSlabs, DicomSeriesSlabsAreTheWholeSeries) {
+  SKELNAV_REQUIRE_SHARED_DATA("lidc-idri-0314-chest-ct/dicom");
+  const fs::path folder = testing::shared_data("lidc-idri-0314-chest-ct/dicom");
+  const ScalarVolume whole = read_scan(folder);
+  const ImageInfo info = read_image_info(folder);
+  ASSERT_TRUE(stores_integers(info)) << info.component_type;
+  RunContext one;
+  one.threads = 1;
+  for (const int64_t slab : {int64_t{1}, int64_t{7}}) {
+    SCOPED_TRACE("slabs of " + std::to_string(slab));
+    const auto floats = gathered<float>(whole.geometry, slab, [&](const SlabReadOptions& o, const auto& visit) {
+      read_scan_slabs(info, {}, o, visit, slab == 1 ? one : RunContext{});
+    });
+    EXPECT_TRUE(floats == whole.voxels);
+  }
+  const LabelVolume labels = read_labels(folder);
+  const auto ints = gathered<int64_t>(whole.geometry, 7, [&](const SlabReadOptions& o, const auto& visit) {
+    read_label_slabs(info, {}, o, visit);
+  });
+  EXPECT_TRUE(ints == labels.voxels);
+}
+
 // Big-endian int16 in bzip2, hex and ascii NRRDs (encodings write_volume does not write).
 TEST(ScanSlabs, NrrdEncodingsAndByteOrder) {
   const fs::path dir = testing::scratch_dir();

@@ -1,7 +1,7 @@
 // DICOM folders and series. Sections:
 //   1. the folder: series listing and selection (GDCM's sorting)
 //   2. the header (read_dicom_info)
-//   3. the voxels: files decoded in parallel, checked, rescaled
+//   3. the voxels: files decoded in parallel, checked, rescaled (whole, or slab by slab)
 
 #include "skelnav/io/dicom_series.hpp"
 
@@ -12,6 +12,7 @@
 #include <cstdlib>  // mkdtemp
 #include <cstring>
 #include <exception>
+#include <functional>
 #include <optional>
 #include <string>
 #include <thread>
@@ -423,8 +424,8 @@ Vec3 read_file(const std::string& file, T* dst, size_t n) {
   return {origin[0], origin[1], origin[2]};
 }
 
-template <class T>
-Volume<T> read_series(const ImageInfo& info, const RunContext& ctx) {
+// What every read of a series checks and sets before its first file.
+void start_series(const ImageInfo& info) {
   silence_library_warnings();
   const std::vector<std::string>& files = info.series_files;  // (the folder is not sorted twice)
   if (files.empty()) throw InputError("no DICOM files to read in " + info.path.string());
@@ -436,54 +437,97 @@ Volume<T> read_series(const ImageInfo& info, const RunContext& ctx) {
   // As ITK's DICOM reader sets it (a global of GDCM, set before any thread reads): the rescale
   // applied whatever the modality.
   gdcm::ImageHelper::SetForceRescaleInterceptSlope(true);
-  Volume<T> v;
-  v.geometry = info.geometry;
-  v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
-  const size_t per_file = v.voxels.size() / files.size();
-  std::vector<Vec3> positions_mm(files.size());  // each file's ImagePositionPatient
-  std::vector<std::exception_ptr> errors(files.size());
-  // Files in parallel: each decodes into its own slab (the same volume for any thread count);
-  // the calling thread reports progress. The first file alone first (GDCM's globals set up).
-  std::atomic<size_t> next{0}, done{0};
+}
+
+// Files [first, last) of the series decoded over ctx's threads, file f into dst + (f - first) *
+// per_file (the same values for any thread count), its ImagePositionPatient into positions_mm[f].
+// The calling thread reports progress (of all `files`); file 0, when in the range, is read alone
+// first (GDCM's globals set up). Rethrows the problem of the first file that had one.
+template <class T>
+void decode_files(const std::vector<std::string>& files, size_t first, size_t last, T* dst, size_t per_file,
+                  std::vector<Vec3>& positions_mm, const RunContext& ctx) {
+  std::vector<std::exception_ptr> errors(last - first);
+  std::atomic<size_t> next{first};
   std::atomic<bool> cancelled{false};
+  const auto decode = [&](size_t f) { positions_mm[f] = read_file(files[f], dst + (f - first) * per_file, per_file); };
   auto work = [&] {
-    for (size_t f; !cancelled && (f = next++) < files.size(); ++done) {
+    for (size_t f; !cancelled && (f = next++) < last;) {
       try {
-        positions_mm[f] = read_file(files[f], v.voxels.data() + f * per_file, per_file);
+        decode(f);
       } catch (...) {
-        errors[f] = std::current_exception();
+        errors[f - first] = std::current_exception();
       }
     }
   };
-  const int threads = std::max(1, std::min<int>(ctx.thread_count(), static_cast<int>(files.size())));
-  try {
-    positions_mm[0] = read_file(files[0], v.voxels.data(), per_file);
-  } catch (...) {
-    errors[0] = std::current_exception();
+  if (first == 0) {
+    try {
+      decode(0);
+    } catch (...) {
+      errors[0] = std::current_exception();
+    }
+    next = 1;
   }
-  next = 1;
-  done = 1;
+  const int threads = std::max(1, std::min<int>(ctx.thread_count(), static_cast<int>(last - first)));
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   std::exception_ptr cancel;
-  for (size_t f; !cancelled && (f = next++) < files.size(); ++done) {
+  for (size_t f; !cancelled && (f = next++) < last;) {
     try {
-      ctx.report("reading DICOM series", static_cast<double>(done) / static_cast<double>(files.size()));
-      positions_mm[f] = read_file(files[f], v.voxels.data() + f * per_file, per_file);
+      ctx.report("reading DICOM series", static_cast<double>(f) / static_cast<double>(files.size()));
+      decode(f);
     } catch (const Cancelled&) {
       cancel = std::current_exception();
       cancelled = true;
     } catch (...) {
-      errors[f] = std::current_exception();
+      errors[f - first] = std::current_exception();
     }
   }
   for (std::thread& t : pool) t.join();
   if (cancel) std::rethrow_exception(cancel);
   for (const std::exception_ptr& e : errors)  // the first file's problem, whatever the threads
     if (e) std::rethrow_exception(e);
+}
+
+template <class T>
+Volume<T> read_series(const ImageInfo& info, const RunContext& ctx) {
+  start_series(info);
+  const std::vector<std::string>& files = info.series_files;
+  Volume<T> v;
+  v.geometry = info.geometry;
+  v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
+  std::vector<Vec3> positions_mm(files.size());  // each file's ImagePositionPatient
+  decode_files(files, 0, files.size(), v.voxels.data(), v.voxels.size() / files.size(), positions_mm, ctx);
   if (files.size() > 1) check_slice_positions(files, positions_mm, v.geometry);
   ctx.report("reading DICOM series", 1.0);
   return v;
+}
+
+// Slab by slab: a slab's files decoded into one buffer, handed out, the buffer reused. A series
+// whose files are not one slice each (a multi-frame file) is read whole and handed out.
+template <class T>
+void read_series_slabs(const ImageInfo& info, int64_t slab_slices, const std::function<void(int64_t, int64_t, const T*)>& visit,
+                       const RunContext& ctx) {
+  const Geometry& g = info.geometry;
+  const std::vector<std::string>& files = info.series_files;
+  const int64_t per_slab = std::clamp<int64_t>(slab_slices, 1, g.dims[2]);
+  const auto slice = static_cast<size_t>(g.dims[0] * g.dims[1]);
+  if (static_cast<int64_t>(files.size()) != g.dims[2]) {
+    const Volume<T> v = read_series<T>(info, ctx);
+    for (int64_t k0 = 0; k0 < g.dims[2]; k0 += per_slab)
+      visit(k0, std::min(per_slab, g.dims[2] - k0), v.voxels.data() + static_cast<size_t>(k0) * slice);
+    return;
+  }
+  start_series(info);
+  std::vector<T> slab(static_cast<size_t>(per_slab) * slice);
+  std::vector<Vec3> positions_mm(files.size());
+  for (int64_t k0 = 0; k0 < g.dims[2]; k0 += per_slab) {
+    const int64_t slices = std::min(per_slab, g.dims[2] - k0);
+    decode_files(files, static_cast<size_t>(k0), static_cast<size_t>(k0 + slices), slab.data(), slice, positions_mm,
+                 ctx);
+    visit(k0, slices, slab.data());
+  }
+  if (files.size() > 1) check_slice_positions(files, positions_mm, g);
+  ctx.report("reading DICOM series", 1.0);
 }
 
 }  // namespace
@@ -491,5 +535,15 @@ Volume<T> read_series(const ImageInfo& info, const RunContext& ctx) {
 ScalarVolume read_dicom_voxels(const ImageInfo& info, const RunContext& ctx) { return read_series<float>(info, ctx); }
 
 LabelVolume read_dicom_labels(const ImageInfo& info, const RunContext& ctx) { return read_series<int64_t>(info, ctx); }
+
+void read_dicom_voxel_slabs(const ImageInfo& info, int64_t slab_slices,
+                            const std::function<void(int64_t, int64_t, const float*)>& visit, const RunContext& ctx) {
+  read_series_slabs<float>(info, slab_slices, visit, ctx);
+}
+
+void read_dicom_label_slabs(const ImageInfo& info, int64_t slab_slices,
+                            const std::function<void(int64_t, int64_t, const int64_t*)>& visit, const RunContext& ctx) {
+  read_series_slabs<int64_t>(info, slab_slices, visit, ctx);
+}
 
 }  // namespace skelnav::detail

@@ -406,13 +406,9 @@ void read_voxel_slabs(const ImageInfo& info, const ReadOptions& options, int64_t
   require_scalar_3d(info);
   const Geometry& g = info.geometry;
   const int64_t per_slab = std::clamp<int64_t>(slab_slices, 1, g.dims[2]);
-  if (is_dicom(info)) {  // (GDCM reads a series whole: handed out in slabs from memory)
-    Volume<T> v;
-    if constexpr (std::is_same_v<T, float>) v = detail::read_dicom_voxels(info, ctx);
-    else v = detail::read_dicom_labels(info, ctx);
-    const int64_t slice = g.dims[0] * g.dims[1];
-    for (int64_t k0 = 0; k0 < g.dims[2]; k0 += per_slab)
-      visit(k0, std::min(per_slab, g.dims[2] - k0), v.voxels.data() + k0 * slice);
+  if (is_dicom(info)) {  // (a slab's files at a time)
+    if constexpr (std::is_same_v<T, float>) detail::read_dicom_voxel_slabs(info, per_slab, visit, ctx);
+    else detail::read_dicom_label_slabs(info, per_slab, visit, ctx);
     return;
   }
   read_payload_slabs<T>(volume_payload(info, info.path, options), g, per_slab, stage, visit, ctx);

@@ -5,8 +5,8 @@
 // The values are exactly read_scan's (floats, after the file's scaling) or read_labels'
 // (int64, exact), slab after slab from k = 0 up. NRRD, NIfTI and MetaImage payloads are
 // decoded a slab at a time (voxel_stream.hpp's read_payload_pieces: the stored values of one
-// slab, then their conversion); a DICOM series is read whole and handed out in slabs (the
-// fallback: same values, a scan's memory).
+// slab, then their conversion); a DICOM series a slab's files at a time, decoded over the
+// threads (dicom_series.hpp; a multi-frame file is read whole and handed out in slabs).
 //
 // Errors: what read_scan / read_labels refuse, with their messages. A compressed payload's
 // size is known only at its end, so a refusal may come after slabs were visited: build
