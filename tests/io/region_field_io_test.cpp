@@ -1,6 +1,6 @@
 // Fields and masks of regions written on the scan's grid: a .nrrd slab by slab gives the voxels
-// and the header write_volume gives (ITK's), over several slabs, constant ones included; other
-// formats go through write_volume.
+// and the header write_volume gives (ITK's), over several slabs, constant ones included; a
+// NIfTI the voxels and ITK's geometry; other formats go through write_volume.
 
 #include "skelnav/io/region_field_io.hpp"
 
@@ -69,8 +69,46 @@ TEST(RegionFieldIo, ANrrdWrittenInSlabsHoldsTheFieldAndItksHeader) {
     EXPECT_EQ(header_of(p), itk);
   }
   // Other formats: through write_volume, the same voxels.
-  write_region_field(r, values, -1.0f, dir / "field.nii.gz");
-  EXPECT_EQ(read_scan(dir / "field.nii.gz").voxels, want.voxels);
+  write_region_field(r, values, -1.0f, dir / "field.mha");
+  EXPECT_EQ(read_scan(dir / "field.mha").voxels, want.voxels);
+}
+
+// NIfTI slab by slab (nifti_slab_writer.hpp): the voxels and the geometry ITK's writer gives, on
+// a rotated grid, a left-handed (flipped) one and an oblique one, .nii and .nii.gz.
+TEST(RegionFieldIo, ANiftiWrittenInSlabsHoldsTheFieldAndItsGeometry) {
+  const fs::path dir = testing::scratch_dir();
+  std::vector<Geometry> grids{tall_grid(), tall_grid(), tall_grid()};
+  grids[1].direction = {1, 0, 0, 0, -1, 0, 0, 0, 1};  // j flipped: det -1
+  const double a = 0.4, b = 0.25;                      // oblique: about z, then about x
+  grids[2].direction = {std::cos(a), -std::sin(a) * std::cos(b), std::sin(a) * std::sin(b),
+                        std::sin(a), std::cos(a) * std::cos(b), -std::cos(a) * std::sin(b),
+                        0, std::sin(b), std::cos(b)};
+  for (size_t n = 0; n < grids.size(); ++n) {
+    const Geometry& g = grids[n];
+    const Region r = tube(g, 300);
+    std::vector<float> values(static_cast<size_t>(r.size()));
+    for (size_t v = 0; v < values.size(); ++v) values[v] = 0.25f + static_cast<float>(v % 89);
+    ScalarVolume want(g, 0.0f);
+    for (int64_t v = 0; v < r.size(); ++v) want.at(r.scan_ijk_of(v)) = values[static_cast<size_t>(v)];
+    write_volume(want, dir / "itk.nii");
+    const Geometry itk = read_scan_geometry(dir / "itk.nii").geometry;
+    for (const std::string name : {"field.nii", "field.nii.gz"}) {
+      SCOPED_TRACE("grid " + std::to_string(n) + ", " + name);
+      write_region_field(r, values, 0.0f, dir / name);
+      const ScalarVolume back = read_scan(dir / name);
+      EXPECT_EQ(back.voxels, want.voxels);
+      EXPECT_TRUE(same_grid(back.geometry, itk, 1e-5));
+      EXPECT_TRUE(same_grid(back.geometry, g, 1e-4));
+    }
+    // A mask, too (uint8), and the same bytes every time.
+    write_region_labels({&r}, {3}, dir / "m1.nii.gz");
+    write_region_labels({&r}, {3}, dir / "m2.nii.gz");
+    EXPECT_EQ(testing::read_text(dir / "m1.nii.gz"), testing::read_text(dir / "m2.nii.gz"));
+    const LabelVolume labels = read_labels(dir / "m1.nii.gz");
+    int64_t threes = 0;
+    for (const int64_t x : labels.voxels) threes += x == 3;
+    EXPECT_EQ(threes, r.size());
+  }
 }
 
 TEST(RegionFieldIo, RegionLabelsInSlabs) {

@@ -3,12 +3,8 @@
 // region only (the DFB, the DFS, the region's mask) never exists on the scan's grid as a whole.
 //
 // The header is the one ITK writes for our volumes (NRRD0004, LPS space, space directions and
-// origin with 17 significant digits, kinds domain), so readers see no difference. gzip: each
-// slab is deflated on its own, and the pieces are joined into one gzip member with their CRCs
-// combined (pigz's method: an ordinary single stream to every reader). A slab holding one
-// value throughout (beyond the region's box, most of a scan) is deflated once and its bytes
-// reused. Deterministic: the bytes depend on the slab size, never on timing.
-// Atomic as write_volume: no partial file on failure.
+// origin with 17 significant digits, kinds domain), so readers see no difference; the payload
+// raw or gzip as slab_payload.hpp writes it. Atomic as write_volume: no partial file on failure.
 //
 // Cost: one pass over the scan's voxels to fill and compress; memory: one slab of values and
 // of compressed bytes (plus the constant slab's).
@@ -19,13 +15,10 @@
 
 #include "skelnav/core/geometry.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "skelnav/io/slab_payload.hpp"
 #include "skelnav/io/voxel_stream.hpp"
 
 namespace skelnav {
-
-/// Fills slices [k0, k0 + slices) of the volume, x fastest (slices x nx x ny values of the
-/// file's type, in the machine's byte order) into `out`; slabs are asked for in order.
-using SlabFiller = std::function<void(int64_t k0, int64_t slices, unsigned char* out)>;
 
 /// Whether write_nrrd_slabs writes this file name (.nrrd); other names go to write_volume.
 bool writes_nrrd_slabs(const std::filesystem::path& path);

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "skelnav/io/nifti_slab_writer.hpp"
 #include "skelnav/io/nrrd_slab_writer.hpp"
 
 namespace skelnav {
@@ -27,6 +28,15 @@ void put_slab(const Region& region, int64_t& cursor, int64_t k0, int64_t slices,
   }
 }
 
+// A .nrrd or NIfTI written slab by slab, else false (write_volume's formats).
+bool write_slabs(const std::filesystem::path& path, const Geometry& g, StoredType type, const SlabFiller& fill,
+                 const WriteOptions& options) {
+  if (writes_nrrd_slabs(path)) write_nrrd_slabs(path, g, type, fill, options);
+  else if (writes_nifti_slabs(path)) write_nifti_slabs(path, g, type, fill, options);
+  else return false;
+  return true;
+}
+
 }  // namespace
 
 void write_region_field(const Region& region, std::span<const float> values, float outside,
@@ -34,21 +44,19 @@ void write_region_field(const Region& region, std::span<const float> values, flo
   if (static_cast<int64_t>(values.size()) != region.size())
     throw std::invalid_argument("write_region_field: one value per region voxel");
   const Geometry& g = region.scan_geometry();
-  if (!writes_nrrd_slabs(path)) {
-    ScalarVolume field(g, outside);
-    int64_t cursor = 0;
-    put_slab(region, cursor, 0, g.dims[2], field.voxels.data(), [&](int64_t r) { return values[static_cast<size_t>(r)]; });
-    write_volume(field, path, options);
-    return;
-  }
   int64_t cursor = 0;
-  write_nrrd_slabs(path, g, StoredType::kFloat32,
-                   [&](int64_t k0, int64_t slices, unsigned char* bytes) {
-                     float* out = reinterpret_cast<float*>(bytes);
-                     std::fill(out, out + slices * g.dims[0] * g.dims[1], outside);
-                     put_slab(region, cursor, k0, slices, out, [&](int64_t r) { return values[static_cast<size_t>(r)]; });
-                   },
-                   options);
+  const auto value = [&](int64_t r) { return values[static_cast<size_t>(r)]; };
+  const bool written = write_slabs(path, g, StoredType::kFloat32,
+                                   [&](int64_t k0, int64_t slices, unsigned char* bytes) {
+                                     float* out = reinterpret_cast<float*>(bytes);
+                                     std::fill(out, out + slices * g.dims[0] * g.dims[1], outside);
+                                     put_slab(region, cursor, k0, slices, out, value);
+                                   },
+                                   options);
+  if (written) return;
+  ScalarVolume field(g, outside);
+  put_slab(region, cursor, 0, g.dims[2], field.voxels.data(), value);
+  write_volume(field, path, options);
 }
 
 void write_region_labels(const std::vector<const Region*>& regions, const std::vector<uint8_t>& labels,
@@ -62,14 +70,12 @@ void write_region_labels(const std::vector<const Region*>& regions, const std::v
     for (size_t n = 0; n < regions.size(); ++n)
       put_slab(*regions[n], cursors[n], k0, slices, out, [&](int64_t) { return labels[n]; });
   };
-  if (!writes_nrrd_slabs(path)) {
-    MaskVolume mask(g, 0);
-    put(0, g.dims[2], mask.voxels.data());
-    write_volume(mask, path, options);
+  if (write_slabs(path, g, StoredType::kUint8,
+                  [&](int64_t k0, int64_t slices, unsigned char* bytes) { put(k0, slices, bytes); }, options))
     return;
-  }
-  write_nrrd_slabs(path, g, StoredType::kUint8,
-                   [&](int64_t k0, int64_t slices, unsigned char* bytes) { put(k0, slices, bytes); }, options);
+  MaskVolume mask(g, 0);
+  put(0, g.dims[2], mask.voxels.data());
+  write_volume(mask, path, options);
 }
 
 }  // namespace skelnav

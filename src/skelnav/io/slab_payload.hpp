@@ -1,0 +1,46 @@
+#pragma once
+// The voxel payload of a file written slab by slab (nrrd_slab_writer.hpp, nifti_slab_writer.hpp):
+// raw, or one gzip member of independently deflated slabs (pigz's method: the pieces, each
+// ended by a sync flush, join into one stream and their CRCs are combined, so every reader sees an
+// ordinary gzip file). A slab holding one value throughout (beyond the region's box, most of a
+// scan) is deflated once and its bytes reused. Deterministic: the bytes depend on the slab size,
+// never on timing.
+//
+// Cost: one pass over the scan's voxels to fill and compress; memory: one slab of values and
+// of compressed bytes (plus the constant slab's).
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <span>
+
+#include "skelnav/core/geometry.hpp"
+#include "skelnav/io/voxel_stream.hpp"
+
+namespace skelnav {
+
+/// Fills slices [k0, k0 + slices) of the volume, x fastest (slices x nx x ny values of the
+/// file's type, in the machine's byte order) into `out`; slabs are asked for in order.
+using SlabFiller = std::function<void(int64_t k0, int64_t slices, unsigned char* out)>;
+
+/// A file being written: every failure is an InputError naming the file (folder missing, not
+/// writable, full).
+class SlabOutput {
+ public:
+  explicit SlabOutput(const std::filesystem::path& path);
+  void write(const void* data, size_t bytes);
+  void close();
+
+ private:
+  [[noreturn]] void fail() const;
+  std::ofstream f_;
+  std::filesystem::path path_;
+};
+
+/// Writes the payload of grid g (values of `type`, filled slab by slab). gzip: one member
+/// holding `gzip_prefix` (bytes deflated before the voxels, e.g. a NIfTI header) and the voxels.
+void write_slab_payload(SlabOutput& out, const Geometry& g, StoredType type, const SlabFiller& fill, bool gzip,
+                        std::span<const unsigned char> gzip_prefix = {});
+
+}  // namespace skelnav
