@@ -62,9 +62,9 @@ std::array<double, 3> quaternion_of(const double r[3][3]) {
 
 }  // namespace
 
-bool writes_nifti_slabs(const fs::path& path) {
+bool writes_nifti_slabs(const fs::path& path, const Geometry& g) {
   const std::string ext = lower_extension(path);
-  return ext == ".nii" || ext == ".nii.gz";
+  return (ext == ".nii" || ext == ".nii.gz") && g.dims[0] <= 32767 && g.dims[1] <= 32767 && g.dims[2] <= 32767;
 }
 
 std::array<unsigned char, 352> nifti_header(const Geometry& g, StoredType type) {
@@ -124,6 +124,7 @@ void write_nifti_slabs(const fs::path& path, const Geometry& g, StoredType type,
     if (g.dims[static_cast<size_t>(a)] > 32767)
       throw InputError("cannot write " + path.string() + ": NIfTI-1 holds at most 32767 voxels along an axis, this "
                        "scan has " + std::to_string(g.dims[static_cast<size_t>(a)]) + "; write a .nrrd instead");
+  // (region_field_io hands such a grid to write_volume, which writes NIfTI-2.)
   const std::array<unsigned char, 352> header = nifti_header(g, type);
   const bool gzip = lower_extension(path) == ".nii.gz";
   write_file_atomically(path, [&](const fs::path& temporary) {

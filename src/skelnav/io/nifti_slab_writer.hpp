@@ -21,8 +21,10 @@
 
 namespace skelnav {
 
-/// Whether write_nifti_slabs writes this file name (.nii, .nii.gz).
-bool writes_nifti_slabs(const std::filesystem::path& path);
+/// Whether write_nifti_slabs writes this file name (.nii, .nii.gz) of this grid (NIfTI-1 holds
+/// at most 32767 voxels along an axis; a larger grid goes to write_volume, whose ITK writes
+/// NIfTI-2).
+bool writes_nifti_slabs(const std::filesystem::path& path, const Geometry& g);
 
 /// The 348-byte NIfTI-1 header and its 4-byte extension flag (none) of a volume of grid g and
 /// values of `type` (uint8, int16 or float32), the voxels following at byte 352.

@@ -32,7 +32,7 @@ void put_slab(const Region& region, int64_t& cursor, int64_t k0, int64_t slices,
 bool write_slabs(const std::filesystem::path& path, const Geometry& g, StoredType type, const SlabFiller& fill,
                  const WriteOptions& options) {
   if (writes_nrrd_slabs(path)) write_nrrd_slabs(path, g, type, fill, options);
-  else if (writes_nifti_slabs(path)) write_nifti_slabs(path, g, type, fill, options);
+  else if (writes_nifti_slabs(path, g)) write_nifti_slabs(path, g, type, fill, options);
   else return false;
   return true;
 }

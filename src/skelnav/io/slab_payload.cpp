@@ -128,5 +128,4 @@ void write_slab_payload(SlabOutput& out, const Geometry& g, StoredType type, con
   }
 }
 
-
 }  // namespace skelnav
