@@ -124,7 +124,7 @@ void write_nifti_slabs(const fs::path& path, const Geometry& g, StoredType type,
     if (g.dims[static_cast<size_t>(a)] > 32767)
       throw InputError("cannot write " + path.string() + ": NIfTI-1 holds at most 32767 voxels along an axis, this "
                        "scan has " + std::to_string(g.dims[static_cast<size_t>(a)]) + "; write a .nrrd instead");
-  // (region_field_io hands such a grid to write_volume, which writes NIfTI-2.)
+  // (region_field_io leaves such a grid to write_volume, ITK's writer.)
   const std::array<unsigned char, 352> header = nifti_header(g, type);
   const bool gzip = lower_extension(path) == ".nii.gz";
   write_file_atomically(path, [&](const fs::path& temporary) {

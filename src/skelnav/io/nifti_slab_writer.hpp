@@ -22,8 +22,7 @@
 namespace skelnav {
 
 /// Whether write_nifti_slabs writes this file name (.nii, .nii.gz) of this grid (NIfTI-1 holds
-/// at most 32767 voxels along an axis; a larger grid goes to write_volume, whose ITK writes
-/// NIfTI-2).
+/// at most 32767 voxels along an axis; a larger grid is left to write_volume, ITK's writer).
 bool writes_nifti_slabs(const std::filesystem::path& path, const Geometry& g);
 
 /// The 348-byte NIfTI-1 header and its 4-byte extension flag (none) of a volume of grid g and
