@@ -192,6 +192,22 @@ TEST_F(DicomLengthCheck, AnItemOfOddLengthIsRefusedWhereGdcmAddsItUp) {
   EXPECT_TRUE(gdcm_reads(ok));
 }
 
+// GDCM's image reader asserts on a file whose meta group declares a known object that is not
+// an image (a structured report) when its data set has no SOP Class UID (fuzz-dicom, 494 bytes).
+TEST_F(DicomLengthCheck, ANonImageWithoutItsOwnSopClassIsRefused) {
+  const auto with_class = [](const std::string& data_set) {
+    const std::string sr = std::string("1.2.840.10008.5.1.4.1.1.88.11") + '\0';
+    const std::string meta = explicit_element(0x0002, 0x0002, "UI", sr) +
+                             explicit_element(0x0002, 0x0010, "UI", std::string(kExplicitLittle) + '\0');
+    return std::string(128, '\0') + "DICM" +
+           explicit_element(0x0002, 0x0000, "UL", le32(static_cast<uint32_t>(meta.size()))) + meta + data_set;
+  };
+  const std::string message = refusal(write("sr.dcm", with_class(kCharset)));
+  EXPECT_NE(message.find("not an image's"), std::string::npos) << message;
+  const std::string sop = explicit_element(0x0008, 0x0016, "UI", std::string("1.2.840.10008.5.1.4.1.1.88.11") + '\0');
+  EXPECT_EQ(refusal(write("sr-with-class.dcm", with_class(kCharset + sop))), "");
+}
+
 // A transfer syntax GDCM does not know: it reads no further than the meta group, so neither
 // does the walk (the data set's bytes are then not DICOM's business).
 TEST_F(DicomLengthCheck, AnUnknownTransferSyntaxEndsTheWalk) {

@@ -15,6 +15,7 @@
 
 #include <zlib.h>
 
+#include <gdcmMediaStorage.h>    // (the SOP class UID told as GDCM tells it)
 #include <gdcmTransferSyntax.h>  // (the transfer syntax UID told as GDCM tells it)
 
 #include "skelnav/core/error.hpp"
@@ -86,6 +87,8 @@ struct Walker {
   // GDCM reads an implicit VR data set with the file's length (ReadWithLength, adding lengths up)
   // when it has no Part 10 header, or when its meta group does not start with (0002,0000) UL.
   bool implicit_with_length = false;
+  std::string media_storage;   // the meta group's Media Storage SOP Class UID (0002,0002)
+  bool saw_sop_class = false;  // a SOP Class UID (0008,0016) in the data set itself
 
   [[noreturn]] void refuse(const std::string& what) const {
     throw InputError("cannot read DICOM file " + path.string() + ": " + what +
@@ -140,6 +143,7 @@ struct Walker {
       return Read::kEndOfFile;
     }
     const uint32_t group = number(h, 2, be), elem = number(h + 2, 2, be);
+    if (depth == 0 && group == 0x0008 && elem == 0x0016) saw_sop_class = true;
     GdcmThrows fail{.group = group, .element = elem, .at = start};
     if (group == 0xFFFE && elem == 0xE0DD) {  // a sequence's end, outside a sequence
       if (enc == Encoding::kVr16) refuse("it has a sequence delimiter " + tag_text(group, elem) + " outside a sequence");
@@ -488,6 +492,16 @@ std::string meta_group(Walker& w) {
     if (vr == "SQ" || length == kUndefined)  // (GDCM asserts on both in group 0002: fuzz-dicom)
       w.refuse("its file meta information (group 0002) has a sequence or an undefined length, at element " +
                Walker::tag_text(group, elem));
+    if (elem == 0x0002 && w.media_storage.empty() && length <= 4096) {  // (GDCM keeps the first)
+      std::string value(length, '\0');
+      if (length > w.left()) w.skip(length, group, elem);
+      w.in.read(value.data(), length);
+      std::string uid(value.c_str());
+      if (!uid.empty() && uid.back() == ' ') uid.pop_back();
+      if (uid.empty()) uid.assign(1, '?');
+      w.media_storage = std::move(uid);
+      continue;
+    }
     if (elem == 0x0010 && syntax.empty()) {  // GDCM keeps the first, to its first NUL
       if (length > w.left()) w.skip(length, group, elem);
       std::string value(std::min<uint32_t>(length, 4096), '\0');
@@ -590,6 +604,13 @@ void walk(const std::filesystem::path& path) {
   if (be && !explicit_vr) return;  // GDCM gives up at once ("Virtual Big Endian Implicit")
   w.native = !ts.IsEncapsulated();
   w.read_like_gdcm(w.pos(), explicit_vr ? Encoding::kExplicit : Encoding::kImplicit, be);
+  // GDCM's image reader (ITK's, and so ours) asserts on a file its meta group declares to be
+  // a known object that is no image (a structured report, an RT plan) when the data set has no
+  // SOP Class UID of its own (fuzz-dicom: a 494-byte SR).
+  const auto ms = gdcm::MediaStorage::GetMSType(w.media_storage.c_str());
+  if (ms != gdcm::MediaStorage::MS_END && !gdcm::MediaStorage::IsImage(ms) && !w.saw_sop_class)
+    w.refuse("it declares a SOP class that is not an image's (" + w.media_storage +
+             ") and has no SOP Class UID (0008,0016); it is not an image skelnav reads");
 }
 
 bool has_part10_header(const std::filesystem::path& path) {

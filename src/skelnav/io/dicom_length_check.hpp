@@ -17,7 +17,8 @@
 // sequence or an undefined length in group 0002, an undefined length of a VR other than SQ/UN
 // outside the pixel data, an item outside a sequence, a header cut short) or would repair the
 // file by guesswork the walk does not follow (items whose elements run past the item's length,
-// byte-swapped items, an unreadable UN sequence).
+// byte-swapped items, an unreadable UN sequence), and where GDCM's image reader asserts (a
+// known SOP class that is no image's, without a SOP Class UID in the data set).
 // A file without "DICM" GDCM still reads as a bare data set, whatever it holds (a text file
 // too). Such a file is refused unless it starts as an image's data set does (group 0008,
 // either byte order), and then walked in the encoding GDCM takes from its first element.
