@@ -1,6 +1,6 @@
 // Fields and masks of regions written on the scan's grid: a .nrrd slab by slab gives the voxels
 // and the header write_volume gives (ITK's), over several slabs, constant ones included; a
-// NIfTI the voxels and ITK's geometry; other formats go through write_volume.
+// NIfTI or .mha the voxels and ITK's geometry; the detached formats go through write_volume.
 
 #include "skelnav/io/region_field_io.hpp"
 
@@ -69,13 +69,14 @@ TEST(RegionFieldIo, ANrrdWrittenInSlabsHoldsTheFieldAndItksHeader) {
     EXPECT_EQ(header_of(p), itk);
   }
   // Other formats: through write_volume, the same voxels.
-  write_region_field(r, values, -1.0f, dir / "field.mha");
-  EXPECT_EQ(read_scan(dir / "field.mha").voxels, want.voxels);
+  write_region_field(r, values, -1.0f, dir / "field.mhd");
+  EXPECT_EQ(read_scan(dir / "field.mhd").voxels, want.voxels);
 }
 
-// NIfTI slab by slab (nifti_slab_writer.hpp): the voxels and the geometry ITK's writer gives, on
-// a rotated grid, a left-handed (flipped) one and an oblique one, .nii and .nii.gz.
-TEST(RegionFieldIo, ANiftiWrittenInSlabsHoldsTheFieldAndItsGeometry) {
+// NIfTI and MetaImage slab by slab (nifti_slab_writer.hpp, metaimage_slab_writer.hpp): the
+// voxels and the geometry ITK's writer gives, on a rotated grid, a left-handed (flipped) one and
+// an oblique one; .nii, .nii.gz, .mha compressed and raw.
+TEST(RegionFieldIo, NiftiAndMetaImageWrittenInSlabsHoldTheFieldAndItsGeometry) {
   const fs::path dir = testing::scratch_dir();
   std::vector<Geometry> grids{tall_grid(), tall_grid(), tall_grid()};
   grids[1].direction = {1, 0, 0, 0, -1, 0, 0, 0, 1};  // j flipped: det -1
@@ -90,24 +91,28 @@ TEST(RegionFieldIo, ANiftiWrittenInSlabsHoldsTheFieldAndItsGeometry) {
     for (size_t v = 0; v < values.size(); ++v) values[v] = 0.25f + static_cast<float>(v % 89);
     ScalarVolume want(g, 0.0f);
     for (int64_t v = 0; v < r.size(); ++v) want.at(r.scan_ijk_of(v)) = values[static_cast<size_t>(v)];
-    write_volume(want, dir / "itk.nii");
-    const Geometry itk = read_scan_geometry(dir / "itk.nii").geometry;
-    for (const std::string name : {"field.nii", "field.nii.gz"}) {
-      SCOPED_TRACE("grid " + std::to_string(n) + ", " + name);
-      write_region_field(r, values, 0.0f, dir / name);
-      const ScalarVolume back = read_scan(dir / name);
+    // (.nii is raw and .nii.gz compressed whatever the option; .mha follows it.)
+    for (const auto& [ext, compress] : {std::pair<std::string, bool>{".nii", true}, {".nii.gz", true}, {".mha", true},
+                                        {".mha", false}}) {
+      SCOPED_TRACE("grid " + std::to_string(n) + ", " + ext + (compress ? "" : " raw"));
+      write_volume(want, dir / ("itk" + ext), {.compress = compress});
+      const Geometry itk = read_scan_geometry(dir / ("itk" + ext)).geometry;
+      const fs::path p = dir / ("field" + ext);
+      write_region_field(r, values, 0.0f, p, {.compress = compress});
+      const ScalarVolume back = read_scan(p);
       EXPECT_EQ(back.voxels, want.voxels);
       EXPECT_TRUE(same_grid(back.geometry, itk, 1e-5));
       EXPECT_TRUE(same_grid(back.geometry, g, 1e-4));
+      if (ext == ".nii") continue;
+      // A mask, too (uint8), and the same bytes every time.
+      write_region_labels({&r}, {3}, dir / ("m1" + ext), {.compress = compress});
+      write_region_labels({&r}, {3}, dir / ("m2" + ext), {.compress = compress});
+      EXPECT_EQ(testing::read_text(dir / ("m1" + ext)), testing::read_text(dir / ("m2" + ext)));
+      const LabelVolume labels = read_labels(dir / ("m1" + ext));
+      int64_t threes = 0;
+      for (const int64_t x : labels.voxels) threes += x == 3;
+      EXPECT_EQ(threes, r.size());
     }
-    // A mask, too (uint8), and the same bytes every time.
-    write_region_labels({&r}, {3}, dir / "m1.nii.gz");
-    write_region_labels({&r}, {3}, dir / "m2.nii.gz");
-    EXPECT_EQ(testing::read_text(dir / "m1.nii.gz"), testing::read_text(dir / "m2.nii.gz"));
-    const LabelVolume labels = read_labels(dir / "m1.nii.gz");
-    int64_t threes = 0;
-    for (const int64_t x : labels.voxels) threes += x == 3;
-    EXPECT_EQ(threes, r.size());
   }
 }
 

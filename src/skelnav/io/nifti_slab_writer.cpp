@@ -129,8 +129,7 @@ void write_nifti_slabs(const fs::path& path, const Geometry& g, StoredType type,
   const bool gzip = lower_extension(path) == ".nii.gz";
   write_file_atomically(path, [&](const fs::path& temporary) {
     SlabOutput out(temporary);
-    if (!gzip) out.write(header.data(), header.size());
-    write_slab_payload(out, g, type, fill, gzip, gzip ? std::span<const unsigned char>(header) : std::span<const unsigned char>());
+    write_slab_payload(out, g, type, fill, gzip ? SlabEncoding::kGzip : SlabEncoding::kRaw, header);
     out.close();
   });
 }

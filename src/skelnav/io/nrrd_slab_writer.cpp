@@ -63,7 +63,7 @@ void write_nrrd_slabs(const fs::path& path, const Geometry& g, StoredType type, 
     SlabOutput out(temporary);
     const std::string h = header(g, type, options.compress);
     out.write(h.data(), h.size());
-    write_slab_payload(out, g, type, fill, options.compress);
+    write_slab_payload(out, g, type, fill, options.compress ? SlabEncoding::kGzip : SlabEncoding::kRaw);
     out.close();
   });
 }

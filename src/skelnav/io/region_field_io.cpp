@@ -4,6 +4,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "skelnav/io/metaimage_slab_writer.hpp"
 #include "skelnav/io/nifti_slab_writer.hpp"
 #include "skelnav/io/nrrd_slab_writer.hpp"
 
@@ -28,11 +29,12 @@ void put_slab(const Region& region, int64_t& cursor, int64_t k0, int64_t slices,
   }
 }
 
-// A .nrrd or NIfTI written slab by slab, else false (write_volume's formats).
+// A .nrrd, NIfTI or .mha written slab by slab, else false (write_volume's formats).
 bool write_slabs(const std::filesystem::path& path, const Geometry& g, StoredType type, const SlabFiller& fill,
                  const WriteOptions& options) {
   if (writes_nrrd_slabs(path)) write_nrrd_slabs(path, g, type, fill, options);
   else if (writes_nifti_slabs(path, g)) write_nifti_slabs(path, g, type, fill, options);
+  else if (writes_metaimage_slabs(path)) write_metaimage_slabs(path, g, type, fill, options);
   else return false;
   return true;
 }

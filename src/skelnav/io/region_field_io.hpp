@@ -1,8 +1,8 @@
 #pragma once
-// Fields and masks known on regions, written on the scan's grid: a .nrrd, .nii or .nii.gz slab
-// by slab (nrrd_slab_writer.hpp, nifti_slab_writer.hpp: no scan-sized array), MetaImage and
-// .nhdr through write_volume (the scan-sized volume built first). Either way the file holds the
-// same voxels.
+// Fields and masks known on regions, written on the scan's grid: a .nrrd, .nii, .nii.gz or .mha
+// slab by slab (nrrd_slab_writer.hpp, nifti_slab_writer.hpp, metaimage_slab_writer.hpp: no
+// scan-sized array), the detached .nhdr and .mhd through write_volume (the scan-sized volume
+// built first). Either way the file holds the same voxels.
 
 #include <cstdint>
 #include <filesystem>

@@ -26,6 +26,13 @@ void SlabOutput::write(const void* data, size_t bytes) {
   if (!f_) fail();
 }
 
+void SlabOutput::overwrite(uint64_t offset, const void* data, size_t bytes) {
+  f_.seekp(static_cast<std::streamoff>(offset));
+  write(data, bytes);
+  f_.seekp(0, std::ios::end);
+  if (!f_) fail();
+}
+
 void SlabOutput::close() {
   f_.close();
   if (!f_) fail();
@@ -65,6 +72,36 @@ void put_le32(SlabOutput& out, uint32_t v) {
   out.write(b, 4);
 }
 
+void put_be32(SlabOutput& out, uint32_t v) {
+  const unsigned char b[4] = {static_cast<unsigned char>(v >> 24), static_cast<unsigned char>(v >> 16),
+                              static_cast<unsigned char>(v >> 8), static_cast<unsigned char>(v)};
+  out.write(b, 4);
+}
+
+// The stream's checksum: gzip's CRC-32 or zlib's Adler-32, of pieces and of their joins.
+struct Checksum {
+  bool adler;
+  uLong value = adler ? adler32(0L, Z_NULL, 0) : crc32(0L, Z_NULL, 0);
+  uLong of(const unsigned char* data, size_t n) const {
+    return adler ? adler32(adler32(0L, Z_NULL, 0), data, static_cast<uInt>(n))
+                 : crc32(crc32(0L, Z_NULL, 0), data, static_cast<uInt>(n));
+  }
+  void join(uLong piece, size_t n) {
+    value = adler ? adler32_combine(value, piece, static_cast<z_off_t>(n))
+                  : crc32_combine(value, piece, static_cast<z_off_t>(n));
+  }
+};
+
+// Counts what passes to the file.
+struct CountedOutput {
+  SlabOutput& out;
+  uint64_t bytes = 0;
+  void write(const void* data, size_t n) {
+    out.write(data, n);
+    bytes += n;
+  }
+};
+
 // Whether every value of the slab equals its first (its bytes say so).
 bool constant(const std::vector<unsigned char>& slab, size_t width) {
   for (size_t at = width; at < slab.size(); at += width)
@@ -74,23 +111,32 @@ bool constant(const std::vector<unsigned char>& slab, size_t width) {
 
 }  // namespace
 
-void write_slab_payload(SlabOutput& out, const Geometry& g, StoredType type, const SlabFiller& fill, bool gzip,
-                        std::span<const unsigned char> gzip_prefix) {
+uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type, const SlabFiller& fill,
+                            SlabEncoding encoding, std::span<const unsigned char> prefix) {
   const size_t width = static_cast<size_t>(stored_type_bytes(type));
   const int64_t slice = g.dims[0] * g.dims[1];
   const int64_t per_slab = default_slab_slices(g);
+  const bool compressed = encoding != SlabEncoding::kRaw;
+  CountedOutput out{file};
   std::vector<unsigned char> slab;
-  if (gzip) {
+  if (encoding == SlabEncoding::kGzip) {
     const unsigned char magic[10] = {0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3};  // no name, no time: deterministic
     out.write(magic, sizeof magic);
+  } else if (encoding == SlabEncoding::kZlib) {
+    const unsigned char header[2] = {0x78, 0x01};  // deflate, 32 KB window, fastest level
+    out.write(header, sizeof header);
   }
-  uLong crc = crc32(0L, Z_NULL, 0);
+  Checksum sum{encoding == SlabEncoding::kZlib};
   uint64_t total = 0;
-  if (gzip && !gzip_prefix.empty()) {
-    const std::vector<unsigned char> piece = deflate_piece(gzip_prefix.data(), gzip_prefix.size(), Z_SYNC_FLUSH);
-    out.write(piece.data(), piece.size());
-    crc = crc32(crc, gzip_prefix.data(), static_cast<uInt>(gzip_prefix.size()));
-    total += gzip_prefix.size();
+  if (!prefix.empty()) {
+    if (compressed) {
+      const std::vector<unsigned char> piece = deflate_piece(prefix.data(), prefix.size(), Z_SYNC_FLUSH);
+      out.write(piece.data(), piece.size());
+      sum.join(sum.of(prefix.data(), prefix.size()), prefix.size());
+    } else {
+      out.write(prefix.data(), prefix.size());
+    }
+    total += prefix.size();
   }
   // Constant slabs, by their value's bytes and size: deflated once.
   std::map<std::pair<std::string, int64_t>, std::pair<std::vector<unsigned char>, uLong>> constant_pieces;
@@ -99,7 +145,7 @@ void write_slab_payload(SlabOutput& out, const Geometry& g, StoredType type, con
     slab.resize(static_cast<size_t>(slices * slice) * width);
     fill(k0, slices, slab.data());
     total += slab.size();
-    if (!gzip) {
+    if (!compressed) {
       out.write(slab.data(), slab.size());
       continue;
     }
@@ -107,25 +153,30 @@ void write_slab_payload(SlabOutput& out, const Geometry& g, StoredType type, con
     const auto key = std::make_pair(std::string(reinterpret_cast<const char*>(slab.data()), width), slices);
     auto it = same ? constant_pieces.find(key) : constant_pieces.end();
     if (it == constant_pieces.end()) {
-      std::pair<std::vector<unsigned char>, uLong> piece{
-          deflate_piece(slab.data(), slab.size(), Z_SYNC_FLUSH),
-          crc32(0L, slab.data(), static_cast<uInt>(slab.size()))};
+      std::pair<std::vector<unsigned char>, uLong> piece{deflate_piece(slab.data(), slab.size(), Z_SYNC_FLUSH),
+                                                         sum.of(slab.data(), slab.size())};
       if (!same) {
         out.write(piece.first.data(), piece.first.size());
-        crc = crc32_combine(crc, piece.second, static_cast<z_off_t>(slab.size()));
+        sum.join(piece.second, slab.size());
         continue;
       }
       it = constant_pieces.emplace(key, std::move(piece)).first;
     }
     out.write(it->second.first.data(), it->second.first.size());
-    crc = crc32_combine(crc, it->second.second, static_cast<z_off_t>(slab.size()));
+    sum.join(it->second.second, slab.size());
   }
-  if (gzip) {
+  if (compressed) {
     const std::vector<unsigned char> end = deflate_piece(nullptr, 0, Z_FINISH);  // the final, empty block
     out.write(end.data(), end.size());
-    put_le32(out, static_cast<uint32_t>(crc));
-    put_le32(out, static_cast<uint32_t>(total));  // ISIZE: the length modulo 2^32
+    if (encoding == SlabEncoding::kGzip) {
+      put_le32(file, static_cast<uint32_t>(sum.value));
+      put_le32(file, static_cast<uint32_t>(total));  // ISIZE: the length modulo 2^32
+    } else {
+      put_be32(file, static_cast<uint32_t>(sum.value));
+    }
+    out.bytes += encoding == SlabEncoding::kGzip ? 8 : 4;
   }
+  return out.bytes;
 }
 
 }  // namespace skelnav

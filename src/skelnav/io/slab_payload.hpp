@@ -1,8 +1,8 @@
 #pragma once
-// The voxel payload of a file written slab by slab (nrrd_slab_writer.hpp, nifti_slab_writer.hpp):
-// raw, or one gzip member of independently deflated slabs (pigz's method: the pieces, each
-// ended by a sync flush, join into one stream and their CRCs are combined, so every reader sees an
-// ordinary gzip file). A slab holding one value throughout (beyond the region's box, most of a
+// The voxel payload of a file written slab by slab (nrrd_slab_writer.hpp, nifti_slab_writer.hpp,
+// metaimage_slab_writer.hpp): raw, or one gzip member or zlib stream of independently deflated
+// slabs (pigz's method: the pieces, each ended by a sync flush, join into one stream and their
+// checksums are combined, so every reader sees an ordinary stream). A slab holding one value throughout (beyond the region's box, most of a
 // scan) is deflated once and its bytes reused. Deterministic: the bytes depend on the slab size,
 // never on timing.
 //
@@ -30,6 +30,9 @@ class SlabOutput {
  public:
   explicit SlabOutput(const std::filesystem::path& path);
   void write(const void* data, size_t bytes);
+  /// Replaces bytes already written at `offset` (a size known only at the end), then goes on at
+  /// the end.
+  void overwrite(uint64_t offset, const void* data, size_t bytes);
   void close();
 
  private:
@@ -38,9 +41,16 @@ class SlabOutput {
   std::filesystem::path path_;
 };
 
-/// Writes the payload of grid g (values of `type`, filled slab by slab). gzip: one member
-/// holding `gzip_prefix` (bytes deflated before the voxels, e.g. a NIfTI header) and the voxels.
-void write_slab_payload(SlabOutput& out, const Geometry& g, StoredType type, const SlabFiller& fill, bool gzip,
-                        std::span<const unsigned char> gzip_prefix = {});
+enum class SlabEncoding {
+  kRaw,
+  kGzip,  // one gzip member (NRRD, NIfTI)
+  kZlib,  // one zlib stream (MetaImage's CompressedData)
+};
+
+/// Writes the payload of grid g (values of `type`, filled slab by slab) and returns its size in
+/// bytes as written. Compressed: one stream holding `prefix` (bytes deflated before the voxels,
+/// e.g. a NIfTI header) and the voxels.
+uint64_t write_slab_payload(SlabOutput& out, const Geometry& g, StoredType type, const SlabFiller& fill,
+                            SlabEncoding encoding, std::span<const unsigned char> prefix = {});
 
 }  // namespace skelnav
