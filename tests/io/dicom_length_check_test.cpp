@@ -208,6 +208,33 @@ TEST_F(DicomLengthCheck, ANonImageWithoutItsOwnSopClassIsRefused) {
   EXPECT_EQ(refusal(write("sr-with-class.dcm", with_class(kCharset + sop))), "");
 }
 
+// GDCM's image reader asserts on an RT dose with frame offsets (3004,000C) but no Number of
+// Frames (0028,0008), which a dose of one frame may leave out (pydicom's rtdose_1frame.dcm;
+// fuzz-dicom), and on one with fewer than 2 offsets.
+TEST_F(DicomLengthCheck, AnRtDoseWithoutNumberOfFramesIsRefused) {
+  const std::string sop = explicit_element(0x0008, 0x0016, "UI", std::string("1.2.840.10008.5.1.4.1.1.481.2") + '\0');
+  // A 2x2 uint16 image, its frames pointed at by (0028,0009) as a dose's are.
+  const std::string image =
+      explicit_element(0x0028, 0x0002, "US", le16(1)) + explicit_element(0x0028, 0x0004, "CS", "MONOCHROME2 ");
+  const std::string pointer = explicit_element(0x0028, 0x0009, "AT", le16(0x3004) + le16(0x000C));
+  const std::string layout = explicit_element(0x0028, 0x0010, "US", le16(2)) + explicit_element(0x0028, 0x0011, "US", le16(2)) +
+                             explicit_element(0x0028, 0x0100, "US", le16(16)) + explicit_element(0x0028, 0x0101, "US", le16(16)) +
+                             explicit_element(0x0028, 0x0102, "US", le16(15)) + explicit_element(0x0028, 0x0103, "US", le16(0));
+  const std::string offsets = explicit_element(0x3004, 0x000C, "DS", "0\\1 ");
+  const std::string pixels = offsets + explicit_element(0x7FE0, 0x0010, "OW", std::string(8, '\0'), true);
+  const std::string message = refusal(write("dose.dcm", part10(kExplicitLittle, kCharset + sop + image + pointer + layout + pixels)));
+  EXPECT_NE(message.find("Number of Frames"), std::string::npos) << message;
+  const std::string frames = explicit_element(0x0028, 0x0008, "IS", "1 ");
+  const auto ok = write("dose-frames.dcm", part10(kExplicitLittle, kCharset + sop + image + frames + pointer + layout + pixels));
+  EXPECT_EQ(refusal(ok), "");
+  EXPECT_TRUE(gdcm_reads(ok));
+  // (and one offset only: GDCM reads the second)
+  const std::string one = explicit_element(0x3004, 0x000C, "DS", "0 ");
+  const std::string pixels1 = one + explicit_element(0x7FE0, 0x0010, "OW", std::string(8, '\0'), true);
+  const auto one_offset = write("dose-one-offset.dcm", part10(kExplicitLittle, kCharset + sop + image + frames + pointer + layout + pixels1));
+  EXPECT_NE(refusal(one_offset).find("fewer than 2"), std::string::npos);
+}
+
 // A transfer syntax GDCM does not know: it reads no further than the meta group, so neither
 // does the walk (the data set's bytes are then not DICOM's business).
 TEST_F(DicomLengthCheck, AnUnknownTransferSyntaxEndsTheWalk) {

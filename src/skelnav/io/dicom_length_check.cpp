@@ -89,6 +89,10 @@ struct Walker {
   bool implicit_with_length = false;
   std::string media_storage;   // the meta group's Media Storage SOP Class UID (0002,0002)
   bool saw_sop_class = false;  // a SOP Class UID (0008,0016) in the data set itself
+  std::string sop_class;       // its value (the first read)
+  bool saw_frames = false;     // a Number of Frames (0028,0008) in the data set itself
+  bool saw_grid_offsets = false;  // an RT dose's Grid Frame Offset Vector (3004,000C)
+  int64_t grid_offsets = 0;       // its number of values (the first read)
 
   [[noreturn]] void refuse(const std::string& what) const {
     throw InputError("cannot read DICOM file " + path.string() + ": " + what +
@@ -144,6 +148,8 @@ struct Walker {
     }
     const uint32_t group = number(h, 2, be), elem = number(h + 2, 2, be);
     if (depth == 0 && group == 0x0008 && elem == 0x0016) saw_sop_class = true;
+    if (depth == 0 && group == 0x0028 && elem == 0x0008) saw_frames = true;
+    if (depth == 0 && group == 0x3004 && elem == 0x000C) saw_grid_offsets = true;
     GdcmThrows fail{.group = group, .element = elem, .at = start};
     if (group == 0xFFFE && elem == 0xE0DD) {  // a sequence's end, outside a sequence
       if (enc == Encoding::kVr16) refuse("it has a sequence delimiter " + tag_text(group, elem) + " outside a sequence");
@@ -265,6 +271,19 @@ struct Walker {
       }
       // (GDCM asserts on an undefined length of any other VR)
       refuse("element " + tag_text(group, elem) + " has an undefined length and the value representation " + vr);
+    }
+    if (depth == 0 && group == 0x3004 && elem == 0x000C && grid_offsets == 0 && length <= left()) {
+      std::string value(std::min<uint32_t>(length, 1 << 20), '\0');
+      in.read(value.data(), static_cast<std::streamsize>(value.size()));
+      in.seekg(-static_cast<std::streamoff>(value.size()), std::ios::cur);
+      grid_offsets = 1 + std::count(value.begin(), value.end(), '\\');
+    }
+    if (depth == 0 && group == 0x0008 && elem == 0x0016 && sop_class.empty() && length <= 256 && length <= left()) {
+      std::string value(length, '\0');
+      in.read(value.data(), length);
+      in.seekg(-static_cast<std::streamoff>(length), std::ios::cur);
+      sop_class = value.c_str();
+      while (!sop_class.empty() && sop_class.back() == ' ') sop_class.pop_back();
     }
     skip(length, group, elem);
     odd_value = length % 2 == 1;
@@ -611,6 +630,18 @@ void walk(const std::filesystem::path& path) {
   if (ms != gdcm::MediaStorage::MS_END && !gdcm::MediaStorage::IsImage(ms) && !w.saw_sop_class)
     w.refuse("it declares a SOP class that is not an image's (" + w.media_storage +
              ") and has no SOP Class UID (0008,0016); it is not an image skelnav reads");
+  // It asserts too on an RT dose with a Grid Frame Offset Vector (3004,000C) but no Number of
+  // Frames (0028,0008) (fuzz-dicom, 1958 bytes; also pydicom's rtdose_1frame.dcm, a dose of
+  // one frame that leaves it out), or with fewer than 2 offsets (it reads the second).
+  const auto sop = gdcm::MediaStorage::GetMSType(w.sop_class.c_str());
+  const bool dose = ms == gdcm::MediaStorage::RTDoseStorage || sop == gdcm::MediaStorage::RTDoseStorage;
+  if (dose && w.saw_grid_offsets && w.saw_frames && w.grid_offsets < 2)
+    w.refuse("it is an RT dose whose Grid Frame Offset Vector (3004,000C) has fewer than 2 values, on which GDCM's "
+             "image reader aborts");
+  if (dose && w.saw_grid_offsets && !w.saw_frames)
+    w.refuse("it is an RT dose with frame offsets (3004,000C) but no Number of Frames (0028,0008), which GDCM's "
+             "image reader needs "
+             "(a dose of one frame may leave it out: add (0028,0008) = 1)");
 }
 
 bool has_part10_header(const std::filesystem::path& path) {
