@@ -1,6 +1,6 @@
 // Fields and masks of regions written on the scan's grid: a .nrrd slab by slab gives the voxels
 // and the header write_volume gives (ITK's), over several slabs, constant ones included; a
-// NIfTI or .mha the voxels and ITK's geometry; the detached formats go through write_volume.
+// NIfTI, MetaImage or .nhdr the voxels and ITK's geometry.
 
 #include "skelnav/io/region_field_io.hpp"
 
@@ -68,14 +68,12 @@ TEST(RegionFieldIo, ANrrdWrittenInSlabsHoldsTheFieldAndItksHeader) {
     if (!compress) itk.replace(itk.find("encoding: gzip"), 14, "encoding: raw");
     EXPECT_EQ(header_of(p), itk);
   }
-  // Other formats: through write_volume, the same voxels.
-  write_region_field(r, values, -1.0f, dir / "field.mhd");
-  EXPECT_EQ(read_scan(dir / "field.mhd").voxels, want.voxels);
 }
 
-// NIfTI and MetaImage slab by slab (nifti_slab_writer.hpp, metaimage_slab_writer.hpp): the
-// voxels and the geometry ITK's writer gives, on a rotated grid, a left-handed (flipped) one and
-// an oblique one; .nii, .nii.gz, .mha compressed and raw.
+// NIfTI, MetaImage and detached NRRD slab by slab (nifti_slab_writer.hpp,
+// metaimage_slab_writer.hpp, nrrd_slab_writer.hpp): the voxels and the geometry ITK's writer
+// gives, on a rotated grid, a left-handed (flipped) one and an oblique one; .nii, .nii.gz, .mha
+// compressed and raw, .mhd, .nhdr.
 TEST(RegionFieldIo, NiftiAndMetaImageWrittenInSlabsHoldTheFieldAndItsGeometry) {
   const fs::path dir = testing::scratch_dir();
   std::vector<Geometry> grids{tall_grid(), tall_grid(), tall_grid()};
@@ -93,7 +91,7 @@ TEST(RegionFieldIo, NiftiAndMetaImageWrittenInSlabsHoldTheFieldAndItsGeometry) {
     for (int64_t v = 0; v < r.size(); ++v) want.at(r.scan_ijk_of(v)) = values[static_cast<size_t>(v)];
     // (.nii is raw and .nii.gz compressed whatever the option; .mha follows it.)
     for (const auto& [ext, compress] : {std::pair<std::string, bool>{".nii", true}, {".nii.gz", true}, {".mha", true},
-                                        {".mha", false}}) {
+                                        {".mha", false}, {".mhd", true}, {".nhdr", true}}) {
       SCOPED_TRACE("grid " + std::to_string(n) + ", " + ext + (compress ? "" : " raw"));
       write_volume(want, dir / ("itk" + ext), {.compress = compress});
       const Geometry itk = read_scan_geometry(dir / ("itk" + ext)).geometry;
@@ -107,7 +105,9 @@ TEST(RegionFieldIo, NiftiAndMetaImageWrittenInSlabsHoldTheFieldAndItsGeometry) {
       // A mask, too (uint8), and the same bytes every time.
       write_region_labels({&r}, {3}, dir / ("m1" + ext), {.compress = compress});
       write_region_labels({&r}, {3}, dir / ("m2" + ext), {.compress = compress});
-      EXPECT_EQ(testing::read_text(dir / ("m1" + ext)), testing::read_text(dir / ("m2" + ext)));
+      const std::string data = ext == ".mhd" ? ".zraw" : ext == ".nhdr" ? ".raw.gz" : "";  // (a detached header's)
+      EXPECT_EQ(testing::read_text(dir / ("m1" + (data.empty() ? ext : data))),
+                testing::read_text(dir / ("m2" + (data.empty() ? ext : data))));
       const LabelVolume labels = read_labels(dir / ("m1" + ext));
       int64_t threes = 0;
       for (const int64_t x : labels.voxels) threes += x == 3;

@@ -36,4 +36,30 @@ void write_file_atomically(const std::filesystem::path& path,
   }
 }
 
+void write_detached_atomically(const std::filesystem::path& path,
+                               const std::function<void(const std::filesystem::path&)>& write) {
+  namespace fs = std::filesystem;
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  write_file_atomically(path, [&](const fs::path& temporary_header) {
+    const fs::path staging =
+        parent / (".skelnav-staging-" + std::to_string(static_cast<long>(getpid())) + "-" + path.filename().string());
+    std::error_code ignored;
+    fs::remove_all(staging, ignored);
+    fs::create_directory(staging);
+    try {
+      const fs::path staged_header = staging / path.filename();
+      write(staged_header);
+      for (const auto& entry : fs::directory_iterator(staging)) {
+        if (entry.path().filename() == path.filename()) continue;
+        fs::rename(entry.path(), parent / entry.path().filename());
+      }
+      fs::rename(staged_header, temporary_header);
+      fs::remove_all(staging, ignored);
+    } catch (...) {
+      fs::remove_all(staging, ignored);
+      throw;
+    }
+  });
+}
+
 }  // namespace skelnav

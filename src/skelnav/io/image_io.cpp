@@ -602,31 +602,8 @@ void write_any(const Volume<T>& volume, const fs::path& path, const WriteOptions
     write_file_atomically(path, [&](const fs::path& temporary) { write_itk(volume, temporary, format, options); });
     return;
   }
-  // Detached header (.nhdr/.mhd): the header names its data file, so both are written
-  // under their final names in a private folder; the data file moves into place first,
-  // the header last (through write_file_atomically), so a reader never sees a header
-  // without complete data.
-  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  write_file_atomically(path, [&](const fs::path& temporary_header) {
-    const fs::path staging =
-        parent / (".skelnav-staging-" + std::to_string(static_cast<long>(getpid())) + "-" + path.filename().string());
-    std::error_code ignored;
-    fs::remove_all(staging, ignored);
-    fs::create_directory(staging);
-    try {
-      const fs::path staged_header = staging / path.filename();
-      write_itk(volume, staged_header, format, options);
-      for (const auto& entry : fs::directory_iterator(staging)) {
-        if (entry.path().filename() == path.filename()) continue;
-        fs::rename(entry.path(), parent / entry.path().filename());
-      }
-      fs::rename(staged_header, temporary_header);
-      fs::remove_all(staging, ignored);
-    } catch (...) {
-      fs::remove_all(staging, ignored);
-      throw;
-    }
-  });
+  // Detached header (.nhdr/.mhd): the header names its data file (atomic_file.hpp).
+  write_detached_atomically(path, [&](const fs::path& staged_header) { write_itk(volume, staged_header, format, options); });
 }
 
 }  // namespace

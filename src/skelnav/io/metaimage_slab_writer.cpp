@@ -1,5 +1,6 @@
-// MetaImage (.mha) written slab by slab (see metaimage_slab_writer.hpp): the header, then the
-// payload (slab_payload.hpp), then the payload's size into the header.
+// MetaImage written slab by slab (see metaimage_slab_writer.hpp): a .mha's header, then the
+// payload (slab_payload.hpp), then the payload's size into the header; a .mhd's data file, then
+// its header.
 
 #include "skelnav/io/metaimage_slab_writer.hpp"
 
@@ -72,13 +73,13 @@ std::string size_digits(uint64_t bytes) {
 bool writes_metaimage_slabs(const fs::path& path) {
   std::string ext = full_extension(path);
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".mha";
+  return ext == ".mha" || ext == ".mhd";
 }
 
-std::string metaimage_header(const Geometry& g, StoredType type, bool compressed, uint64_t compressed_bytes) {
+std::string metaimage_header(const Geometry& g, StoredType type, bool compressed, const std::string& compressed_size,
+                             const std::string& data_file) {
   std::string h = "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n";
-  h += compressed ? "CompressedData = True\nCompressedDataSize = " + size_digits(compressed_bytes) + "\n"
-                  : "CompressedData = False\n";
+  h += compressed ? "CompressedData = True\nCompressedDataSize = " + compressed_size + "\n" : "CompressedData = False\n";
   h += "TransformMatrix =";
   for (int col = 0; col < 3; ++col)
     for (int row = 0; row < 3; ++row) {
@@ -89,23 +90,38 @@ std::string metaimage_header(const Geometry& g, StoredType type, bool compressed
   h += "CenterOfRotation = 0 0 0\nAnatomicalOrientation = " + orientation_letters(g) + "\n";
   h += "ElementSpacing = " + numbers(g.spacing_mm[0], g.spacing_mm[1], g.spacing_mm[2]) + "\n";
   h += "DimSize = " + std::to_string(g.dims[0]) + " " + std::to_string(g.dims[1]) + " " + std::to_string(g.dims[2]) + "\n";
-  h += std::string("ElementType = ") + element_type(type) + "\nElementDataFile = LOCAL\n";
+  h += std::string("ElementType = ") + element_type(type) + "\nElementDataFile = " + data_file + "\n";
   return h;
 }
 
 void write_metaimage_slabs(const fs::path& path, const Geometry& g, StoredType type, const SlabFiller& fill,
                            const WriteOptions& options) {
   if (g.voxel_count() <= 0) throw InputError("cannot write " + path.string() + ": the volume is empty");
-  write_file_atomically(path, [&](const fs::path& temporary) {
-    SlabOutput out(temporary);
-    const std::string h = metaimage_header(g, type, options.compress, 0);
+  const SlabEncoding encoding = options.compress ? SlabEncoding::kZlib : SlabEncoding::kRaw;
+  if (path.extension() != ".mhd" && path.extension() != ".MHD") {
+    write_file_atomically(path, [&](const fs::path& temporary) {
+      SlabOutput out(temporary);
+      const std::string h = metaimage_header(g, type, options.compress, size_digits(0), "LOCAL");
+      out.write(h.data(), h.size());
+      const uint64_t bytes = write_slab_payload(out, g, type, fill, encoding);
+      if (options.compress) {
+        const std::string digits = size_digits(bytes);
+        out.overwrite(h.find("CompressedDataSize = ") + 21, digits.data(), digits.size());
+      }
+      out.close();
+    });
+    return;
+  }
+  // Detached: the data file beside the header, named as ITK names it; its size is known before
+  // the header is written.
+  write_detached_atomically(path, [&](const fs::path& staged_header) {
+    const std::string data_file = path.stem().string() + (options.compress ? ".zraw" : ".raw");
+    SlabOutput data(staged_header.parent_path() / data_file);
+    const uint64_t bytes = write_slab_payload(data, g, type, fill, encoding);
+    data.close();
+    SlabOutput out(staged_header);
+    const std::string h = metaimage_header(g, type, options.compress, std::to_string(bytes), data_file);
     out.write(h.data(), h.size());
-    const uint64_t bytes =
-        write_slab_payload(out, g, type, fill, options.compress ? SlabEncoding::kZlib : SlabEncoding::kRaw);
-    if (options.compress) {
-      const std::string digits = size_digits(bytes);
-      out.overwrite(h.find("CompressedDataSize = ") + 21, digits.data(), digits.size());
-    }
     out.close();
   });
 }

@@ -1,5 +1,5 @@
 // NRRD written slab by slab (see nrrd_slab_writer.hpp): the header, then the payload
-// (slab_payload.hpp).
+// (slab_payload.hpp); a .nhdr's payload in its data file.
 
 #include "skelnav/io/nrrd_slab_writer.hpp"
 
@@ -25,7 +25,9 @@ std::string number(double v) {
   return buf;
 }
 
-std::string header(const Geometry& g, StoredType type, bool gzip) {
+// The attached header (ending in a blank line), or with `data_file` the detached one (ending
+// in the data file's line, as ITK writes it).
+std::string header(const Geometry& g, StoredType type, bool gzip, const std::string& data_file = {}) {
   std::string h = "NRRD0004\n# Complete NRRD file format specification at:\n# http://teem.sourceforge.net/nrrd/format.html\n";
   h += type == StoredType::kFloat32 ? "type: float\n" : "type: unsigned char\n";
   h += "dimension: 3\nspace: left-posterior-superior\n";
@@ -42,7 +44,8 @@ std::string header(const Geometry& g, StoredType type, bool gzip) {
   h += "\nkinds: domain domain domain\n";
   if (type != StoredType::kUint8) h += "endian: little\n";
   h += gzip ? "encoding: gzip\n" : "encoding: raw\n";
-  h += "space origin: (" + number(g.origin_mm[0]) + "," + number(g.origin_mm[1]) + "," + number(g.origin_mm[2]) + ")\n\n";
+  h += "space origin: (" + number(g.origin_mm[0]) + "," + number(g.origin_mm[1]) + "," + number(g.origin_mm[2]) + ")\n";
+  h += data_file.empty() ? std::string("\n") : "data file: " + data_file + "\n";
   return h;
 }
 
@@ -51,7 +54,7 @@ std::string header(const Geometry& g, StoredType type, bool gzip) {
 bool writes_nrrd_slabs(const fs::path& path) {
   std::string ext = full_extension(path);
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".nrrd";
+  return ext == ".nrrd" || ext == ".nhdr";
 }
 
 void write_nrrd_slabs(const fs::path& path, const Geometry& g, StoredType type, const SlabFiller& fill,
@@ -59,11 +62,26 @@ void write_nrrd_slabs(const fs::path& path, const Geometry& g, StoredType type, 
   if (type != StoredType::kFloat32 && type != StoredType::kUint8)
     throw std::invalid_argument("write_nrrd_slabs writes float32 or uint8");
   if (g.voxel_count() <= 0) throw InputError("cannot write " + path.string() + ": the volume is empty");
-  write_file_atomically(path, [&](const fs::path& temporary) {
-    SlabOutput out(temporary);
-    const std::string h = header(g, type, options.compress);
+  const SlabEncoding encoding = options.compress ? SlabEncoding::kGzip : SlabEncoding::kRaw;
+  if (path.extension() != ".nhdr" && path.extension() != ".NHDR") {
+    write_file_atomically(path, [&](const fs::path& temporary) {
+      SlabOutput out(temporary);
+      const std::string h = header(g, type, options.compress);
+      out.write(h.data(), h.size());
+      write_slab_payload(out, g, type, fill, encoding);
+      out.close();
+    });
+    return;
+  }
+  // Detached: the data file beside the header, named as ITK names it.
+  write_detached_atomically(path, [&](const fs::path& staged_header) {
+    const std::string data_file = path.stem().string() + (options.compress ? ".raw.gz" : ".raw");
+    SlabOutput data(staged_header.parent_path() / data_file);
+    write_slab_payload(data, g, type, fill, encoding);
+    data.close();
+    SlabOutput out(staged_header);
+    const std::string h = header(g, type, options.compress, data_file);
     out.write(h.data(), h.size());
-    write_slab_payload(out, g, type, fill, options.compress ? SlabEncoding::kGzip : SlabEncoding::kRaw);
     out.close();
   });
 }

@@ -1,5 +1,5 @@
 #pragma once
-// A volume written to a NRRD file (.nrrd, header attached) slab by slab, so a field known on a
+// A volume written to a NRRD file (.nrrd, header attached, or .nhdr and its data file) slab by slab, so a field known on a
 // region only (the DFB, the DFS, the region's mask) never exists on the scan's grid as a whole.
 //
 // The header is the one ITK writes for our volumes (NRRD0004, LPS space, space directions and
@@ -20,7 +20,8 @@
 
 namespace skelnav {
 
-/// Whether write_nrrd_slabs writes this file name (.nrrd); other names go to write_volume.
+/// Whether write_nrrd_slabs writes this file name (.nrrd, or .nhdr with its data file NAME.raw.gz
+/// or NAME.raw beside it); other names go to write_volume.
 bool writes_nrrd_slabs(const std::filesystem::path& path);
 
 /// Writes a volume of grid `g` whose voxels `fill` gives, as float32 or uint8 (`type`), raw or

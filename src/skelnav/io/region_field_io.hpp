@@ -1,8 +1,8 @@
 #pragma once
-// Fields and masks known on regions, written on the scan's grid: a .nrrd, .nii, .nii.gz or .mha
-// slab by slab (nrrd_slab_writer.hpp, nifti_slab_writer.hpp, metaimage_slab_writer.hpp: no
-// scan-sized array), the detached .nhdr and .mhd through write_volume (the scan-sized volume
-// built first). Either way the file holds the same voxels.
+// Fields and masks known on regions, written on the scan's grid slab by slab, in every format
+// write_volume writes (nrrd_slab_writer.hpp, nifti_slab_writer.hpp, metaimage_slab_writer.hpp:
+// no scan-sized array); only a grid NIfTI-1 cannot hold goes through write_volume (the
+// scan-sized volume built first). Either way the file holds the same voxels.
 
 #include <cstdint>
 #include <filesystem>
