@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <cctype>
 #include <cstdio>
 #include <stdexcept>
 
@@ -98,7 +99,9 @@ void write_metaimage_slabs(const fs::path& path, const Geometry& g, StoredType t
                            const WriteOptions& options) {
   if (g.voxel_count() <= 0) throw InputError("cannot write " + path.string() + ": the volume is empty");
   const SlabEncoding encoding = options.compress ? SlabEncoding::kZlib : SlabEncoding::kRaw;
-  if (path.extension() != ".mhd" && path.extension() != ".MHD") {
+  std::string lower = path.extension().string();
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lower != ".mhd") {
     write_file_atomically(path, [&](const fs::path& temporary) {
       SlabOutput out(temporary);
       const std::string h = metaimage_header(g, type, options.compress, size_digits(0), "LOCAL");

@@ -3,6 +3,7 @@
 
 #include "skelnav/io/nrrd_slab_writer.hpp"
 
+#include <cctype>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -63,7 +64,9 @@ void write_nrrd_slabs(const fs::path& path, const Geometry& g, StoredType type, 
     throw std::invalid_argument("write_nrrd_slabs writes float32 or uint8");
   if (g.voxel_count() <= 0) throw InputError("cannot write " + path.string() + ": the volume is empty");
   const SlabEncoding encoding = options.compress ? SlabEncoding::kGzip : SlabEncoding::kRaw;
-  if (path.extension() != ".nhdr" && path.extension() != ".NHDR") {
+  std::string lower = path.extension().string();
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lower != ".nhdr") {
     write_file_atomically(path, [&](const fs::path& temporary) {
       SlabOutput out(temporary);
       const std::string h = header(g, type, options.compress);
