@@ -4,10 +4,13 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstring>
+#include <exception>
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "skelnav/core/error.hpp"
@@ -46,24 +49,26 @@ void SlabOutput::fail() const {
 namespace {
 
 // Raw deflate of one slab, ended by a sync flush (byte-aligned, not final), so pieces deflated
-// apart join into one stream; the final empty block comes after the last.
-std::vector<unsigned char> deflate_piece(const unsigned char* data, size_t n, int flush) {
+// apart join into one stream; the final empty block comes after the last. `scratch` holds the
+// deflated bytes on their way (reused: a fresh slab-sized buffer a call, zeroed and faulted in,
+// cost as much as the deflate).
+std::vector<unsigned char> deflate_piece(const unsigned char* data, size_t n, int flush,
+                                         std::vector<unsigned char>& scratch) {
   z_stream z{};
   // Level 1: a field is mostly one value, which it packs about as well as ITK's level does, at
   // twice level 6's speed (on the colon phantom's DFB: 7.0 MB in 0.65 s against 5.0 MB in 1.4 s).
   if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
     throw std::runtime_error("zlib: deflateInit2 failed");
-  std::vector<unsigned char> out(deflateBound(&z, static_cast<uLong>(n)) + 16);
+  scratch.resize(std::max<size_t>(scratch.size(), deflateBound(&z, static_cast<uLong>(n)) + 16));
   z.next_in = const_cast<unsigned char*>(data);
   z.avail_in = static_cast<uInt>(n);
-  z.next_out = out.data();
-  z.avail_out = static_cast<uInt>(out.size());
+  z.next_out = scratch.data();
+  z.avail_out = static_cast<uInt>(scratch.size());
   const int r = deflate(&z, flush);
-  const size_t used = out.size() - z.avail_out;
+  const size_t used = scratch.size() - z.avail_out;
   deflateEnd(&z);
   if (r != Z_OK && r != Z_STREAM_END) throw std::runtime_error("zlib: deflate failed");
-  out.resize(used);
-  return out;
+  return {scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(used)};
 }
 
 void put_le32(SlabOutput& out, uint32_t v) {
@@ -102,11 +107,10 @@ struct CountedOutput {
   }
 };
 
-// Whether every value of the slab equals its first (its bytes say so).
+// Whether every value of the slab equals its first (its bytes say so): every value equals the
+// next one, one comparison of the slab with itself a value on (a call, not one a voxel).
 bool constant(const std::vector<unsigned char>& slab, size_t width) {
-  for (size_t at = width; at < slab.size(); at += width)
-    if (std::memcmp(slab.data(), slab.data() + at, width) != 0) return false;
-  return true;
+  return slab.size() <= width || std::memcmp(slab.data(), slab.data() + width, slab.size() - width) == 0;
 }
 
 }  // namespace
@@ -118,7 +122,6 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
   const int64_t per_slab = default_slab_slices(g);
   const bool compressed = encoding != SlabEncoding::kRaw;
   CountedOutput out{file};
-  std::vector<unsigned char> slab;
   if (encoding == SlabEncoding::kGzip) {
     const unsigned char magic[10] = {0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3};  // no name, no time: deterministic
     out.write(magic, sizeof magic);
@@ -128,9 +131,13 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
   }
   Checksum sum{encoding == SlabEncoding::kZlib};
   uint64_t total = 0;
+  // Slabs are filled in order (a filler keeps a cursor), then a batch of them deflated at once,
+  // one a thread, and written in order: the same bytes for any number of threads.
+  const int batch = std::clamp<int>(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
+  std::vector<std::vector<unsigned char>> slabs(static_cast<size_t>(batch)), scratch(static_cast<size_t>(batch));
   if (!prefix.empty()) {
     if (compressed) {
-      const std::vector<unsigned char> piece = deflate_piece(prefix.data(), prefix.size(), Z_SYNC_FLUSH);
+      const std::vector<unsigned char> piece = deflate_piece(prefix.data(), prefix.size(), Z_SYNC_FLUSH, scratch[0]);
       out.write(piece.data(), piece.size());
       sum.join(sum.of(prefix.data(), prefix.size()), prefix.size());
     } else {
@@ -139,34 +146,52 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
     total += prefix.size();
   }
   // Constant slabs, by their value's bytes and size: deflated once.
-  std::map<std::pair<std::string, int64_t>, std::pair<std::vector<unsigned char>, uLong>> constant_pieces;
-  for (int64_t k0 = 0; k0 < g.dims[2]; k0 += per_slab) {
-    const int64_t slices = std::min(per_slab, g.dims[2] - k0);
-    slab.resize(static_cast<size_t>(slices * slice) * width);
-    fill(k0, slices, slab.data());
-    total += slab.size();
-    if (!compressed) {
-      out.write(slab.data(), slab.size());
-      continue;
+  using Piece = std::pair<std::vector<unsigned char>, uLong>;  // deflated bytes, checksum
+  std::map<std::pair<std::string, int64_t>, Piece> constant_pieces;
+  for (int64_t k_batch = 0; k_batch < g.dims[2]; k_batch += per_slab * batch) {
+    size_t n = 0;
+    for (int64_t k0 = k_batch; k0 < std::min(g.dims[2], k_batch + per_slab * batch); k0 += per_slab, ++n) {
+      const int64_t slices = std::min(per_slab, g.dims[2] - k0);
+      slabs[n].resize(static_cast<size_t>(slices * slice) * width);
+      fill(k0, slices, slabs[n].data());
+      total += slabs[n].size();
+      if (!compressed) out.write(slabs[n].data(), slabs[n].size());
     }
-    const bool same = constant(slab, width);
-    const auto key = std::make_pair(std::string(reinterpret_cast<const char*>(slab.data()), width), slices);
-    auto it = same ? constant_pieces.find(key) : constant_pieces.end();
-    if (it == constant_pieces.end()) {
-      std::pair<std::vector<unsigned char>, uLong> piece{deflate_piece(slab.data(), slab.size(), Z_SYNC_FLUSH),
-                                                         sum.of(slab.data(), slab.size())};
-      if (!same) {
-        out.write(piece.first.data(), piece.first.size());
-        sum.join(piece.second, slab.size());
-        continue;
+    if (!compressed) continue;
+    std::vector<std::pair<std::string, int64_t>> keys(n);
+    std::vector<bool> same(n), deflated_before(n);
+    std::vector<Piece> pieces(n);
+    for (size_t b = 0; b < n; ++b) {
+      same[b] = constant(slabs[b], width);
+      keys[b] = {std::string(reinterpret_cast<const char*>(slabs[b].data()), width),
+                 static_cast<int64_t>(slabs[b].size() / width)};
+      deflated_before[b] = same[b] && constant_pieces.count(keys[b]) > 0;
+    }
+    std::vector<std::exception_ptr> errors(n);
+    const auto deflate_slab = [&](size_t b) {
+      try {
+        if (!deflated_before[b])
+          pieces[b] = {deflate_piece(slabs[b].data(), slabs[b].size(), Z_SYNC_FLUSH, scratch[b]),
+                       sum.of(slabs[b].data(), slabs[b].size())};
+      } catch (...) {
+        errors[b] = std::current_exception();
       }
-      it = constant_pieces.emplace(key, std::move(piece)).first;
+    };
+    std::vector<std::thread> helpers;
+    for (size_t b = 1; b < n; ++b) helpers.emplace_back(deflate_slab, b);
+    deflate_slab(0);
+    for (std::thread& t : helpers) t.join();
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
+    for (size_t b = 0; b < n; ++b) {
+      const Piece* piece = &pieces[b];
+      if (same[b]) piece = &constant_pieces.try_emplace(keys[b], std::move(pieces[b])).first->second;
+      out.write(piece->first.data(), piece->first.size());
+      sum.join(piece->second, slabs[b].size());
     }
-    out.write(it->second.first.data(), it->second.first.size());
-    sum.join(it->second.second, slab.size());
   }
   if (compressed) {
-    const std::vector<unsigned char> end = deflate_piece(nullptr, 0, Z_FINISH);  // the final, empty block
+    const std::vector<unsigned char> end = deflate_piece(nullptr, 0, Z_FINISH, scratch[0]);  // the final, empty block
     out.write(end.data(), end.size());
     if (encoding == SlabEncoding::kGzip) {
       put_le32(file, static_cast<uint32_t>(sum.value));
