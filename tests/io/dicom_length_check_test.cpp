@@ -235,6 +235,16 @@ TEST_F(DicomLengthCheck, AnRtDoseWithoutNumberOfFramesIsRefused) {
   EXPECT_NE(refusal(one_offset).find("fewer than 2"), std::string::npos);
 }
 
+// GDCM's image reader asserts where an image attribute it reads has another explicit VR than
+// the dictionary's (fuzz seeds 44 and 45: SamplesPerPixel as AS, HighBit as another).
+TEST_F(DicomLengthCheck, AnImageAttributeOfAnotherVrIsRefused) {
+  const std::string samples = explicit_element(0x0028, 0x0002, "AS", le16(1));
+  const std::string message = refusal(write("samples-as.dcm", part10(kExplicitLittle, kCharset + samples)));
+  EXPECT_NE(message.find("(0028,0002) has the value representation AS where DICOM has US"), std::string::npos) << message;
+  const std::string as_un = explicit_element(0x0028, 0x0002, "UN", le16(1), true);
+  EXPECT_EQ(refusal(write("samples-un.dcm", part10(kExplicitLittle, kCharset + as_un))), "");
+}
+
 // A transfer syntax GDCM does not know: it reads no further than the meta group, so neither
 // does the walk (the data set's bytes are then not DICOM's business).
 TEST_F(DicomLengthCheck, AnUnknownTransferSyntaxEndsTheWalk) {

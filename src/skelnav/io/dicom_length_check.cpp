@@ -54,6 +54,24 @@ bool long_form(const std::string& vr) {
   return false;
 }
 
+// The image attributes GDCM's image reader takes through gdcm::Attribute, which asserts that an
+// explicit VR is the dictionary's (or UN): their one VR (fuzz-dicom: SamplesPerPixel as "AS").
+const char* image_attribute_vr(uint32_t group, uint32_t element) {
+  struct Entry {
+    uint16_t group, element;
+    const char* vr;
+  };
+  static constexpr Entry kTable[] = {
+      {0x0020, 0x0032, "DS"}, {0x0020, 0x0037, "DS"}, {0x0028, 0x0002, "US"}, {0x0028, 0x0004, "CS"},
+      {0x0028, 0x0006, "US"}, {0x0028, 0x0008, "IS"}, {0x0028, 0x0009, "AT"}, {0x0028, 0x0010, "US"},
+      {0x0028, 0x0011, "US"}, {0x0028, 0x0030, "DS"}, {0x0028, 0x0100, "US"}, {0x0028, 0x0101, "US"},
+      {0x0028, 0x0102, "US"}, {0x0028, 0x0103, "US"}, {0x0028, 0x1052, "DS"}, {0x0028, 0x1053, "DS"},
+      {0x3004, 0x000C, "DS"}, {0x3004, 0x000E, "DS"}};
+  for (const Entry& e : kTable)
+    if (e.group == group && e.element == element) return e.vr;
+  return nullptr;
+}
+
 // How GDCM reads an element's header (its element classes):
 // - kExplicit: the VR from the file; an invalid one is a parse failure (ExplicitDataElement);
 // - kImplicit: no VR, a 4-byte length (ImplicitDataElement);
@@ -223,6 +241,10 @@ struct Walker {
       length = number(l, 2, be);
     }
     vr_before = vr;
+    if (depth == 0 && !vr.empty() && vr != "UN")
+      if (const char* expected = image_attribute_vr(group, elem); expected && vr != expected)
+        refuse("element " + tag_text(group, elem) + " has the value representation " + vr + " where DICOM has " +
+               expected + " (GDCM's image reader asserts on it)");
     const bool implicit_read = enc == Encoding::kImplicit || (enc == Encoding::kGuess && vr_invalid);
     // GDCM's repairs of lengths some scanners wrote wrong: it then reads the shorter value.
     if (vr == "UL" && length == 6 && group == 0x0009) length = 4;
