@@ -115,6 +115,10 @@ TEST_F(DicomLengthCheck, WhatGdcmAssertsOnIsRefused) {
   EXPECT_NE(refusal(write("undefined-ob.dcm", part10(kExplicitLittle, kCharset + ob))).find("undefined length"),
             std::string::npos);
 
+  // (GDCM's own end marker as a tag: it crashed reading one of undefined length)
+  const std::string end = tag(0xFFFF, 0xFFFF) + "UN" + le16(0) + le32(0xFFFFFFFFu) + tag(0xFFFE, 0xE0DD) + le32(0);
+  EXPECT_NE(refusal(write("ffff.dcm", part10(kExplicitLittle, kCharset + end))).find("(FFFF,FFFF)"), std::string::npos);
+
   // (a sequence delimiter with a length, in a sequence of a defined length)
   const std::string sq = tag(0x0008, 0x1111) + "SQ" + le16(0) + le32(8) + tag(0xFFFE, 0xE0DD) + le32(4);
   EXPECT_NE(refusal(write("delimiter-length.dcm", part10(kExplicitLittle, kCharset + sq))).find("delimiter with a length"),

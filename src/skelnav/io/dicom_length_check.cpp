@@ -196,6 +196,8 @@ struct Walker {
     if (group == 0xFFFE && (elem == 0xE000 || elem == 0x0000))
       // (GDCM asserts on it in implicit VR, and reads it by guesswork in explicit VR)
       refuse("it has an item " + tag_text(group, elem) + " outside a sequence");
+    if (group == 0xFFFF && elem == 0xFFFF)  // (GDCM's own end marker: it crashed on one, fuzz-dicom)
+      refuse("it has an element (FFFF,FFFF), which is no DICOM tag");
     if (group == 0x00FF && elem == 0x4AA5) {  // GDCM takes the rest of the file as pixel data
       if (enc == Encoding::kVr16 || enc == Encoding::kImplicit) refuse("it has an element " + tag_text(group, elem) + " GDCM cannot read");
       in.seekg(0, std::ios::end);
