@@ -245,6 +245,10 @@ TEST_F(DicomLengthCheck, AnImageAttributeOfAnotherVrIsRefused) {
   const std::string samples = explicit_element(0x0028, 0x0002, "AS", le16(1));
   const std::string message = refusal(write("samples-as.dcm", part10(kExplicitLittle, kCharset + samples)));
   EXPECT_NE(message.find("(0028,0002) has the value representation AS where DICOM has US"), std::string::npos) << message;
+  // (and a Samples per Pixel GDCM asserts on: fuzz seeds 46 and 47)
+  const std::string two = explicit_element(0x0028, 0x0002, "US", le16(2));
+  EXPECT_NE(refusal(write("samples-2.dcm", part10(kExplicitLittle, kCharset + two))).find("Samples per Pixel"),
+            std::string::npos);
   const std::string as_un = explicit_element(0x0028, 0x0002, "UN", le16(1), true);
   EXPECT_EQ(refusal(write("samples-un.dcm", part10(kExplicitLittle, kCharset + as_un))), "");
 }

@@ -111,6 +111,7 @@ struct Walker {
   bool saw_frames = false;     // a Number of Frames (0028,0008) in the data set itself
   bool saw_grid_offsets = false;  // an RT dose's Grid Frame Offset Vector (3004,000C)
   int64_t grid_offsets = 0;       // its number of values (the first read)
+  int64_t samples_per_pixel = -1; // (0028,0002), the first read; -1 when absent
 
   [[noreturn]] void refuse(const std::string& what) const {
     throw InputError("cannot read DICOM file " + path.string() + ": " + what +
@@ -295,6 +296,12 @@ struct Walker {
       }
       // (GDCM asserts on an undefined length of any other VR)
       refuse("element " + tag_text(group, elem) + " has an undefined length and the value representation " + vr);
+    }
+    if (depth == 0 && group == 0x0028 && elem == 0x0002 && samples_per_pixel < 0 && length == 2 && length <= left()) {
+      unsigned char v[2];
+      need(v, 2);
+      in.seekg(-2, std::ios::cur);
+      samples_per_pixel = number(v, 2, be);
     }
     if (depth == 0 && group == 0x3004 && elem == 0x000C && grid_offsets == 0 && length <= left()) {
       std::string value(std::min<uint32_t>(length, 1 << 20), '\0');
@@ -658,6 +665,11 @@ void walk(const std::filesystem::path& path) {
   // Frames (0028,0008) (fuzz-dicom, 1958 bytes; also pydicom's rtdose_1frame.dcm, a dose of
   // one frame that leaves it out), or with fewer than 2 offsets (it reads the second).
   const auto sop = gdcm::MediaStorage::GetMSType(w.sop_class.c_str());
+  // ITK's reading of a named file's header asserts in GDCM on a Samples per Pixel other than 1,
+  // 3 or 4 (fuzz seeds 46 and 47: 39 and 2), before dicom_payload's own check of it.
+  if (w.samples_per_pixel >= 0 && w.samples_per_pixel != 1 && w.samples_per_pixel != 3 && w.samples_per_pixel != 4)
+    w.refuse("its Samples per Pixel (0028,0002) is " + std::to_string(w.samples_per_pixel) +
+             ", where an image has 1 (grey) or 3 (colour)");
   const bool dose = ms == gdcm::MediaStorage::RTDoseStorage || sop == gdcm::MediaStorage::RTDoseStorage;
   if (dose && w.saw_grid_offsets && w.saw_frames && w.grid_offsets < 2)
     w.refuse("it is an RT dose whose Grid Frame Offset Vector (3004,000C) has fewer than 2 values, on which GDCM's "

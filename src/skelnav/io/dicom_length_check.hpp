@@ -20,7 +20,7 @@
 // byte-swapped items, an unreadable UN sequence), and where GDCM's image reader asserts (a
 // known SOP class that is no image's, without a SOP Class UID in the data set; an RT dose's
 // frame offsets without a Number of Frames, or fewer than 2 of them; an image attribute of
-// another explicit VR than the dictionary's).
+// another explicit VR than the dictionary's; a Samples per Pixel other than 1, 3 or 4).
 // A file without "DICM" GDCM still reads as a bare data set, whatever it holds (a text file
 // too). Such a file is refused unless it starts as an image's data set does (group 0008,
 // either byte order), and then walked in the encoding GDCM takes from its first element.
