@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <string>
 #include <system_error>
 
@@ -16,6 +17,12 @@ std::string full_extension(const std::filesystem::path& path) {
     if (name.size() > c.size() && name.compare(name.size() - c.size(), c.size(), c) == 0) return c;
   }
   return path.extension().string();
+}
+
+std::string lowered_full_extension(const std::filesystem::path& path) {
+  std::string ext = full_extension(path);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 void write_file_atomically(const std::filesystem::path& path,

@@ -22,5 +22,7 @@ void write_detached_atomically(const std::filesystem::path& header,
 
 /// The extension including compound ones: ".nii.gz", ".skel.json", ".mrk.json", else the last.
 std::string full_extension(const std::filesystem::path& path);
+/// full_extension in lower case, to tell a format by name (".NII.GZ" is ".nii.gz").
+std::string lowered_full_extension(const std::filesystem::path& path);
 
 }  // namespace skelnav

@@ -67,13 +67,8 @@ const char* format_name(Format f) {
   }
 }
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
 Format format_of_extension(const fs::path& path) {
-  const std::string ext = lower(full_extension(path));
+  const std::string ext = lowered_full_extension(path);
   if (ext == ".nii" || ext == ".nii.gz") return Format::kNifti;
   if (ext == ".nrrd" || ext == ".nhdr") return Format::kNrrd;
   if (ext == ".mha" || ext == ".mhd") return Format::kMeta;
@@ -564,7 +559,7 @@ void write_itk(const Volume<T>& volume, const fs::path& path, Format format, con
   writer->SetImageIO(make_io(format));
   writer->SetFileName(path.string());
   writer->SetInput(image);
-  const std::string ext = lower(full_extension(path));
+  const std::string ext = lowered_full_extension(path);
   writer->SetUseCompression(ext == ".nii" ? false : (ext == ".nii.gz" ? true : options.compress));
   try {
     writer->Update();
@@ -575,7 +570,7 @@ void write_itk(const Volume<T>& volume, const fs::path& path, Format format, con
 }
 
 bool detached_header(const fs::path& path) {
-  const std::string ext = lower(full_extension(path));
+  const std::string ext = lowered_full_extension(path);
   return ext == ".nhdr" || ext == ".mhd";
 }
 

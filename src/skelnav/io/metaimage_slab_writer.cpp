@@ -6,7 +6,6 @@
 
 #include <array>
 #include <cmath>
-#include <cctype>
 #include <cstdio>
 #include <stdexcept>
 
@@ -18,14 +17,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string number(double v) {
-  if (v == 0) return "0";  // (no "-0")
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+std::string numbers(double a, double b, double c) {
+  return header_number(a) + " " + header_number(b) + " " + header_number(c);
 }
-
-std::string numbers(double a, double b, double c) { return number(a) + " " + number(b) + " " + number(c); }
 
 // The letters of the nearest LPS axes, as ITK names an orientation: for each index axis the side it
 // comes from (R, A or I for a positive step along x, y, z; L, P, S for a negative one), each world
@@ -72,8 +66,7 @@ std::string size_digits(uint64_t bytes) {
 }  // namespace
 
 bool writes_metaimage_slabs(const fs::path& path) {
-  std::string ext = full_extension(path);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lowered_full_extension(path);
   return ext == ".mha" || ext == ".mhd";
 }
 
@@ -85,7 +78,7 @@ std::string metaimage_header(const Geometry& g, StoredType type, bool compressed
   for (int col = 0; col < 3; ++col)
     for (int row = 0; row < 3; ++row) {
       h += ' ';  // (+= apart: GCC 12 warns falsely on " " + string, its bug 105329)
-      h += number(g.direction[static_cast<size_t>(3 * row + col)]);
+      h += header_number(g.direction[static_cast<size_t>(3 * row + col)]);
     }
   h += "\nOffset = " + numbers(g.origin_mm[0], g.origin_mm[1], g.origin_mm[2]) + "\n";
   h += "CenterOfRotation = 0 0 0\nAnatomicalOrientation = " + orientation_letters(g) + "\n";
@@ -99,9 +92,7 @@ void write_metaimage_slabs(const fs::path& path, const Geometry& g, StoredType t
                            const WriteOptions& options) {
   if (g.voxel_count() <= 0) throw InputError("cannot write " + path.string() + ": the volume is empty");
   const SlabEncoding encoding = options.compress ? SlabEncoding::kZlib : SlabEncoding::kRaw;
-  std::string lower = path.extension().string();
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (lower != ".mhd") {
+  if (lowered_full_extension(path) != ".mhd") {
     write_file_atomically(path, [&](const fs::path& temporary) {
       SlabOutput out(temporary);
       const std::string h = metaimage_header(g, type, options.compress, size_digits(0), "LOCAL");

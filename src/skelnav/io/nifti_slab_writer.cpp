@@ -16,12 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string lower_extension(const fs::path& path) {
-  std::string ext = full_extension(path);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 template <class T>
 void put(std::array<unsigned char, 352>& h, size_t offset, T value) {
   std::memcpy(h.data() + offset, &value, sizeof value);  // (little-endian machines: the header's order)
@@ -63,7 +57,7 @@ std::array<double, 3> quaternion_of(const double r[3][3]) {
 }  // namespace
 
 bool writes_nifti_slabs(const fs::path& path, const Geometry& g) {
-  const std::string ext = lower_extension(path);
+  const std::string ext = lowered_full_extension(path);
   return (ext == ".nii" || ext == ".nii.gz") && g.dims[0] <= 32767 && g.dims[1] <= 32767 && g.dims[2] <= 32767;
 }
 
@@ -126,7 +120,7 @@ void write_nifti_slabs(const fs::path& path, const Geometry& g, StoredType type,
                        "scan has " + std::to_string(g.dims[static_cast<size_t>(a)]) + "; write a .nrrd instead");
   // (region_field_io leaves such a grid to write_volume, ITK's writer.)
   const std::array<unsigned char, 352> header = nifti_header(g, type);
-  const bool gzip = lower_extension(path) == ".nii.gz";
+  const bool gzip = lowered_full_extension(path) == ".nii.gz";
   write_file_atomically(path, [&](const fs::path& temporary) {
     SlabOutput out(temporary);
     write_slab_payload(out, g, type, fill, gzip ? SlabEncoding::kGzip : SlabEncoding::kRaw, header);

@@ -3,8 +3,6 @@
 
 #include "skelnav/io/nrrd_slab_writer.hpp"
 
-#include <cctype>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -19,13 +17,6 @@ namespace fs = std::filesystem;
 
 // ---------------------------------------------------------------- the header
 
-std::string number(double v) {
-  if (v == 0) return "0";  // (no "-0")
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 // The attached header (ending in a blank line), or with `data_file` the detached one (ending
 // in the data file's line, as ITK writes it).
 std::string header(const Geometry& g, StoredType type, bool gzip, const std::string& data_file = {}) {
@@ -38,14 +29,15 @@ std::string header(const Geometry& g, StoredType type, bool gzip, const std::str
     h += " (";
     for (int r = 0; r < 3; ++r) {
       if (r) h += ",";  // (+= : GCC 12 warns falsely on "," + string, its bug 105329)
-      h += number(g.direction[static_cast<size_t>(3 * r + c)] * g.spacing_mm[c]);
+      h += header_number(g.direction[static_cast<size_t>(3 * r + c)] * g.spacing_mm[c]);
     }
     h += ")";
   }
   h += "\nkinds: domain domain domain\n";
   if (type != StoredType::kUint8) h += "endian: little\n";
   h += gzip ? "encoding: gzip\n" : "encoding: raw\n";
-  h += "space origin: (" + number(g.origin_mm[0]) + "," + number(g.origin_mm[1]) + "," + number(g.origin_mm[2]) + ")\n";
+  h += "space origin: (" + header_number(g.origin_mm[0]) + "," + header_number(g.origin_mm[1]) + "," +
+       header_number(g.origin_mm[2]) + ")\n";
   h += data_file.empty() ? std::string("\n") : "data file: " + data_file + "\n";
   return h;
 }
@@ -53,8 +45,7 @@ std::string header(const Geometry& g, StoredType type, bool gzip, const std::str
 }  // namespace
 
 bool writes_nrrd_slabs(const fs::path& path) {
-  std::string ext = full_extension(path);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lowered_full_extension(path);
   return ext == ".nrrd" || ext == ".nhdr";
 }
 
@@ -64,9 +55,7 @@ void write_nrrd_slabs(const fs::path& path, const Geometry& g, StoredType type, 
     throw std::invalid_argument("write_nrrd_slabs writes float32 or uint8");
   if (g.voxel_count() <= 0) throw InputError("cannot write " + path.string() + ": the volume is empty");
   const SlabEncoding encoding = options.compress ? SlabEncoding::kGzip : SlabEncoding::kRaw;
-  std::string lower = path.extension().string();
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (lower != ".nhdr") {
+  if (lowered_full_extension(path) != ".nhdr") {
     write_file_atomically(path, [&](const fs::path& temporary) {
       SlabOutput out(temporary);
       const std::string h = header(g, type, options.compress);

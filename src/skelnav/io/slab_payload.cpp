@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <map>
@@ -19,6 +20,13 @@
 namespace skelnav {
 
 namespace fs = std::filesystem;
+
+std::string header_number(double v) {
+  if (v == 0) return "0";  // (no "-0")
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
 
 SlabOutput::SlabOutput(const fs::path& path) : f_(path, std::ios::binary | std::ios::trunc), path_(path) {
   if (!f_) fail();

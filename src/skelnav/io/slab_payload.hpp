@@ -15,6 +15,7 @@
 #include <fstream>
 #include <functional>
 #include <span>
+#include <string>
 
 #include "skelnav/core/geometry.hpp"
 #include "skelnav/io/voxel_stream.hpp"
@@ -24,6 +25,10 @@ namespace skelnav {
 /// Fills slices [k0, k0 + slices) of the volume, x fastest (slices x nx x ny values of the
 /// file's type, in the machine's byte order) into `out`; slabs are asked for in order.
 using SlabFiller = std::function<void(int64_t k0, int64_t slices, unsigned char* out)>;
+
+/// A number in a text header (NRRD, MetaImage) as ITK writes it: 17 significant digits, 0 not
+/// "-0".
+std::string header_number(double v);
 
 /// A file being written: every failure is an InputError naming the file (folder missing, not
 /// writable, full).
