@@ -2,7 +2,8 @@
 // [--levels N] [--ribs N] [--noise HU] [--ct-type int16|float32]: writes a synthetic CT (HU,
 // int16 by default, as a scanner stores it) with its analytic
 // ground truth (src/skelnav/phantom/phantom.hpp; docs/phantoms.md). Every output is
-// checked before any work and written atomically.
+// checked before any work and written atomically; the volumes are painted and written slab by
+// slab, so a phantom of any scale needs memory for a few slabs, not the scan.
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/io/output_stage.hpp"
+#include "skelnav/io/volume_slab_writer.hpp"
 #include "skelnav/phantom/phantom.hpp"
 #include "subcommands.hpp"
 
@@ -39,15 +41,14 @@ struct PhantomCommandOptions {
   CommonOptions common;
 };
 
-// The CT as a scanner stores it: whole HU in int16 (rounded half away from zero; the
-// phantoms' values lie within -1100..2100 HU, far inside int16's range, clamped regardless).
-Volume<int16_t> rounded_hu(const ScalarVolume& ct) {
-  Volume<int16_t> out;
-  out.geometry = ct.geometry;
-  out.voxels.resize(ct.voxels.size());
-  for (size_t v = 0; v < ct.voxels.size(); ++v)
-    out.voxels[v] = static_cast<int16_t>(std::clamp<long>(std::lround(ct.voxels[v]), -32768, 32767));
-  return out;
+// HU as a scanner stores them: whole numbers in int16, rounded half away from zero (as lround;
+// exact in double for any float this small). The phantoms' values lie within -1100..2100 HU,
+// far inside int16's range, clamped regardless.
+void round_to_int16(const float* hu, size_t n, int16_t* out) {
+  for (size_t v = 0; v < n; ++v) {
+    const double x = std::clamp(hu[v], -32768.f, 32767.f);
+    out[v] = static_cast<int16_t>(std::trunc(x + std::copysign(0.5, x)));
+  }
 }
 
 void check_volume_extension(const std::string& path, const char* what) {
@@ -61,14 +62,14 @@ void check_volume_extension(const std::string& path, const char* what) {
 
 // The scale must resolve the phantom: a structure narrower than a voxel falls apart on the grid.
 // Refused when even the widest is (nothing would be left to navigate); noted for the thinnest.
-void check_resolution(const Phantom& p, const PhantomCommandOptions& o) {
+void check_resolution(const PhantomLayout& p, const PhantomCommandOptions& o) {
   double thinnest_mm = std::numeric_limits<double>::infinity(), widest_mm = 0;
   for (const PhantomCurve& c : p.truth.curves)
     for (const double r : c.radius_mm) {
       thinnest_mm = std::min(thinnest_mm, r);
       widest_mm = std::max(widest_mm, r);
     }
-  const Vec3& s = p.ct.geometry.spacing_mm;
+  const Vec3& s = p.grid.spacing_mm;
   const double voxel_mm = std::max({s.x, s.y, s.z});
   // The scale at which a voxel is as wide as radius r (spacing goes as 1 / scale), up to 0.01.
   auto scale_for = [&](double r) { return std::ceil(100.0 * o.scale * voxel_mm / r) / 100.0; };
@@ -88,6 +89,45 @@ void check_resolution(const Phantom& p, const PhantomCommandOptions& o) {
   }
 }
 
+// The CT (HU, int16 or float32) written slab by slab as it is painted, so the scan never exists
+// whole; returns the lumen's voxel count (painted with it). Formats that cannot be written in
+// slabs (none at the phantoms' sizes) get the whole volume.
+int64_t write_ct(const PhantomLayout& p, bool as_int16, const std::filesystem::path& path, const RunContext& ctx) {
+  const Geometry& g = p.grid;
+  const int64_t slice = g.dims[0] * g.dims[1];
+  std::vector<float> hu;
+  std::vector<uint8_t> lumen;
+  int64_t lumen_voxels = 0;
+  const auto fill = [&](int64_t k0, int64_t slices, unsigned char* out) {
+    const auto n = static_cast<size_t>(slices * slice);
+    hu.resize(as_int16 ? n : 0);
+    lumen.resize(n);
+    float* values = as_int16 ? hu.data() : reinterpret_cast<float*>(out);
+    p.paint(k0, slices, values, lumen.data(), ctx);
+    if (as_int16) round_to_int16(values, n, reinterpret_cast<int16_t*>(out));
+    lumen_voxels += std::count(lumen.begin(), lumen.end(), uint8_t{1});
+    ctx.report("phantom", static_cast<double>(k0 + slices) / static_cast<double>(g.dims[2]));
+  };
+  if (write_volume_slabs(path, g, as_int16 ? StoredType::kInt16 : StoredType::kFloat32, fill)) return lumen_voxels;
+  Phantom whole = paint_phantom(p, ctx);
+  if (as_int16) {
+    Volume<int16_t> ct;
+    ct.geometry = g;
+    ct.voxels.resize(whole.ct.voxels.size());
+    round_to_int16(whole.ct.voxels.data(), ct.voxels.size(), ct.voxels.data());
+    write_volume(ct, path);
+  } else {
+    write_volume(whole.ct, path);
+  }
+  return std::count(whole.lumen.voxels.begin(), whole.lumen.voxels.end(), uint8_t{1});
+}
+
+// The lumen mask (0/1, uint8), painted again slab by slab (the distances only, no HU).
+void write_lumen(const PhantomLayout& p, const std::filesystem::path& path, const RunContext& ctx) {
+  const auto fill = [&](int64_t k0, int64_t slices, unsigned char* out) { p.paint(k0, slices, nullptr, out, ctx); };
+  if (!write_volume_slabs(path, p.grid, StoredType::kUint8, fill)) write_volume(paint_phantom(p, ctx).lumen, path);
+}
+
 void run_phantom(const PhantomCommandOptions& o) {
   if (o.levels_given && o.kind != "tree") throw InputError("--levels is for the tree phantom only");
   if (o.ribs_given && o.kind != "ribcage") throw InputError("--ribs is for the ribcage phantom only");
@@ -98,29 +138,21 @@ void run_phantom(const PhantomCommandOptions& o) {
   check_outputs({o.output, o.truth, o.mask}, o.common);
   phantom_grid(o.kind, o.scale);  // validates kind and scale before any work
   const RunContext ctx = make_run_context(o.common);
-  Phantom p;
+  PhantomLayout p;
   if (o.kind == "colon") {
-    p = make_colon_phantom({.seed = o.seed, .scale = o.scale, .noise_hu = o.noise_hu}, ctx);
+    p = colon_phantom_layout({.seed = o.seed, .scale = o.scale, .noise_hu = o.noise_hu}, ctx);
   } else if (o.kind == "tree") {
-    p = make_tree_phantom({.seed = o.seed, .scale = o.scale, .levels = o.levels, .noise_hu = o.noise_hu}, ctx);
+    p = tree_phantom_layout({.seed = o.seed, .scale = o.scale, .levels = o.levels, .noise_hu = o.noise_hu}, ctx);
   } else {
-    p = make_ribcage_phantom({.seed = o.seed, .scale = o.scale, .ribs = o.ribs, .noise_hu = o.noise_hu}, ctx);
+    p = ribcage_phantom_layout({.seed = o.seed, .scale = o.scale, .ribs = o.ribs, .noise_hu = o.noise_hu}, ctx);
   }
   check_resolution(p, o);
   OutputStage outputs(o.common.force);  // all or none (io/output_stage.hpp)
-  if (o.ct_type == "float32") {
-    write_volume(p.ct, outputs.stage(o.output));
-  } else {
-    const Volume<int16_t> ct = rounded_hu(p.ct);
-    std::vector<float>().swap(p.ct.voxels);  // (freed: the int16 copy replaces it while writing)
-    write_volume(ct, outputs.stage(o.output));
-  }
-  if (!o.mask.empty()) write_volume(p.lumen, outputs.stage(o.mask));
-  if (!o.truth.empty()) write_phantom_truth_json(p, outputs.stage(o.truth));
+  const int64_t lumen = write_ct(p, o.ct_type != "float32", outputs.stage(o.output), ctx);
+  if (!o.mask.empty()) write_lumen(p, outputs.stage(o.mask), ctx);
+  if (!o.truth.empty()) write_phantom_truth_json(p, lumen, outputs.stage(o.truth));
   outputs.publish();
-  int64_t lumen = 0;
-  for (const uint8_t v : p.lumen.voxels) lumen += v != 0;
-  const Geometry& g = p.ct.geometry;
+  const Geometry& g = p.grid;
   char line[256];
   std::snprintf(line, sizeof line, "%s phantom (seed %u, scale %g): %lldx%lldx%lld voxels, %lld %s voxels, %zu curves, "
                 "%zu tips, main curve %.1f mm",

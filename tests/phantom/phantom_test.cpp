@@ -295,6 +295,34 @@ TEST_P(PhantomKinds, DeterministicForASeedAndAnyThreadCount) {
             other.truth.curves[0].points_mm[other.truth.curves[0].points_mm.size() / 2]);
 }
 
+// A layout painted a slab at a time (1 slice, 7 slices, all) gives the whole phantom's voxels,
+// the mask alone as well; the truth is the phantom's.
+TEST_P(PhantomKinds, SlabsPaintTheWholePhantomsVoxels) {
+  const Case c = GetParam();
+  const Phantom& whole = cached(c.kind, c.scale);
+  const PhantomLayout layout = phantom_layout(c.kind, 0, c.scale);
+  EXPECT_EQ(layout.grid.dims, whole.ct.geometry.dims);
+  EXPECT_EQ(phantom_truth_json(layout, lumen_count(whole)), phantom_truth_json(whole));
+  const Geometry& g = layout.grid;
+  const int64_t slice = g.dims[0] * g.dims[1];
+  for (const int64_t per_slab : {int64_t{1}, int64_t{7}, g.dims[2]}) {
+    std::vector<float> ct(static_cast<size_t>(slice * per_slab));
+    std::vector<uint8_t> lumen(ct.size()), lumen_alone(ct.size());
+    bool same_ct = true, same_lumen = true;
+    for (int64_t k0 = 0; k0 < g.dims[2]; k0 += per_slab) {
+      const int64_t slices = std::min(per_slab, g.dims[2] - k0);
+      const auto n = static_cast<size_t>(slices * slice), at = static_cast<size_t>(k0 * slice);
+      layout.paint(k0, slices, ct.data(), lumen.data(), {});
+      layout.paint(k0, slices, nullptr, lumen_alone.data(), {});
+      same_ct = same_ct && std::equal(ct.begin(), ct.begin() + n, whole.ct.voxels.begin() + at);
+      same_lumen = same_lumen && std::equal(lumen.begin(), lumen.begin() + n, whole.lumen.voxels.begin() + at) &&
+                   std::equal(lumen_alone.begin(), lumen_alone.begin() + n, whole.lumen.voxels.begin() + at);
+    }
+    EXPECT_TRUE(same_ct) << per_slab << " slices a slab";
+    EXPECT_TRUE(same_lumen) << per_slab << " slices a slab";
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(All, PhantomKinds, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.kind); });
 

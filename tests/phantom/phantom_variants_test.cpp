@@ -219,6 +219,24 @@ TEST(PhantomVariants, DeterministicForAnyThreadCount) {
   EXPECT_EQ(ct_hash(make_colon_phantom(co, one)), ct_hash(make_colon_phantom(co, two)));
 }
 
+// Wall noise, bulges and pockets painted 7 slices at a time, as a command writes them.
+TEST(PhantomVariants, SlabsPaintTheWholePhantomsVoxels) {
+  const TreePhantomOptions o{.seed = 2, .scale = 0.5, .levels = 3, .wall_noise = 0.2, .bulges = 2, .side_pockets = 3};
+  const Phantom whole = make_tree_phantom(o);
+  const PhantomLayout layout = tree_phantom_layout(o);
+  const int64_t slice = layout.grid.dims[0] * layout.grid.dims[1], per_slab = 7;
+  std::vector<float> ct(static_cast<size_t>(slice * per_slab));
+  std::vector<uint8_t> lumen(ct.size());
+  for (int64_t k0 = 0; k0 < layout.grid.dims[2]; k0 += per_slab) {
+    const int64_t slices = std::min(per_slab, layout.grid.dims[2] - k0);
+    const auto n = static_cast<size_t>(slices * slice), at = static_cast<size_t>(k0 * slice);
+    layout.paint(k0, slices, ct.data(), lumen.data(), {});
+    ASSERT_TRUE(std::equal(ct.begin(), ct.begin() + n, whole.ct.voxels.begin() + at)) << "slab at " << k0;
+    ASSERT_TRUE(std::equal(lumen.begin(), lumen.begin() + n, whole.lumen.voxels.begin() + at)) << "slab at " << k0;
+  }
+  EXPECT_EQ(layout.truth.pockets_mm, whole.truth.pockets_mm);
+}
+
 TEST(PhantomVariants, BadValuesAreInputErrors) {
   const auto tree = [](TreePhantomOptions o) {
     o.scale = 0.3;

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 // in the data file's line, as ITK writes it).
 std::string header(const Geometry& g, StoredType type, bool gzip, const std::string& data_file = {}) {
   std::string h = "NRRD0004\n# Complete NRRD file format specification at:\n# http://teem.sourceforge.net/nrrd/format.html\n";
-  h += type == StoredType::kFloat32 ? "type: float\n" : "type: unsigned char\n";
+  h += type == StoredType::kFloat32 ? "type: float\n" : type == StoredType::kInt16 ? "type: short\n" : "type: unsigned char\n";
   h += "dimension: 3\nspace: left-posterior-superior\n";
   h += "sizes: " + std::to_string(g.dims[0]) + " " + std::to_string(g.dims[1]) + " " + std::to_string(g.dims[2]) + "\n";
   h += "space directions:";
@@ -51,8 +51,8 @@ bool writes_nrrd_slabs(const fs::path& path) {
 
 void write_nrrd_slabs(const fs::path& path, const Geometry& g, StoredType type, const SlabFiller& fill,
                       const WriteOptions& options) {
-  if (type != StoredType::kFloat32 && type != StoredType::kUint8)
-    throw std::invalid_argument("write_nrrd_slabs writes float32 or uint8");
+  if (type != StoredType::kFloat32 && type != StoredType::kInt16 && type != StoredType::kUint8)
+    throw std::invalid_argument("write_nrrd_slabs writes float32, int16 or uint8");
   if (g.voxel_count() <= 0) throw InputError("cannot write " + path.string() + ": the volume is empty");
   const SlabEncoding encoding = options.compress ? SlabEncoding::kGzip : SlabEncoding::kRaw;
   if (lowered_full_extension(path) != ".nhdr") {

@@ -24,7 +24,7 @@ namespace skelnav {
 /// or NAME.raw beside it); other names go to write_volume.
 bool writes_nrrd_slabs(const std::filesystem::path& path);
 
-/// Writes a volume of grid `g` whose voxels `fill` gives, as float32 or uint8 (`type`), raw or
+/// Writes a volume of grid `g` whose voxels `fill` gives, as float32, int16 or uint8 (`type`), raw or
 /// gzip (options.compress). Throws InputError when the file cannot be written.
 void write_nrrd_slabs(const std::filesystem::path& path, const Geometry& g, StoredType type, const SlabFiller& fill,
                       const WriteOptions& options = {});

@@ -4,9 +4,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "skelnav/io/metaimage_slab_writer.hpp"
-#include "skelnav/io/nifti_slab_writer.hpp"
-#include "skelnav/io/nrrd_slab_writer.hpp"
+#include "skelnav/io/volume_slab_writer.hpp"
 
 namespace skelnav {
 namespace {
@@ -29,16 +27,6 @@ void put_slab(const Region& region, int64_t& cursor, int64_t k0, int64_t slices,
   }
 }
 
-// A .nrrd, NIfTI or .mha written slab by slab, else false (write_volume's formats).
-bool write_slabs(const std::filesystem::path& path, const Geometry& g, StoredType type, const SlabFiller& fill,
-                 const WriteOptions& options) {
-  if (writes_nrrd_slabs(path)) write_nrrd_slabs(path, g, type, fill, options);
-  else if (writes_nifti_slabs(path, g)) write_nifti_slabs(path, g, type, fill, options);
-  else if (writes_metaimage_slabs(path)) write_metaimage_slabs(path, g, type, fill, options);
-  else return false;
-  return true;
-}
-
 }  // namespace
 
 void write_region_field(const Region& region, std::span<const float> values, float outside,
@@ -48,7 +36,7 @@ void write_region_field(const Region& region, std::span<const float> values, flo
   const Geometry& g = region.scan_geometry();
   int64_t cursor = 0;
   const auto value = [&](int64_t r) { return values[static_cast<size_t>(r)]; };
-  const bool written = write_slabs(path, g, StoredType::kFloat32,
+  const bool written = write_volume_slabs(path, g, StoredType::kFloat32,
                                    [&](int64_t k0, int64_t slices, unsigned char* bytes) {
                                      float* out = reinterpret_cast<float*>(bytes);
                                      std::fill(out, out + slices * g.dims[0] * g.dims[1], outside);
@@ -72,7 +60,7 @@ void write_region_labels(const std::vector<const Region*>& regions, const std::v
     for (size_t n = 0; n < regions.size(); ++n)
       put_slab(*regions[n], cursors[n], k0, slices, out, [&](int64_t) { return labels[n]; });
   };
-  if (write_slabs(path, g, StoredType::kUint8,
+  if (write_volume_slabs(path, g, StoredType::kUint8,
                   [&](int64_t k0, int64_t slices, unsigned char* bytes) { put(k0, slices, bytes); }, options))
     return;
   MaskVolume mask(g, 0);

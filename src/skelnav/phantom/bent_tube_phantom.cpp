@@ -2,11 +2,12 @@
 // straight runs, for measuring how well a centerline keeps to the axis through bends,
 // radius changes, haustral folds and thick slices. See phantom.hpp for the contract.
 //
-// Sections: the axis (arcs and runs) · the radius along it · make_bent_tube_phantom.
+// Sections: the axis (arcs and runs) · the radius along it · bent_tube_phantom_layout.
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 
 #include "skelnav/core/error.hpp"
@@ -73,7 +74,7 @@ PhantomCurve draw_axis(const BentTubePhantomOptions& o, PhantomRng& rng, double 
 
 }  // namespace
 
-Phantom make_bent_tube_phantom(const BentTubePhantomOptions& o, const RunContext& ctx) {
+PhantomLayout bent_tube_phantom_layout(const BentTubePhantomOptions& o, const RunContext&) {
   if (!(o.radius_mm >= 1 && o.radius_mm <= 40) || !(o.radius_ratio >= 0.2 && o.radius_ratio <= 5) ||
       !(o.bend_ratio >= 1.2 && o.bend_ratio <= 20) || !(o.turn_deg >= 0 && o.turn_deg <= 170) ||
       !(o.bends >= 0 && o.bends <= 20) || !(o.run_radii >= 0.5) || !(o.fold_depth >= 0 && o.fold_depth < 0.8) ||
@@ -139,12 +140,10 @@ Phantom make_bent_tube_phantom(const BentTubePhantomOptions& o, const RunContext
     (a == 0 ? g.origin_mm.x : a == 1 ? g.origin_mm.y : g.origin_mm.z) = l;
   }
 
-  Phantom ph;
-  ph.kind = "bent-tube";
-  ph.seed = o.seed;
-  ph.ct = ScalarVolume(g, std::numeric_limits<float>::infinity());
   const float h = detail::partial_volume_half_width_mm(g);
-  detail::rasterize_tubes({axis}, 2.0 * h, g, ph.ct.voxels.data(), ctx);
+  detail::PhantomPainter painter;
+  painter.grid = g;
+  painter.tubes = std::make_shared<const detail::TubeRaster>(std::vector<PhantomCurve>{axis}, 2.0 * h, g);
   if (o.flat_ends) {
     // Cut both ends flat: the half-spaces beyond the end points, across the axis there, near
     // the ends only (elsewhere the tube may pass through those half-spaces).
@@ -152,8 +151,7 @@ Phantom make_bent_tube_phantom(const BentTubePhantomOptions& o, const RunContext
     const double near0 = 1.5 * axis.radius_mm.front() + margin, near1 = 1.5 * axis.radius_mm.back() + margin;
     const Vec3 t0 = normalized(axis.points_mm[0] - axis.points_mm[10]);
     const Vec3 t1 = normalized(axis.points_mm.back() - axis.points_mm[axis.points_mm.size() - 11]);
-    float* sd = ph.ct.voxels.data();
-    for (int64_t k = 0; k < g.dims[2]; ++k)
+    painter.cut = [g, a0, a1, near0, near1, t0, t1](int64_t k, float* slice_sd) {
       for (int64_t j = 0; j < g.dims[1]; ++j)
         for (int64_t i = 0; i < g.dims[0]; ++i) {
           const Vec3 q = g.index_to_mm({double(i), double(j), double(k)});
@@ -161,17 +159,25 @@ Phantom make_bent_tube_phantom(const BentTubePhantomOptions& o, const RunContext
           if (distance(q, a0) < near0) beyond = std::max(beyond, dot(q - a0, t0));
           if (distance(q, a1) < near1) beyond = std::max(beyond, dot(q - a1, t1));
           if (beyond <= 0) continue;
-          float& v = sd[g.linear_index(i, j, k)];
+          float& v = slice_sd[i + g.dims[0] * j];
           v = std::max(v, static_cast<float>(beyond));
         }
+    };
   }
-  ph.truth.curves.push_back(std::move(axis));
-  detail::fill_truth_ends(ph.truth);
+  PhantomTruth truth;
+  truth.curves.push_back(std::move(axis));
+  detail::fill_truth_ends(truth);
   constexpr float kAir = -1000.f, kWall = 40.f;
-  detail::finish_volume(ph, o.noise_hu, o.seed, [&](int64_t, int64_t, int64_t, float sd) {
+  painter.hu = [h](int64_t, int64_t, int64_t, float sd) {
     return std::isinf(sd) ? kWall : kAir + (kWall - kAir) * detail::smooth_step(sd, h);
-  }, ctx);
-  return ph;
+  };
+  painter.noise_hu = o.noise_hu;
+  painter.noise_seed = o.seed;
+  return detail::painted_layout("bent-tube", o.seed, 1.0, std::move(truth), std::move(painter));
+}
+
+Phantom make_bent_tube_phantom(const BentTubePhantomOptions& o, const RunContext& ctx) {
+  return paint_phantom(bent_tube_phantom_layout(o, ctx), ctx);
 }
 
 }  // namespace skelnav

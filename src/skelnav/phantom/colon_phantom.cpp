@@ -4,13 +4,14 @@
 // +y = posterior, +z = superior. See phantom.hpp for the contract.
 //
 // Sections: template · layout checks · drawing the axis (seeded, retried until the
-// checks pass) · HU model · make_colon_phantom.
+// checks pass) · HU model · colon_phantom_layout.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -152,7 +153,7 @@ Attempt draw_colon(const ColonPhantomOptions& o, const Geometry& g, PhantomRng& 
 
 }  // namespace
 
-Phantom make_colon_phantom(const ColonPhantomOptions& o, const RunContext& ctx) {
+PhantomLayout colon_phantom_layout(const ColonPhantomOptions& o, const RunContext& ctx) {
   const Geometry g = detail::scaled_grid(kDims1, kSpacing1, o.scale);
   if (!(o.wall_mm > 0 && o.wall_mm <= 10) || !(o.fold_depth >= 0 && o.fold_depth < 0.8) ||
       !(o.fold_period_mm >= 10) || !(o.radius_factor >= 0.5 && o.radius_factor <= 1.2) || !(o.noise_hu >= 0)) {
@@ -183,22 +184,21 @@ Phantom make_colon_phantom(const ColonPhantomOptions& o, const RunContext& ctx) 
   }
   if (ctx.progress) ctx.report("phantom axis", 1.0);
 
-  Phantom ph;
-  ph.kind = "colon";
-  ph.seed = o.seed;
-  ph.scale = o.scale;
-  ph.truth.curves.push_back(std::move(a.curve));
-  detail::fill_truth_ends(ph.truth);
+  PhantomTruth truth;
+  truth.curves.push_back(std::move(a.curve));
+  detail::fill_truth_ends(truth);
   for (const detail::Pocket& pocket : a.pockets) {
-    ph.truth.pockets_mm.push_back(pocket.centre_mm);
-    ph.truth.pocket_radius_mm.push_back(pocket.radius_mm);
+    truth.pockets_mm.push_back(pocket.centre_mm);
+    truth.pocket_radius_mm.push_back(pocket.radius_mm);
   }
 
   const float h = detail::partial_volume_half_width_mm(g);
   const float wall = static_cast<float>(o.wall_mm);
-  ph.ct = ScalarVolume(g, std::numeric_limits<float>::infinity());
-  detail::rasterize_tubes(ph.truth.curves, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data(), ctx);
-  detail::rasterize_balls(ph.truth.pockets_mm, ph.truth.pocket_radius_mm, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data());
+  detail::PhantomPainter painter;
+  painter.grid = g;
+  painter.tubes = std::make_shared<const detail::TubeRaster>(truth.curves, o.wall_mm + 2.0 * h, g);
+  painter.balls = std::make_shared<const detail::BallRaster>(truth.pockets_mm, truth.pocket_radius_mm,
+                                                             o.wall_mm + 2.0 * h, g);
 
   // --- HU model: background per (i, j), the same on every slice ---------------------------
   const int64_t nx = g.dims[0], ny = g.dims[1];
@@ -215,13 +215,19 @@ Phantom make_colon_phantom(const ColonPhantomOptions& o, const RunContext& ctx) 
     }
   }
   constexpr float kAir = -1000.f, kWall = 40.f;
-  detail::finish_volume(ph, o.noise_hu, o.seed, [&](int64_t i, int64_t j, int64_t, float sd) {
+  painter.hu = [background = std::move(background), nx, wall, h](int64_t i, int64_t j, int64_t, float sd) {
     const float bg = background[static_cast<size_t>(i + nx * j)];
     if (!(sd < wall + h)) return bg;
     float v = kAir + (kWall - kAir) * detail::smooth_step(sd, h);
     return v + (bg - v) * detail::smooth_step(sd - wall, h);
-  }, ctx);
-  return ph;
+  };
+  painter.noise_hu = o.noise_hu;
+  painter.noise_seed = o.seed;
+  return detail::painted_layout("colon", o.seed, o.scale, std::move(truth), std::move(painter));
+}
+
+Phantom make_colon_phantom(const ColonPhantomOptions& o, const RunContext& ctx) {
+  return paint_phantom(colon_phantom_layout(o, ctx), ctx);
 }
 
 }  // namespace skelnav

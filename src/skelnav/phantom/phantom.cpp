@@ -1,4 +1,5 @@
-// Shared parts of the phantom API: curve length, make_phantom by name, truth JSON.
+// Shared parts of the phantom API: curve length, layouts by name, painting a whole phantom,
+// truth JSON.
 
 #include "skelnav/phantom/phantom.hpp"
 
@@ -24,11 +25,28 @@ Geometry phantom_grid(const std::string& kind, double scale) {
   throw InputError("unknown phantom kind '" + kind + "'; use one of: colon, tree, ribcage");
 }
 
-Phantom make_phantom(const std::string& kind, uint32_t seed, double scale, const RunContext& ctx) {
-  if (kind == "colon") return make_colon_phantom({.seed = seed, .scale = scale}, ctx);
-  if (kind == "tree") return make_tree_phantom({.seed = seed, .scale = scale}, ctx);
-  if (kind == "ribcage") return make_ribcage_phantom({.seed = seed, .scale = scale}, ctx);
+PhantomLayout phantom_layout(const std::string& kind, uint32_t seed, double scale, const RunContext& ctx) {
+  if (kind == "colon") return colon_phantom_layout({.seed = seed, .scale = scale}, ctx);
+  if (kind == "tree") return tree_phantom_layout({.seed = seed, .scale = scale}, ctx);
+  if (kind == "ribcage") return ribcage_phantom_layout({.seed = seed, .scale = scale}, ctx);
   throw InputError("unknown phantom kind '" + kind + "'; use one of: colon, tree, ribcage");
+}
+
+Phantom make_phantom(const std::string& kind, uint32_t seed, double scale, const RunContext& ctx) {
+  return paint_phantom(phantom_layout(kind, seed, scale, ctx), ctx);
+}
+
+Phantom paint_phantom(const PhantomLayout& layout, const RunContext& ctx) {
+  Phantom ph;
+  ph.kind = layout.kind;
+  ph.seed = layout.seed;
+  ph.scale = layout.scale;
+  ph.truth = layout.truth;
+  ph.ct = ScalarVolume(layout.grid, 0.f);
+  ph.lumen = MaskVolume(layout.grid, 0);
+  layout.paint(0, layout.grid.dims[2], ph.ct.voxels.data(), ph.lumen.voxels.data(), ctx);
+  if (ctx.progress) ctx.report("phantom", 1.0);
+  return ph;
 }
 
 namespace {
@@ -67,15 +85,25 @@ void vec_list(std::string& out, const std::vector<Vec3>& points) {
 }  // namespace
 
 std::string phantom_truth_json(const Phantom& phantom) {
-  const Geometry& g = phantom.ct.geometry;
+  PhantomLayout layout;  // (what the JSON says of a layout; no painter needed)
+  layout.kind = phantom.kind;
+  layout.seed = phantom.seed;
+  layout.scale = phantom.scale;
+  layout.grid = phantom.ct.geometry;
+  layout.truth = phantom.truth;
+  int64_t lumen_voxels = 0;
+  for (const uint8_t v : phantom.lumen.voxels) lumen_voxels += v != 0;
+  return phantom_truth_json(layout, lumen_voxels);
+}
+
+std::string phantom_truth_json(const PhantomLayout& phantom, int64_t lumen_voxels) {
+  const Geometry& g = phantom.grid;
   const auto to_ijk = [&](const std::vector<Vec3>& pts) {
     std::vector<Vec3> out;
     out.reserve(pts.size());
     for (const Vec3& p : pts) out.push_back(g.mm_to_index(p));
     return out;
   };
-  int64_t lumen_voxels = 0;
-  for (const uint8_t v : phantom.lumen.voxels) lumen_voxels += v != 0;
   std::string out;
   out += "{\n\"format\": \"skelnav-phantom-truth\", \"version\": 1,\n";
   out += "\"kind\": \"" + phantom.kind + "\", \"seed\": " + std::to_string(phantom.seed) + ", \"scale\": ";

@@ -36,10 +36,12 @@
 //
 // Determinism: the result depends only on the options (the seed drives a fixed
 // std::mt19937 stream, retried with sub-seeds until the layout checks pass; noise is a
-// hash of the voxel index and the seed), never on ctx.threads. Cost: O(voxels) for the
-// background plus O(tube volume) for the tubes (each segment is drawn only in the slab of
-// voxels that project onto it), threaded over slices. Scale-1 colon: 94M voxels, 470 MB
-// (float CT + byte mask), about 3 s of CPU. Thread safety: pure functions.
+// hash of the voxel index and the seed), never on ctx.threads, nor on the slabs painted. Cost:
+// O(voxels) for the background plus O(tube volume) for the tubes (each segment is drawn only
+// in the slab of voxels that project onto it), threaded over slices. A layout holds the truth
+// and what draws it, not the voxels: any slab is painted on demand (PhantomLayout::paint), so a
+// command can write a phantom larger than memory a slab at a time. A whole scale-1 colon: 94M
+// voxels, 470 MB (float CT + byte mask), about 3 s of CPU. Thread safety: pure functions.
 // Variants (issue 25): wall noise, bulges and side pockets on the tree, pockets and bulges
 // on the colon, all off by default; bulges are part of the truth radius, the noise is
 // not (the truth radius is the unperturbed wall's); pockets are listed in
@@ -80,6 +82,21 @@ struct PhantomTruth {
   // beyond the wall, its centre lies at most 0.4 of its depth outside the wall.
   std::vector<Vec3> pockets_mm;
   std::vector<double> pocket_radius_mm;  // same length as pockets_mm
+};
+
+/// A phantom before its voxels: what it is, its grid, its truth, and a painter of any slab of
+/// its volume, so a scan far larger than memory can be written slab by slab.
+struct PhantomLayout {
+  std::string kind;  // "colon", "tree", "ribcage", "bent-tube"
+  uint32_t seed = 0;
+  double scale = 1.0;
+  Geometry grid;
+  PhantomTruth truth;
+  /// Paints slices [k0, k0 + slices): HU into ct_hu and the lumen (0/1) into lumen, each slices x
+  /// ny x nx values, x fastest; either may be null. Exactly the values the whole volume has
+  /// there, whatever the slab and the threads (threaded over the slices). Memory: a slice of
+  /// distances a thread. One call at a time.
+  std::function<void(int64_t k0, int64_t slices, float* ct_hu, uint8_t* lumen, const RunContext& ctx)> paint;
 };
 
 struct Phantom {
@@ -158,8 +175,18 @@ struct BentTubePhantomOptions {
   bool flat_ends = false;
   double noise_hu = 0;
 };
-Phantom make_bent_tube_phantom(const BentTubePhantomOptions& options = {}, const RunContext& ctx = {});
+// The layouts (cheap: the truth and what draws it; the voxels come from paint), and the whole
+// phantoms (paint_phantom of the layout).
+// ctx: progress and cancel of the layout's search.
+PhantomLayout bent_tube_phantom_layout(const BentTubePhantomOptions& options = {}, const RunContext& ctx = {});
+PhantomLayout colon_phantom_layout(const ColonPhantomOptions& options = {}, const RunContext& ctx = {});
+PhantomLayout tree_phantom_layout(const TreePhantomOptions& options = {}, const RunContext& ctx = {});
+PhantomLayout ribcage_phantom_layout(const RibcagePhantomOptions& options = {}, const RunContext& ctx = {});
 
+/// Every voxel of the layout painted into a Phantom (ct and lumen on the layout's grid).
+Phantom paint_phantom(const PhantomLayout& layout, const RunContext& ctx = {});
+
+Phantom make_bent_tube_phantom(const BentTubePhantomOptions& options = {}, const RunContext& ctx = {});
 Phantom make_colon_phantom(const ColonPhantomOptions& options = {}, const RunContext& ctx = {});
 Phantom make_tree_phantom(const TreePhantomOptions& options = {}, const RunContext& ctx = {});
 Phantom make_ribcage_phantom(const RibcagePhantomOptions& options = {}, const RunContext& ctx = {});
@@ -168,16 +195,20 @@ Phantom make_ribcage_phantom(const RibcagePhantomOptions& options = {}, const Ru
 /// kind or bad scale -> InputError.
 Geometry phantom_grid(const std::string& kind, double scale);
 
-/// Builds the phantom named `kind` ("colon", "tree", "ribcage") with its default options
-/// but the given seed and scale; unknown kind -> InputError naming the known ones.
-/// (For other options call the make_*_phantom functions.)
+/// The layout of the phantom named `kind` ("colon", "tree", "ribcage") with its default
+/// options but the given seed and scale; unknown kind -> InputError naming the known ones.
+/// (For other options call the *_phantom_layout functions.) make_phantom paints it whole.
+PhantomLayout phantom_layout(const std::string& kind, uint32_t seed, double scale, const RunContext& ctx = {});
 Phantom make_phantom(const std::string& kind, uint32_t seed, double scale, const RunContext& ctx = {});
 
 /// The truth as JSON text (format "skelnav-phantom-truth", version 1; see docs/phantoms.md):
 /// volume geometry, source/end, tips, and every curve in mm and in continuous ijk with radius.
+/// A layout's truth needs the lumen's voxel count, which only painting finds.
 std::string phantom_truth_json(const Phantom& phantom);
+std::string phantom_truth_json(const PhantomLayout& layout, int64_t lumen_voxels);
 /// Writes phantom_truth_json atomically (no partial file on failure). Callers link
 /// skelnav_io too (write_file_atomically); the generators alone need only skelnav_core.
 void write_phantom_truth_json(const Phantom& phantom, const std::filesystem::path& path);
+void write_phantom_truth_json(const PhantomLayout& layout, int64_t lumen_voxels, const std::filesystem::path& path);
 
 }  // namespace skelnav

@@ -1,5 +1,6 @@
-// Internals of the phantom generators: curves, clearance, rasterisation, final pass.
-// Sections: curves · clearance · grid · rasterisation · final pass.
+// Internals of the phantom generators: curves, clearance, grid, painting (the tubes:
+// tube_raster.cpp).
+// Sections: curves · clearance · grid · painting.
 
 #include "skelnav/phantom/phantom_detail.hpp"
 
@@ -266,242 +267,64 @@ Geometry scaled_grid(const Index3& dims1, const Vec3& spacing1_mm, double scale)
   return g;
 }
 
-// --- rasterisation ------------------------------------------------------------------
+// --- painting ---------------------------------------------------------------------
 
-namespace {
-
-struct RasterSegment {
-  int curve = 0;
-  Vec3 a, u;             // start, unit direction
-  double length = 0;     // mm
-  double ra = 0, rb = 0; // radii at the ends
-  double s0 = 0;         // arc length (mm) of the curve at a
-  double margin_lo = 0, margin_hi = 0;  // slab extension before a / after b (mm)
-  Index3 lo{0, 0, 0}, hi{-1, -1, -1};   // voxel box (inclusive)
-};
-
-}  // namespace
-
-void rasterize_tubes(const std::vector<PhantomCurve>& curves, double outer_mm, const Geometry& grid, float* sd,
-                     const RunContext& ctx, const WallFactor& wall_factor) {
-  const double seg_len = grid.min_spacing_mm();
-  const double max_spacing = std::max({grid.spacing_mm.x, grid.spacing_mm.y, grid.spacing_mm.z});
-  std::vector<RasterSegment> segments;
-  for (size_t curve_id = 0; curve_id < curves.size(); ++curve_id) {
-    const PhantomCurve& curve = curves[curve_id];
-    const size_t n = curve.points_mm.size();
-    if (n < 2) continue;
-    // Every `stride`-th point, always keeping the last one.
-    const std::vector<double> s = arc_lengths(curve);
-    const double step = s.back() / static_cast<double>(n - 1);
-    const auto stride = static_cast<size_t>(std::max(1.0, std::floor(seg_len / std::max(step, 1e-9))));
-    std::vector<size_t> picks;
-    for (size_t i = 0; i < n - 1; i += stride) picks.push_back(i);
-    picks.push_back(n - 1);
-    const size_t first = segments.size();
-    for (size_t q = 0; q + 1 < picks.size(); ++q) {
-      RasterSegment seg;
-      seg.curve = static_cast<int>(curve_id);
-      seg.a = curve.points_mm[picks[q]];
-      const Vec3 b = curve.points_mm[picks[q + 1]];
-      seg.length = distance(seg.a, b);
-      if (seg.length <= 1e-9) continue;
-      seg.u = (b - seg.a) / seg.length;
-      seg.ra = curve.radius_mm[picks[q]];
-      seg.rb = curve.radius_mm[picks[q + 1]];
-      seg.s0 = s[picks[q]];
-      segments.push_back(seg);
+const std::vector<float>& gaussian_table() {
+  static const std::vector<float> table = [] {
+    PhantomRng rng(0x5EEDF00Dull);
+    std::vector<float> t(65536);
+    for (size_t i = 0; i < t.size(); i += 2) {
+      const double u1 = rng.uniform(1e-12, 1.0), u2 = rng.uniform(0.0, 1.0);
+      const double rad = std::sqrt(-2 * std::log(u1));
+      t[i] = static_cast<float>(rad * std::cos(2 * std::numbers::pi * u2));
+      t[i + 1] = static_cast<float>(rad * std::sin(2 * std::numbers::pi * u2));
     }
-    // Slab margins: the free ends get a full cap; interior joints cover the wedge
-    // that opens on the outer side of a bend.
-    for (size_t q = first; q < segments.size(); ++q) {
-      RasterSegment& seg = segments[q];
-      const double reach = std::max(seg.ra, seg.rb) + outer_mm + max_spacing;
-      if (q == first) {
-        seg.margin_lo = reach;
-      } else {
-        const double angle = std::acos(std::clamp(dot(seg.u, segments[q - 1].u), -1.0, 1.0));
-        seg.margin_lo = segments[q - 1].length + reach * std::sin(std::min(angle, std::numbers::pi / 2)) + max_spacing;
-      }
-      if (q + 1 == segments.size()) {
-        seg.margin_hi = reach;
-      } else {
-        const double angle = std::acos(std::clamp(dot(seg.u, segments[q + 1].u), -1.0, 1.0));
-        seg.margin_hi = segments[q + 1].length + reach * std::sin(std::min(angle, std::numbers::pi / 2)) + max_spacing;
-      }
-      const Vec3 b = seg.a + seg.u * seg.length;
-      const double r = std::max(seg.ra, seg.rb) + outer_mm;
-      Vec3 lo_mm, hi_mm;
-      for (int ax = 0; ax < 3; ++ax) {
-        lo_mm[ax] = std::min(seg.a[ax], b[ax]) - r;
-        hi_mm[ax] = std::max(seg.a[ax], b[ax]) + r;
-      }
-      // Box in index space from the 8 corners (any direction matrix).
-      Vec3 ilo{1e300, 1e300, 1e300}, ihi{-1e300, -1e300, -1e300};
-      for (int corner = 0; corner < 8; ++corner) {
-        const Vec3 c{(corner & 1) ? hi_mm.x : lo_mm.x, (corner & 2) ? hi_mm.y : lo_mm.y,
-                     (corner & 4) ? hi_mm.z : lo_mm.z};
-        const Vec3 ijk = grid.mm_to_index(c);
-        for (int ax = 0; ax < 3; ++ax) ilo[ax] = std::min(ilo[ax], ijk[ax]), ihi[ax] = std::max(ihi[ax], ijk[ax]);
-      }
-      for (int ax = 0; ax < 3; ++ax) {
-        seg.lo[ax] = std::max<int64_t>(0, static_cast<int64_t>(std::floor(ilo[ax])));
-        seg.hi[ax] = std::min<int64_t>(grid.dims[ax] - 1, static_cast<int64_t>(std::ceil(ihi[ax])));
-      }
-    }
-  }
-  // Segments per slice, in segment order.
-  const int64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
-  std::vector<std::vector<int32_t>> buckets(static_cast<size_t>(nz));
-  for (size_t q = 0; q < segments.size(); ++q) {
-    for (int64_t k = segments[q].lo[2]; k <= segments[q].hi[2]; ++k)
-      buckets[static_cast<size_t>(k)].push_back(static_cast<int32_t>(q));
-  }
-  const Vec3 step_i = grid.index_vector_to_mm({1, 0, 0});
-  parallel_for(ctx, 0, nz, [&](int64_t k) {
-    const auto& bucket = buckets[static_cast<size_t>(k)];
-    if (bucket.empty()) return;
-    float* slice = sd + nx * ny * k;
-    // For the curve being drawn: distance to its nearest axis point so far, and the
-    // signed distance to its surface there (merged into the slice by min per curve).
-    const float inf = std::numeric_limits<float>::infinity();
-    std::vector<float> nearest(static_cast<size_t>(nx * ny), inf), own(static_cast<size_t>(nx * ny), inf);
-    int current = -1;
-    int64_t blo[2] = {nx, ny}, bhi[2] = {-1, -1};  // touched box (i, j) of the current curve
-    // With a wall factor: the nearest segment and its parameter per voxel, the signed
-    // distance computed once per voxel and curve at the flush.
-    const bool perturbed = static_cast<bool>(wall_factor);
-    std::vector<int32_t> near_seg(perturbed ? static_cast<size_t>(nx * ny) : 0, -1);
-    std::vector<float> near_t(perturbed ? static_cast<size_t>(nx * ny) : 0, 0.f);
-    const auto flush = [&] {
-      for (int64_t j = blo[1]; j <= bhi[1]; ++j) {
-        for (int64_t i = blo[0]; i <= bhi[0]; ++i) {
-          const int64_t v = i + nx * j;
-          if (perturbed && near_seg[static_cast<size_t>(v)] >= 0) {
-            const RasterSegment& seg = segments[static_cast<size_t>(near_seg[static_cast<size_t>(v)])];
-            const double t = near_t[static_cast<size_t>(v)];
-            const Vec3 x = grid.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
-            const Vec3 offset = x - (seg.a + seg.u * t);
-            const double r = seg.ra + (seg.rb - seg.ra) * t / seg.length;
-            own[static_cast<size_t>(v)] =
-                static_cast<float>(norm(offset) - r * (1 + wall_factor(seg.curve, seg.s0 + t, offset)));
-            near_seg[static_cast<size_t>(v)] = -1;
-          }
-          slice[v] = std::min(slice[v], own[static_cast<size_t>(v)]);
-          own[static_cast<size_t>(v)] = inf;
-          nearest[static_cast<size_t>(v)] = inf;
-        }
-      }
-      blo[0] = nx, blo[1] = ny, bhi[0] = -1, bhi[1] = -1;
-    };
-    for (const int32_t q : bucket) {
-      const RasterSegment& seg = segments[static_cast<size_t>(q)];
-      if (seg.curve != current) flush(), current = seg.curve;
-      const double du = dot(step_i, seg.u);
-      const double slab_lo = -seg.margin_lo, slab_hi = seg.length + seg.margin_hi;
-      const double dr = (seg.rb - seg.ra) / seg.length;
-      for (int64_t j = seg.lo[1]; j <= seg.hi[1]; ++j) {
-        const Vec3 w0 = grid.index_to_mm({0, static_cast<double>(j), static_cast<double>(k)}) - seg.a;
-        const double c = dot(w0, seg.u);
-        int64_t ilo = seg.lo[0], ihi = seg.hi[0];
-        if (std::abs(du) > 1e-12) {
-          double ta = (slab_lo - c) / du, tb = (slab_hi - c) / du;
-          if (ta > tb) std::swap(ta, tb);
-          ilo = std::max(ilo, static_cast<int64_t>(std::ceil(ta)));
-          ihi = std::min(ihi, static_cast<int64_t>(std::floor(tb)));
-        } else if (c < slab_lo || c > slab_hi) {
-          continue;
-        }
-        if (ilo > ihi) continue;
-        blo[0] = std::min(blo[0], ilo), bhi[0] = std::max(bhi[0], ihi);
-        blo[1] = std::min(blo[1], j), bhi[1] = std::max(bhi[1], j);
-        float* own_row = own.data() + nx * j;
-        float* near_row = nearest.data() + nx * j;
-        int32_t* seg_row = perturbed ? near_seg.data() + nx * j : nullptr;
-        float* t_row = perturbed ? near_t.data() + nx * j : nullptr;
-        for (int64_t i = ilo; i <= ihi; ++i) {
-          const Vec3 w = w0 + step_i * static_cast<double>(i);
-          const double t = std::clamp(dot(w, seg.u), 0.0, seg.length);
-          const auto d = static_cast<float>(norm(w - seg.u * t));
-          if (d < near_row[i]) {
-            near_row[i] = d;
-            own_row[i] = static_cast<float>(d - (seg.ra + dr * t));
-            if (seg_row) seg_row[i] = q, t_row[i] = static_cast<float>(t);
-          }
-        }
-      }
-    }
-    flush();
-  });
-}
-
-void rasterize_balls(const std::vector<Vec3>& centres_mm, const std::vector<double>& radii_mm, double outer_mm,
-                     const Geometry& grid, float* sd) {
-  const int64_t nx = grid.dims[0], ny = grid.dims[1];
-  for (size_t b = 0; b < centres_mm.size(); ++b) {
-    const Vec3& c = centres_mm[b];
-    const double reach = radii_mm[b] + outer_mm;
-    Vec3 ilo{1e300, 1e300, 1e300}, ihi{-1e300, -1e300, -1e300};
-    for (int corner = 0; corner < 8; ++corner) {
-      const Vec3 q{c.x + ((corner & 1) ? reach : -reach), c.y + ((corner & 2) ? reach : -reach),
-                   c.z + ((corner & 4) ? reach : -reach)};
-      const Vec3 ijk = grid.mm_to_index(q);
-      for (int ax = 0; ax < 3; ++ax) ilo[ax] = std::min(ilo[ax], ijk[ax]), ihi[ax] = std::max(ihi[ax], ijk[ax]);
-    }
-    Index3 lo, hi;
-    for (int ax = 0; ax < 3; ++ax) {
-      lo[ax] = std::max<int64_t>(0, static_cast<int64_t>(std::floor(ilo[ax])));
-      hi[ax] = std::min<int64_t>(grid.dims[ax] - 1, static_cast<int64_t>(std::ceil(ihi[ax])));
-    }
-    for (int64_t k = lo[2]; k <= hi[2]; ++k)
-      for (int64_t j = lo[1]; j <= hi[1]; ++j)
-        for (int64_t i = lo[0]; i <= hi[0]; ++i) {
-          const double d = distance(grid.index_to_mm({static_cast<double>(i), static_cast<double>(j),
-                                                      static_cast<double>(k)}), c);
-          if (d > reach) continue;
-          float& v = sd[i + nx * (j + ny * k)];
-          v = std::min(v, static_cast<float>(d - radii_mm[b]));
-        }
-  }
-}
-
-// --- final pass ---------------------------------------------------------------------
-
-std::vector<float> gaussian_table() {
-  PhantomRng rng(0x5EEDF00Dull);
-  std::vector<float> table(65536);
-  for (size_t i = 0; i < table.size(); i += 2) {
-    const double u1 = rng.uniform(1e-12, 1.0), u2 = rng.uniform(0.0, 1.0);
-    const double rad = std::sqrt(-2 * std::log(u1));
-    table[i] = static_cast<float>(rad * std::cos(2 * std::numbers::pi * u2));
-    table[i + 1] = static_cast<float>(rad * std::sin(2 * std::numbers::pi * u2));
-  }
+    return t;
+  }();
   return table;
 }
 
-void finish_volume(Phantom& phantom, double noise_hu, uint32_t seed,
-                   const std::function<float(int64_t, int64_t, int64_t, float)>& hu, const RunContext& ctx) {
-  const Geometry& g = phantom.ct.geometry;
-  phantom.lumen = MaskVolume(g, 0);
-  const std::vector<float> table = gaussian_table();
+void PhantomPainter::paint(int64_t k0, int64_t slices, float* ct_hu, uint8_t* lumen, const RunContext& ctx) const {
+  const std::vector<float>& table = gaussian_table();
   const auto sigma = static_cast<float>(noise_hu);
-  const int64_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
-  float* ct = phantom.ct.voxels.data();
-  uint8_t* mask = phantom.lumen.voxels.data();
-  parallel_for(ctx, 0, nz, [&](int64_t k) {
+  const int64_t nx = grid.dims[0], ny = grid.dims[1], slice = nx * ny;
+  parallel_for(ctx, 0, slices, [&](int64_t s) {
+    const int64_t k = k0 + s;
+    // The distances go where the HU will (each voxel's HU needs only its own distance); a mask
+    // alone needs a slice of them.
+    thread_local std::vector<float> own_sd;
+    float* sd = ct_hu ? ct_hu + slice * s : (own_sd.resize(static_cast<size_t>(slice)), own_sd.data());
+    std::fill(sd, sd + slice, std::numeric_limits<float>::infinity());
+    tubes->lower_slice(k, sd);
+    if (balls) balls->lower_slice(k, sd);
+    if (cut) cut(k, sd);
+    if (lumen)
+      for (int64_t v = 0; v < slice; ++v) lumen[slice * s + v] = sd[v] < 0 ? 1 : 0;
+    if (!ct_hu) return;
     for (int64_t j = 0; j < ny; ++j) {
-      const int64_t row = nx * (j + ny * k);
+      const int64_t row = nx * j;
       for (int64_t i = 0; i < nx; ++i) {
-        const int64_t v = row + i;
-        const float d = ct[v];
-        mask[v] = d < 0 ? 1 : 0;
-        float value = hu(i, j, k, d);
-        if (sigma > 0) value += sigma * table[voxel_hash(static_cast<uint64_t>(v), seed) >> 48];
-        ct[v] = value;
+        float value = hu(i, j, k, sd[row + i]);
+        if (sigma > 0) value += sigma * table[voxel_hash(static_cast<uint64_t>(row + i + slice * k), noise_seed) >> 48];
+        sd[row + i] = value;
       }
     }
   });
-  if (ctx.progress) ctx.report("phantom", 1.0);
+}
+
+PhantomLayout painted_layout(const std::string& kind, uint32_t seed, double scale, PhantomTruth truth,
+                             PhantomPainter painter) {
+  PhantomLayout layout;
+  layout.kind = kind;
+  layout.seed = seed;
+  layout.scale = scale;
+  layout.grid = painter.grid;
+  layout.truth = std::move(truth);
+  layout.paint = [p = std::make_shared<const PhantomPainter>(std::move(painter))](
+                     int64_t k0, int64_t slices, float* ct_hu, uint8_t* lumen, const RunContext& ctx) {
+    p->paint(k0, slices, ct_hu, lumen, ctx);
+  };
+  return layout;
 }
 
 void fill_truth_ends(PhantomTruth& truth) {

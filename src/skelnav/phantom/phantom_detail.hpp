@@ -2,17 +2,21 @@
 // Internals shared by the phantom generators (not part of the public API).
 //
 // Sections: deterministic random numbers · curves (Catmull-Rom, arc-length resampling,
-// helical wiggle, curvature) · self-clearance check · grid of a scaled phantom ·
-// tube rasterisation into a signed-distance buffer · final HU + mask pass with noise.
+// helical wiggle, curvature) · self-clearance check · grid of a scaled phantom · wall
+// variants · painting the voxels (HU + mask with noise, slice by slice). The tubes are drawn
+// by tube_raster.hpp.
 
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <string>
 #include <random>
 #include <vector>
 
 #include "skelnav/core/geometry.hpp"
 #include "skelnav/core/run_context.hpp"
 #include "skelnav/phantom/phantom.hpp"
+#include "skelnav/phantom/tube_raster.hpp"
 
 namespace skelnav::detail {
 
@@ -91,32 +95,6 @@ double clearance_deficit_mm(const std::vector<PhantomCurve>& curves, double oute
 /// on the origin of physical space, identity direction. Throws InputError for a bad scale.
 Geometry scaled_grid(const Index3& dims1, const Vec3& spacing1_mm, double scale);
 
-// --- rasterisation ---------------------------------------------------------------------
-/// For every voxel within (tube radius + outer_mm) of a curve, lowers sd[voxel] to the
-/// signed distance to that curve's tube surface, negative inside: (distance to the
-/// nearest point of the curve's axis) - (radius there). So a tube of radius r(s) is
-/// {x : |x - axis(s*)| < r(s*)}, s* the nearest axis point (narrow folds stay as deep
-/// as r says, which a union of cones would not). Different curves combine by min
-/// (union), so branches join their parents without a notch. Voxels farther away keep
-/// their value (initialise sd to +inf). Each segment is drawn only in the slab of
-/// voxels that project onto it (plus a margin covering the outer side of bends), row by
-/// row, so the cost follows the tube volume, not the scan. Needs a radius of curvature
-/// larger than r + outer_mm (see min_bend_ratio). Threaded over slices; the result does
-/// not depend on the thread count.
-///
-/// With a wall_factor f, the tube of curve c is {x : |x - axis(s*)| < r(s*) (1 + f(c, s*, x - axis(s*)))}
-/// (s* the arc length of the nearest axis point, mm; the offset in mm): a radial wall
-/// perturbation. f must be pure (called from several threads) and outer_mm must cover the
-/// widest perturbation. Without it the result is exactly the unperturbed one.
-using WallFactor = std::function<double(int curve, double s_mm, const Vec3& offset_mm)>;
-void rasterize_tubes(const std::vector<PhantomCurve>& curves, double outer_mm, const Geometry& grid, float* sd,
-                     const RunContext& ctx, const WallFactor& wall_factor = {});
-
-/// Lowers sd to the signed distance to each ball (|x - centre| - radius) within radius +
-/// outer_mm of its centre: blind pockets unioned with the tubes. Serial, O(ball volumes).
-void rasterize_balls(const std::vector<Vec3>& centres_mm, const std::vector<double>& radii_mm, double outer_mm,
-                     const Geometry& grid, float* sd);
-
 // --- wall variants (wall_variants.cpp): noise, bulges, pockets ---------------------------
 /// Parallel-transport frames along a curve: arc length, unit tangent and two normals at each point.
 struct CurveFrames {
@@ -185,10 +163,10 @@ std::vector<Pocket> place_pockets(const std::vector<PhantomCurve>& curves, const
                                   PhantomRng& rng,
                                   const std::function<bool(const Vec3& centre_mm, double radius_mm)>& allowed);
 
-// --- final pass ------------------------------------------------------------------------
-/// 65536 samples of a unit Gaussian (Box-Muller on a fixed stream); voxel v of a phantom
-/// with seed s gets table[hash(v, s) >> 48].
-std::vector<float> gaussian_table();
+// --- painting --------------------------------------------------------------------------
+/// 65536 samples of a unit Gaussian (Box-Muller on a fixed stream, made once); voxel v of a
+/// phantom with seed s gets table[hash(v, s) >> 48].
+const std::vector<float>& gaussian_table();
 inline uint64_t voxel_hash(uint64_t index, uint32_t seed) {  // splitmix64 finaliser
   uint64_t z = index * 0x9E3779B97F4A7C15ull + (uint64_t{seed} << 32 | seed) + 0x632BE59BD9B4E019ull;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -196,11 +174,27 @@ inline uint64_t voxel_hash(uint64_t index, uint32_t seed) {  // splitmix64 final
   return z ^ (z >> 31);
 }
 
-/// Replaces the signed distances held in phantom.ct by HU: hu(i, j, k, sd) (sd = +inf
-/// far from every tube) plus noise_hu * voxel_noise; sets phantom.lumen to sd < 0.
-/// Threaded over slices, deterministic.
-void finish_volume(Phantom& phantom, double noise_hu, uint32_t seed,
-                   const std::function<float(int64_t i, int64_t j, int64_t k, float sd)>& hu, const RunContext& ctx);
+/// What paints a phantom's voxels, slice by slice, so any slab comes out as the whole volume
+/// has it: the signed distance to the lumen's surface (+inf, lowered by the tubes, then the
+/// balls, then changed by `cut`), then HU = hu(i, j, k, sd) + noise_hu x the voxel's noise (the
+/// Gaussian table at voxel_hash(linear index, noise_seed)), and lumen = sd < 0. hu and cut must
+/// be pure (called from several threads).
+struct PhantomPainter {
+  Geometry grid;
+  std::shared_ptr<const TubeRaster> tubes;
+  std::shared_ptr<const BallRaster> balls;              // or none
+  std::function<void(int64_t k, float* slice_sd)> cut;  // or none
+  std::function<float(int64_t i, int64_t j, int64_t k, float sd)> hu;
+  double noise_hu = 0;
+  uint32_t noise_seed = 0;
+  /// Slices [k0, k0 + slices) into ct_hu and lumen (each slices x ny x nx, x fastest; either may
+  /// be null), threaded over the slices.
+  void paint(int64_t k0, int64_t slices, float* ct_hu, uint8_t* lumen, const RunContext& ctx) const;
+};
+
+/// A layout of `kind` whose voxels the painter paints (the painter shared by its copies).
+PhantomLayout painted_layout(const std::string& kind, uint32_t seed, double scale, PhantomTruth truth,
+                             PhantomPainter painter);
 
 /// Fills truth tips/source/end from curves: tips = last point of each curve.
 void fill_truth_ends(PhantomTruth& truth);

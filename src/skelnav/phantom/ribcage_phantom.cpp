@@ -7,13 +7,14 @@
 // branch (parent 0) from its attachment on the spine axis to its tip.
 //
 // Sections: chest shape per rib level · spine and ribs · checks · HU model ·
-// make_ribcage_phantom.
+// ribcage_phantom_layout.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <string>
 
@@ -125,7 +126,7 @@ std::string check_ribcage(const Layout& L, const Geometry& g) {
 
 }  // namespace
 
-Phantom make_ribcage_phantom(const RibcagePhantomOptions& o, const RunContext& ctx) {
+PhantomLayout ribcage_phantom_layout(const RibcagePhantomOptions& o, const RunContext&) {
   const Geometry g = detail::scaled_grid(kDims1, kSpacing1, o.scale);
   if (o.ribs < 2 || o.ribs > 26 || o.ribs % 2 != 0) {
     throw InputError("ribcage phantom ribs must be even and within 2..26, not " + std::to_string(o.ribs));
@@ -144,17 +145,15 @@ Phantom make_ribcage_phantom(const RibcagePhantomOptions& o, const RunContext& c
     throw InputError("could not lay out a ribcage for seed " + std::to_string(o.seed) + " (" + failure +
                      "); try another seed or fewer ribs");
   }
-  Phantom ph;
-  ph.kind = "ribcage";
-  ph.seed = o.seed;
-  ph.scale = o.scale;
-  ph.truth.curves.push_back(L.spine);
-  for (PhantomCurve& rib : L.ribs) ph.truth.curves.push_back(std::move(rib));
-  detail::fill_truth_ends(ph.truth);
+  PhantomTruth truth;
+  truth.curves.push_back(L.spine);
+  for (PhantomCurve& rib : L.ribs) truth.curves.push_back(std::move(rib));
+  detail::fill_truth_ends(truth);
 
   const float h = detail::partial_volume_half_width_mm(g);
-  ph.ct = ScalarVolume(g, std::numeric_limits<float>::infinity());
-  detail::rasterize_tubes(ph.truth.curves, 2.0 * h, g, ph.ct.voxels.data(), ctx);
+  detail::PhantomPainter painter;
+  painter.grid = g;
+  painter.tubes = std::make_shared<const detail::TubeRaster>(truth.curves, 2.0 * h, g);
 
   // --- HU model: body per (i, j); lungs per slice from the chest shape at that height ---
   const int64_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
@@ -182,12 +181,11 @@ Phantom make_ribcage_phantom(const RibcagePhantomOptions& o, const RunContext& c
     const double a = chest_a(t), b = chest_b(t);
     lung[static_cast<size_t>(k)] = {true, 0.72 * a, 0.72 * b, spine_y(z) + 10 - b};
   }
-  const Geometry& gg = g;
-  detail::finish_volume(ph, o.noise_hu, o.seed ^ 0x21Bu, [&](int64_t i, int64_t j, int64_t k, float sd) {
+  painter.hu = [body = std::move(body), lung = std::move(lung), g, nx, h](int64_t i, int64_t j, int64_t k, float sd) {
     float bg = body[static_cast<size_t>(i + nx * j)];
     const SliceLung& s = lung[static_cast<size_t>(k)];
     if (s.any && bg == 40.f) {
-      const Vec3 p = gg.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
+      const Vec3 p = g.index_to_mm({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
       const double q = std::hypot(p.x / s.a, (p.y - s.cy) / s.b);
       if (q < 1 && std::abs(p.x) > 28) bg = -850.f;  // lungs, apart from the mediastinum
     }
@@ -195,8 +193,14 @@ Phantom make_ribcage_phantom(const RibcagePhantomOptions& o, const RunContext& c
     // Bone: cortical shell (~900 HU) over cancellous bone (~450 HU), blended into the background.
     const float inner = 450.f + 450.f * detail::smooth_step(sd + 1.5f, h);
     return inner + (bg - inner) * detail::smooth_step(sd, h);
-  }, ctx);
-  return ph;
+  };
+  painter.noise_hu = o.noise_hu;
+  painter.noise_seed = o.seed ^ 0x21Bu;
+  return detail::painted_layout("ribcage", o.seed, o.scale, std::move(truth), std::move(painter));
+}
+
+Phantom make_ribcage_phantom(const RibcagePhantomOptions& o, const RunContext& ctx) {
+  return paint_phantom(ribcage_phantom_layout(o, ctx), ctx);
 }
 
 }  // namespace skelnav

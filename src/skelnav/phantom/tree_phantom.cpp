@@ -6,13 +6,14 @@
 // the curve it leaves, as a branch to its own farthest tip.
 //
 // Sections: segments (the bifurcating tubes) · checks · longest-path decomposition ·
-// variants (bulges, wall noise, side pockets) · make_tree_phantom.
+// variants (bulges, wall noise, side pockets) · tree_phantom_layout.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -195,7 +196,7 @@ std::string apply_variants(PhantomTruth& truth, Variants& v, const TreePhantomOp
 
 }  // namespace
 
-Phantom make_tree_phantom(const TreePhantomOptions& o, const RunContext& ctx) {
+PhantomLayout tree_phantom_layout(const TreePhantomOptions& o, const RunContext&) {
   const Geometry g = detail::scaled_grid(kDims1, kSpacing1, o.scale);
   if (o.levels < 1 || o.levels > 4) throw InputError("tree phantom levels must be 1..4, not " + std::to_string(o.levels));
   if (!(o.trunk_radius_mm >= 4 && o.trunk_radius_mm <= 14) || !(o.wall_mm > 0 && o.wall_mm <= 5) ||
@@ -229,30 +230,29 @@ Phantom make_tree_phantom(const TreePhantomOptions& o, const RunContext& ctx) {
     throw InputError("could not lay out a tree for seed " + std::to_string(o.seed) + " (" + failure +
                      "); try another seed, fewer levels or a smaller trunk radius");
   }
-  Phantom ph;
-  ph.kind = "tree";
-  ph.seed = o.seed;
-  ph.scale = o.scale;
-  ph.truth = variants ? std::move(truth) : decompose(segs);
+  PhantomTruth tree = variants ? std::move(truth) : decompose(segs);
 
   const float h = detail::partial_volume_half_width_mm(g);
   const float wall = static_cast<float>(o.wall_mm);
-  ph.ct = ScalarVolume(g, std::numeric_limits<float>::infinity());
+  detail::PhantomPainter painter;
+  painter.grid = g;
   if (v.noise) {
     double r_max = 0;
-    for (const PhantomCurve& c : ph.truth.curves)
+    for (const PhantomCurve& c : tree.curves)
       for (const double r : c.radius_mm) r_max = std::max(r_max, r);
-    const detail::WallNoise& noise = *v.noise;
-    detail::rasterize_tubes(ph.truth.curves, o.wall_mm + 2.0 * h + o.wall_noise * r_max, g, ph.ct.voxels.data(), ctx,
-                            [&noise](int c, double s, const Vec3& offset) { return noise(c, s, offset); });
+    const auto noise = std::make_shared<const detail::WallNoise>(std::move(*v.noise));
+    painter.tubes = std::make_shared<const detail::TubeRaster>(
+        tree.curves, o.wall_mm + 2.0 * h + o.wall_noise * r_max, g,
+        [noise](int c, double s, const Vec3& offset) { return (*noise)(c, s, offset); });
   } else {
-    detail::rasterize_tubes(ph.truth.curves, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data(), ctx);
+    painter.tubes = std::make_shared<const detail::TubeRaster>(tree.curves, o.wall_mm + 2.0 * h, g);
   }
   for (const detail::Pocket& pocket : v.pockets) {
-    ph.truth.pockets_mm.push_back(pocket.centre_mm);
-    ph.truth.pocket_radius_mm.push_back(pocket.radius_mm);
+    tree.pockets_mm.push_back(pocket.centre_mm);
+    tree.pocket_radius_mm.push_back(pocket.radius_mm);
   }
-  detail::rasterize_balls(ph.truth.pockets_mm, ph.truth.pocket_radius_mm, o.wall_mm + 2.0 * h, g, ph.ct.voxels.data());
+  painter.balls = std::make_shared<const detail::BallRaster>(tree.pockets_mm, tree.pocket_radius_mm,
+                                                             o.wall_mm + 2.0 * h, g);
 
   const int64_t nx = g.dims[0], ny = g.dims[1];
   std::vector<float> background(static_cast<size_t>(nx * ny));
@@ -260,19 +260,25 @@ Phantom make_tree_phantom(const TreePhantomOptions& o, const RunContext& ctx) {
     for (int64_t i = 0; i < nx; ++i) {
       const Vec3 p = g.index_to_mm({static_cast<double>(i), static_cast<double>(j), 0});
       const double rho = std::hypot(p.x / kBodyA, p.y / kBodyB);
-      float v = -1000.f;                                          // air outside the body
-      if (rho <= 1) v = rho > 1 - kSkin / kBodyB ? 40.f : -850.f;  // chest wall; lung parenchyma
-      background[static_cast<size_t>(i + nx * j)] = v;
+      float value = -1000.f;                                          // air outside the body
+      if (rho <= 1) value = rho > 1 - kSkin / kBodyB ? 40.f : -850.f;  // chest wall; lung parenchyma
+      background[static_cast<size_t>(i + nx * j)] = value;
     }
   }
   constexpr float kAir = -1000.f, kWall = 40.f;
-  detail::finish_volume(ph, o.noise_hu, o.seed ^ 0x7EEu, [&](int64_t i, int64_t j, int64_t, float sd) {
+  painter.hu = [background = std::move(background), nx, wall, h](int64_t i, int64_t j, int64_t, float sd) {
     const float bg = background[static_cast<size_t>(i + nx * j)];
     if (!(sd < wall + h)) return bg;
-    float v = kAir + (kWall - kAir) * detail::smooth_step(sd, h);
-    return v + (bg - v) * detail::smooth_step(sd - wall, h);
-  }, ctx);
-  return ph;
+    float value = kAir + (kWall - kAir) * detail::smooth_step(sd, h);
+    return value + (bg - value) * detail::smooth_step(sd - wall, h);
+  };
+  painter.noise_hu = o.noise_hu;
+  painter.noise_seed = o.seed ^ 0x7EEu;
+  return detail::painted_layout("tree", o.seed, o.scale, std::move(tree), std::move(painter));
+}
+
+Phantom make_tree_phantom(const TreePhantomOptions& o, const RunContext& ctx) {
+  return paint_phantom(tree_phantom_layout(o, ctx), ctx);
 }
 
 }  // namespace skelnav
