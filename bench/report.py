@@ -267,6 +267,35 @@ def main():
         w("*Not measured in this run (../shared/data absent).*")
         w("")
 
+    # --- issue 30's whole commands ---------------------------------------------------------
+    streaming = load(os.path.join(work, "streaming.json"))
+    w("## Whole commands on the colon phantom: issue 30's targets, time and memory")
+    w("")
+    if streaming and streaming.get("cases"):
+        w("Each command as one process, file read included, median of the runs; peak RSS the median of the "
+          "runs' maximum resident set sizes (`/usr/bin/time -v`). The .nii.gz mask's goal is twice its own "
+          f"skeleton stages (dfb + tree + centerline + branches + links, as the command reports them: "
+          f"{streaming['mask_stages_s']:.3f} s).")
+        w("")
+        w("| command | goal | median wall (s) | peak RSS (MB) | met? | runs (s) |")
+        w("|---|---|---:|---:|:---:|---|")
+        for c in streaming["cases"]:
+            goals, met = [], []
+            if c.get("goal_s") is not None:
+                goals.append(f"≤ {c['goal_s']:.2f} s")
+                met.append(c["median_s"] <= c["goal_s"])
+            if c.get("goal_mb") is not None:
+                goals.append(f"≤ {c['goal_mb'] / 1024:.0f} GB")
+                met.append(c["peak_rss_mb"] <= c["goal_mb"])
+            verdict = "–" if not met else ("yes" if all(met) else "**no**")
+            w(f"| {c['what']} | {', '.join(goals) or '–'} | {c['median_s']:.3f} | {c['peak_rss_mb']:.0f} | {verdict} | "
+              f"{', '.join(f'{r:.2f}' for r in c['runs_s'])} |")
+        w("")
+        w(cmd("streaming"))
+    else:
+        w("*Not measured in this run.*")
+        w("")
+
     # --- micro-benchmarks ---------------------------------------------------------------
     w("## Micro-benchmarks (Google Benchmark)")
     w("")

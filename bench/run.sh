@@ -5,7 +5,8 @@
 #          that commit, kept in BUILD_DIR/filed-<commit>; the first run builds it, ~5 min)
 #   2. the same DFB on 1 thread (for the single-threaded peers)
 #   3. peers on the very same mask: scipy distance_transform_edt, skimage skeletonize_3d
-#   4. scaling series: a tube of about 0.3M, 1M, 3M, 10M voxels in the same scan
+#   4. scaling series: a tube of about 0.3M, 1M, 3M, 10M voxels in the same scan; whole commands
+#      on real masks; issue 30's whole commands on the phantom (bench/streaming_targets.py)
 #   5. Google Benchmark micro-benchmarks of the DFB
 #   6. bench/accuracy/run.sh and bench/render/run.sh, when present (their own engineers' scripts;
 #      render's markdown goes into docs/benchmarks.md, accuracy's tables stay in docs/accuracy.md)
@@ -98,16 +99,18 @@ if [[ -d "$DATA" ]]; then
       || log "whole command on $m failed"
   done
 fi
-# The 2048x2048x1536 uint8 mask of a 17M-voxel tube (6.4 GB, written a slice at a time; issue 30's
-# case): only with SKELNAV_BENCH_BIG=1, as it needs the disk space and about 2 minutes.
+# Issue 30's whole commands (phantom, auto-lumen from gzip and raw int16, a .nii.gz mask against
+# its own skeleton stages). The 2048x2048x1536 uint8 mask of a 17M-voxel tube (6.4 GB, written a
+# slice at a time) only with SKELNAV_BENCH_BIG=1, as it needs the disk space and a few minutes.
+log "4c/6 issue 30's whole commands"
+BIG_ARGS=()
 if [[ "${SKELNAV_BENCH_BIG:-0}" = 1 ]]; then
-  log "4c/6 the 2048x2048x1536 tube mask"
   "$PY" "$ROOT/bench/big_tube_mask.py" "$WORK/big_tube.nrrd" >/dev/null
-  run cli_big_tube "$PY" "$ROOT/bench/cli_runs.py" --repeats 3 --json "$WORK/cli_big_tube.json" -- \
-    "$BUILD/bin/skelnav" skeleton "$WORK/big_tube.nrrd" --mask -o "$WORK/cli.skel.json" --force -q >/dev/null \
-    || log "whole command on the big tube mask failed"
-  rm -f "$WORK/big_tube.nrrd"
+  BIG_ARGS=(--big "$WORK/big_tube.nrrd")
 fi
+run streaming "$PY" "$ROOT/bench/streaming_targets.py" "$BUILD" "$WORK" --repeats 3 "${BIG_ARGS[@]}" \
+  >"$WORK/streaming.json" || log "issue 30's whole commands failed"
+rm -f "$WORK/big_tube.nrrd" "$WORK/colon.nrrd" "$WORK/colon.nii" "$WORK/lumen.nii.gz"
 
 if [[ -x "$MICRO" ]]; then
   log "5/6 micro-benchmarks"
