@@ -6,8 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "skelnav/io/scan_slabs.hpp"
@@ -18,11 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A NRRD's header: up to its blank line.
 std::string nrrd_header(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = testing::read_text(p);
   return text.substr(0, text.find("\n\n") + 2);
 }
 
