@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/io/gzip_piece_index.hpp"
 #include "skelnav/io/scan_slabs.hpp"
 
 namespace skelnav {
@@ -42,6 +44,12 @@ void SlabOutput::overwrite(uint64_t offset, const void* data, size_t bytes) {
   write(data, bytes);
   f_.seekp(0, std::ios::end);
   if (!f_) fail();
+}
+
+uint64_t SlabOutput::position() {
+  const auto at = f_.tellp();
+  if (at < 0) fail();
+  return static_cast<uint64_t>(at);
 }
 
 void SlabOutput::close() {
@@ -130,9 +138,23 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
   const int64_t per_slab = default_slab_slices(g);
   const bool compressed = encoding != SlabEncoding::kRaw;
   CountedOutput out{file};
+  // gzip: the pieces' sizes go in the header's extra field (gzip_piece_index.hpp), so a reader may
+  // inflate them in parallel; written as zeros here, filled in at the end.
+  std::vector<gzip_index::Piece> listed;  // the pieces written so far, for the index
+  uint64_t index_at = 0;
+  const uint64_t slab_bytes = static_cast<uint64_t>(per_slab * slice) * width;
+  const size_t piece_count = (prefix.empty() ? 0 : 1) + static_cast<size_t>((g.dims[2] + per_slab - 1) / per_slab);
+  const bool indexed = encoding == SlabEncoding::kGzip && piece_count <= gzip_index::kMaxPieces &&
+                       slab_bytes <= UINT32_MAX && prefix.size() <= UINT32_MAX;
   if (encoding == SlabEncoding::kGzip) {
-    const unsigned char magic[10] = {0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3};  // no name, no time: deterministic
+    // No name, no time: deterministic. FLG FEXTRA when indexed.
+    const unsigned char magic[10] = {0x1f, 0x8b, 8, static_cast<unsigned char>(indexed ? 4 : 0), 0, 0, 0, 0, 0, 3};
     out.write(magic, sizeof magic);
+    if (indexed) {
+      index_at = file.position();
+      const std::vector<unsigned char> field = gzip_index::extra_field(std::vector<gzip_index::Piece>(piece_count));
+      out.write(field.data(), field.size());
+    }
   } else if (encoding == SlabEncoding::kZlib) {
     const unsigned char header[2] = {0x78, 0x01};  // deflate, 32 KB window, fastest level
     out.write(header, sizeof header);
@@ -147,6 +169,7 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
     if (compressed) {
       const std::vector<unsigned char> piece = deflate_piece(prefix.data(), prefix.size(), Z_SYNC_FLUSH, scratch[0]);
       out.write(piece.data(), piece.size());
+      listed.push_back({static_cast<uint32_t>(piece.size()), static_cast<uint32_t>(prefix.size())});
       sum.join(sum.of(prefix.data(), prefix.size()), prefix.size());
     } else {
       out.write(prefix.data(), prefix.size());
@@ -196,6 +219,7 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
       if (same[b]) piece = &constant_pieces.try_emplace(keys[b], std::move(pieces[b])).first->second;
       out.write(piece->first.data(), piece->first.size());
       sum.join(piece->second, slabs[b].size());
+      listed.push_back({static_cast<uint32_t>(piece->first.size()), static_cast<uint32_t>(slabs[b].size())});
     }
   }
   if (compressed) {
@@ -208,6 +232,11 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
       put_be32(file, static_cast<uint32_t>(sum.value));
     }
     out.bytes += encoding == SlabEncoding::kGzip ? 8 : 4;
+    if (indexed) {
+      if (listed.size() != piece_count) throw std::logic_error("write_slab_payload: a piece not counted");
+      const std::vector<unsigned char> field = gzip_index::extra_field(listed);
+      file.overwrite(index_at, field.data(), field.size());
+    }
   }
   return out.bytes;
 }

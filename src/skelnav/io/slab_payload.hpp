@@ -2,7 +2,8 @@
 // The voxel payload of a file written slab by slab (nrrd_slab_writer.hpp, nifti_slab_writer.hpp,
 // metaimage_slab_writer.hpp): raw, or one gzip member or zlib stream of independently deflated
 // slabs (pigz's method: the pieces, each ended by a sync flush, join into one stream and their
-// checksums are combined, so every reader sees an ordinary stream). A slab holding one value throughout (beyond the region's box, most of a
+// checksums are combined, so every reader sees an ordinary stream). A gzip member lists its
+// pieces in its header's extra field (gzip_piece_index.hpp), so skelnav reads them in parallel. A slab holding one value throughout (beyond the region's box, most of a
 // scan) is deflated once and its bytes reused. Deterministic: the bytes depend on the slab size,
 // never on timing.
 //
@@ -39,6 +40,8 @@ class SlabOutput {
   /// Replaces bytes already written at `offset` (a size known only at the end), then goes on at
   /// the end.
   void overwrite(uint64_t offset, const void* data, size_t bytes);
+  /// Bytes written so far (where the next write goes).
+  uint64_t position();
   void close();
 
  private:

@@ -24,10 +24,12 @@
 #include <functional>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <type_traits>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/io/gzip_piece_index.hpp"
 
 namespace skelnav {
 
@@ -134,6 +136,7 @@ struct Sink {
   std::vector<unsigned char> kept;
   uint64_t piece_bytes = 0;
   std::function<void(std::vector<unsigned char>&)> full;
+  int inflate_threads = 1;  // for a gzip member that lists its pieces
 
   void put(const unsigned char* p, size_t n) {
     if (skipped < skip) {
@@ -179,8 +182,9 @@ std::string bytes_text(uint64_t n) { return std::to_string(n) + (n == 1 ? " byte
 
 // ---------------------------------------------------------------- 4. decoders
 
-// Returns whether the stream ended with its end marker (false: cut off).
-bool decode_gzip(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
+// gzip members (or a zlib stream) from `at` to the end, a chunk at a time. Returns whether the
+// stream ended with its end marker (false: cut off).
+bool inflate_members(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
   z_stream z{};
   if (inflateInit2(&z, 15 + 32) != Z_OK) throw std::runtime_error("zlib: inflateInit2 failed");
   struct End {  // (also when the sink's visitor throws)
@@ -221,6 +225,25 @@ bool decode_gzip(const File& f, uint64_t at, Sink& sink, const PayloadSource& s)
       fail("is corrupt at compressed byte " + std::to_string(z.total_in) + " (" + (z.msg ? z.msg : "zlib error") + ")");
   }
   return ended;
+}
+
+// As inflate_members, but a first member skelnav wrote, which lists its pieces
+// (gzip_piece_index.hpp), is inflated over sink.inflate_threads threads.
+bool decode_gzip(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
+  const auto fail = [&](const std::string& why) {
+    throw InputError("cannot read " + s.what + ": its compressed voxel data " + why +
+                     "; the file is damaged or cut: copy or export it again");
+  };
+  const std::optional<uint64_t> after = gzip_index::inflate_indexed_member(
+      at, f.size(), [&](uint64_t o, unsigned char* dst, size_t n) { return f.read_at(o, dst, n); },
+      sink.skip + s.values * stored_type_bytes(s.type), sink.inflate_threads,
+      [&](const unsigned char* p, size_t n) { sink.put(p, n); }, fail);
+  if (!after) return inflate_members(f, at, sink, s);
+  if (*after == f.size()) return true;
+  unsigned char next = 0;
+  if (f.read_at(*after, &next, 1) != 1 || next != 0x1f)  // (another member is read on as any)
+    fail("is followed by " + bytes_text(f.size() - *after) + " that are not compressed data");
+  return inflate_members(f, *after, sink, s);
 }
 
 bool decode_bzip2(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
@@ -463,9 +486,10 @@ std::vector<unsigned char> read_payload(const PayloadSource& s, uint64_t first, 
 namespace {
 
 void read_pieces_serially(const PayloadSource& s, uint64_t first, uint64_t count, uint64_t piece_values,
-                          const PayloadVisitor& visit) {
+                          const PayloadVisitor& visit, int inflate_threads = 1) {
   const uint64_t width = stored_type_bytes(s.type);
   Sink sink;
+  sink.inflate_threads = inflate_threads;
   sink.piece_bytes = (piece_values == 0 || piece_values > count ? count : piece_values) * width;
   if (sink.piece_bytes == 0) {  // nothing asked: the file is still checked
     decode_payload(s, first, count, sink, {});
@@ -497,6 +521,7 @@ void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count,
                          const PayloadVisitor& visit, int threads) {
   if (threads == 1 || std::thread::hardware_concurrency() < 2)
     return read_pieces_serially(s, first, count, piece_values, visit);
+  const int inflate_threads = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
   // The decoder runs a piece ahead on its own thread; visit stays on the caller's, in order.
   const uint64_t width = stored_type_bytes(s.type);
   std::mutex m;
@@ -516,7 +541,7 @@ void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count,
         ready_count = n;
         has_ready = true;
         cv.notify_all();
-      });
+      }, inflate_threads);
     } catch (const Stopped&) {
     } catch (...) {
       error = std::current_exception();

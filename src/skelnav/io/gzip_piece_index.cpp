@@ -1,0 +1,145 @@
+#include "skelnav/io/gzip_piece_index.hpp"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <exception>
+#include <thread>
+
+namespace skelnav::gzip_index {
+namespace {
+
+void put16(std::vector<unsigned char>& out, uint32_t v) {
+  out.push_back(static_cast<unsigned char>(v));
+  out.push_back(static_cast<unsigned char>(v >> 8));
+}
+void put32(std::vector<unsigned char>& out, uint32_t v) {
+  put16(out, v & 0xFFFF);
+  put16(out, v >> 16);
+}
+uint32_t get16(const unsigned char* p) { return uint32_t{p[0]} | uint32_t{p[1]} << 8; }
+uint32_t get32(const unsigned char* p) { return get16(p) | get16(p + 2) << 16; }
+
+constexpr uint32_t kVersion = 1;
+
+}  // namespace
+
+std::vector<unsigned char> extra_field(const std::vector<Piece>& pieces) {
+  if (pieces.size() > kMaxPieces) return {};
+  const auto len = static_cast<uint32_t>(8 + 8 * pieces.size());
+  std::vector<unsigned char> out;
+  put16(out, 4 + len);  // XLEN
+  out.push_back('S');
+  out.push_back('k');
+  put16(out, len);
+  put32(out, kVersion);
+  put32(out, static_cast<uint32_t>(pieces.size()));
+  for (const Piece& p : pieces) {
+    put32(out, p.compressed_bytes);
+    put32(out, p.decompressed_bytes);
+  }
+  return out;
+}
+
+std::optional<Header> parse_indexed_header(const unsigned char* d, size_t available) {
+  // ID1 ID2 CM FLG MTIME(4) XFL OS, then XLEN: deflate, FEXTRA only (no name, comment or CRC16,
+  // which skelnav never writes).
+  if (available < 12 || d[0] != 0x1f || d[1] != 0x8b || d[2] != 8 || d[3] != 0x04) return std::nullopt;
+  const uint32_t xlen = get16(d + 10);
+  if (available < 12 + size_t{xlen} || xlen < 12 || d[12] != 'S' || d[13] != 'k') return std::nullopt;
+  const uint32_t len = get16(d + 14);
+  if (len + 4 != xlen || len < 8 || get32(d + 16) != kVersion) return std::nullopt;
+  const uint32_t n = get32(d + 20);
+  if (n == 0 || n > kMaxPieces || len != 8 + 8 * n) return std::nullopt;
+  Header h;
+  h.bytes = 12 + size_t{xlen};
+  for (uint32_t i = 0; i < n; ++i) h.pieces.push_back({get32(d + 24 + 8 * i), get32(d + 28 + 8 * i)});
+  return h;
+}
+
+namespace {
+
+// One piece: raw deflate from a fresh state, ended by a sync flush, inflated into `out` (its
+// size: the index's), with its CRC-32. False when it does not inflate to exactly that.
+bool inflate_piece(const std::vector<unsigned char>& in, std::vector<unsigned char>& out, uLong& crc) {
+  z_stream z{};
+  if (inflateInit2(&z, -15) != Z_OK) return false;
+  z.next_in = const_cast<unsigned char*>(in.data());
+  z.avail_in = static_cast<uInt>(in.size());
+  z.next_out = out.data();
+  z.avail_out = static_cast<uInt>(out.size());
+  const int r = inflate(&z, Z_SYNC_FLUSH);
+  const bool whole = (r == Z_OK || r == Z_BUF_ERROR) && z.avail_in == 0 && z.avail_out == 0;
+  inflateEnd(&z);
+  crc = crc32(crc32(0L, Z_NULL, 0), out.data(), static_cast<uInt>(out.size()));
+  return whole;
+}
+
+}  // namespace
+
+std::optional<uint64_t> inflate_indexed_member(uint64_t at, uint64_t file_size, const ReadAt& read, uint64_t max_bytes,
+                                               int threads, const std::function<void(const unsigned char*, size_t)>& put,
+                                               const std::function<void(const std::string&)>& fail) {
+  std::vector<unsigned char> head(12 + 65535);
+  head.resize(read(at, head.data(), head.size()));
+  const std::optional<Header> h = parse_indexed_header(head.data(), head.size());
+  if (!h) return std::nullopt;
+  // The pieces must lie within the file, before a final block and the 8-byte trailer, and
+  // decompress to no more than the caller expects (a piece to at most deflate's 1032:1).
+  uint64_t compressed = 0, decompressed = 0;
+  for (const Piece& p : h->pieces) {
+    if (uint64_t{p.decompressed_bytes} > 1032 * uint64_t{p.compressed_bytes} + 64) return std::nullopt;
+    compressed += p.compressed_bytes;
+    decompressed += p.decompressed_bytes;
+  }
+  const uint64_t first = at + h->bytes;
+  if (first + compressed + 2 + 8 > file_size || decompressed > max_bytes) return std::nullopt;
+
+  uLong crc = crc32(0L, Z_NULL, 0);
+  const size_t batch = static_cast<size_t>(std::clamp(threads, 1, 4));
+  std::vector<std::vector<unsigned char>> in(batch), out(batch);
+  std::vector<uLong> crcs(batch);
+  std::vector<char> ok(batch);
+  uint64_t offset = first;
+  for (size_t p0 = 0; p0 < h->pieces.size(); p0 += batch) {
+    const size_t n = std::min(batch, h->pieces.size() - p0);
+    for (size_t b = 0; b < n; ++b) {
+      const Piece& p = h->pieces[p0 + b];
+      in[b].resize(p.compressed_bytes);
+      if (read(offset, in[b].data(), in[b].size()) != in[b].size()) fail("is cut off inside a piece");
+      offset += p.compressed_bytes;
+      out[b].resize(p.decompressed_bytes);
+    }
+    std::vector<std::thread> helpers;
+    for (size_t b = 1; b < n; ++b) helpers.emplace_back([&, b] { ok[b] = inflate_piece(in[b], out[b], crcs[b]); });
+    ok[0] = inflate_piece(in[0], out[0], crcs[0]);
+    for (std::thread& t : helpers) t.join();
+    for (size_t b = 0; b < n; ++b) {
+      if (!ok[b]) fail("is corrupt in piece " + std::to_string(p0 + b + 1) + " of " + std::to_string(h->pieces.size()));
+      crc = crc32_combine(crc, crcs[b], static_cast<z_off_t>(out[b].size()));
+      put(out[b].data(), out[b].size());
+    }
+  }
+  // The final (empty) block, then CRC-32 and ISIZE.
+  std::vector<unsigned char> tail(static_cast<size_t>(std::min<uint64_t>(file_size - offset, 1 << 16)));
+  tail.resize(read(offset, tail.data(), tail.size()));
+  z_stream z{};
+  if (inflateInit2(&z, -15) != Z_OK) fail("cannot be inflated (zlib failed to start)");
+  unsigned char none[1];
+  z.next_in = tail.data();
+  z.avail_in = static_cast<uInt>(tail.size());
+  z.next_out = none;
+  z.avail_out = sizeof none;
+  const int r = inflate(&z, Z_FINISH);
+  const uint64_t used = tail.size() - z.avail_in, extra = sizeof none - z.avail_out;
+  inflateEnd(&z);
+  if (r != Z_STREAM_END || extra != 0 || used + 8 > tail.size()) fail("does not end as its index says");
+  const unsigned char* t = tail.data() + used;
+  const uint32_t stored_crc = uint32_t{t[0]} | uint32_t{t[1]} << 8 | uint32_t{t[2]} << 16 | uint32_t{t[3]} << 24;
+  const uint32_t stored_size = uint32_t{t[4]} | uint32_t{t[5]} << 8 | uint32_t{t[6]} << 16 | uint32_t{t[7]} << 24;
+  if (stored_crc != static_cast<uint32_t>(crc) || stored_size != static_cast<uint32_t>(decompressed))
+    fail("does not match its CRC-32 or length");
+  return offset + used + 8;
+}
+
+}  // namespace skelnav::gzip_index

@@ -1,0 +1,114 @@
+// gzip members that list their pieces (gzip_piece_index.hpp): what skelnav writes carries the
+// index, other readers still read it (zlib's own gzip reader), skelnav reads it the same over
+// one thread or two, a damaged piece is refused, and an index that does not fit is ignored.
+
+#include "skelnav/io/gzip_piece_index.hpp"
+
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "skelnav/core/error.hpp"
+#include "skelnav/io/scan_slabs.hpp"
+#include "skelnav/io/volume_slab_writer.hpp"
+#include "testing/test_support.hpp"
+
+namespace skelnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+void write_bytes(const fs::path& p, const std::string& bytes) {
+  std::ofstream(p, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// A float volume of several slabs (default_slab_slices: 4 for 1024 x 1024 slices), as a gzip NRRD.
+struct Written {
+  ScalarVolume volume;
+  fs::path path;
+  size_t payload_at = 0;  // the gzip member's first byte
+};
+
+Written write_field(const fs::path& dir) {
+  Written w;
+  Geometry g;
+  g.dims = {1024, 1024, 10};
+  w.volume = ScalarVolume(g, 0.f);
+  for (size_t v = 0; v < w.volume.voxels.size(); ++v) w.volume.voxels[v] = static_cast<float>((v * 2654435761u) % 1000);
+  w.path = dir / "field.nrrd";
+  const int64_t slice = g.dims[0] * g.dims[1];
+  EXPECT_TRUE(write_volume_slabs(w.path, g, StoredType::kFloat32, [&](int64_t k0, int64_t slices, unsigned char* out) {
+    std::memcpy(out, w.volume.voxels.data() + k0 * slice, static_cast<size_t>(slices * slice) * sizeof(float));
+  }));
+  w.payload_at = testing::read_text(w.path).find("\n\n") + 2;
+  return w;
+}
+
+TEST(GzipPieceIndex, WhatSkelnavWritesListsItsPiecesAndReadsTheSameOnAnyThreads) {
+  const fs::path dir = testing::scratch_dir();
+  const Written w = write_field(dir);
+  const std::string bytes = testing::read_text(w.path);
+  const auto* member = reinterpret_cast<const unsigned char*>(bytes.data()) + w.payload_at;
+  const auto header = gzip_index::parse_indexed_header(member, bytes.size() - w.payload_at);
+  ASSERT_TRUE(header.has_value());
+  ASSERT_EQ(header->pieces.size(), 3u);  // slabs of 4, 4 and 2 slices
+  EXPECT_EQ(header->pieces[0].decompressed_bytes, 4u * 1024 * 1024 * 4);
+  EXPECT_EQ(header->pieces[2].decompressed_bytes, 2u * 1024 * 1024 * 4);
+  // zlib's own reader (as ITK's, pynrrd's and Python's gzip) skips the extra field.
+  std::vector<unsigned char> plain(w.volume.voxels.size() * sizeof(float));
+  z_stream z{};
+  ASSERT_EQ(inflateInit2(&z, 15 + 16), Z_OK);
+  z.next_in = const_cast<unsigned char*>(member);
+  z.avail_in = static_cast<uInt>(bytes.size() - w.payload_at);
+  z.next_out = plain.data();
+  z.avail_out = static_cast<uInt>(plain.size());
+  EXPECT_EQ(inflate(&z, Z_FINISH), Z_STREAM_END);
+  inflateEnd(&z);
+  EXPECT_EQ(std::memcmp(plain.data(), w.volume.voxels.data(), plain.size()), 0);
+  // skelnav: whole, and slab by slab over one thread and two.
+  EXPECT_EQ(read_scan(w.path).voxels, w.volume.voxels);
+  const ImageInfo info = read_image_info(w.path);
+  for (const int threads : {1, 2}) {
+    RunContext ctx;
+    ctx.threads = threads;
+    std::vector<float> got;
+    read_scan_slabs(info, {}, {.slab_slices = 3}, [&](int64_t, int64_t slices, const float* v) {
+      got.insert(got.end(), v, v + slices * 1024 * 1024);
+    }, ctx);
+    EXPECT_EQ(got, w.volume.voxels) << threads << " threads";
+  }
+}
+
+TEST(GzipPieceIndex, ADamagedPieceIsRefusedAndAnIndexThatDoesNotFitIsIgnored) {
+  const fs::path dir = testing::scratch_dir();
+  const Written w = write_field(dir);
+  const std::string bytes = testing::read_text(w.path);
+  // A byte in the middle of the second piece flipped: refused, naming the file, exit-2 kind.
+  std::string damaged = bytes;
+  damaged[damaged.size() / 2] = static_cast<char>(damaged[damaged.size() / 2] ^ 0x5A);
+  write_bytes(dir / "damaged.nrrd", damaged);
+  try {
+    read_scan(dir / "damaged.nrrd");
+    ADD_FAILURE() << "read a damaged file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("damaged.nrrd"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("compressed voxel data"), std::string::npos) << e.what();
+  }
+  // The index's version changed: not an index skelnav knows, so the member is read as any.
+  std::string other = bytes;
+  other[w.payload_at + 16] = 9;
+  write_bytes(dir / "other.nrrd", other);
+  EXPECT_EQ(read_scan(dir / "other.nrrd").voxels, w.volume.voxels);
+  // A piece claimed 16 MB larger than it is: more than the header's volume holds, so ignored too.
+  std::string claims = bytes;
+  claims[w.payload_at + 24 + 4 + 3] = static_cast<char>(claims[w.payload_at + 24 + 4 + 3] + 1);
+  write_bytes(dir / "claims.nrrd", claims);
+  EXPECT_EQ(read_scan(dir / "claims.nrrd").voxels, w.volume.voxels);
+}
+
+}  // namespace
+}  // namespace skelnav
