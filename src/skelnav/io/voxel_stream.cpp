@@ -1,9 +1,9 @@
-// Byte-exact payload reading. Sections:
-//   1. stored types
-//   2. the file: regular files only, line skip
-//   3. the decoded byte stream (a sink that skips, keeps a range and counts)
-//   4. decoders: raw, gzip/zlib, bzip2, hex, ascii
-//   5. read_payload, read_payload_pieces and conversions
+// Byte-exact payload reading (the stored types and their conversion: stored_values.cpp).
+// Sections:
+//   1. the file: regular files only, line skip
+//   2. the decoded byte stream (a sink that skips, keeps a range and counts)
+//   3. decoders: raw, gzip/zlib, bzip2, hex, ascii
+//   4. read_payload, read_payload_pieces
 
 #include "skelnav/io/voxel_stream.hpp"
 
@@ -35,39 +35,11 @@ namespace skelnav {
 
 namespace fs = std::filesystem;
 
-// ---------------------------------------------------------------- 1. stored types
-
-uint64_t stored_type_bytes(StoredType type) {
-  switch (type) {
-    case StoredType::kUint8: case StoredType::kInt8: return 1;
-    case StoredType::kUint16: case StoredType::kInt16: return 2;
-    case StoredType::kUint32: case StoredType::kInt32: case StoredType::kFloat32: return 4;
-    default: return 8;
-  }
-}
-
-const char* stored_type_name(StoredType type) {
-  switch (type) {
-    case StoredType::kUint8: return "uint8";
-    case StoredType::kInt8: return "int8";
-    case StoredType::kUint16: return "uint16";
-    case StoredType::kInt16: return "int16";
-    case StoredType::kUint32: return "uint32";
-    case StoredType::kInt32: return "int32";
-    case StoredType::kUint64: return "uint64";
-    case StoredType::kInt64: return "int64";
-    case StoredType::kFloat32: return "float32";
-    default: return "float64";
-  }
-}
-
-bool stored_type_is_integer(StoredType type) { return type != StoredType::kFloat32 && type != StoredType::kFloat64; }
-
 namespace {
 
 constexpr size_t kChunk = 1 << 20;
 
-// ---------------------------------------------------------------- 2. the file
+// ---------------------------------------------------------------- 1. the file
 
 // An open regular file (a FIFO or a device such as /dev/zero would block or never end).
 class File {
@@ -125,7 +97,7 @@ uint64_t skip_lines(const File& f, uint64_t at, int64_t lines, const PayloadSour
   return at;
 }
 
-// ---------------------------------------------------------------- 3. the decoded stream
+// ---------------------------------------------------------------- 2. the decoded stream
 
 // Receives the decoded bytes: drops the first `skip`, keeps [keep_begin, keep_end) of the
 // rest, counts them all. With piece_bytes > 0, hands every piece_bytes kept to `full` (which
@@ -180,7 +152,7 @@ std::string bytes_text(uint64_t n) { return std::to_string(n) + (n == 1 ? " byte
   throw InputError(m);
 }
 
-// ---------------------------------------------------------------- 4. decoders
+// ---------------------------------------------------------------- 3. decoders
 
 // gzip members (or a zlib stream) from `at` to the end, a chunk at a time. Returns whether the
 // stream ended with its end marker (false: cut off).
@@ -401,7 +373,7 @@ uint64_t decode_ascii(const File& f, uint64_t at, Sink& sink, const PayloadSourc
   return count;
 }
 
-// ---------------------------------------------------------------- 5. read_payload
+// ---------------------------------------------------------------- 4. read_payload
 
 void swap_bytes(std::vector<unsigned char>& bytes, uint64_t width) {
   if (width == 1) return;
@@ -573,59 +545,6 @@ void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count,
   }
   decoder.join();
   if (error) std::rethrow_exception(error);
-}
-
-namespace {
-
-template <class S, class T>
-void convert_values(const unsigned char* src, T* dst, uint64_t n, double slope, double intercept) {
-  const bool plain = slope == 1 && intercept == 0;
-  for (uint64_t i = 0; i < n; ++i) {
-    S v;
-    std::memcpy(&v, src + i * sizeof(S), sizeof(S));
-    if constexpr (std::is_floating_point_v<T>) {
-      dst[i] = plain ? static_cast<T>(v) : static_cast<T>(static_cast<double>(v) * slope + intercept);
-    } else {
-      dst[i] = static_cast<T>(v);
-    }
-  }
-}
-
-template <class T>
-void dispatch(StoredType type, const unsigned char* src, T* dst, uint64_t n, double slope, double intercept) {
-  switch (type) {
-    case StoredType::kUint8: return convert_values<uint8_t>(src, dst, n, slope, intercept);
-    case StoredType::kInt8: return convert_values<int8_t>(src, dst, n, slope, intercept);
-    case StoredType::kUint16: return convert_values<uint16_t>(src, dst, n, slope, intercept);
-    case StoredType::kInt16: return convert_values<int16_t>(src, dst, n, slope, intercept);
-    case StoredType::kUint32: return convert_values<uint32_t>(src, dst, n, slope, intercept);
-    case StoredType::kInt32: return convert_values<int32_t>(src, dst, n, slope, intercept);
-    case StoredType::kUint64: return convert_values<uint64_t>(src, dst, n, slope, intercept);
-    case StoredType::kInt64: return convert_values<int64_t>(src, dst, n, slope, intercept);
-    case StoredType::kFloat32: return convert_values<float>(src, dst, n, slope, intercept);
-    case StoredType::kFloat64: return convert_values<double>(src, dst, n, slope, intercept);
-  }
-}
-
-}  // namespace
-
-void convert_stored(StoredType type, const unsigned char* src, float* dst, uint64_t n, double slope, double intercept) {
-  dispatch(type, src, dst, n, slope, intercept);
-}
-
-void convert_stored(StoredType type, const unsigned char* src, int64_t* dst, uint64_t n, const std::string& what) {
-  if (!stored_type_is_integer(type))
-    throw InputError(what + " stores " + stored_type_name(type) +
-                     " values, not integer labels; read it as a scan, or save the labels as integers");
-  if (type == StoredType::kUint64)
-    for (uint64_t i = 0; i < n; ++i) {
-      uint64_t v;
-      std::memcpy(&v, src + i * 8, 8);
-      if (v > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()))
-        throw InputError("cannot read " + what + " as labels: it holds the value " + std::to_string(v) +
-                         ", beyond 2^63 - 1; renumber its labels");
-    }
-  dispatch(type, src, dst, n, 1, 0);
 }
 
 }  // namespace skelnav
