@@ -3,6 +3,8 @@
 // Exit 0 when every input was handled (read, or refused with an InputError); 1 when one threw
 // anything else; a crash or abort ends the process, naming the input on stderr first.
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -20,6 +22,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: skelnav-fuzz-replay FOLDER... (each holding one subfolder per fuzz target)\n");
     return 2;
   }
+  // The memory the fuzzers allow (-rss_limit_mb=2048, with room for the threads' stacks and the
+  // libraries), as an address-space limit: an allocation a header's sizes ask for before the data
+  // is there then fails here too, instead of passing on a machine that overcommits.
+  const rlimit limit{rlim_t{4} << 30, rlim_t{4} << 30};
+  setrlimit(RLIMIT_AS, &limit);
   int inputs = 0, failures = 0;
   for (int a = 1; a < argc; ++a) {
     for (const auto& target : skelnav::fuzz::kTargets) {

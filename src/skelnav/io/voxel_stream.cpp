@@ -479,7 +479,10 @@ void read_pieces_serially(const PayloadSource& s, uint64_t first, uint64_t count
     bytes.clear();
   };
   sink.full = hand_over;
-  sink.kept.reserve(static_cast<size_t>(sink.piece_bytes));
+  // A piece is as large as its header says only once its data has arrived: the room made before
+  // is bounded (fuzz-mhd: an 878-byte file whose dims made a 15 GB slab), the rest grows with it.
+  constexpr uint64_t kReserveBytes = uint64_t{64} << 20;
+  sink.kept.reserve(static_cast<size_t>(std::min(sink.piece_bytes, kReserveBytes)));
   decode_payload(s, first, count, sink, [&](uint64_t, uint64_t) { hand_over(sink.kept); });
   if (!sink.kept.empty()) hand_over(sink.kept);  // the last, shorter piece, once the size is checked
 }
