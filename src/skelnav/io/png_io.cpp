@@ -42,8 +42,8 @@ bool write_png_file(std::FILE* file, int width, int height, const uint8_t* rgba,
   png_init_io(png, file);
   png_set_compression_level(png, level);
   // One filter for every row: libpng's default tries all five on each row and keeps the best,
-  // 17 ms for a 512x512 rendered frame at level 1; "up" alone takes 11 ms, and its files are 1%
-  // smaller on our frames (a rendered wall changes little from one row to the next).
+  // which cost more than the compression at level 1; "up" alone keeps our frames as small (a
+  // rendered wall changes little from one row to the next). docs/rendering.md has the frame rates.
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8, PNG_COLOR_TYPE_RGBA,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
