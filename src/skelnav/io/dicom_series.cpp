@@ -1,5 +1,5 @@
 // DICOM folders and series. Sections:
-//   1. the folder: series listing and selection (GDCM's sorting)
+//   1. the folder: its series (dicom_series_listing.hpp) and the one to read
 //   2. the header (read_dicom_info)
 //   3. the voxels: files decoded in parallel, checked, rescaled (whole, or slab by slab)
 
@@ -9,7 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>  // mkdtemp
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <functional>
@@ -24,12 +24,12 @@
 #include "skelnav/io/dicom_cine.hpp"
 #include "skelnav/io/dicom_length_check.hpp"
 #include "skelnav/io/dicom_payload.hpp"
+#include "skelnav/io/dicom_series_listing.hpp"
 #include "skelnav/io/itk_types.hpp"
 #include "skelnav/io/library_quiet.hpp"
 
 // ITK (private to io/)
 #include <itkGDCMImageIO.h>
-#include <itkGDCMSeriesFileNames.h>
 #include <itkImage.h>
 #include <itkImageSeriesReader.h>
 
@@ -75,102 +75,31 @@ std::string trimmed(std::string s) {
   return s.substr(b);
 }
 
-// A private folder of symbolic links to `files`, removed with it.
-class LinkFolder {
- public:
-  explicit LinkFolder(const std::vector<fs::path>& files) {
-    std::string name = (fs::temp_directory_path() / "skelnav-dicom-XXXXXX").string();
-    if (!mkdtemp(name.data()))
-      throw InputError("cannot create a temporary folder in " + fs::temp_directory_path().string() +
-                       " to list the DICOM files; check TMPDIR and free space");
-    path_ = name;
-    for (const fs::path& f : files) {
-      std::error_code error;
-      fs::create_symlink(fs::absolute(f), path_ / f.filename(), error);
-      if (error) {
-        const std::string folder = path_.string(), reason = error.message();
-        fs::remove_all(path_, error);
-        throw InputError("cannot list the DICOM files of " + f.parent_path().string() + ": a link in " + folder +
-                         " cannot be made (" + reason + "); check TMPDIR and free space");
-      }
-    }
-  }
-  ~LinkFolder() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  LinkFolder(const LinkFolder&) = delete;
-  LinkFolder& operator=(const LinkFolder&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 DicomFolder scan_dicom_folder(const fs::path& folder) {
   DicomFolder result;
   result.folder = folder;
-  // Every file's element lengths against its size before GDCM lists them (dicom_length_check.hpp).
-  // GDCM lists a whole folder; when a file there is not safe to hand it (a text or XML file
-  // beside the slices), it lists a private folder of links to the others instead.
-  std::vector<fs::path> safe;
-  bool all_safe = true;
+  // Every file's element lengths against its size before GDCM reads it (dicom_length_check.hpp);
+  // a file that is not safe to hand GDCM (a text or XML file beside the slices) is left out.
+  std::vector<std::string> safe;
   for (const auto& entry : fs::directory_iterator(folder))
-    if (entry.is_regular_file()) {
-      if (dicom_folder_file_is_safe(entry.path()))
-        safe.push_back(entry.path());
-      else
-        all_safe = false;
-    }
-  std::optional<LinkFolder> links;
-  if (!all_safe) links.emplace(safe);
-  const fs::path listed = links ? links->path() : folder;
-  auto names = itk::GDCMSeriesFileNames::New();
-  names->SetUseSeriesDetails(true);
-  names->SetDirectory(listed.string());
-  std::vector<std::string> ids;
-  try {
-    ids = names->GetSeriesUIDs();
-  } catch (const itk::ExceptionObject&) {
-    throw InputError("cannot list the DICOM series in " + folder.string() + ": the DICOM library failed on its files; "
-                     "check that the folder holds complete DICOM files (copy them again)");
-  }
-  for (const std::string& id : ids) {
-    std::vector<std::string> files = names->GetFileNames(id);
-    if (files.empty()) continue;
-    if (!all_safe)  // the links' names are the files' own
-      for (std::string& f : files) f = (folder / fs::path(f).filename()).string();
-    DicomSeriesInfo info;
-    info.gdcm_id = id;
-    info.uid = id;
-    info.slices = static_cast<int64_t>(files.size());
-    auto io = itk::GDCMImageIO::New();
-    io->LoadPrivateTagsOff();
-    io->SetFileName(files.front());
-    try {
-      io->ReadImageInformation();
-      std::string value;
-      if (io->GetValueFromTag("0020|000e", value)) info.uid = trimmed(value);
-      if (io->GetValueFromTag("0008|103e", value)) info.description = trimmed(value);
-      if (io->GetValueFromTag("0008|0060", value)) info.modality = trimmed(value);
-    } catch (const itk::ExceptionObject&) {
-      // keep GDCM's identifier; the full read reports a real problem
-    }
-    result.series.push_back(std::move(info));
-    result.files.push_back(std::move(files));
-  }
+    if (entry.is_regular_file() && dicom_folder_file_is_safe(entry.path())) safe.push_back(entry.path().string());
+  // Headers only (the pixel data are read once, by the voxel read).
+  const int threads = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
+  std::vector<ListedDicomSeries> listed = list_dicom_series(safe, threads);
   // Most slices first; ties keep GDCM's order (stable).
-  std::vector<size_t> order(result.series.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return result.series[a].slices > result.series[b].slices; });
-  DicomFolder sorted;
-  sorted.folder = folder;
-  for (size_t i : order) {
-    sorted.series.push_back(result.series[i]);
-    sorted.files.push_back(std::move(result.files[i]));
+  std::stable_sort(listed.begin(), listed.end(),
+                   [](const ListedDicomSeries& a, const ListedDicomSeries& b) { return a.files.size() > b.files.size(); });
+  for (ListedDicomSeries& s : listed) {
+    DicomSeriesInfo info;
+    info.gdcm_id = s.gdcm_id;
+    info.uid = s.uid.empty() ? s.gdcm_id : s.uid;
+    info.slices = static_cast<int64_t>(s.files.size());
+    info.description = s.description;
+    info.modality = s.modality;
+    result.series.push_back(std::move(info));
+    result.files.push_back(std::move(s.files));
   }
-  return sorted;
+  return result;
 }
 
 // Index of the series to read in a scanned folder.
