@@ -12,6 +12,7 @@
 #include "skelnav/core/error.hpp"
 #include "skelnav/io/image_info.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "skelnav/io/scan_slabs.hpp"
 #include "subcommands.hpp"
 
 namespace skelnav::cli {
@@ -87,17 +88,24 @@ void run_info(const InfoOptions& o) {
   }
   RunContext ctx;
   ctx.threads = o.threads;
-  const ScalarVolume scan = read_scan(o.path, read, ctx);
+  // Slab by slab, so memory is a slab's, not the scan's; slabs of about 16M voxels, so that a
+  // DICOM series' threads wait for one another (at each slab's end) only every 16M voxels.
+  SlabReadOptions slabs;
+  slabs.slab_slices = std::max<int64_t>(1, (int64_t{16} << 20) / std::max<int64_t>(1, geo.dims[0] * geo.dims[1]));
   float lo = std::numeric_limits<float>::infinity(), hi = -lo;
   int64_t nan = 0;
-  for (float v : scan.voxels) {
-    if (std::isnan(v)) {
-      ++nan;
-      continue;
+  read_scan_slabs(info, read, slabs, [&](int64_t, int64_t slices, const float* values) {
+    const int64_t n = slices * geo.dims[0] * geo.dims[1];
+    for (int64_t i = 0; i < n; ++i) {
+      const float v = values[i];
+      if (std::isnan(v)) {
+        ++nan;
+        continue;
+      }
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
     }
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
+  }, ctx);
   if (lo > hi) {
     std::printf("value range: none (every voxel is NaN)\n");
   } else {

@@ -53,7 +53,9 @@ TEST(VolumeSlabWriter, Int16InEveryFormatReadsBackAsWriteVolumesVolume) {
     const ScalarVolume back = read_scan(p), itk_back = read_scan(itk);
     EXPECT_TRUE(same_grid(back.geometry, itk_back.geometry, 1e-6));
     EXPECT_EQ(back.voxels, itk_back.voxels);
-    if (ext == ".nrrd") EXPECT_EQ(nrrd_header(p), nrrd_header(itk));
+    if (ext == ".nrrd") {
+      EXPECT_EQ(nrrd_header(p), nrrd_header(itk));
+    }
   }
 }
 

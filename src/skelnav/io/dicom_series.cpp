@@ -13,6 +13,7 @@
 #include <cstring>
 #include <exception>
 #include <functional>
+#include <malloc.h>  // mallopt
 #include <optional>
 #include <string>
 #include <thread>
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/huge_pages.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/dicom_cine.hpp"
 #include "skelnav/io/dicom_length_check.hpp"
@@ -321,7 +323,9 @@ Vec3 read_file(const std::string& file, T* dst, size_t n) {
   if (!type)
     throw InputError("cannot read " + file + ": its pixel type " + std::string(pf.GetScalarTypeAsString()) +
                      " is not one skelnav reads; convert the series to 8-32 bit integers");
-  std::vector<unsigned char> raw(static_cast<size_t>(image.GetBufferLength()));
+  // One buffer a thread, kept across files: a fresh one per file costs a page fault every 4 KB.
+  thread_local std::vector<unsigned char> raw;
+  raw.resize(static_cast<size_t>(image.GetBufferLength()));
   if (raw.size() != n * stored_type_bytes(*type))
     throw InputError("cannot read " + file + ": its pixel data size does not match its Rows x Columns; the file is "
                      "damaged: export the series again");
@@ -353,6 +357,21 @@ Vec3 read_file(const std::string& file, T* dst, size_t n) {
   return {origin[0], origin[1], origin[2]};
 }
 
+// GDCM and its decoders allocate and free buffers of 0.5-4 MB for every file. By default glibc
+// hands the freed top of its heaps back to the kernel at once, so the next file faults every
+// page in again (a third of an uncompressed series' read time on this 2-core machine). From the
+// first series read on, freed memory up to 64 MB an arena is kept for reuse and buffers below
+// 32 MB come from the heaps. This is process-wide and changes only speed: the chest CT's `info`
+// took 2.1 s and 1.4 s with it (GLIBC_TUNABLES set alike), its JPEG 2000 copy 6.5 s and 5.8 s.
+void keep_freed_buffers_for_reuse() {
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 64 << 20);
+    return true;
+  }();
+  (void)done;
+}
+
 // What every read of a series checks and sets before its first file.
 void start_series(const ImageInfo& info) {
   silence_library_warnings();
@@ -366,6 +385,7 @@ void start_series(const ImageInfo& info) {
   // As ITK's DICOM reader sets it (a global of GDCM, set before any thread reads): the rescale
   // applied whatever the modality.
   gdcm::ImageHelper::SetForceRescaleInterceptSlope(true);
+  keep_freed_buffers_for_reuse();
 }
 
 // Files [first, last) of the series decoded over ctx's threads, file f into dst + (f - first) *
@@ -423,6 +443,7 @@ Volume<T> read_series(const ImageInfo& info, const RunContext& ctx) {
   const std::vector<std::string>& files = info.series_files;
   Volume<T> v;
   v.geometry = info.geometry;
+  reserve_on_huge_pages(v.voxels, static_cast<size_t>(v.geometry.voxel_count()));  // (fewer page faults)
   v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
   std::vector<Vec3> positions_mm(files.size());  // each file's ImagePositionPatient
   decode_files(files, 0, files.size(), v.voxels.data(), v.voxels.size() / files.size(), positions_mm, ctx);
