@@ -23,6 +23,7 @@
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/huge_pages.hpp"
 #include "skelnav/core/number_text.hpp"
+#include "skelnav/core/parallel.hpp"
 #include "skelnav/io/dicom_cine.hpp"
 #include "skelnav/io/dicom_length_check.hpp"
 #include "skelnav/io/dicom_payload.hpp"
@@ -80,14 +81,31 @@ std::string trimmed(std::string s) {
 DicomFolder scan_dicom_folder(const fs::path& folder) {
   DicomFolder result;
   result.folder = folder;
-  // Every file's element lengths against its size before GDCM reads it (dicom_length_check.hpp);
-  // a file that is not safe to hand GDCM (a text or XML file beside the slices) is left out.
-  std::vector<std::string> safe;
+  // Every file's element lengths against its size before GDCM reads it (dicom_length_check.hpp),
+  // over all cores; a file that is not safe to hand GDCM (a text or XML file beside the slices)
+  // is left out. A file that claims to be DICOM and is not safe stops the read: the first one
+  // by name, for any thread count.
+  std::vector<std::string> files;
   for (const auto& entry : fs::directory_iterator(folder))
-    if (entry.is_regular_file() && dicom_folder_file_is_safe(entry.path())) safe.push_back(entry.path().string());
+    if (entry.is_regular_file()) files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  std::vector<char> safe(files.size());
+  std::vector<std::exception_ptr> refused(files.size());
+  const RunContext all_cores;
+  parallel_for(all_cores, 0, static_cast<int64_t>(files.size()), [&](int64_t f) {
+    try {
+      safe[static_cast<size_t>(f)] = dicom_folder_file_is_safe(files[static_cast<size_t>(f)]);
+    } catch (...) {
+      refused[static_cast<size_t>(f)] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& e : refused)
+    if (e) std::rethrow_exception(e);
+  std::vector<std::string> slices;
+  for (size_t f = 0; f < files.size(); ++f)
+    if (safe[f]) slices.push_back(std::move(files[f]));
   // Headers only (the pixel data are read once, by the voxel read).
-  const int threads = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
-  std::vector<ListedDicomSeries> listed = list_dicom_series(safe, threads);
+  std::vector<ListedDicomSeries> listed = list_dicom_series(slices, all_cores.thread_count());
   // Most slices first; ties keep GDCM's order (stable).
   std::stable_sort(listed.begin(), listed.end(),
                    [](const ListedDicomSeries& a, const ListedDicomSeries& b) { return a.files.size() > b.files.size(); });

@@ -7,7 +7,8 @@
 #include <cstdlib>
 #include <map>
 #include <set>
-#include <thread>
+
+#include "skelnav/core/parallel.hpp"
 
 // GDCM (private to io/)
 #include <gdcmImageHelper.h>
@@ -69,11 +70,6 @@ FileHeader read_header(const std::string& file) {
   h.cosines = gdcm::ImageHelper::GetDirectionCosinesValue(f);
   h.is_slice = h.origin_mm.size() >= 3 && h.cosines.size() >= 6;
   return h;
-}
-
-// Files [first, last) read up to their pixel data.
-void read_headers(const std::vector<std::string>& files, size_t first, size_t last, std::vector<FileHeader>& out) {
-  for (size_t f = first; f < last; ++f) out[f] = read_header(files[f]);
 }
 
 std::string trimmed(std::string s) {
@@ -139,13 +135,10 @@ bool sort_by_instance(std::vector<size_t>& files, const std::vector<FileHeader>&
 
 std::vector<ListedDicomSeries> list_dicom_series(const std::vector<std::string>& files, int threads) {
   std::vector<FileHeader> headers(files.size());
-  const size_t parts = std::clamp<size_t>(static_cast<size_t>(std::max(threads, 1)), 1, std::max<size_t>(files.size(), 1));
-  std::vector<std::thread> pool;
-  for (size_t p = 1; p < parts; ++p)
-    pool.emplace_back(read_headers, std::cref(files), files.size() * p / parts, files.size() * (p + 1) / parts,
-                      std::ref(headers));
-  read_headers(files, 0, files.size() / parts, headers);
-  for (std::thread& t : pool) t.join();
+  RunContext ctx;
+  ctx.threads = std::max(threads, 1);
+  parallel_for(ctx, 0, static_cast<int64_t>(files.size()),
+               [&](int64_t f) { headers[static_cast<size_t>(f)] = read_header(files[static_cast<size_t>(f)]); });
 
   std::map<std::string, std::vector<size_t>> by_id;  // (GDCM's order of series: by identifier)
   for (size_t f = 0; f < files.size(); ++f)
