@@ -296,6 +296,35 @@ def main():
         w("*Not measured in this run.*")
         w("")
 
+    # --- issue 29's decode over both cores -------------------------------------------------
+    decode = load(os.path.join(work, "dicom_decode.json"))
+    w("## A JPEG 2000 DICOM series over both cores: issue 29's item 6")
+    w("")
+    if decode and "median_s" in decode:
+        m = decode["median_s"]
+        w(f"`skelnav info FOLDER` (every slice decoded for the value range) on the {decode['series']}, one "
+          f"process per run, median of the rounds, the cases alternating. \"Filed\" is the reader of commit "
+          f"{decode['filed_commit']} (the day issue 29 was filed), pinned to one core as the issue measured it. "
+          "\"Two one-core runs at once\" is today's reader run twice together, pinned to cores 0 and 1: half "
+          "their wall time is what perfect file-parallel decoding would reach on this machine.")
+        w("")
+        w("| case | median wall (s) | runs (s) |")
+        w("|---|---:|---|")
+        names = [("filed_one_core", "filed reader, one core"), ("today_one_core", "today, `--threads 1`, one core"),
+                 ("today", "today, default threads (2 cores)"),
+                 ("two_at_once", "two one-core runs at once, per series"),
+                 ("uncompressed_today", "the uncompressed series, today")]
+        for key, name in names:
+            w(f"| {name} | {m[key]:.3f} | {', '.join(f'{r:.2f}' for r in decode['runs_s'][key])} |")
+        ratio = decode["today_over_filed_one_core"]
+        w("")
+        w(f"Today ÷ filed on one core: **{ratio:.3f}** (target < 0.5: {'met' if ratio < 0.5 else '**not met**'}); "
+          f"today ÷ today on one core: {decode['today_over_today_one_core']:.3f}.")
+        w(cmd("dicom_decode"))
+    else:
+        w(f"*Not measured in this run{(': ' + decode['skipped']) if decode and 'skipped' in decode else ''}.*")
+        w("")
+
     # --- micro-benchmarks ---------------------------------------------------------------
     w("## Micro-benchmarks (Google Benchmark)")
     w("")

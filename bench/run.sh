@@ -111,6 +111,11 @@ fi
 run streaming "$PY" "$ROOT/bench/streaming_targets.py" "$BUILD" "$WORK" --repeats 3 "${BIG_ARGS[@]}" \
   >"$WORK/streaming.json" || log "issue 30's whole commands failed"
 rm -f "$WORK/big_tube.nrrd" "$WORK/colon.nrrd" "$WORK/colon.nii" "$WORK/lumen.nii.gz"
+# Issue 29's item 6: the chest CT as JPEG 2000, decoded over both cores, against the reader of the
+# day the issue was filed on one core (that commit's skelnav is built once under BUILD_DIR).
+log "4d/6 a JPEG 2000 DICOM series decoded over both cores"
+run dicom_decode "$PY" "$ROOT/bench/dicom_decode.py" "$BUILD" "$WORK" --rounds 3 >"$WORK/dicom_decode.json" \
+  || log "the DICOM decode benchmark failed"
 
 if [[ -x "$MICRO" ]]; then
   log "5/6 micro-benchmarks"
