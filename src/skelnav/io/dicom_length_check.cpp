@@ -19,6 +19,7 @@
 #include <gdcmTransferSyntax.h>  // (the transfer syntax UID told as GDCM tells it)
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/io/jpeg_header_check.hpp"
 
 namespace skelnav {
 namespace {
@@ -112,6 +113,9 @@ struct Walker {
   bool saw_grid_offsets = false;  // an RT dose's Grid Frame Offset Vector (3004,000C)
   int64_t grid_offsets = 0;       // its number of values (the first read)
   int64_t samples_per_pixel = -1; // (0028,0002), the first read; -1 when absent
+  int64_t bits_allocated = -1;    // (0028,0100), the same
+  int64_t bits_stored = -1;       // (0028,0101), the same
+  bool saw_pixel_data = false;    // (7FE0,0010) of a length other than 0, in the data set itself
 
   [[noreturn]] void refuse(const std::string& what) const {
     throw InputError("cannot read DICOM file " + path.string() + ": " + what +
@@ -261,6 +265,7 @@ struct Walker {
     if (length == 0) return Read::kElement;
 
     const bool pixel_data = group == 0x7FE0 && elem == 0x0010;
+    if (pixel_data && depth == 0) saw_pixel_data = true;
     if (vr == "SQ") {
       if (pixel_data) refuse("its pixel data has the value representation SQ");  // (GDCM asserts)
       sequence(length, enc, be, depth + 1);
@@ -297,11 +302,15 @@ struct Walker {
       // (GDCM asserts on an undefined length of any other VR)
       refuse("element " + tag_text(group, elem) + " has an undefined length and the value representation " + vr);
     }
-    if (depth == 0 && group == 0x0028 && elem == 0x0002 && samples_per_pixel < 0 && length == 2 && length <= left()) {
-      unsigned char v[2];
-      need(v, 2);
-      in.seekg(-2, std::ios::cur);
-      samples_per_pixel = number(v, 2, be);
+    if (depth == 0 && group == 0x0028 && length == 2 && length <= left()) {
+      int64_t* first = elem == 0x0002 ? &samples_per_pixel : elem == 0x0100 ? &bits_allocated
+                                                         : elem == 0x0101 ? &bits_stored : nullptr;
+      if (first && *first < 0) {
+        unsigned char v[2];
+        need(v, 2);
+        in.seekg(-2, std::ios::cur);
+        *first = number(v, 2, be);
+      }
     }
     if (depth == 0 && group == 0x3004 && elem == 0x000C && grid_offsets == 0 && length <= left()) {
       std::string value(std::min<uint32_t>(length, 1 << 20), '\0');
@@ -427,7 +436,7 @@ struct Walker {
     if (group != 0xFFFE || elem != 0xE000) refuse("its encapsulated pixel data does not start with an item");
     if (length == kUndefined) refuse("its pixel data's offset table has an undefined length");
     skip(length, group, elem);
-    for (;;) {
+    for (bool first = true;; first = false) {
       need(h, 8);
       group = number(h, 2, be), elem = number(h + 2, 2, be), length = number(h + 4, 4, be);
       if (group == 0xFFFE && elem == 0xE0DD) {
@@ -436,6 +445,15 @@ struct Walker {
       }
       if (group == 0xFFFE && elem == 0xE000) {
         if (length == kUndefined) refuse("has a pixel data fragment of undefined length");
+        if (first && detail::is_jpeg_syntax(syntax) && length <= left()) {
+          // GDCM's JPEG codec asserts on any warning libjpeg gives while reading the first
+          // fragment's header (fuzz-dicom: 1 byte before a marker).
+          std::vector<unsigned char> head(std::min<uint32_t>(length, 1 << 16));
+          need(head.data(), head.size());
+          in.seekg(-static_cast<std::streamoff>(head.size()), std::ios::cur);
+          if (const std::string warning = detail::jpeg_header_warning(head.data(), head.size()); !warning.empty())
+            refuse("the JPEG stream of its pixel data " + warning);
+        }
         skip(length, group, elem);
         continue;
       }
@@ -610,6 +628,17 @@ void walk_deflated(Walker& w) {
 }
 
 // Walks the file (see the header); InputError from a Part 10 file or a bare data set alike.
+// GDCM's image reader asserts that Bits Stored <= Bits Allocated (fuzz seed 48: a bare data set
+// of encapsulated pixel data with neither, whose codec header then gave Bits Stored).
+void require_pixel_format(const Walker& w) {
+  if (!w.saw_pixel_data) return;
+  if (w.bits_allocated < 0)
+    w.refuse("it has pixel data but no Bits Allocated (0028,0100)");
+  if (w.bits_stored > w.bits_allocated)
+    w.refuse("its Bits Stored (0028,0101) is " + std::to_string(w.bits_stored) + ", more than its Bits Allocated (" +
+             std::to_string(w.bits_allocated) + ")");
+}
+
 void walk(const std::filesystem::path& path) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
@@ -641,6 +670,7 @@ void walk(const std::filesystem::path& path) {
     const bool explicit_vr = is_known_vr(first[4], first[5]) || (first[4] == '?' && first[5] == '?');
     if (be && !explicit_vr) return;  // GDCM gives up at once ("Virtual Big Endian Implicit")
     w.read_like_gdcm(0, explicit_vr ? Encoding::kExplicit : Encoding::kImplicit, be);
+    require_pixel_format(w);
     return;
   }
   w.syntax = meta_group(w);
@@ -654,6 +684,7 @@ void walk(const std::filesystem::path& path) {
   if (be && !explicit_vr) return;  // GDCM gives up at once ("Virtual Big Endian Implicit")
   w.native = !ts.IsEncapsulated();
   w.read_like_gdcm(w.pos(), explicit_vr ? Encoding::kExplicit : Encoding::kImplicit, be);
+  require_pixel_format(w);
   // GDCM's image reader (ITK's, and so ours) asserts on a file its meta group declares to be
   // a known object that is no image (a structured report, an RT plan) when the data set has no
   // SOP Class UID of its own (fuzz-dicom: a 494-byte SR).
