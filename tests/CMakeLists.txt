@@ -13,6 +13,8 @@ skelnav_test_suite(io DEPS skelnav_io)
 if(TARGET tests_io)
   target_link_libraries(tests_io PRIVATE gdcmMSFF)
   target_include_directories(tests_io SYSTEM PRIVATE ${GDCM_INCLUDE_DIRS})
+  # Past fuzz findings, some of which the DICOM tests read.
+  target_compile_definitions(tests_io PRIVATE SKELNAV_FUZZ_REGRESSIONS_DIR="${CMAKE_SOURCE_DIR}/fuzz/regressions")
 endif()
 skelnav_test_suite(segment DEPS skelnav_segment skelnav_io)
 skelnav_test_suite(distance DEPS skelnav_distance)

@@ -28,6 +28,7 @@
 #include "skelnav/io/dicom_length_check.hpp"
 #include "skelnav/io/dicom_payload.hpp"
 #include "skelnav/io/dicom_series_listing.hpp"
+#include "skelnav/io/gdcm_probe.hpp"
 #include "skelnav/io/itk_types.hpp"
 #include "skelnav/io/library_quiet.hpp"
 
@@ -149,6 +150,7 @@ struct DicomRequest {
 DicomRequest dicom_request(const fs::path& path, const ReadOptions& options) {
   if (fs::is_directory(path)) return {path, options.series_uid};
   require_dicom_lengths_within_file(path);  // (before GDCM: it allocates what a length claims)
+  require_gdcm_survives(path);
   // One DICOM file: the series holding it, in its folder.
   auto io = itk::GDCMImageIO::New();
   io->SetFileName(path.string());
@@ -257,6 +259,8 @@ ImageInfo read_dicom_info(const fs::path& path, const ReadOptions& options) {
   // Guards GDCM's asserts (a file cut in its preamble) before the series reader parses it.
   check_dicom_payload(files.front());
   if (files.size() > 1) check_dicom_payload(files.back());
+  require_gdcm_survives(files.front());
+  if (files.size() > 1) require_gdcm_survives(files.back());
   auto io = itk::GDCMImageIO::New();
   io->LoadPrivateTagsOff();
   auto reader = itk::ImageSeriesReader<FloatImage>::New();
