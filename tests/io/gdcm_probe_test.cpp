@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "skelnav/core/error.hpp"
 #include "testing/test_support.hpp"
@@ -44,6 +45,31 @@ TEST(GdcmProbe, ReadableAndUnreadableFilesPass) {
   constexpr const char* kChest = "lidc-idri-0314-chest-ct/dicom";
   SKELNAV_REQUIRE_SHARED_DATA(kChest);
   EXPECT_NO_THROW(detail::require_gdcm_survives(testing::shared_data(kChest) / "000001.dcm"));
+}
+
+TEST(GdcmProbe, SeriesProbeConfirmsEachSliceAndNamesTheOneGdcmAbortsOn) {
+  const fs::path dir = testing::scratch_dir();
+  std::ofstream(dir / "a.txt") << "not DICOM\n";
+  std::ofstream(dir / "b.txt") << "not DICOM either\n";
+  const std::vector<std::string> files{(dir / "a.txt").string(), (dir / "b.txt").string(), kAborts.string(),
+                                       (dir / "a.txt").string()};
+  detail::GdcmSeriesProbe probe(files);
+  EXPECT_NO_THROW(probe.require_survived(1));
+  EXPECT_NO_THROW(probe.require_survived(0));
+  for (size_t f : {2, 3}) {
+    try {
+      probe.require_survived(f);
+      FAIL() << "no error for file " << f;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(kAborts.filename().string() + ": the DICOM library (GDCM) aborts on it"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  // A probe of files that all read (or fail cleanly) confirms every one; one left unasked ends with it.
+  detail::GdcmSeriesProbe clean({files[0], files[1]});
+  EXPECT_NO_THROW(clean.require_survived(1));
+  detail::GdcmSeriesProbe unasked({files[0], files[1]});
 }
 
 }  // namespace

@@ -416,11 +416,14 @@ void start_series(const ImageInfo& info) {
 // first (GDCM's globals set up). Rethrows the problem of the first file that had one.
 template <class T>
 void decode_files(const std::vector<std::string>& files, size_t first, size_t last, T* dst, size_t per_file,
-                  std::vector<Vec3>& positions_mm, const RunContext& ctx) {
+                  std::vector<Vec3>& positions_mm, GdcmSeriesProbe& probe, const RunContext& ctx) {
   std::vector<std::exception_ptr> errors(last - first);
   std::atomic<size_t> next{first};
   std::atomic<bool> cancelled{false};
-  const auto decode = [&](size_t f) { positions_mm[f] = read_file(files[f], dst + (f - first) * per_file, per_file); };
+  const auto decode = [&](size_t f) {
+    probe.require_survived(f);  // (before this process's GDCM parses it)
+    positions_mm[f] = read_file(files[f], dst + (f - first) * per_file, per_file);
+  };
   auto work = [&] {
     for (size_t f; !cancelled && (f = next++) < last;) {
       try {
@@ -463,12 +466,13 @@ template <class T>
 Volume<T> read_series(const ImageInfo& info, const RunContext& ctx) {
   start_series(info);
   const std::vector<std::string>& files = info.series_files;
+  GdcmSeriesProbe probe(files);  // (forked before the volume exists: fewer pages to copy on write)
   Volume<T> v;
   v.geometry = info.geometry;
   reserve_on_huge_pages(v.voxels, static_cast<size_t>(v.geometry.voxel_count()));  // (fewer page faults)
   v.voxels.resize(static_cast<size_t>(v.geometry.voxel_count()));
   std::vector<Vec3> positions_mm(files.size());  // each file's ImagePositionPatient
-  decode_files(files, 0, files.size(), v.voxels.data(), v.voxels.size() / files.size(), positions_mm, ctx);
+  decode_files(files, 0, files.size(), v.voxels.data(), v.voxels.size() / files.size(), positions_mm, probe, ctx);
   if (files.size() > 1) check_slice_positions(files, positions_mm, v.geometry);
   ctx.report("reading DICOM series", 1.0);
   return v;
@@ -490,12 +494,13 @@ void read_series_slabs(const ImageInfo& info, int64_t slab_slices, const std::fu
     return;
   }
   start_series(info);
+  GdcmSeriesProbe probe(files);  // (forked before the slab exists: fewer pages to copy on write)
   std::vector<T> slab(static_cast<size_t>(per_slab) * slice);
   std::vector<Vec3> positions_mm(files.size());
   for (int64_t k0 = 0; k0 < g.dims[2]; k0 += per_slab) {
     const int64_t slices = std::min(per_slab, g.dims[2] - k0);
     decode_files(files, static_cast<size_t>(k0), static_cast<size_t>(k0 + slices), slab.data(), slice, positions_mm,
-                 ctx);
+                 probe, ctx);
     visit(k0, slices, slab.data());
   }
   if (files.size() > 1) check_slice_positions(files, positions_mm, g);
