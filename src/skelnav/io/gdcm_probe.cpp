@@ -17,13 +17,15 @@
 namespace skelnav::detail {
 namespace {
 
-// In the child: GDCM's assertion text goes nowhere; only the exit status tells.
-void silence_child_output() {
+// In the child: GDCM's assertion text goes nowhere, and a crash ends the child by its signal
+// (not through a handler the parent installed, such as a fuzzer's); only the exit status tells.
+void prepare_child() {
   const int null = open("/dev/null", O_WRONLY);
   if (null >= 0) {
     dup2(null, STDOUT_FILENO);
     dup2(null, STDERR_FILENO);
   }
+  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) signal(sig, SIG_DFL);
 }
 
 void read_with_gdcm(const std::string& file) {
@@ -35,12 +37,13 @@ void read_with_gdcm(const std::string& file) {
   }
 }
 
-// The child's status once it has ended: whether a signal ended it.
-bool died_by_signal(pid_t child) {
+// Whether the child, once ended, ended abnormally: by a signal, or with any exit status but the
+// 0 it exits with (a sanitizer's report exits with its own).
+bool ended_abnormally(pid_t child) {
   int status = 0;
   while (waitpid(child, &status, 0) < 0)
     if (errno != EINTR) return false;
-  return WIFSIGNALED(status);
+  return WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0);
 }
 
 InputError aborts_on(const std::string& file) {
@@ -55,11 +58,11 @@ void require_gdcm_survives(const std::filesystem::path& file) {
   const pid_t child = fork();
   if (child < 0) return;
   if (child == 0) {
-    silence_child_output();
+    prepare_child();
     read_with_gdcm(file.string());
     _exit(0);  // (no destructors, atexit handlers or buffered output of the parent's)
   }
-  if (died_by_signal(child)) throw aborts_on(file.string());
+  if (ended_abnormally(child)) throw aborts_on(file.string());
 }
 
 GdcmSeriesProbe::GdcmSeriesProbe(std::vector<std::string> files) : files_(std::move(files)) {
@@ -79,7 +82,7 @@ GdcmSeriesProbe::GdcmSeriesProbe(std::vector<std::string> files) : files_(std::m
   }
   if (child_ == 0) {
     close(fds[0]);
-    silence_child_output();
+    prepare_child();
     for (const std::string& file : files_) {
       read_with_gdcm(file);
       const char done = 1;
@@ -95,7 +98,7 @@ GdcmSeriesProbe::~GdcmSeriesProbe() {
   if (from_child_ >= 0) close(from_child_);
   if (child_ > 0 && !ended_) {
     kill(child_, SIGKILL);
-    died_by_signal(child_);
+    ended_abnormally(child_);
   }
 }
 
@@ -108,7 +111,7 @@ void GdcmSeriesProbe::require_survived(size_t f) {
       survived_ += static_cast<size_t>(n);
     } else if (n == 0 || errno != EINTR) {
       ended_ = true;
-      crashed_ = died_by_signal(child_);
+      crashed_ = ended_abnormally(child_);
     }
   }
   if (survived_ <= f && crashed_) throw aborts_on(files_[survived_]);
