@@ -114,7 +114,7 @@ rm -f "$WORK/big_tube.nrrd" "$WORK/colon.nrrd" "$WORK/colon.nii" "$WORK/lumen.ni
 # Issue 29's item 6: the chest CT as JPEG 2000, decoded over both cores, against the reader of the
 # day the issue was filed on one core (that commit's skelnav is built once under BUILD_DIR).
 log "4d/6 a JPEG 2000 DICOM series decoded over both cores"
-run dicom_decode "$PY" "$ROOT/bench/dicom_decode.py" "$BUILD" "$WORK" --rounds 3 >"$WORK/dicom_decode.json" \
+run dicom_decode "$PY" "$ROOT/bench/dicom_decode.py" "$BUILD" "$WORK" --rounds 5 >"$WORK/dicom_decode.json" \
   || log "the DICOM decode benchmark failed"
 
 if [[ -x "$MICRO" ]]; then

@@ -29,6 +29,7 @@
 #include "skelnav/io/dicom_payload.hpp"
 #include "skelnav/io/dicom_series_listing.hpp"
 #include "skelnav/io/gdcm_probe.hpp"
+#include "skelnav/io/openjpeg_threads.hpp"
 #include "skelnav/io/itk_types.hpp"
 #include "skelnav/io/library_quiet.hpp"
 
@@ -442,6 +443,7 @@ void decode_files(const std::vector<std::string>& files, size_t first, size_t la
     next = 1;
   }
   const int threads = std::max(1, std::min<int>(ctx.thread_count(), static_cast<int>(last - first)));
+  const OpenJpegYieldsToFileThreads one_openjpeg_thread_a_file(threads > 1);
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   std::exception_ptr cancel;
