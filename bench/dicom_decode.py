@@ -23,6 +23,9 @@ import os
 import statistics
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from filed_build import built_at, in_history  # noqa: E402
 import time
 
 FILED_COMMIT = "9f77d5c"  # the last commit before issue 29's work
@@ -32,20 +35,6 @@ CHEST = os.path.join(ROOT, "..", "shared", "data", "lidc-idri-0314-chest-ct", "d
 
 def sh(args, **kw):
     return subprocess.run(args, check=True, **kw)
-
-
-def filed_skelnav(build):
-    base = os.path.join(build, f"filed-{FILED_COMMIT}")
-    src, out = os.path.join(base, "src"), os.path.join(base, "build")
-    exe = os.path.join(out, "bin", "skelnav")
-    if os.path.exists(exe):
-        return exe
-    if not os.path.isdir(src):
-        sh(["git", "-C", ROOT, "worktree", "add", "--force", "--detach", src, FILED_COMMIT],
-           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    sh(["cmake", "-S", src, "-B", out, "-DCMAKE_BUILD_TYPE=Release"], stdout=subprocess.DEVNULL)
-    sh(["cmake", "--build", out, "--target", "skelnav", "-j", str(os.cpu_count() or 2)], stdout=subprocess.DEVNULL)
-    return exe
 
 
 def j2k_series(work):
@@ -88,12 +77,11 @@ def main():
     if not os.path.isdir(CHEST):
         print(json.dumps({"skipped": "../shared/data/lidc-idri-0314-chest-ct is absent"}))
         return
-    if subprocess.run(["git", "-C", ROOT, "cat-file", "-e", FILED_COMMIT + "^{commit}"],
-                      stderr=subprocess.DEVNULL).returncode != 0:
+    if not in_history(ROOT, FILED_COMMIT):
         print(json.dumps({"skipped": f"commit {FILED_COMMIT} is not in this clone's history"}))
         return
     today = os.path.join(a.build, "bin", "skelnav")
-    filed = filed_skelnav(a.build)
+    filed = built_at(ROOT, a.build, FILED_COMMIT, "skelnav")
     series = j2k_series(a.work)
     runs = {"filed_one_core": [], "today_one_core": [], "today": [], "two_at_once": [], "uncompressed_today": []}
     for _ in range(a.rounds):

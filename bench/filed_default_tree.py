@@ -21,27 +21,14 @@ import statistics
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from filed_build import built_at, in_history  # noqa: E402
+
 FILED_COMMIT = "1d62fe0"
 
 
 def sh(args, **kw):
     return subprocess.run(args, check=True, **kw)
-
-
-def filed_build(root, build):
-    """The filed commit's skelnav-bench-stages, built once under BUILD_DIR/filed-<commit>."""
-    base = os.path.join(build, f"filed-{FILED_COMMIT}")
-    src, out = os.path.join(base, "src"), os.path.join(base, "build")
-    exe = os.path.join(out, "bin", "skelnav-bench-stages")
-    if os.path.exists(exe):
-        return exe
-    if not os.path.isdir(src):
-        sh(["git", "-C", root, "worktree", "add", "--force", "--detach", src, FILED_COMMIT],
-           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    sh(["cmake", "-S", src, "-B", out, "-DCMAKE_BUILD_TYPE=Release"], stdout=subprocess.DEVNULL)
-    sh(["cmake", "--build", out, "--target", "skelnav-bench-stages", "-j", str(os.cpu_count() or 2)],
-       stdout=subprocess.DEVNULL)
-    return exe
 
 
 def stage_runs(exe, work, threads, repeats):
@@ -63,11 +50,10 @@ def main():
     a = ap.parse_args()
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     build = os.path.abspath(a.build)
-    if subprocess.run(["git", "-C", root, "cat-file", "-e", FILED_COMMIT + "^{commit}"],
-                      stderr=subprocess.DEVNULL).returncode != 0:
+    if not in_history(root, FILED_COMMIT):
         json.dump({"skipped": f"commit {FILED_COMMIT} is not in this clone's history"}, sys.stdout)
         return 0
-    filed = filed_build(root, build)
+    filed = built_at(root, build, FILED_COMMIT, "skelnav-bench-stages")
     now = os.path.join(build, "bin", "skelnav-bench-stages")
     runs = {"filed_default": [], "default": [], "paper_cost_now": []}
     voxels = {}

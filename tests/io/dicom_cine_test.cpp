@@ -14,6 +14,7 @@
 #include "skelnav/core/error.hpp"
 #include "skelnav/io/image_info.hpp"
 #include "skelnav/io/image_io.hpp"
+#include "dicom_elements.hpp"
 #include "testing/test_support.hpp"
 
 namespace skelnav {
@@ -21,13 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void insert_text(gdcm::DataSet& ds, uint16_t group, uint16_t element, gdcm::VR vr, std::string value) {
-  if (value.size() % 2 == 1) value += vr == gdcm::VR::UI ? '\0' : ' ';
-  gdcm::DataElement de(gdcm::Tag(group, element));
-  de.SetVR(vr);
-  de.SetByteValue(value.data(), static_cast<uint32_t>(value.size()));
-  ds.Replace(de);
-}
+using testing::insert_text;
 
 // An 8x6 uint16 image of `frames` frames; with a FrameTime of 33 ms when `cine`.
 void write_multiframe(const fs::path& path, unsigned frames, bool cine) {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "dicom_elements.hpp"
 #include "testing/test_support.hpp"
 
 namespace skelnav {
@@ -25,13 +26,7 @@ namespace fs = std::filesystem;
 using detail::list_dicom_series;
 using detail::ListedDicomSeries;
 
-void insert_text(gdcm::DataSet& ds, uint16_t group, uint16_t element, gdcm::VR vr, std::string value) {
-  if (value.size() % 2 == 1) value += vr == gdcm::VR::UI ? '\0' : ' ';
-  gdcm::DataElement de(gdcm::Tag(group, element));
-  de.SetVR(vr);
-  de.SetByteValue(value.data(), static_cast<uint32_t>(value.size()));
-  ds.Replace(de);
-}
+using testing::insert_text;
 
 struct Slice {
   std::string series_uid;
