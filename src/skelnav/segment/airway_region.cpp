@@ -8,6 +8,7 @@
 
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
+#include "skelnav/core/parallel.hpp"
 #include "skelnav/segment/components_impl.hpp"
 #include "skelnav/segment/fill_holes.hpp"
 
@@ -56,86 +57,105 @@ float local_median(const ScalarVolume& scan, const Index3& s) {
   return values[values.size() / 2];
 }
 
+// One slice's holes (fill_slice_holes), with its own scratch buffers.
+struct SliceHoleScratch {
+  std::vector<int32_t> label;
+  std::vector<int64_t> area;  // by label: region components (positive labels), holes (negative)
+  std::vector<int64_t> stack, members;
+};
+
+int64_t fill_holes_of_slice(std::vector<uint8_t>& inside, const Index3& dims, int axis, int64_t c, double max_fraction,
+                            SliceHoleScratch& s) {
+  const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+  const int64_t nu = dims[u], nw = dims[w];
+  const int64_t stride[3] = {1, dims[0], dims[0] * dims[1]};
+  std::vector<int32_t>& label = s.label;
+  std::vector<int64_t>& area = s.area;
+  std::vector<int64_t>& stack = s.stack;
+  std::vector<int64_t>& members = s.members;
+  int64_t filled = 0;
+  const int64_t base = c * stride[axis];
+  auto voxel = [&](int64_t a, int64_t b) { return base + a * stride[u] + b * stride[w]; };
+  label.assign(static_cast<size_t>(nu * nw), 0);
+  // Region components, 8-connected in the slice.
+  area.assign(1, 0);
+  for (int64_t b = 0; b < nw; ++b)
+    for (int64_t a = 0; a < nu; ++a) {
+      if (!inside[static_cast<size_t>(voxel(a, b))] || label[static_cast<size_t>(a + nu * b)]) continue;
+      const int32_t id = static_cast<int32_t>(area.size());
+      area.push_back(0);
+      stack.assign(1, a + nu * b);
+      label[static_cast<size_t>(a + nu * b)] = id;
+      while (!stack.empty()) {
+        const int64_t p = stack.back();
+        stack.pop_back();
+        ++area[id];
+        const int64_t pa = p % nu, pb = p / nu;
+        for (int64_t db = -1; db <= 1; ++db)
+          for (int64_t da = -1; da <= 1; ++da) {
+            const int64_t qa = pa + da, qb = pb + db;
+            if (qa < 0 || qb < 0 || qa >= nu || qb >= nw) continue;
+            const int64_t q = qa + nu * qb;
+            if (label[static_cast<size_t>(q)] || !inside[static_cast<size_t>(voxel(qa, qb))]) continue;
+            label[static_cast<size_t>(q)] = id;
+            stack.push_back(q);
+          }
+      }
+    }
+  if (area.size() == 1) return 0;
+  // Background components, 4-connected; those off the slice's border are holes.
+  for (int64_t b = 0; b < nw; ++b)
+    for (int64_t a = 0; a < nu; ++a) {
+      if (label[static_cast<size_t>(a + nu * b)]) continue;
+      members.clear();
+      stack.assign(1, a + nu * b);
+      label[static_cast<size_t>(a + nu * b)] = -1;
+      bool border = false;
+      int64_t around = 0;  // the largest region component next to it
+      while (!stack.empty()) {
+        const int64_t p = stack.back();
+        stack.pop_back();
+        members.push_back(p);
+        const int64_t pa = p % nu, pb = p / nu;
+        border = border || pa == 0 || pb == 0 || pa == nu - 1 || pb == nw - 1;
+        const int64_t next[4][2] = {{pa - 1, pb}, {pa + 1, pb}, {pa, pb - 1}, {pa, pb + 1}};
+        for (const auto& n : next) {
+          if (n[0] < 0 || n[1] < 0 || n[0] >= nu || n[1] >= nw) continue;
+          const int64_t q = n[0] + nu * n[1];
+          const int32_t l = label[static_cast<size_t>(q)];
+          if (l > 0) {
+            around = std::max(around, area[static_cast<size_t>(l)]);
+          } else if (l == 0) {
+            label[static_cast<size_t>(q)] = -1;
+            stack.push_back(q);
+          }
+        }
+      }
+      const double hole = static_cast<double>(members.size());
+      if (border || hole > max_fraction * (hole + static_cast<double>(around))) continue;
+      for (const int64_t p : members) inside[static_cast<size_t>(voxel(p % nu, p / nu))] = 1;
+      filled += static_cast<int64_t>(members.size());
+    }
+  return filled;
+}
+
 // Fills the holes of the region's slices normal to `axis` (0: x, 1: y, 2: z): background
 // pixels that no 4-connected path of background pixels in the slice joins to the slice's
 // border, when the hole is at most max_fraction of the 8-connected region component around
 // it (plus the hole). `inside` is the box as bytes (1: region); holes become 1. Returns the
-// voxels filled. Cost: O(box voxels).
+// voxels filled. Cost: O(box voxels), the slices over all cores (each writes only its own
+// voxels, so the result is the same for any thread count).
 int64_t fill_slice_holes(std::vector<uint8_t>& inside, const Index3& dims, int axis, double max_fraction) {
-  const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-  const int64_t nu = dims[u], nw = dims[w];
-  const int64_t stride[3] = {1, dims[0], dims[0] * dims[1]};
-  std::vector<int32_t> label(static_cast<size_t>(nu * nw));
-  std::vector<int64_t> area;  // by label: region components (positive labels), holes (negative)
-  std::vector<int64_t> stack, members;
-  int64_t filled = 0;
-  for (int64_t c = 0; c < dims[axis]; ++c) {
-    const int64_t base = c * stride[axis];
-    auto voxel = [&](int64_t a, int64_t b) { return base + a * stride[u] + b * stride[w]; };
-    std::fill(label.begin(), label.end(), 0);
-    // Region components, 8-connected in the slice.
-    area.assign(1, 0);
-    for (int64_t b = 0; b < nw; ++b)
-      for (int64_t a = 0; a < nu; ++a) {
-        if (!inside[static_cast<size_t>(voxel(a, b))] || label[static_cast<size_t>(a + nu * b)]) continue;
-        const int32_t id = static_cast<int32_t>(area.size());
-        area.push_back(0);
-        stack.assign(1, a + nu * b);
-        label[static_cast<size_t>(a + nu * b)] = id;
-        while (!stack.empty()) {
-          const int64_t p = stack.back();
-          stack.pop_back();
-          ++area[id];
-          const int64_t pa = p % nu, pb = p / nu;
-          for (int64_t db = -1; db <= 1; ++db)
-            for (int64_t da = -1; da <= 1; ++da) {
-              const int64_t qa = pa + da, qb = pb + db;
-              if (qa < 0 || qb < 0 || qa >= nu || qb >= nw) continue;
-              const int64_t q = qa + nu * qb;
-              if (label[static_cast<size_t>(q)] || !inside[static_cast<size_t>(voxel(qa, qb))]) continue;
-              label[static_cast<size_t>(q)] = id;
-              stack.push_back(q);
-            }
-        }
-      }
-    if (area.size() == 1) continue;
-    // Background components, 4-connected; those off the slice's border are holes.
-    for (int64_t b = 0; b < nw; ++b)
-      for (int64_t a = 0; a < nu; ++a) {
-        if (label[static_cast<size_t>(a + nu * b)]) continue;
-        members.clear();
-        stack.assign(1, a + nu * b);
-        label[static_cast<size_t>(a + nu * b)] = -1;
-        bool border = false;
-        int64_t around = 0;  // the largest region component next to it
-        while (!stack.empty()) {
-          const int64_t p = stack.back();
-          stack.pop_back();
-          members.push_back(p);
-          const int64_t pa = p % nu, pb = p / nu;
-          border = border || pa == 0 || pb == 0 || pa == nu - 1 || pb == nw - 1;
-          const int64_t next[4][2] = {{pa - 1, pb}, {pa + 1, pb}, {pa, pb - 1}, {pa, pb + 1}};
-          for (const auto& n : next) {
-            if (n[0] < 0 || n[1] < 0 || n[0] >= nu || n[1] >= nw) continue;
-            const int64_t q = n[0] + nu * n[1];
-            const int32_t l = label[static_cast<size_t>(q)];
-            if (l > 0) {
-              around = std::max(around, area[static_cast<size_t>(l)]);
-            } else if (l == 0) {
-              label[static_cast<size_t>(q)] = -1;
-              stack.push_back(q);
-            }
-          }
-        }
-        const double hole = static_cast<double>(members.size());
-        if (border || hole > max_fraction * (hole + static_cast<double>(around))) continue;
-        for (const int64_t p : members) inside[static_cast<size_t>(voxel(p % nu, p / nu))] = 1;
-        filled += static_cast<int64_t>(members.size());
-      }
-  }
-  return filled;
+  std::vector<int64_t> filled(static_cast<size_t>(dims[axis]), 0);
+  const RunContext all_cores;
+  parallel_for(all_cores, 0, dims[axis], [&](int64_t c) {
+    thread_local SliceHoleScratch scratch;
+    filled[static_cast<size_t>(c)] = fill_holes_of_slice(inside, dims, axis, c, max_fraction, scratch);
+  });
+  int64_t total = 0;
+  for (const int64_t f : filled) total += f;
+  return total;
 }
-
 }  // namespace
 
 AirwayLeak find_airway_leak(const std::vector<AirwayStep>& curve, float fill_level_hu, const AirwayOptions& o) {
