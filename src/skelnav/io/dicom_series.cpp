@@ -42,7 +42,6 @@
 #include <gdcmImage.h>
 #include <gdcmImageHelper.h>
 #include <gdcmImageReader.h>
-#include <gdcmScanner.h>
 
 namespace skelnav::detail {
 namespace {
@@ -71,14 +70,8 @@ struct DicomFolder {
   fs::path folder;
   std::vector<DicomSeriesInfo> series;           // most slices first
   std::vector<std::vector<std::string>> files;   // parallel to series, sorted along the normal
+  std::vector<std::vector<Vec3>> positions_mm;   // parallel to files (ListedDicomSeries::positions_mm)
 };
-
-std::string trimmed(std::string s) {
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
-  size_t b = 0;
-  while (b < s.size() && s[b] == ' ') ++b;
-  return s.substr(b);
-}
 
 DicomFolder scan_dicom_folder(const fs::path& folder) {
   DicomFolder result;
@@ -120,6 +113,7 @@ DicomFolder scan_dicom_folder(const fs::path& folder) {
     info.modality = s.modality;
     result.series.push_back(std::move(info));
     result.files.push_back(std::move(s.files));
+    result.positions_mm.push_back(std::move(s.positions_mm));
   }
   return result;
 }
@@ -159,7 +153,7 @@ DicomRequest dicom_request(const fs::path& path, const ReadOptions& options) {
   try {
     io->ReadImageInformation();
     std::string value;
-    if (io->GetValueFromTag("0020|000e", value)) uid = trimmed(value);
+    if (io->GetValueFromTag("0020|000e", value)) uid = trimmed_text(value);
   } catch (const itk::ExceptionObject&) {
     throw InputError("cannot read DICOM file " + path.string() + ": its header cannot be parsed (a damaged or "
                      "incomplete file, or not DICOM); copy it again, or pass the folder that holds the series");
@@ -173,7 +167,7 @@ DicomRequest dicom_request(const fs::path& path, const ReadOptions& options) {
 // A tag's value, trimmed; empty when absent.
 std::string tag_value(itk::GDCMImageIO& io, const char* tag) {
   std::string value;
-  return io.GetValueFromTag(tag, value) ? trimmed(value) : std::string();
+  return io.GetValueFromTag(tag, value) ? trimmed_text(value) : std::string();
 }
 
 // DoseGridScaling of an RT dose (Gy per stored unit), from the Modality and DoseGridScaling
@@ -225,24 +219,6 @@ void check_slice_positions(const std::vector<std::string>& files, const std::vec
                        "; skelnav needs one spacing: export the series again, or resample it");
 }
 
-// Each file's ImagePositionPatient (mm) from its header alone: GDCM's scanner stops reading
-// a file at the tag, so the pixel data are not read. Empty when a file has none that is
-// finite (then only the voxel read checks the positions, from what GDCM gives).
-std::vector<Vec3> header_positions_mm(const std::vector<std::string>& files) {
-  const gdcm::Tag position(0x0020, 0x0032);
-  gdcm::Scanner scanner;
-  scanner.AddTag(position);
-  if (!scanner.Scan(files)) return {};
-  std::vector<Vec3> positions(files.size());
-  for (size_t f = 0; f < files.size(); ++f) {
-    const char* text = scanner.GetValue(files[f].c_str(), position);
-    Vec3& p = positions[f];
-    if (!text || std::sscanf(text, "%lf\\%lf\\%lf", &p[0], &p[1], &p[2]) != 3) return {};
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return {};
-  }
-  return positions;
-}
-
 }  // namespace
 
 ImageInfo read_dicom_info(const fs::path& path, const ReadOptions& options) {
@@ -285,7 +261,7 @@ ImageInfo read_dicom_info(const fs::path& path, const ReadOptions& options) {
     info.notes.push_back("note: a cine (time) series, not a volume: " + cine + "; its spacing along k is a time");
   else if (files.size() > 1)
     // Before anything is shown: a missing or doubled slice makes GDCM's spacing a false one.
-    if (const std::vector<Vec3> positions_mm = header_positions_mm(files); !positions_mm.empty())
+    if (const std::vector<Vec3>& positions_mm = d.positions_mm[chosen]; !positions_mm.empty())
       check_slice_positions(files, positions_mm, info.geometry);
   return info;
 }
@@ -299,7 +275,7 @@ std::string element_text(const gdcm::DataSet& ds, uint16_t group, uint16_t eleme
   const gdcm::Tag tag(group, element);
   if (!ds.FindDataElement(tag)) return {};
   const gdcm::ByteValue* value = ds.GetDataElement(tag).GetByteValue();
-  return value ? trimmed(std::string(value->GetPointer(), value->GetLength())) : std::string();
+  return value ? trimmed_text(std::string(value->GetPointer(), value->GetLength())) : std::string();
 }
 
 std::optional<StoredType> stored_type_of(const gdcm::PixelFormat& pf) {

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <set>
@@ -25,6 +27,7 @@ const gdcm::Tag kSliceThickness(0x0018, 0x0050);
 const gdcm::Tag kSeriesUid(0x0020, 0x000e);
 const gdcm::Tag kSeriesNumber(0x0020, 0x0011);
 const gdcm::Tag kInstanceNumber(0x0020, 0x0013);
+const gdcm::Tag kPosition(0x0020, 0x0032);
 const gdcm::Tag kRows(0x0028, 0x0010);
 const gdcm::Tag kColumns(0x0028, 0x0011);
 const gdcm::Tag kPixelDataGroup(0x7fe0, 0x0000);  // (the header is read up to it)
@@ -35,7 +38,7 @@ const gdcm::Tag kPixelDataGroup(0x7fe0, 0x0000);  // (the header is read up to i
 struct FileHeader {
   bool is_slice = false;
   std::string modality, description, sequence_name, slice_thickness, series_uid, series_number, instance_number,
-      rows, columns;
+      rows, columns, position;
   std::vector<double> origin_mm, cosines;
 };
 
@@ -66,18 +69,13 @@ FileHeader read_header(const std::string& file) {
   h.instance_number = text_of(filter, ds, kInstanceNumber);
   h.rows = text_of(filter, ds, kRows);
   h.columns = text_of(filter, ds, kColumns);
+  h.position = text_of(filter, ds, kPosition);
   h.origin_mm = gdcm::ImageHelper::GetOriginValue(f);
   h.cosines = gdcm::ImageHelper::GetDirectionCosinesValue(f);
   h.is_slice = h.origin_mm.size() >= 3 && h.cosines.size() >= 6;
   return h;
 }
 
-std::string trimmed(std::string s) {
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
-  size_t b = 0;
-  while (b < s.size() && s[b] == ' ') ++b;
-  return s.substr(b);
-}
 
 // GDCM's series identifier: the UID, refined by the series details, only [.a-zA-Z0-9] kept.
 std::string series_identifier(const FileHeader& h) {
@@ -95,6 +93,17 @@ std::string series_identifier(const FileHeader& h) {
                           }),
            id.end());
   return id;
+}
+
+// The files' ImagePositionPatient values, read as three numbers; empty when one is not.
+std::vector<Vec3> positions_of(const std::vector<size_t>& files, const std::vector<FileHeader>& headers) {
+  std::vector<Vec3> positions(files.size());
+  for (size_t f = 0; f < files.size(); ++f) {
+    Vec3& p = positions[f];
+    if (std::sscanf(headers[files[f]].position.c_str(), "%lf\\%lf\\%lf", &p[0], &p[1], &p[2]) != 3) return {};
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return {};
+  }
+  return positions;
 }
 
 // Sorted along the first file's slice normal; false when two positions are equal (or all are).
@@ -133,6 +142,13 @@ bool sort_by_instance(std::vector<size_t>& files, const std::vector<FileHeader>&
 
 }  // namespace
 
+std::string trimmed_text(std::string s) {
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
+  size_t b = 0;
+  while (b < s.size() && s[b] == ' ') ++b;
+  return s.substr(b);
+}
+
 std::vector<ListedDicomSeries> list_dicom_series(const std::vector<std::string>& files, int threads) {
   std::vector<FileHeader> headers(files.size());
   RunContext ctx;
@@ -150,10 +166,11 @@ std::vector<ListedDicomSeries> list_dicom_series(const std::vector<std::string>&
     ListedDicomSeries s;
     s.gdcm_id = id;
     const FileHeader& first = headers[members.front()];
-    s.uid = trimmed(first.series_uid);
-    s.description = trimmed(first.description);
-    s.modality = trimmed(first.modality);
+    s.uid = trimmed_text(first.series_uid);
+    s.description = trimmed_text(first.description);
+    s.modality = trimmed_text(first.modality);
     for (size_t f : members) s.files.push_back(files[f]);
+    s.positions_mm = positions_of(members, headers);
     listed.push_back(std::move(s));
   }
   return listed;

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "skelnav/core/vec3.hpp"
+
 namespace skelnav::detail {
 
 struct ListedDicomSeries {
@@ -23,7 +25,13 @@ struct ListedDicomSeries {
   std::string description;         // SeriesDescription (0008,103e) of its first file, may be empty
   std::string modality;            // Modality (0008,0060) of its first file, may be empty
   std::vector<std::string> files;  // sorted as above: slice k = file k
+  /// Each file's ImagePositionPatient (mm), parallel to `files`; empty when a file has none
+  /// that is three finite numbers (then only the voxel read checks the positions).
+  std::vector<Vec3> positions_mm;
 };
+
+/// A DICOM text value without its padding: leading spaces, trailing spaces and NULs.
+std::string trimmed_text(std::string s);
 
 /// The series among `files`, by identifier (GDCM's order). Files that are not image slices are
 /// left out. Only the headers are read, over up to `threads` threads; the result is the same for
