@@ -32,8 +32,8 @@ const gdcm::Tag kRows(0x0028, 0x0010);
 const gdcm::Tag kColumns(0x0028, 0x0011);
 const gdcm::Tag kPixelDataGroup(0x7fe0, 0x0000);  // (the header is read up to it)
 
-// What the listing needs of one file's header: GDCM's text of each element (empty when absent),
-// and its position and orientation as GDCM's image helper finds them (ImagePositionPatient and
+// What the listing needs of one file's header: GDCM's text of each element (empty when absent;
+// the ImagePositionPatient text for the slice spacing check), and its position and orientation as GDCM's image helper finds them (ImagePositionPatient and
 // ImageOrientationPatient, or an enhanced image's functional groups).
 struct FileHeader {
   bool is_slice = false;
@@ -75,7 +75,6 @@ FileHeader read_header(const std::string& file) {
   h.is_slice = h.origin_mm.size() >= 3 && h.cosines.size() >= 6;
   return h;
 }
-
 
 // GDCM's series identifier: the UID, refined by the series details, only [.a-zA-Z0-9] kept.
 std::string series_identifier(const FileHeader& h) {

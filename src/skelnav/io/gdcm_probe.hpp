@@ -7,9 +7,9 @@
 //   last slice of a series, whose headers give the series' geometry);
 // - GdcmSeriesProbe: every slice of a series, read by one child in order while the caller
 //   decodes them, each slice confirmed before the caller's GDCM parses it.
-// Cost: a fork, and one more parse of each file without decoding it (measured with GDCM's
-// image reader over the chest CT's 275 slices: 0.04 s uncompressed, 0.11 s as JPEG 2000). When
-// no process can be forked, the reads go on unguarded.
+// Cost: a fork, and one more parse of each file without decoding it (`skelnav info` on the chest
+// CT: 0.69 s with and without it; on its JPEG 2000 copy 5.16 s against 5.10 s). When no process
+// can be forked, the reads go on unguarded.
 
 #include <sys/types.h>
 
