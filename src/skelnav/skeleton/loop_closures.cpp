@@ -75,6 +75,55 @@ std::vector<Anchor> anchors(const Region& region, const McsTree& tree, const std
   return anchor;
 }
 
+// What the contact test reads of a path point (one record per point of the paths, a few
+// thousand: they stay in cache while the voxels stream past).
+struct PathPoint {
+  Anchor anchor;
+  float dfs_mm;
+  float dfb_mm;
+};
+
+// What the contact test reads of a voxel, in 8 bytes: the path point it hangs off (an index
+// into the PathPoint table, -1: none) and its tree distance up to that point.
+struct Hang {
+  int32_t point = -1;
+  float up_mm = 0;
+};
+
+struct HangTable {
+  std::vector<PathPoint> points;      // path by path, each from its first voxel
+  std::vector<int32_t> first_point;   // of each path; [paths] = points.size()
+  std::vector<Hang> voxels;           // by region index
+  float max_step_mm = 0;              // the largest DFS step between consecutive points of a path
+};
+
+HangTable hang_table(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
+                     const std::vector<PathVoxels>& paths) {
+  const std::vector<Anchor> anchor = anchors(region, tree, paths);
+  HangTable t;
+  std::vector<int32_t>& first_point = t.first_point;
+  first_point.assign(paths.size() + 1, 0);
+  for (size_t p = 0; p < paths.size(); ++p)
+    first_point[p + 1] = first_point[p] + static_cast<int32_t>(paths[p].voxels.size());
+  t.points.resize(static_cast<size_t>(first_point.back()));
+  for (size_t p = 0; p < paths.size(); ++p)
+    for (size_t i = 0; i < paths[p].voxels.size(); ++i) {
+      const auto x = static_cast<size_t>(paths[p].voxels[i]);
+      t.points[static_cast<size_t>(first_point[p]) + i] = {{static_cast<int32_t>(p), static_cast<int32_t>(i)},
+                                                           tree.dfs_mm[x], dfb_mm[x]};
+      if (i > 0)
+        t.max_step_mm = std::max(t.max_step_mm, std::abs(tree.dfs_mm[x] - tree.dfs_mm[static_cast<size_t>(paths[p].voxels[i - 1])]));
+    }
+  t.voxels.resize(static_cast<size_t>(region.size()));
+  for (size_t u = 0; u < t.voxels.size(); ++u) {
+    const Anchor a = anchor[u];
+    if (a.path < 0) continue;
+    const int32_t point = first_point[static_cast<size_t>(a.path)] + a.index;
+    t.voxels[u] = {point, tree.dfs_mm[u] - t.points[static_cast<size_t>(point)].dfs_mm};
+  }
+  return t;
+}
+
 struct Contact {
   Anchor a, b;
   int64_t u, v;        // the neighbouring voxels (u hangs off a, v off b)
@@ -110,7 +159,6 @@ SkeletonLink make_link(const Region& region, std::span<const float> dfb_mm, cons
 std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
                                              const std::vector<PathVoxels>& paths, const RunContext& ctx) {
   if (paths.empty() || paths[0].voxels.empty()) return {};
-  const std::vector<Anchor> anchor = anchors(region, tree, paths);
   const SkeletonDistance skeleton_distance(tree, paths);
   const auto nbrs = neighbours26(region.box_geometry());
   const auto point = [&](const Anchor& a) {
@@ -124,31 +172,41 @@ std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<con
   std::vector<Neighbour> forward;  // each pair once
   for (const Neighbour& nb : nbrs)
     if (nb.offset > 0) forward.push_back(nb);
+  const HangTable hang = hang_table(region, dfb_mm, tree, paths);
+  double shortest_step_mm = forward[0].length_mm;
+  for (const Neighbour& nb : forward) shortest_step_mm = std::min(shortest_step_mm, nb.length_mm);
+  // (A single-voxel skeleton has no step: any positive bound serves.)
+  const double max_step_mm = hang.max_step_mm > 0 ? hang.max_step_mm : 1.0;
   parallel_for(ctx, 0, blocks, [&](int64_t block) {
     std::vector<Contact>& contacts = found[static_cast<size_t>(block)];
     for (int64_t u = block * kBlock; u < std::min(region.size(), (block + 1) * kBlock); ++u) {
-      const Anchor au = anchor[static_cast<size_t>(u)];
-      if (au.path < 0) continue;
+      const Hang hu = hang.voxels[static_cast<size_t>(u)];
+      if (hu.point < 0) continue;
+      const PathPoint& pa = hang.points[static_cast<size_t>(hu.point)];
+      // Points of u's path this near u's need no test: their DFS differs from a's by at most
+      // max_step a point, and the threshold is at least 2 (up_u + shortest step + dfb(a))
+      // (up_v and dfb(b) are not negative). 1% below the bound, for the floats' rounding.
+      const double least_threshold = 2 * (hu.up_mm + shortest_step_mm + static_cast<double>(pa.dfb_mm));
+      const auto reach = static_cast<int32_t>(std::min(0.99 * least_threshold / max_step_mm, 1e9));
+      const int32_t path_first = hang.first_point[static_cast<size_t>(pa.anchor.path)];
+      const int32_t path_last = hang.first_point[static_cast<size_t>(pa.anchor.path) + 1] - 1;
+      const int32_t near_first = std::max(path_first, hu.point - reach);
+      const int32_t near_last = std::min(path_last, hu.point + reach);
       const int64_t box_u = region.box_index_of(u);
-      // What the test reads of u and its anchor, once for its 13 neighbours (the same floats).
-      const int64_t pa = point(au);
-      const float dfs_pa = tree.dfs_mm[static_cast<size_t>(pa)];
-      const float up_u = tree.dfs_mm[static_cast<size_t>(u)] - dfs_pa;
-      const float dfb_pa = dfb_mm[static_cast<size_t>(pa)];
       for (const Neighbour& nb : forward) {
         const int64_t v = region.region_index(box_u + nb.offset);
         if (v < 0) continue;
-        const Anchor av = anchor[static_cast<size_t>(v)];
-        if (av.path < 0 || (av.path == au.path && av.index == au.index)) continue;
-        const int64_t pb = point(av);
-        const float dfs_pb = tree.dfs_mm[static_cast<size_t>(pb)];
-        const double radii = static_cast<double>(dfb_pa) + dfb_mm[static_cast<size_t>(pb)];
-        const double through = (up_u + nb.length_mm) + (tree.dfs_mm[static_cast<size_t>(v)] - dfs_pb);
+        const Hang hv = hang.voxels[static_cast<size_t>(v)];
+        // (Most neighbours hang off the same point or one near it: two compares.)
+        if ((hv.point >= near_first && hv.point <= near_last) || hv.point < 0) continue;
+        const PathPoint& pb = hang.points[static_cast<size_t>(hv.point)];
+        const double radii = static_cast<double>(pa.dfb_mm) + pb.dfb_mm;
+        const double through = (hu.up_mm + nb.length_mm) + hv.up_mm;
         const double threshold = 2 * (through + radii);
         // Cheap first: along one path the skeleton distance is the DFS difference.
-        if (av.path == au.path && std::abs(dfs_pa - dfs_pb) <= threshold) continue;
-        if (skeleton_distance(au, av) <= threshold) continue;
-        Contact c{au, av, u, v, through};
+        if (pb.anchor.path == pa.anchor.path && std::abs(pa.dfs_mm - pb.dfs_mm) <= threshold) continue;
+        if (skeleton_distance(pa.anchor, pb.anchor) <= threshold) continue;
+        Contact c{pa.anchor, pb.anchor, u, v, through};
         if (std::make_pair(c.b.path, c.b.index) < std::make_pair(c.a.path, c.a.index)) {
           std::swap(c.a, c.b);
           std::swap(c.u, c.v);

@@ -86,10 +86,12 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
       return bits & 7;
     }
   };
-  const auto undiscovered_near = [&](int64_t box) {
-    for (const Row& row : rows)
-      if (row_bits(box + row.offset - 1)) return true;
-    return false;
+  // The undiscovered voxels of box's 3x3x3 neighbourhood as 27 bits (3 a row, rows in order):
+  // built without a branch, so the loops below run once per voxel found, not once per row.
+  const auto undiscovered_around = [&](int64_t box) {
+    uint64_t bits = 0;
+    for (size_t r = 0; r < rows.size(); ++r) bits |= row_bits(box + rows[r].offset - 1) << (3 * r);
+    return bits;
   };
   const int64_t box_source = region.box_index_of(tree.source);
   undiscovered[static_cast<size_t>(box_source >> 6)] &= ~(uint64_t{1} << (box_source & 63));
@@ -108,27 +110,26 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
     }
     // Of a voxel's 26 neighbours all but about one were found before: the three bits of each
     // of its 9 rows tell at once (a row's test, not a neighbour's, and fewer mispredictions).
-    for (const Row& row : rows) {
-      const int64_t first = box_c + row.offset - 1;
-      uint64_t bits = row_bits(first);  // (the centre row's middle bit is c itself, discovered)
-      while (bits) {
-        const int di = std::countr_zero(bits);
-        bits &= bits - 1;
-        const int64_t box_b = first + di;
-        undiscovered[static_cast<size_t>(box_b >> 6)] &= ~(uint64_t{1} << (box_b & 63));
-        const int64_t b = region.region_index(box_b);
-        tree.parent[static_cast<size_t>(b)] = c;
-        const float dfs_b = dfs_c + row.length_mm[static_cast<size_t>(di)];
-        tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
-        // A voxel whose neighbours were all found already would find nothing when it left the
-        // heap: it is a leaf of the tree now, and skips the heap (the same tree; near the wall
-        // of a wide lumen the strongly centred cost keeps many voxels waiting in it).
-        if (!undiscovered_near(box_b)) {
-          tree.order.push_back(static_cast<int32_t>(b));
-          continue;
-        }
-        heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<Id>(box_b), dfs_b);
+    // (The centre row's middle bit is c itself, discovered. Clearing a found voxel's bit
+    // leaves the others' as they are: each lies in its own row, read before any is cleared.)
+    for (uint64_t around = undiscovered_around(box_c); around; around &= around - 1) {
+      const auto bit = static_cast<size_t>(std::countr_zero(around));
+      const Row& row = rows[bit / 3];
+      const size_t di = bit % 3;
+      const int64_t box_b = box_c + row.offset - 1 + static_cast<int64_t>(di);
+      undiscovered[static_cast<size_t>(box_b >> 6)] &= ~(uint64_t{1} << (box_b & 63));
+      const int64_t b = region.region_index(box_b);
+      tree.parent[static_cast<size_t>(b)] = c;
+      const float dfs_b = dfs_c + row.length_mm[di];
+      tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
+      // A voxel whose neighbours were all found already would find nothing when it left the
+      // heap: it is a leaf of the tree now, and skips the heap (the same tree; near the wall
+      // of a wide lumen the strongly centred cost keeps many voxels waiting in it).
+      if (undiscovered_around(box_b) == 0) {
+        tree.order.push_back(static_cast<int32_t>(b));
+        continue;
       }
+      heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<Id>(box_b), dfs_b);
     }
   }
 }
