@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/freed_memory_reuse.hpp"
 
 namespace skelnav::python {
 
@@ -17,6 +18,9 @@ LabelSkeletons skeletonize_labels(const LabelVolumeView& volume, const LabelsCal
   if (lc.connectivity != 6 && lc.connectivity != 26)
     throw InputError("connectivity=" + std::to_string(lc.connectivity) + " is not valid: give 6 or 26");
   if (lc.min_voxels < 1) throw InputError("min_voxels=" + std::to_string(lc.min_voxels) + " is not valid: give 1 or more");
+  // (Region after region, each label's arrays are built and freed: reused, they are not
+  // faulted in again.)
+  keep_freed_memory_for_reuse();
   // Every label's runs in the one pass: a label's region is then built from its own voxels,
   // not by reading its box again (tubes across a volume have boxes 30x their voxels).
   RunContext pass;

@@ -13,7 +13,6 @@
 #include <cstring>
 #include <exception>
 #include <functional>
-#include <malloc.h>  // mallopt
 #include <optional>
 #include <string>
 #include <thread>
@@ -21,6 +20,7 @@
 #include <vector>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/freed_memory_reuse.hpp"
 #include "skelnav/core/huge_pages.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/core/parallel.hpp"
@@ -356,22 +356,6 @@ Vec3 read_file(const std::string& file, T* dst, size_t n) {
   return {origin[0], origin[1], origin[2]};
 }
 
-// GDCM and its decoders allocate and free buffers of 0.5-4 MB for every file. By default glibc
-// hands the freed top of its heaps back to the kernel at once, so the next file faults every
-// page in again (a third of an uncompressed series' read time on this 2-core machine). From the
-// first series read on, freed memory up to 64 MB an arena is kept for reuse and buffers below
-// 32 MB come from the heaps. This is process-wide and changes only speed. With it, the buffer a
-// thread in read_file and the volume on huge pages, `skelnav info` on the chest CT went from
-// 2.13 s to 0.72 s, on its JPEG 2000 copy from 6.5 s to 5.1 s.
-void keep_freed_buffers_for_reuse() {
-  static const bool done = [] {
-    mallopt(M_MMAP_THRESHOLD, 32 << 20);
-    mallopt(M_TRIM_THRESHOLD, 64 << 20);
-    return true;
-  }();
-  (void)done;
-}
-
 // What every read of a series checks and sets before its first file.
 void start_series(const ImageInfo& info) {
   silence_library_warnings();
@@ -385,7 +369,10 @@ void start_series(const ImageInfo& info) {
   // As ITK's DICOM reader sets it (a global of GDCM, set before any thread reads): the rescale
   // applied whatever the modality.
   gdcm::ImageHelper::SetForceRescaleInterceptSlope(true);
-  keep_freed_buffers_for_reuse();
+  // (GDCM and its decoders allocate and free buffers of 0.5-4 MB for every file: with this, `skelnav
+  // info` on the chest CT went from 2.13 s to 0.72 s, with the buffer a thread in read_file and the
+  // volume on huge pages.)
+  keep_freed_memory_for_reuse();
 }
 
 // Files [first, last) of the series decoded over ctx's threads, file f into dst + (f - first) *
