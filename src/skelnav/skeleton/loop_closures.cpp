@@ -57,24 +57,6 @@ class SkeletonDistance {
   std::vector<int32_t> attach_;
 };
 
-std::vector<Anchor> anchors(const Region& region, const McsTree& tree, const std::vector<PathVoxels>& paths) {
-  std::vector<Anchor> anchor(static_cast<size_t>(region.size()));
-  for (size_t p = 0; p < paths.size(); ++p) {
-    const auto& v = paths[p].voxels;
-    // (A branch's last voxel is its parent's: the parent set it first.)
-    const size_t own = paths[p].parent < 0 ? v.size() : v.size() - 1;
-    for (size_t i = 0; i < own; ++i)
-      if (anchor[static_cast<size_t>(v[i])].path < 0)
-        anchor[static_cast<size_t>(v[i])] = {static_cast<int32_t>(p), static_cast<int32_t>(i)};
-  }
-  for (int32_t v : tree.order) {
-    Anchor& a = anchor[static_cast<size_t>(v)];
-    const int32_t parent = tree.parent[static_cast<size_t>(v)];
-    if (a.path < 0 && parent >= 0) a = anchor[static_cast<size_t>(parent)];
-  }
-  return anchor;
-}
-
 // What the contact test reads of a path point (one record per point of the paths, a few
 // thousand: they stay in cache while the voxels stream past).
 struct PathPoint {
@@ -97,30 +79,41 @@ struct HangTable {
   float max_step_mm = 0;              // the largest DFS step between consecutive points of a path
 };
 
+// Each voxel hangs off the point where its tree path first meets a path: a path's own voxels
+// off themselves (a branch's last voxel is its parent's: the parent's claim comes first), every
+// other voxel off its tree parent's point (tree.order lists parents first).
 HangTable hang_table(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
-                     const std::vector<PathVoxels>& paths) {
-  const std::vector<Anchor> anchor = anchors(region, tree, paths);
+                     const std::vector<PathVoxels>& paths, const RunContext& ctx) {
   HangTable t;
   std::vector<int32_t>& first_point = t.first_point;
   first_point.assign(paths.size() + 1, 0);
   for (size_t p = 0; p < paths.size(); ++p)
     first_point[p + 1] = first_point[p] + static_cast<int32_t>(paths[p].voxels.size());
   t.points.resize(static_cast<size_t>(first_point.back()));
-  for (size_t p = 0; p < paths.size(); ++p)
-    for (size_t i = 0; i < paths[p].voxels.size(); ++i) {
-      const auto x = static_cast<size_t>(paths[p].voxels[i]);
-      t.points[static_cast<size_t>(first_point[p]) + i] = {{static_cast<int32_t>(p), static_cast<int32_t>(i)},
-                                                           tree.dfs_mm[x], dfb_mm[x]};
-      if (i > 0)
-        t.max_step_mm = std::max(t.max_step_mm, std::abs(tree.dfs_mm[x] - tree.dfs_mm[static_cast<size_t>(paths[p].voxels[i - 1])]));
-    }
   t.voxels.resize(static_cast<size_t>(region.size()));
-  for (size_t u = 0; u < t.voxels.size(); ++u) {
-    const Anchor a = anchor[u];
-    if (a.path < 0) continue;
-    const int32_t point = first_point[static_cast<size_t>(a.path)] + a.index;
-    t.voxels[u] = {point, tree.dfs_mm[u] - t.points[static_cast<size_t>(point)].dfs_mm};
+  for (size_t p = 0; p < paths.size(); ++p) {
+    const auto& v = paths[p].voxels;
+    const size_t own = paths[p].parent < 0 ? v.size() : v.size() - 1;
+    for (size_t i = 0; i < v.size(); ++i) {
+      const auto x = static_cast<size_t>(v[i]);
+      const int32_t point = first_point[p] + static_cast<int32_t>(i);
+      t.points[static_cast<size_t>(point)] = {{static_cast<int32_t>(p), static_cast<int32_t>(i)}, tree.dfs_mm[x], dfb_mm[x]};
+      if (i > 0) t.max_step_mm = std::max(t.max_step_mm, std::abs(tree.dfs_mm[x] - tree.dfs_mm[static_cast<size_t>(v[i - 1])]));
+      if (i < own && t.voxels[x].point < 0) t.voxels[x].point = point;
+    }
   }
+  for (const int32_t v : tree.order) {
+    Hang& h = t.voxels[static_cast<size_t>(v)];
+    const int32_t parent = tree.parent[static_cast<size_t>(v)];
+    if (h.point < 0 && parent >= 0) h.point = t.voxels[static_cast<size_t>(parent)].point;
+  }
+  constexpr int64_t kBlock = 1 << 16;
+  parallel_for(ctx, 0, (region.size() + kBlock - 1) / kBlock, [&](int64_t block) {
+    for (int64_t u = block * kBlock; u < std::min(region.size(), (block + 1) * kBlock); ++u) {
+      Hang& h = t.voxels[static_cast<size_t>(u)];
+      if (h.point >= 0) h.up_mm = tree.dfs_mm[static_cast<size_t>(u)] - t.points[static_cast<size_t>(h.point)].dfs_mm;
+    }
+  });
   return t;
 }
 
@@ -172,7 +165,7 @@ std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<con
   std::vector<Neighbour> forward;  // each pair once
   for (const Neighbour& nb : nbrs)
     if (nb.offset > 0) forward.push_back(nb);
-  const HangTable hang = hang_table(region, dfb_mm, tree, paths);
+  const HangTable hang = hang_table(region, dfb_mm, tree, paths, ctx);
   double shortest_step_mm = forward[0].length_mm;
   for (const Neighbour& nb : forward) shortest_step_mm = std::min(shortest_step_mm, nb.length_mm);
   // (A single-voxel skeleton has no step: any positive bound serves.)
