@@ -98,6 +98,30 @@ TEST(GzipPieceIndex, ADamagedPieceIsRefusedAndAnIndexThatDoesNotFitIsIgnored) {
     EXPECT_NE(std::string(e.what()).find("damaged.nrrd"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("compressed voxel data"), std::string::npos) << e.what();
   }
+  // The index's piece boundary moved by a byte (the first piece's sync marker cut short, the
+  // second piece given its last byte): the first piece no longer inflates to exactly its
+  // size and end, so the file is refused, not read with the pieces misplaced.
+  for (const int shift : {-1, 1}) {
+    std::string moved = bytes;
+    const size_t first = w.payload_at + 24, second = first + 8;  // the pieces' compressed sizes
+    const auto put32 = [&](size_t at, uint32_t v) {
+      for (int b = 0; b < 4; ++b) moved[at + static_cast<size_t>(b)] = static_cast<char>(v >> (8 * b));
+    };
+    const auto get32 = [&](size_t at) {
+      uint32_t v = 0;
+      for (int b = 0; b < 4; ++b) v |= uint32_t{static_cast<unsigned char>(moved[at + static_cast<size_t>(b)])} << (8 * b);
+      return v;
+    };
+    put32(first, get32(first) + static_cast<uint32_t>(shift));
+    put32(second, get32(second) - static_cast<uint32_t>(shift));
+    write_bytes(dir / "moved.nrrd", moved);
+    try {
+      read_scan(dir / "moved.nrrd");
+      ADD_FAILURE() << "read a file whose pieces are misplaced by " << shift;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("piece 1 of 3"), std::string::npos) << e.what();
+    }
+  }
   // The index's version changed: not an index skelnav knows, so the member is read as any.
   std::string other = bytes;
   other[w.payload_at + 16] = 9;
