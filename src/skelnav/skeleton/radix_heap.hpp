@@ -1,6 +1,11 @@
 #pragma once
 // The priority queue of the minimum-cost tree's Dijkstra (mcs_tree.cpp): a radix heap
-// (Ahuja, Mehlhorn, Orlin and Tarjan, 1990) over the bit patterns of the costs.
+// (Ahuja, Mehlhorn, Orlin and Tarjan, 1990) over the bit patterns of the costs, with 4-bit
+// digits.
+//
+// Why digits: with one bucket per bit, an entry falls one bit at a time toward the last popped
+// cost; on the paper-scale colon phantom each entry moved 8 times on average before it left.
+// With a bucket per (digit position, digit value), it falls at least a whole digit each time.
 
 #include <algorithm>
 #include <array>
@@ -20,8 +25,8 @@ namespace skelnav::detail {
 /// which the search would otherwise look up. Monotone: a pushed cost must not be below the
 /// last popped one (Dijkstra's, whose edge costs are not negative). Costs are finite and not
 /// negative: their bit patterns, as unsigned integers, are ordered as they are. An entry moves
-/// to a lower bucket at most 64 times, in practice a few: O(1) amortised a push, O(64) a pop at
-/// worst; memory: 16 bytes an entry (24 with a 64-bit Id).
+/// to a lower bucket at most 16 times (once per digit), in practice a few: O(1) amortised a
+/// push, O(16) a pop at worst; memory: 16 bytes an entry (24 with a 64-bit Id).
 template <class Id>
 class RadixHeap {
  public:
@@ -37,9 +42,7 @@ class RadixHeap {
       auto& ties = buckets_[0];
       ties.insert(std::upper_bound(ties.begin(), ties.end(), e, [](const Entry& x, const Entry& y) { return x.id > y.id; }), e);
     } else {
-      buckets_[static_cast<size_t>(b)].push_back(e);
-      nonempty_ |= uint64_t{1} << b;
-      smallest_[static_cast<size_t>(b)] = std::min(smallest_[static_cast<size_t>(b)], key);
+      add(b, e);
     }
     ++size_;
   }
@@ -55,21 +58,22 @@ class RadixHeap {
     auto& ties = buckets_[0];
     if (ties.empty()) {
       // The first non-empty bucket holds the smallest cost: it becomes the last one, and the
-      // bucket's entries, all within its bit range, spread over the buckets below.
-      assert(nonempty_ != 0);
-      const int b = std::countr_zero(nonempty_);
+      // bucket's entries, which agree with it on this bucket's digit and every higher one,
+      // spread over the buckets below.
+      const int b = lowest_nonempty_bucket();
       auto& from = buckets_[static_cast<size_t>(b)];
       last_ = smallest_[static_cast<size_t>(b)];  // (kept as entries came: no pass to find it)
       for (const Entry& e : from) {
         const int to = bucket_of(e.key);
-        assert(to < b);  // the new last agrees with them above bit b - 1
-        buckets_[static_cast<size_t>(to)].push_back(e);
-        nonempty_ |= uint64_t{1} << to;
-        smallest_[static_cast<size_t>(to)] = std::min(smallest_[static_cast<size_t>(to)], e.key);
+        assert(to < b);
+        if (to == 0)
+          ties.push_back(e);
+        else
+          add(to, e);
       }
       from.clear();
       smallest_[static_cast<size_t>(b)] = kNone;
-      nonempty_ &= ~(uint64_t{1} << b) & ~uint64_t{1};  // (bucket 0 is not in the mask)
+      nonempty_[static_cast<size_t>(b - 1) / 64] &= ~(uint64_t{1} << ((b - 1) % 64));
       if (ties.size() > 1)  // (usually the one smallest)
         std::sort(ties.begin(), ties.end(), [](const Entry& x, const Entry& y) { return x.id > y.id; });
     }
@@ -85,19 +89,41 @@ class RadixHeap {
     Id id;
     float dfs_mm;
   };
-  static constexpr std::array<uint64_t, 64> filled(uint64_t x) {
-    std::array<uint64_t, 64> a{};
+  static constexpr int kDigitBits = 4;
+  static constexpr int kDigitValues = 1 << kDigitBits;
+  static constexpr int kDigits = (64 + kDigitBits - 1) / kDigitBits;
+  static constexpr int kBuckets = 1 + kDigits * kDigitValues;  // the ties, then (digit, value)
+  static constexpr uint64_t kNone = ~uint64_t{0};
+
+  // 0: equal to the last popped. Otherwise the highest digit d in which it differs from the
+  // last popped, and its value v there: 1 + d * 16 + v. A bucket's keys all exceed every key of
+  // the buckets before it, and agree with one another in digits d and above.
+  int bucket_of(uint64_t key) const {
+    if (key == last_) return 0;
+    const int digit = (63 - std::countl_zero(key ^ last_)) / kDigitBits;
+    const int value = static_cast<int>((key >> (digit * kDigitBits)) & (kDigitValues - 1));
+    return 1 + digit * kDigitValues + value;
+  }
+  void add(int b, const Entry& e) {
+    buckets_[static_cast<size_t>(b)].push_back(e);
+    nonempty_[static_cast<size_t>(b - 1) / 64] |= uint64_t{1} << ((b - 1) % 64);
+    smallest_[static_cast<size_t>(b)] = std::min(smallest_[static_cast<size_t>(b)], e.key);
+  }
+  int lowest_nonempty_bucket() const {
+    for (size_t w = 0; w < nonempty_.size(); ++w)
+      if (nonempty_[w]) return 1 + static_cast<int>(w * 64) + std::countr_zero(nonempty_[w]);
+    assert(false && "pop() on an empty heap");
+    return 0;
+  }
+  static constexpr std::array<uint64_t, kBuckets> filled(uint64_t x) {
+    std::array<uint64_t, kBuckets> a{};
     a.fill(x);
     return a;
   }
-  // 0: equal to the last popped; b >= 1: the highest bit in which it differs is bit b - 1
-  // (b <= 63: bit 63, the sign, is 0 in every cost).
-  int bucket_of(uint64_t key) const { return key == last_ ? 0 : 64 - std::countl_zero(key ^ last_); }
 
-  static constexpr uint64_t kNone = ~uint64_t{0};
-  std::array<std::vector<Entry>, 64> buckets_;
-  std::array<uint64_t, 64> smallest_ = filled(kNone);  // the smallest key in each bucket (b >= 1)
-  uint64_t nonempty_ = 0;  // bit b: buckets_[b] (b >= 1) holds entries
+  std::array<std::vector<Entry>, kBuckets> buckets_;
+  std::array<uint64_t, kBuckets> smallest_ = filled(kNone);  // the smallest key in each bucket (b >= 1)
+  std::array<uint64_t, (kBuckets - 1 + 63) / 64> nonempty_{};  // bit b - 1: buckets_[b] (b >= 1) holds entries
   uint64_t last_ = 0;
   size_t size_ = 0;
 };
