@@ -122,13 +122,9 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
       tree.parent[static_cast<size_t>(b)] = c;
       const float dfs_b = dfs_c + row.length_mm[di];
       tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
-      // A voxel whose neighbours were all found already would find nothing when it left the
-      // heap: it is a leaf of the tree now, and skips the heap (the same tree; near the wall
-      // of a wide lumen the strongly centred cost keeps many voxels waiting in it).
-      if (undiscovered_around(box_b) == 0) {
-        tree.order.push_back(static_cast<int32_t>(b));
-        continue;
-      }
+      // (Every voxel goes through the heap. Putting one whose neighbours were all found already
+      // straight into the order, as a leaf, spared 0.6% of the pushes on the colon phantom and
+      // cost a second neighbourhood test for every voxel: the tree took 10% longer.)
       heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<Id>(box_b), dfs_b);
     }
   }

@@ -57,8 +57,7 @@ struct McsTree {
   int64_t source = -1;
   std::vector<int32_t> parent;      // -1 for the source and for voxels not reached
   std::vector<float> dfs_mm;        // distance from source along the tree (mm); -1 if not reached
-  std::vector<int32_t> order;       // reached region indices, every voxel after its parent (the heap's order;
-                                    // a voxel that can find nothing more is put in when found)
+  std::vector<int32_t> order;       // reached region indices, every voxel after its parent (the heap's order)
 };
 
 /// Dijkstra from `source` over the 26-neighbour graph of the region. With the costs
