@@ -76,7 +76,7 @@ def main():
     case("mask_nii_gz", "`skeleton lumen.nii.gz --mask` (the phantom's lumen, uint8)", mask_cmd + ["-q"],
          goal_s=2 * stages)
     if a.big and os.path.exists(a.big):
-        case("big_mask", "`skeleton big_tube.nrrd --mask` (2048×2048×1536 uint8, 17M-voxel tube)",
+        case("big_mask", "`skeleton big_tube.nrrd --mask` (2048×2048×1536 uint8, 18M-voxel tube)",
              [sk, "skeleton", a.big, "--mask", "-o", w("s.skel.json"), "--force", "-q"], goal_s=30.0, goal_mb=3072)
     json.dump({"cases": cases, "mask_stages_s": stages}, sys.stdout, indent=1)
     print()
