@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "skelnav/core/freed_memory_reuse.hpp"
 #include "cli_common.hpp"
 #include "skelnav/core/error.hpp"
 #include "subcommands.hpp"
@@ -34,6 +35,9 @@ int main(int argc, char** argv) {
   for (AddCommand add : kCommands)
     if (add) add(app);
   skelnav::cli::cancel_on_stop_signals();
+  // (Slab after slab and stage after stage, buffers of a few MB are made and freed: kept for
+  // reuse, they are not faulted in again. core/freed_memory_reuse.hpp.)
+  skelnav::keep_freed_memory_for_reuse();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
