@@ -25,7 +25,6 @@
 #include <limits>
 #include <mutex>
 #include <optional>
-#include <deque>
 #include <thread>
 #include <type_traits>
 
@@ -498,37 +497,24 @@ void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count,
   if (threads == 1 || std::thread::hardware_concurrency() < 2)
     return read_pieces_serially(s, first, count, piece_values, visit);
   const int inflate_threads = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-  // The decoder runs up to kAhead pieces ahead on its own thread (a batch of pieces inflates at
-  // once, over inflate_threads: with one piece ahead it waited for the caller after each, and a
-  // core idled); visit stays on the caller's, in order. Buffers are reused, not reallocated.
-  constexpr size_t kAhead = 2;
+  // The decoder runs a piece ahead on its own thread; visit stays on the caller's, in order.
   const uint64_t width = stored_type_bytes(s.type);
-  struct Piece {
-    std::vector<unsigned char> bytes;
-    uint64_t first = 0, count = 0;
-  };
   std::mutex m;
   std::condition_variable cv;
-  std::deque<Piece> ready;
-  std::vector<std::vector<unsigned char>> spare;
-  bool done = false, stop = false;
+  std::vector<unsigned char> ready, mine;
+  uint64_t ready_first = 0, ready_count = 0;
+  bool has_ready = false, done = false, stop = false;
   std::exception_ptr error;
   std::thread decoder([&] {
     try {
       read_pieces_serially(s, first, count, piece_values, [&](const unsigned char* v, uint64_t f, uint64_t n) {
-        std::vector<unsigned char> bytes;
-        {
-          std::unique_lock lock(m);
-          cv.wait(lock, [&] { return ready.size() < kAhead || stop; });
-          if (stop) throw Stopped{};
-          if (!spare.empty()) {
-            bytes.swap(spare.back());
-            spare.pop_back();
-          }
-        }
-        bytes.assign(v, v + n * width);  // (outside the lock: the caller goes on meanwhile)
-        std::lock_guard lock(m);
-        ready.push_back({std::move(bytes), f, n});
+        std::unique_lock lock(m);
+        cv.wait(lock, [&] { return !has_ready || stop; });
+        if (stop) throw Stopped{};
+        ready.assign(v, v + n * width);
+        ready_first = f;
+        ready_count = n;
+        has_ready = true;
         cv.notify_all();
       }, inflate_threads);
     } catch (const Stopped&) {
@@ -540,18 +526,16 @@ void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count,
     cv.notify_all();
   });
   try {
-    Piece mine;
     while (true) {
-      {
-        std::unique_lock lock(m);
-        if (!mine.bytes.empty() || mine.bytes.capacity() > 0) spare.push_back(std::move(mine.bytes));
-        cv.wait(lock, [&] { return !ready.empty() || done; });
-        if (ready.empty()) break;
-        mine = std::move(ready.front());
-        ready.pop_front();
-      }
+      std::unique_lock lock(m);
+      cv.wait(lock, [&] { return has_ready || done; });
+      if (!has_ready) break;
+      mine.swap(ready);
+      const uint64_t f = ready_first, n = ready_count;
+      has_ready = false;
+      lock.unlock();
       cv.notify_all();
-      visit(mine.bytes.data(), mine.first, mine.count);
+      visit(mine.data(), f, n);
     }
   } catch (...) {
     {
