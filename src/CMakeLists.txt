@@ -3,7 +3,7 @@
 skelnav_module(core DEPS OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 
 find_package(BZip2 REQUIRED)  # NRRD "encoding: bzip2"
-# libdeflate: inflates the pieces of the gzip members skelnav writes (2-3x zlib's speed).
+# libdeflate: inflates the pieces of the gzip members skelnav writes (less CPU than zlib: docs/formats.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 skelnav_module(io DEPS skelnav_core nlohmann_json::nlohmann_json PNG::PNG)

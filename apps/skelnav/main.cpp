@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <exception>
 
-#include "skelnav/core/freed_memory_reuse.hpp"
 #include "cli_common.hpp"
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/freed_memory_reuse.hpp"
 #include "subcommands.hpp"
 
 namespace {

@@ -87,7 +87,7 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
     }
   };
   // The undiscovered voxels of box's 3x3x3 neighbourhood as 27 bits (3 a row, rows in order):
-  // built without a branch, so the loops below run once per voxel found, not once per row.
+  // built without a branch, so the loop below runs once per voxel found, not once per row.
   const auto undiscovered_around = [&](int64_t box) {
     uint64_t bits = 0;
     for (size_t r = 0; r < rows.size(); ++r) bits |= row_bits(box + rows[r].offset - 1) << (3 * r);
@@ -124,7 +124,8 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
       tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
       // (Every voxel goes through the heap. Putting one whose neighbours were all found already
       // straight into the order, as a leaf, spared 0.6% of the pushes on the colon phantom and
-      // cost a second neighbourhood test for every voxel: the tree took 10% longer.)
+      // cost a second neighbourhood test for every voxel: over the 120 tubes of the labels benchmark
+      // the trees took 10% longer.)
       heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<Id>(box_b), dfs_b);
     }
   }
