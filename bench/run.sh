@@ -142,6 +142,7 @@ fi
 
 # The Python layer (issue 27): skeletonize_labels against skimage label by label, batch 1 vs 2 workers.
 run python "$PY" "$ROOT/bench/python/labels_bench.py" --build "$BUILD" --markdown "$BUILD/python/bench.md" >&2 || log "python benchmark failed"
+run python-stages "$PY" "$ROOT/bench/python/labels_stages.py" --build "$BUILD" >&2 || log "python stage timings failed"
 
 "$PY" - "$WORK/meta.json" "$ROOT" "$LOAD_START" "$(load)" "$ACCURACY" <<'EOF'
 import json, subprocess, sys, datetime, os

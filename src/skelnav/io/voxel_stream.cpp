@@ -457,12 +457,12 @@ std::vector<unsigned char> read_payload(const PayloadSource& s, uint64_t first, 
 
 namespace {
 
-// Who owns a piece's bytes next: given the sink's vector, it swaps the bytes out for a vector of
-// its own (the sink refills that one), instead of visit reading them in place.
+// Where a piece's bytes go: given the sink's vector, it reads them in place or swaps them out
+// for a vector of its own (the sink refills whichever vector it is left with).
 using PieceTaker = std::function<void(std::vector<unsigned char>& bytes, uint64_t first, uint64_t n)>;
 
 void read_pieces_serially(const PayloadSource& s, uint64_t first, uint64_t count, uint64_t piece_values,
-                          const PayloadVisitor& visit, int inflate_threads = 1, const PieceTaker& take = {}) {
+                          const PieceTaker& take, int inflate_threads = 1) {
   const uint64_t width = stored_type_bytes(s.type);
   Sink sink;
   sink.inflate_threads = inflate_threads;
@@ -478,10 +478,7 @@ void read_pieces_serially(const PayloadSource& s, uint64_t first, uint64_t count
   auto hand_over = [&](std::vector<unsigned char>& bytes) {
     if (swap) swap_bytes(bytes, width);
     const uint64_t n = bytes.size() / width;
-    if (take)
-      take(bytes, next, n);
-    else
-      visit(bytes.data(), next, n);
+    take(bytes, next, n);
     next += n;
     bytes.clear();
   };
@@ -502,7 +499,8 @@ struct Stopped {};
 void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count, uint64_t piece_values,
                          const PayloadVisitor& visit, int threads) {
   if (threads == 1 || std::thread::hardware_concurrency() < 2)
-    return read_pieces_serially(s, first, count, piece_values, visit);
+    return read_pieces_serially(s, first, count, piece_values,
+                                [&](std::vector<unsigned char>& bytes, uint64_t f, uint64_t n) { visit(bytes.data(), f, n); });
   const int inflate_threads = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
   // The decoder runs a piece ahead on its own thread; visit stays on the caller's, in order.
   std::mutex m;
@@ -515,17 +513,16 @@ void read_payload_pieces(const PayloadSource& s, uint64_t first, uint64_t count,
     try {
       // (The bytes change hands by a swap of vectors, not a copy: three buffers go round, the
       // sink's, the one ready and the caller's.)
-      read_pieces_serially(s, first, count, piece_values, {}, inflate_threads,
-                           [&](std::vector<unsigned char>& bytes, uint64_t f, uint64_t n) {
-                             std::unique_lock lock(m);
-                             cv.wait(lock, [&] { return !has_ready || stop; });
-                             if (stop) throw Stopped{};
-                             ready.swap(bytes);
-                             ready_first = f;
-                             ready_count = n;
-                             has_ready = true;
-                             cv.notify_all();
-                           });
+      read_pieces_serially(s, first, count, piece_values, [&](std::vector<unsigned char>& bytes, uint64_t f, uint64_t n) {
+        std::unique_lock lock(m);
+        cv.wait(lock, [&] { return !has_ready || stop; });
+        if (stop) throw Stopped{};
+        ready.swap(bytes);
+        ready_first = f;
+        ready_count = n;
+        has_ready = true;
+        cv.notify_all();
+      }, inflate_threads);
     } catch (const Stopped&) {
     } catch (...) {
       error = std::current_exception();

@@ -124,8 +124,8 @@ void dijkstra_inverse_dfb(const Region& region, std::span<const float> dfb_mm, M
       tree.dfs_mm[static_cast<size_t>(b)] = dfs_b;
       // (Every voxel goes through the heap. Putting one whose neighbours were all found already
       // straight into the order, as a leaf, spared few pushes (such voxels are rare) and cost a
-      // second neighbourhood test for every voxel: over the 120 tubes of the labels benchmark the
-      // trees took 10% longer.)
+      // second neighbourhood test for every voxel: over the 120 tubes of
+      // bench/python/labels_stages.py the trees took 10% longer.)
       heap.push(cost_c + inverse_power<Power>(dfb_mm[static_cast<size_t>(b)]), static_cast<Id>(box_b), dfs_b);
     }
   }

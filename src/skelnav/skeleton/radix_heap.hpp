@@ -5,8 +5,8 @@
 //
 // Why digits: with one bucket per bit, an entry falls one bit at a time toward the last popped
 // cost, and is moved again at each. With a bucket per (digit position, digit value), it falls at
-// least a whole digit each time: the trees 6% faster over the labels benchmark's 120 tubes
-// (2, 3, 5, 6 and 8 bits were slower than 4).
+// least a whole digit each time: the trees 6% faster over the 120 tubes of
+// bench/python/labels_stages.py (2, 3, 5, 6 and 8 bits were slower than 4).
 
 #include <algorithm>
 #include <array>
