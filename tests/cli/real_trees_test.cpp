@@ -47,6 +47,9 @@ TEST(RealTrees, AnAirwayOnThickSlicesComesDownTheTracheaToEveryLevel) {
   EXPECT_GT(*std::max_element(s.centerline().radius_mm.begin(), s.centerline().radius_mm.end()), 6.0);
   // Tips on the axis, not the wall: the DFB at every branch tip above a voxel's size.
   for (size_t p = 1; p < s.paths.size(); ++p) EXPECT_GT(s.paths[p].radius_mm.front(), 0.9) << "path " << p;
+  // A bronchial tree has no loops: no link, not even at its narrow forks, where a branch runs
+  // beside its parent before it leaves it (there were 5 before the loop test's lumen check).
+  EXPECT_TRUE(s.links.empty()) << s.links.size() << " links";
 }
 
 TEST(RealTrees, TheCerebralVesselsLoopsAreLinksNotTips) {

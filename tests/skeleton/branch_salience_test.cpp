@@ -116,5 +116,18 @@ TEST(BranchSalience, NoLinkInATreeWithoutLoops) {
   EXPECT_TRUE(skeleton_of(make_tree_phantom(o)).skeleton.links.empty());
 }
 
+TEST(BranchSalience, NoLinkAtNarrowForksWhereABranchRunsBesideItsParent) {
+  // On this coarser tree (1.67 mm voxels) two branches leave their parents at narrow forks and
+  // run a few voxels beside them in the parents' lumens: their voxels touch the parents' and
+  // the way round by the skeleton is long enough for a loop, but it goes there and back in one
+  // lumen. (Before the lumen test: 1 link here, 2 from its CT with --auto-lumen.)
+  TreePhantomOptions o;
+  o.seed = 23;
+  o.scale = 0.6;
+  const Result r = skeleton_of(make_tree_phantom(o));
+  EXPECT_TRUE(r.skeleton.links.empty()) << r.skeleton.links.size() << " links";
+  EXPECT_EQ(r.tips.recall, 1.0);
+}
+
 }  // namespace
 }  // namespace skelnav

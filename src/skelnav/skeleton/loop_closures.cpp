@@ -12,6 +12,7 @@
 
 #include "skelnav/core/neighbourhood.hpp"
 #include "skelnav/core/parallel.hpp"
+#include "skelnav/skeleton/path_ends.hpp"
 
 namespace skelnav::detail {
 namespace {
@@ -49,6 +50,27 @@ class SkeletonDistance {
     }
     // Higher indices lie nearer the source: the common point is the higher of the two.
     return both - 2 * dfs({a.path, std::max(a.index, b.index)});
+  }
+  /// The two halves of the skeleton's route between a and b: each point's region voxel, from
+  /// a (and from b) up to their common point, which ends both.
+  void route_halves(Anchor a, Anchor b, std::vector<int64_t>& from_a, std::vector<int64_t>& from_b) const {
+    from_a.clear();
+    from_b.clear();
+    const auto climb = [&](Anchor& x, std::vector<int64_t>& out, int32_t up_to) {
+      const auto& v = paths_[static_cast<size_t>(x.path)].voxels;
+      for (int32_t i = x.index; i <= up_to; ++i) out.push_back(v[static_cast<size_t>(i)]);
+    };
+    while (a.path != b.path) {
+      const bool a_deeper = paths_[static_cast<size_t>(a.path)].level >= paths_[static_cast<size_t>(b.path)].level;
+      Anchor& deeper = a_deeper ? a : b;
+      // Up to the branch's last voxel but one: the last is its attachment, the parent's point.
+      climb(deeper, a_deeper ? from_a : from_b,
+            static_cast<int32_t>(paths_[static_cast<size_t>(deeper.path)].voxels.size()) - 2);
+      deeper = {paths_[static_cast<size_t>(deeper.path)].parent, attach_[static_cast<size_t>(deeper.path)]};
+    }
+    const int32_t common = std::max(a.index, b.index);
+    climb(a, from_a, common);
+    climb(b, from_b, common);
   }
 
  private:
@@ -147,6 +169,28 @@ SkeletonLink make_link(const Region& region, std::span<const float> dfb_mm, cons
   return link;
 }
 
+// Whether every voxel of `inner` lies in the lumen around some voxel q of `outer`: within its
+// diameter, |x - q| <= max(2 (dfb(q) + slack_mm), neighbour_mm) (two voxels of one lumen lie at
+// most a diameter apart; slack_mm: the DFB's own error at voxel centres; neighbour_mm: a voxel's
+// diagonal, for tubes a voxel or two wide). Tried from the middle of `inner` out: round a loop
+// the middle of a half is the farthest from the other half, and fails first.
+bool within_lumen_of(const Region& region, std::span<const float> dfb_mm, const std::vector<int64_t>& inner,
+                     const std::vector<int64_t>& outer, double slack_mm, double neighbour_mm) {
+  const size_t mid = inner.size() / 2;
+  for (size_t k = 0; k < 2 * inner.size(); ++k) {
+    const size_t i = k % 2 ? mid + (k + 1) / 2 : mid - k / 2;  // mid, mid + 1, mid - 1, mid + 2...
+    if (i >= inner.size()) continue;                           // (below 0 wraps above too)
+    const Vec3 x = region.mm_of(inner[i]);
+    const auto near = [&](int64_t q) {
+      const double r = std::max(2 * (dfb_mm[static_cast<size_t>(q)] + slack_mm), neighbour_mm);
+      const Vec3 d = x - region.mm_of(q);
+      return dot(d, d) <= r * r;
+    };
+    if (std::none_of(outer.begin(), outer.end(), near)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
@@ -213,19 +257,31 @@ std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<con
   std::sort(contacts.begin(), contacts.end(), [](const Contact& x, const Contact& y) {
     return x.through_mm != y.through_mm ? x.through_mm < y.through_mm : x.u != y.u ? x.u < y.u : x.v < y.v;
   });
-  std::vector<Contact> kept;
+  // Clusters of contacts, each judged by its contact with the shortest way through: a loop
+  // (kept), or two paths side by side in one lumen (dropped with its cluster).
+  std::vector<Contact> kept, side_by_side;
+  std::vector<int64_t> half_a, half_b;
+  const double slack_mm = dfb_slack_mm(region), neighbour_mm = norm(region.scan_geometry().spacing_mm);
   for (const Contact& c : contacts) {
     const Vec3 a = region.mm_of(point(c.a)), b = region.mm_of(point(c.b));
-    bool same_loop = false;
-    for (const Contact& k : kept) {
+    const auto same_cluster = [&](const Contact& k) {
       const double reach_a = 2 * (dfb_mm[static_cast<size_t>(point(k.a))] + dfb_mm[static_cast<size_t>(point(c.a))]);
       const double reach_b = 2 * (dfb_mm[static_cast<size_t>(point(k.b))] + dfb_mm[static_cast<size_t>(point(c.b))]);
-      if (distance(a, region.mm_of(point(k.a))) <= reach_a && distance(b, region.mm_of(point(k.b))) <= reach_b) {
-        same_loop = true;
-        break;
-      }
-    }
-    if (!same_loop) kept.push_back(c);
+      return distance(a, region.mm_of(point(k.a))) <= reach_a && distance(b, region.mm_of(point(k.b))) <= reach_b;
+    };
+    if (std::any_of(kept.begin(), kept.end(), same_cluster) ||
+        std::any_of(side_by_side.begin(), side_by_side.end(), same_cluster))
+      continue;
+    // The skeleton's way round from a to b closes no loop when it goes there and back in one
+    // lumen: a branch that runs beside its parent inside the parent's lumen before it leaves it
+    // (a narrow fork), whose voxels touch the parent's. Then each half of the way lies in the
+    // other half's lumen; round a loop the halves part.
+    skeleton_distance.route_halves(c.a, c.b, half_a, half_b);
+    if (within_lumen_of(region, dfb_mm, half_a, half_b, slack_mm, neighbour_mm) &&
+        within_lumen_of(region, dfb_mm, half_b, half_a, slack_mm, neighbour_mm))
+      side_by_side.push_back(c);
+    else
+      kept.push_back(c);
   }
   std::vector<SkeletonLink> links;
   for (const Contact& c : kept) links.push_back(make_link(region, dfb_mm, tree, paths, c));

@@ -10,12 +10,18 @@
 // i.e. going round by the skeleton is more than twice as long as the short way through u-v,
 // plus the two lumens' radii (scale-free: adjacent voxels in one tube, or at a junction,
 // never pass it). Of the contacts of one loop (a whole surface of them) the one with the
-// shortest way through is kept; contacts whose anchors both lie within two radii of a kept
-// link's are the same loop.
+// shortest way through judges the loop; contacts whose anchors both lie within two radii of a
+// judged one's are the same loop. A loop is kept unless the skeleton's way round from a to b
+// goes there and back in one lumen: each half (a up to the common point, b up to it) lies in
+// the other's lumen, within a diameter, 2 (dfb + the DFB's error), or a voxel diagonal, of one
+// of its points. That is a branch running beside its parent in the parent's lumen before it
+// leaves (a narrow fork, its voxels touching the parent's), no loop of the region: round a
+// loop the halves part. Without this a tree phantom and real airways (no loops) got links at
+// their forks: bench/accuracy/real_trees.py lists them.
 //
 // Cost: O(N) over 13 neighbours a voxel (threaded over blocks of voxels), the skeleton
 // distance only where anchors differ by more than the threshold along one path or lie on two
-// paths. The same links for any ctx.threads.
+// paths; O(route points^2) a judged contact for the lumen test. The same links for any ctx.threads.
 
 #include <span>
 #include <vector>

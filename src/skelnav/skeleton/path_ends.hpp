@@ -27,6 +27,10 @@
 
 namespace skelnav {
 
+/// How far the DFB at a voxel centre may lie from the true distance to the wall: half the
+/// largest voxel spacing (mm).
+double dfb_slack_mm(const Region& region);
+
 /// `path` lists region voxels from the end to be placed (path[0]) inward; returns the region
 /// voxel where the axis ends (see above). It may lie off the path (step 2), never outside
 /// the region. Tolerances are half the largest voxel spacing (the DFB's own error at voxel
