@@ -10,7 +10,7 @@ packages=(
   # image I/O (Debian's ITK 5.2 CMake config also needs the GDCM tools)
   libinsighttoolkit5-dev libgdcm-tools libgdcm-dev
   # formats and command line
-  nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev libdeflate-dev
+  nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev libdeflate-dev libisal-dev
   # tests and micro-benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # navigator: windows, OpenGL, Dear ImGui; headless runs under Xvfb + Mesa

@@ -16,6 +16,7 @@
 #include "cli_common.hpp"
 #include "skelnav/core/error.hpp"
 #include "skelnav/core/number_text.hpp"
+#include "skelnav/core/parallel.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/image_io.hpp"
 #include "skelnav/io/output_stage.hpp"
@@ -44,10 +45,11 @@ struct PhantomCommandOptions {
 // HU as a scanner stores them: whole numbers in int16, rounded half away from zero (as lround;
 // exact in double for any float this small). The phantoms' values lie within -1100..2100 HU,
 // far inside int16's range, clamped regardless.
+// (The cast truncates toward zero as std::trunc does, in one instruction the loop vectorises.)
 void round_to_int16(const float* hu, size_t n, int16_t* out) {
   for (size_t v = 0; v < n; ++v) {
     const double x = std::clamp(hu[v], -32768.f, 32767.f);
-    out[v] = static_cast<int16_t>(std::trunc(x + std::copysign(0.5, x)));
+    out[v] = static_cast<int16_t>(static_cast<int32_t>(x + std::copysign(0.5, x)));
   }
 }
 
@@ -104,8 +106,17 @@ int64_t write_ct(const PhantomLayout& p, bool as_int16, const std::filesystem::p
     lumen.resize(n);
     float* values = as_int16 ? hu.data() : reinterpret_cast<float*>(out);
     p.paint(k0, slices, values, lumen.data(), ctx);
-    if (as_int16) round_to_int16(values, n, reinterpret_cast<int16_t*>(out));
-    lumen_voxels += std::count(lumen.begin(), lumen.end(), uint8_t{1});
+    // Rounded and counted slice by slice over the threads (a third of the command's time on one).
+    std::vector<int64_t> lumen_in_slice(static_cast<size_t>(slices));
+    parallel_for(ctx, 0, slices, [&](int64_t s) {
+      const auto first = static_cast<size_t>(s * slice);
+      if (as_int16)
+        round_to_int16(values + first, static_cast<size_t>(slice), reinterpret_cast<int16_t*>(out) + first);
+      lumen_in_slice[static_cast<size_t>(s)] =
+          std::count(lumen.begin() + static_cast<std::ptrdiff_t>(first),
+                     lumen.begin() + static_cast<std::ptrdiff_t>(first + static_cast<size_t>(slice)), uint8_t{1});
+    });
+    for (const int64_t count : lumen_in_slice) lumen_voxels += count;
     ctx.report("phantom", static_cast<double>(k0 + slices) / static_cast<double>(g.dims[2]));
   };
   if (write_volume_slabs(path, g, as_int16 ? StoredType::kInt16 : StoredType::kFloat32, fill)) return lumen_voxels;

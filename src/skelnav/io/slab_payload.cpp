@@ -2,6 +2,7 @@
 
 #include "skelnav/io/slab_payload.hpp"
 
+#include <isa-l/igzip_lib.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -65,27 +66,39 @@ void SlabOutput::fail() const {
 namespace {
 
 // Raw deflate of one slab, ended by a sync flush (byte-aligned, not final), so pieces deflated
-// apart join into one stream; the final empty block comes after the last. `scratch` holds the
-// deflated bytes on their way (reused: a fresh slab-sized buffer a call, zeroed and faulted in,
-// cost as much as the deflate).
-std::vector<unsigned char> deflate_piece(const unsigned char* data, size_t n, int flush,
-                                         std::vector<unsigned char>& scratch) {
-  z_stream z{};
-  // Level 1: a field is mostly one value, which it packs about as well as ITK's level does, at
-  // twice level 6's speed (on the colon phantom's DFB: 7.0 MB in 0.65 s against 5.0 MB in 1.4 s).
-  if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
-    throw std::runtime_error("zlib: deflateInit2 failed");
-  scratch.resize(std::max<size_t>(scratch.size(), deflateBound(&z, static_cast<uLong>(n)) + 16));
+// apart join into one stream; the final empty block comes after the last (kEndOfStream).
+// Deflated by ISA-L's igzip (Debian's libisal), level 2: on the colon phantom's int16 CT, 189 MB
+// in 8 MB slabs, 0.64 s to 111.1 MB where zlib's level 1 took 2.49 s to 111.7 MB; on its DFB
+// (378 MB of floats, mostly 0) 0.04 s to 5.8 MB against 0.42 s to 6.8 MB (one core each; igzip's
+// levels 1 and 3 were slower on one of the two or packed less). `scratch` holds the deflated
+// bytes on their way, `level_buf` igzip's tables (both reused: fresh buffers a call, zeroed and
+// faulted in, cost about as much as the deflate).
+std::vector<unsigned char> deflate_piece(const unsigned char* data, size_t n, std::vector<unsigned char>& scratch,
+                                         std::vector<unsigned char>& level_buf) {
+  level_buf.resize(ISAL_DEF_LVL2_DEFAULT);
+  // (Incompressible input comes out as stored blocks: 5 bytes of header each 64 KB at most.)
+  scratch.resize(std::max(scratch.size(), n + n / 64 + 4096));
+  isal_zstream z;
+  isal_deflate_init(&z);
+  z.level = 2;
+  z.level_buf = level_buf.data();
+  z.level_buf_size = static_cast<uint32_t>(level_buf.size());
+  z.gzip_flag = IGZIP_DEFLATE;
+  z.flush = SYNC_FLUSH;
+  z.end_of_stream = 0;
   z.next_in = const_cast<unsigned char*>(data);
-  z.avail_in = static_cast<uInt>(n);
+  z.avail_in = static_cast<uint32_t>(n);
   z.next_out = scratch.data();
-  z.avail_out = static_cast<uInt>(scratch.size());
-  const int r = deflate(&z, flush);
-  const size_t used = scratch.size() - z.avail_out;
-  deflateEnd(&z);
-  if (r != Z_OK && r != Z_STREAM_END) throw std::runtime_error("zlib: deflate failed");
-  return {scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(used)};
+  z.avail_out = static_cast<uint32_t>(scratch.size());
+  // (All the input was taken and flushed when room is left in the output.)
+  if (isal_deflate(&z) != COMP_OK || z.avail_in != 0 || z.avail_out == 0)
+    throw std::runtime_error("igzip: isal_deflate failed");
+  return {scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(scratch.size() - z.avail_out)};
 }
+
+// The final block that ends the joined pieces: empty, fixed Huffman codes (BFINAL 1, BTYPE 01,
+// end-of-block), padded to a byte.
+constexpr unsigned char kEndOfStream[2] = {0x03, 0x00};
 
 void put_le32(SlabOutput& out, uint32_t v) {
   const unsigned char b[4] = {static_cast<unsigned char>(v), static_cast<unsigned char>(v >> 8),
@@ -164,10 +177,11 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
   // Slabs are filled in order (a filler keeps a cursor), then a batch of them deflated at once,
   // one a thread, and written in order: the same bytes for any number of threads.
   const int batch = std::clamp<int>(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
-  std::vector<std::vector<unsigned char>> slabs(static_cast<size_t>(batch)), scratch(static_cast<size_t>(batch));
+  std::vector<std::vector<unsigned char>> slabs(static_cast<size_t>(batch)), scratch(static_cast<size_t>(batch)),
+      level_bufs(static_cast<size_t>(batch));
   if (!prefix.empty()) {
     if (compressed) {
-      const std::vector<unsigned char> piece = deflate_piece(prefix.data(), prefix.size(), Z_SYNC_FLUSH, scratch[0]);
+      const std::vector<unsigned char> piece = deflate_piece(prefix.data(), prefix.size(), scratch[0], level_bufs[0]);
       out.write(piece.data(), piece.size());
       listed.push_back({static_cast<uint32_t>(piece.size()), static_cast<uint32_t>(prefix.size())});
       sum.join(sum.of(prefix.data(), prefix.size()), prefix.size());
@@ -202,7 +216,7 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
     const auto deflate_slab = [&](size_t b) {
       try {
         if (!deflated_before[b])
-          pieces[b] = {deflate_piece(slabs[b].data(), slabs[b].size(), Z_SYNC_FLUSH, scratch[b]),
+          pieces[b] = {deflate_piece(slabs[b].data(), slabs[b].size(), scratch[b], level_bufs[b]),
                        sum.of(slabs[b].data(), slabs[b].size())};
       } catch (...) {
         errors[b] = std::current_exception();
@@ -223,8 +237,7 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
     }
   }
   if (compressed) {
-    const std::vector<unsigned char> end = deflate_piece(nullptr, 0, Z_FINISH, scratch[0]);  // the final, empty block
-    out.write(end.data(), end.size());
+    out.write(kEndOfStream, sizeof kEndOfStream);
     if (encoding == SlabEncoding::kGzip) {
       put_le32(file, static_cast<uint32_t>(sum.value));
       put_le32(file, static_cast<uint32_t>(total));  // ISIZE: the length modulo 2^32
