@@ -138,7 +138,7 @@ struct CountedOutput {
 
 // Whether every value of the slab equals its first (its bytes say so): every value equals the
 // next one, one comparison of the slab with itself a value on (a call, not one a voxel).
-bool constant(const std::vector<unsigned char>& slab, size_t width) {
+bool constant(std::span<const unsigned char> slab, size_t width) {
   return slab.size() <= width || std::memcmp(slab.data(), slab.data() + width, slab.size() - width) == 0;
 }
 
@@ -177,8 +177,11 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
   // Slabs are filled in order (a filler keeps a cursor), then a batch of them deflated at once,
   // one a thread, and written in order: the same bytes for any number of threads.
   const int batch = std::clamp<int>(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
-  std::vector<std::vector<unsigned char>> slabs(static_cast<size_t>(batch)), scratch(static_cast<size_t>(batch)),
-      level_bufs(static_cast<size_t>(batch));
+  // The batch's slices, filled by one call (a filler that paints over the threads gets more
+  // slices to share than one slab's: at 4 slices a slab, painting the colon phantom at scale 2 left
+  // a thread waiting), then cut into the slabs deflated apart.
+  std::vector<unsigned char> batch_values;
+  std::vector<std::vector<unsigned char>> scratch(static_cast<size_t>(batch)), level_bufs(static_cast<size_t>(batch));
   if (!prefix.empty()) {
     if (compressed) {
       const std::vector<unsigned char> piece = deflate_piece(prefix.data(), prefix.size(), scratch[0], level_bufs[0]);
@@ -194,15 +197,22 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
   using Piece = std::pair<std::vector<unsigned char>, uLong>;  // deflated bytes, checksum
   std::map<std::pair<std::string, int64_t>, Piece> constant_pieces;
   for (int64_t k_batch = 0; k_batch < g.dims[2]; k_batch += per_slab * batch) {
-    size_t n = 0;
-    for (int64_t k0 = k_batch; k0 < std::min(g.dims[2], k_batch + per_slab * batch); k0 += per_slab, ++n) {
-      const int64_t slices = std::min(per_slab, g.dims[2] - k0);
-      slabs[n].resize(static_cast<size_t>(slices * slice) * width);
-      fill(k0, slices, slabs[n].data());
-      total += slabs[n].size();
-      if (!compressed) out.write(slabs[n].data(), slabs[n].size());
+    const int64_t batch_slices = std::min(per_slab * batch, g.dims[2] - k_batch);
+    batch_values.resize(static_cast<size_t>(batch_slices * slice) * width);
+    fill(k_batch, batch_slices, batch_values.data());
+    total += batch_values.size();
+    if (!compressed) {
+      out.write(batch_values.data(), batch_values.size());
+      continue;
     }
-    if (!compressed) continue;
+    const auto n = static_cast<size_t>((batch_slices + per_slab - 1) / per_slab);
+    std::vector<std::span<const unsigned char>> slabs(n);
+    for (size_t b = 0; b < n; ++b) {
+      const int64_t k0 = static_cast<int64_t>(b) * per_slab;
+      slabs[b] = std::span<const unsigned char>(batch_values)
+                     .subspan(static_cast<size_t>(k0 * slice) * width,
+                              static_cast<size_t>(std::min(per_slab, batch_slices - k0) * slice) * width);
+    }
     std::vector<std::pair<std::string, int64_t>> keys(n);
     std::vector<bool> same(n), deflated_before(n);
     std::vector<Piece> pieces(n);

@@ -168,9 +168,9 @@ PhantomLayout bent_tube_phantom_layout(const BentTubePhantomOptions& o, const Ru
   truth.curves.push_back(std::move(axis));
   detail::fill_truth_ends(truth);
   constexpr float kAir = -1000.f, kWall = 40.f;
-  painter.hu = [h](int64_t, int64_t, int64_t, float sd) {
+  painter.hu = detail::hu_by_voxel([h](int64_t, int64_t, int64_t, float sd) {
     return std::isinf(sd) ? kWall : kAir + (kWall - kAir) * detail::smooth_step(sd, h);
-  };
+  });
   painter.noise_hu = o.noise_hu;
   painter.noise_seed = o.seed;
   return detail::painted_layout("bent-tube", o.seed, 1.0, std::move(truth), std::move(painter));

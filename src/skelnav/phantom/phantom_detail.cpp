@@ -303,11 +303,11 @@ void PhantomPainter::paint(int64_t k0, int64_t slices, float* ct_hu, uint8_t* lu
     if (!ct_hu) return;
     for (int64_t j = 0; j < ny; ++j) {
       const int64_t row = nx * j;
-      for (int64_t i = 0; i < nx; ++i) {
-        float value = hu(i, j, k, sd[row + i]);
-        if (sigma > 0) value += sigma * table[voxel_hash(static_cast<uint64_t>(row + i + slice * k), noise_seed) >> 48];
-        sd[row + i] = value;
-      }
+      float* values = sd + row;
+      hu(j, k, nx, values);
+      if (sigma > 0)
+        for (int64_t i = 0; i < nx; ++i)
+          values[i] += sigma * table[voxel_hash(static_cast<uint64_t>(row + i + slice * k), noise_seed) >> 48];
     }
   });
 }

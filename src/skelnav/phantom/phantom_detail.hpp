@@ -179,12 +179,23 @@ inline uint64_t voxel_hash(uint64_t index, uint32_t seed) {  // splitmix64 final
 /// balls, then changed by `cut`), then HU = hu(i, j, k, sd) + noise_hu x the voxel's noise (the
 /// Gaussian table at voxel_hash(linear index, noise_seed)), and lumen = sd < 0. hu and cut must
 /// be pure (called from several threads).
+/// hu takes a row at a time, (j, k, nx, values): each value, a signed distance, becomes the HU
+/// of its voxel (i, j, k); hu_by_voxel makes one from a function of one voxel (a call a row,
+/// not a voxel: the voxel's function inlines in the row's loop).
+using HuRow = std::function<void(int64_t j, int64_t k, int64_t nx, float* sd_to_hu)>;
+template <class VoxelHu>
+HuRow hu_by_voxel(VoxelHu hu) {
+  return [hu = std::move(hu)](int64_t j, int64_t k, int64_t nx, float* values) {
+    for (int64_t i = 0; i < nx; ++i) values[i] = hu(i, j, k, values[i]);
+  };
+}
+
 struct PhantomPainter {
   Geometry grid;
   std::shared_ptr<const TubeRaster> tubes;
   std::shared_ptr<const BallRaster> balls;              // or none
   std::function<void(int64_t k, float* slice_sd)> cut;  // or none
-  std::function<float(int64_t i, int64_t j, int64_t k, float sd)> hu;
+  HuRow hu;
   double noise_hu = 0;
   uint32_t noise_seed = 0;
   /// Slices [k0, k0 + slices) into ct_hu and lumen (each slices x ny x nx, x fastest; either may
