@@ -142,6 +142,69 @@ bool constant(std::span<const unsigned char> slab, size_t width) {
   return slab.size() <= width || std::memcmp(slab.data(), slab.data() + width, slab.size() - width) == 0;
 }
 
+using Piece = std::pair<std::vector<unsigned char>, uLong>;  // deflated bytes, checksum
+
+// A batch of slabs on its way to the file: filled by one call of the filler, then deflated one
+// slab a thread on threads of its own while the next batch is filled (two batches in flight
+// keep both cores busy: the filler's threads and the deflaters' would otherwise take turns).
+struct Batch {
+  std::vector<unsigned char> values;
+  std::vector<std::span<const unsigned char>> slabs;  // into values
+  std::vector<std::pair<std::string, int64_t>> keys;  // a constant slab's value bytes and size
+  std::vector<bool> same, deflated_before;            // constant; deflated by an earlier batch
+  std::vector<Piece> pieces;
+  std::vector<std::exception_ptr> errors;
+  std::vector<std::vector<unsigned char>> scratch, level_bufs;  // reused from batch to batch
+  std::thread worker;
+  ~Batch() {
+    if (worker.joinable()) worker.join();
+  }
+  void cut(int64_t slab_values, size_t width) {
+    const size_t n = (values.size() / width + static_cast<size_t>(slab_values) - 1) / static_cast<size_t>(slab_values);
+    slabs.resize(n);
+    for (size_t b = 0; b < n; ++b) {
+      const size_t first = b * static_cast<size_t>(slab_values) * width;
+      slabs[b] = std::span<const unsigned char>(values).subspan(
+          first, std::min(static_cast<size_t>(slab_values) * width, values.size() - first));
+    }
+    keys.resize(n);
+    same.assign(n, false);
+    for (size_t b = 0; b < n; ++b) {
+      same[b] = constant(slabs[b], width);
+      keys[b] = {std::string(reinterpret_cast<const char*>(slabs[b].data()), width),
+                 static_cast<int64_t>(slabs[b].size() / width)};
+    }
+  }
+  // Deflates the slabs not deflated before, on a worker and n - 1 helpers.
+  void start(const Checksum& sum) {
+    const size_t n = slabs.size();
+    pieces.assign(n, {});
+    errors.assign(n, nullptr);
+    scratch.resize(n);
+    level_bufs.resize(n);
+    worker = std::thread([this, n, &sum] {
+      const auto deflate_slab = [&](size_t b) {
+        try {
+          if (!deflated_before[b])
+            pieces[b] = {deflate_piece(slabs[b].data(), slabs[b].size(), scratch[b], level_bufs[b]),
+                         sum.of(slabs[b].data(), slabs[b].size())};
+        } catch (...) {
+          errors[b] = std::current_exception();
+        }
+      };
+      std::vector<std::thread> helpers;
+      for (size_t b = 1; b < n; ++b) helpers.emplace_back(deflate_slab, b);
+      deflate_slab(0);
+      for (std::thread& t : helpers) t.join();
+    });
+  }
+  void finish() {
+    worker.join();
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
+  }
+};
+
 }  // namespace
 
 uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type, const SlabFiller& fill,
@@ -174,17 +237,17 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
   }
   Checksum sum{encoding == SlabEncoding::kZlib};
   uint64_t total = 0;
-  // Slabs are filled in order (a filler keeps a cursor), then a batch of them deflated at once,
-  // one a thread, and written in order: the same bytes for any number of threads.
+  // Slabs are filled in order (a filler keeps a cursor), a batch of them by one call (a filler
+  // that paints over the threads gets more slices to share than one slab's: at 4 slices a slab,
+  // painting the colon phantom at scale 2 left a thread waiting); a batch is deflated one slab a
+  // thread while the next is filled, and written in order: the same bytes for any number of
+  // threads.
   const int batch = std::clamp<int>(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
-  // The batch's slices, filled by one call (a filler that paints over the threads gets more
-  // slices to share than one slab's: at 4 slices a slab, painting the colon phantom at scale 2 left
-  // a thread waiting), then cut into the slabs deflated apart.
-  std::vector<unsigned char> batch_values;
-  std::vector<std::vector<unsigned char>> scratch(static_cast<size_t>(batch)), level_bufs(static_cast<size_t>(batch));
+  Batch batches[2];
   if (!prefix.empty()) {
     if (compressed) {
-      const std::vector<unsigned char> piece = deflate_piece(prefix.data(), prefix.size(), scratch[0], level_bufs[0]);
+      std::vector<unsigned char> scratch, level_buf;
+      const std::vector<unsigned char> piece = deflate_piece(prefix.data(), prefix.size(), scratch, level_buf);
       out.write(piece.data(), piece.size());
       listed.push_back({static_cast<uint32_t>(piece.size()), static_cast<uint32_t>(prefix.size())});
       sum.join(sum.of(prefix.data(), prefix.size()), prefix.size());
@@ -194,58 +257,38 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
     total += prefix.size();
   }
   // Constant slabs, by their value's bytes and size: deflated once.
-  using Piece = std::pair<std::vector<unsigned char>, uLong>;  // deflated bytes, checksum
   std::map<std::pair<std::string, int64_t>, Piece> constant_pieces;
+  const auto write_batch = [&](Batch& b) {
+    b.finish();
+    for (size_t i = 0; i < b.slabs.size(); ++i) {
+      const Piece* piece = &b.pieces[i];
+      if (b.same[i]) piece = &constant_pieces.try_emplace(b.keys[i], std::move(b.pieces[i])).first->second;
+      out.write(piece->first.data(), piece->first.size());
+      sum.join(piece->second, b.slabs[i].size());
+      listed.push_back({static_cast<uint32_t>(piece->first.size()), static_cast<uint32_t>(b.slabs[i].size())});
+    }
+  };
+  Batch* pending = nullptr;  // being deflated
+  int next = 0;
   for (int64_t k_batch = 0; k_batch < g.dims[2]; k_batch += per_slab * batch) {
+    Batch& b = batches[next];
     const int64_t batch_slices = std::min(per_slab * batch, g.dims[2] - k_batch);
-    batch_values.resize(static_cast<size_t>(batch_slices * slice) * width);
-    fill(k_batch, batch_slices, batch_values.data());
-    total += batch_values.size();
+    b.values.resize(static_cast<size_t>(batch_slices * slice) * width);
+    fill(k_batch, batch_slices, b.values.data());
+    total += b.values.size();
     if (!compressed) {
-      out.write(batch_values.data(), batch_values.size());
+      out.write(b.values.data(), b.values.size());
       continue;
     }
-    const auto n = static_cast<size_t>((batch_slices + per_slab - 1) / per_slab);
-    std::vector<std::span<const unsigned char>> slabs(n);
-    for (size_t b = 0; b < n; ++b) {
-      const int64_t k0 = static_cast<int64_t>(b) * per_slab;
-      slabs[b] = std::span<const unsigned char>(batch_values)
-                     .subspan(static_cast<size_t>(k0 * slice) * width,
-                              static_cast<size_t>(std::min(per_slab, batch_slices - k0) * slice) * width);
-    }
-    std::vector<std::pair<std::string, int64_t>> keys(n);
-    std::vector<bool> same(n), deflated_before(n);
-    std::vector<Piece> pieces(n);
-    for (size_t b = 0; b < n; ++b) {
-      same[b] = constant(slabs[b], width);
-      keys[b] = {std::string(reinterpret_cast<const char*>(slabs[b].data()), width),
-                 static_cast<int64_t>(slabs[b].size() / width)};
-      deflated_before[b] = same[b] && constant_pieces.count(keys[b]) > 0;
-    }
-    std::vector<std::exception_ptr> errors(n);
-    const auto deflate_slab = [&](size_t b) {
-      try {
-        if (!deflated_before[b])
-          pieces[b] = {deflate_piece(slabs[b].data(), slabs[b].size(), scratch[b], level_bufs[b]),
-                       sum.of(slabs[b].data(), slabs[b].size())};
-      } catch (...) {
-        errors[b] = std::current_exception();
-      }
-    };
-    std::vector<std::thread> helpers;
-    for (size_t b = 1; b < n; ++b) helpers.emplace_back(deflate_slab, b);
-    deflate_slab(0);
-    for (std::thread& t : helpers) t.join();
-    for (const std::exception_ptr& e : errors)
-      if (e) std::rethrow_exception(e);
-    for (size_t b = 0; b < n; ++b) {
-      const Piece* piece = &pieces[b];
-      if (same[b]) piece = &constant_pieces.try_emplace(keys[b], std::move(pieces[b])).first->second;
-      out.write(piece->first.data(), piece->first.size());
-      sum.join(piece->second, slabs[b].size());
-      listed.push_back({static_cast<uint32_t>(piece->first.size()), static_cast<uint32_t>(slabs[b].size())});
-    }
+    b.cut(per_slab * slice, width);
+    if (pending) write_batch(*pending);
+    b.deflated_before.assign(b.slabs.size(), false);
+    for (size_t i = 0; i < b.slabs.size(); ++i) b.deflated_before[i] = b.same[i] && constant_pieces.count(b.keys[i]) > 0;
+    b.start(sum);
+    pending = &b;
+    next = 1 - next;
   }
+  if (pending) write_batch(*pending);
   if (compressed) {
     out.write(kEndOfStream, sizeof kEndOfStream);
     if (encoding == SlabEncoding::kGzip) {

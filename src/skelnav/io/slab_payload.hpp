@@ -7,9 +7,10 @@
 // scan) is deflated once and its bytes reused. Deterministic: the bytes depend on the slab size,
 // never on timing.
 //
-// Cost: one pass over the scan's voxels to fill and compress, the slabs deflated a batch at a
-// time over the cores (at most 4; the same bytes for any number); memory: a slab of values and
-// one of compressed bytes a thread (plus the constant slabs').
+// Cost: one pass over the scan's voxels to fill and compress (ISA-L's igzip), the slabs deflated
+// a batch at a time over the cores (at most 4 a batch; the same bytes for any number), a batch
+// while the next is filled; memory: two batches of slabs, values and compressed bytes (plus the
+// constant slabs').
 
 #include <cstdint>
 #include <filesystem>
