@@ -8,6 +8,7 @@
 #include <cstring>
 #include <string>
 
+#include "skelnav/core/error.hpp"
 #include "skelnav/io/scan_slabs.hpp"
 #include "testing/test_support.hpp"
 
@@ -56,6 +57,29 @@ TEST(VolumeSlabWriter, Int16InEveryFormatReadsBackAsWriteVolumesVolume) {
     if (ext == ".nrrd") {
       EXPECT_EQ(nrrd_header(p), nrrd_header(itk));
     }
+  }
+}
+
+TEST(VolumeSlabWriter, AFillerThatFailsWhileABatchIsDeflatedLeavesNoFile) {
+  // A batch is deflated on threads of its own while the next is filled: a filler's error then
+  // must still reach the caller (the deflating threads joined, not left running) and leave no
+  // file, in every compressed format.
+  const fs::path dir = testing::scratch_dir();
+  Geometry g;
+  g.dims = {256, 128, 700};  // 128 slices a slab: several batches whatever the cores
+  int64_t calls = 0;
+  const SlabFiller fill = [&](int64_t k0, int64_t slices, unsigned char* out) {
+    if (++calls == 2) throw InputError("the filler failed");
+    for (int64_t v = 0; v < slices * g.dims[0] * g.dims[1]; ++v)
+      reinterpret_cast<int16_t*>(out)[v] = static_cast<int16_t>((k0 * 131 + v * 7919) % 4001);
+  };
+  for (const std::string ext : {".nrrd", ".nii.gz", ".mha"}) {
+    SCOPED_TRACE(ext);
+    calls = 0;
+    const fs::path p = dir / ("failed" + ext);
+    EXPECT_THROW(write_volume_slabs(p, g, StoredType::kInt16, fill), InputError);
+    EXPECT_EQ(calls, 2);
+    EXPECT_FALSE(fs::exists(p));
   }
 }
 
