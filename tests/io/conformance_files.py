@@ -249,6 +249,11 @@ open(os.path.join(out, "detached.raw.gz"), "wb").write(gzip.compress(raw))
 open(os.path.join(out, "detached.nhdr"), "w").write(
     nrrd_header("i2", "<", "gzip", np.eye(3), [0, 0, 0], extra="data file: detached.raw.gz\n"))
 add_good("detached.nhdr", data, geometry_lps(np.eye(3), SPACING, [0, 0, 0], DIMS))
+# A gzip data file of two members (as pigz --independent or concatenated .gz files give): one stream.
+open(os.path.join(out, "members.raw.gz"), "wb").write(gzip.compress(raw[:101]) + gzip.compress(raw[101:]))
+open(os.path.join(out, "members.nhdr"), "w").write(
+    nrrd_header("i2", "<", "gzip", np.eye(3), [0, 0, 0], extra="data file: members.raw.gz\n"))
+add_good("members.nhdr", data, geometry_lps(np.eye(3), SPACING, [0, 0, 0], DIMS))
 open(os.path.join(out, "skips.raw"), "wb").write(b"line one\nline two\n" + b"XYZ" + raw)
 open(os.path.join(out, "skips.nhdr"), "w").write(
     nrrd_header("i2", "<", "raw", np.eye(3), [0, 0, 0], extra="line skip: 2\nbyte skip: 3\ndata file: skips.raw\n"))
@@ -283,6 +288,11 @@ bad_nrrd("bad_nrrd_long.nrrd", "", raw + b"\0\0",
          "its voxel data holds 242 bytes where its header promises 240 (120 values of int16): more data than the header describes")
 bad_nrrd("bad_nrrd_short.nrrd", "", raw[:-2], "its voxel data holds 238 bytes where its header promises 240 (120 values of int16): the data ends early")
 bad_nrrd("bad_nrrd_gzip_cut.nrrd", "", gzip.compress(raw)[:-12], "its compressed stream is cut off before its end", "gzip")
+damaged = bytearray(gzip.compress(raw))
+damaged[-8] ^= 0x01  # the member's CRC-32
+bad_nrrd("bad_nrrd_gzip_crc.nrrd", "", bytes(damaged), "its compressed voxel data is corrupt at compressed byte", "gzip")
+bad_nrrd("bad_nrrd_gzip_trailing.nrrd", "", gzip.compress(raw) + b"12345",
+         "its compressed voxel data is followed by 5 bytes that are not compressed data", "gzip")
 bad_nrrd("bad_nrrd_gzip_long.nrrd", "", gzip.compress(raw + b"\0" * 4),
          "its voxel data (after decompression) holds 244 bytes where its header promises 240", "gzip")
 bad_nrrd("bad_nrrd_bzip2_short.nrrd", "", bz2.compress(raw[:100]),

@@ -11,7 +11,7 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zlib.h>
+#include <isa-l/igzip_lib.h>
 
 #include <algorithm>
 #include <bit>
@@ -23,6 +23,7 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -154,47 +155,65 @@ std::string bytes_text(uint64_t n) { return std::to_string(n) + (n == 1 ? " byte
 
 // ---------------------------------------------------------------- 3. decoders
 
+// What ISA-L's inflate says of a damaged stream, in words.
+const char* inflate_error_text(int code) {
+  switch (code) {
+    case ISAL_INVALID_BLOCK: return "invalid deflate block";
+    case ISAL_INVALID_SYMBOL: return "invalid code";
+    case ISAL_INVALID_LOOKBACK: return "invalid distance too far back";
+    case ISAL_INVALID_WRAPPER: return "incorrect gzip or zlib header";
+    case ISAL_UNSUPPORTED_METHOD: return "unknown compression method";
+    case ISAL_INCORRECT_CHECKSUM: return "incorrect data check";
+    default: return "inflate error";
+  }
+}
+
 // gzip members (or a zlib stream) from `at` to the end, a chunk at a time. Returns whether the
-// stream ended with its end marker (false: cut off).
+// stream ended with its end marker (false: cut off). Inflated by ISA-L's igzip (Debian's
+// libisal), which checks each member's header, CRC-32 and length (a zlib stream's Adler-32):
+// 10-16x zlib's speed on masks, whose long runs of zeros zlib copies a byte at a time
+// (brain_vessels_1.nii.gz, 535 MB inflated: 1.93 s with zlib, 0.19 s).
 bool inflate_members(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
-  z_stream z{};
-  if (inflateInit2(&z, 15 + 32) != Z_OK) throw std::runtime_error("zlib: inflateInit2 failed");
-  struct End {  // (also when the sink's visitor throws)
-    z_stream& z;
-    ~End() { inflateEnd(&z); }
-  } end{z};
+  const auto state = std::make_unique<inflate_state>();  // (about 50 KB: not on the stack)
+  inflate_state& z = *state;
   std::vector<unsigned char> in(kChunk), out(kChunk);
-  bool ended = false;  // the last member ended (nothing may follow but another member)
+  uint64_t fed = 0;      // compressed bytes handed to the decoder
+  bool begun = false;    // a member (or the zlib stream) is being inflated
+  bool ended = false;    // the last member ended (nothing may follow but another member)
   auto fail = [&](const std::string& why) {
     throw InputError("cannot read " + s.what + ": its compressed voxel data " + why +
                      "; the file is damaged or cut: copy or export it again");
   };
+  unsigned char* next_in = nullptr;
+  uint32_t avail_in = 0;
   while (true) {
-    if (z.avail_in == 0) {
+    if (avail_in == 0) {
       const size_t n = f.read_at(at, in.data(), in.size());
       at += n;
       if (n == 0) break;
-      z.next_in = in.data();
-      z.avail_in = static_cast<uInt>(n);
+      next_in = in.data();
+      avail_in = static_cast<uint32_t>(n);
+      fed += n;
     }
-    if (ended) {  // another member, or trailing bytes
-      if (z.avail_in >= 1 && z.next_in[0] == 0x1f) {
-        inflateReset(&z);
-        ended = false;
-      } else {
-        fail("is followed by " + bytes_text(z.avail_in + (f.size() - at)) + " that are not compressed data");
-      }
+    if (!begun || ended) {  // the first member, another one, or trailing bytes
+      if (ended && next_in[0] != 0x1f)
+        fail("is followed by " + bytes_text(avail_in + (f.size() - at)) + " that are not compressed data");
+      isal_inflate_init(&z);
+      z.crc_flag = next_in[0] == 0x1f ? ISAL_GZIP : ISAL_ZLIB;
+      begun = true;
+      ended = false;
     }
+    z.next_in = next_in;
+    z.avail_in = avail_in;
     z.next_out = out.data();
-    z.avail_out = static_cast<uInt>(out.size());
-    const int r = inflate(&z, Z_NO_FLUSH);
+    z.avail_out = static_cast<uint32_t>(out.size());
+    const int r = isal_inflate(&z);
+    next_in = z.next_in;
+    avail_in = z.avail_in;
     sink.put(out.data(), out.size() - z.avail_out);
-    if (r == Z_STREAM_END) {
-      ended = true;
-      continue;
-    }
-    if (r != Z_OK && !(r == Z_BUF_ERROR && z.avail_in == 0))
-      fail("is corrupt at compressed byte " + std::to_string(z.total_in) + " (" + (z.msg ? z.msg : "zlib error") + ")");
+    if (r < 0)
+      fail("is corrupt at compressed byte " + std::to_string(fed - avail_in) + " (" + inflate_error_text(r) + ")");
+    if (z.block_state == ISAL_BLOCK_FINISH) ended = true;
   }
   return ended;
 }
