@@ -207,13 +207,19 @@ bool inflate_members(const File& f, uint64_t at, Sink& sink, const PayloadSource
     z.avail_in = avail_in;
     z.next_out = out.data();
     z.avail_out = static_cast<uint32_t>(out.size());
+    const uint32_t given = avail_in;
     const int r = isal_inflate(&z);
     next_in = z.next_in;
     avail_in = z.avail_in;
-    sink.put(out.data(), out.size() - z.avail_out);
-    if (r < 0)
-      fail("is corrupt at compressed byte " + std::to_string(fed - avail_in) + " (" + inflate_error_text(r) + ")");
-    if (z.block_state == ISAL_BLOCK_FINISH) ended = true;
+    const size_t produced = out.size() - z.avail_out;
+    sink.put(out.data(), produced);
+    // (A member's bad checksum comes with its end. A zlib stream that asks for a preset
+    // dictionary is refused, as zlib refused it; no progress at all would otherwise loop.)
+    const bool finished = z.block_state == ISAL_BLOCK_FINISH;
+    if (r < 0 || r == ISAL_NEED_DICT || (!finished && produced == 0 && avail_in == given && given > 0))
+      fail("is corrupt at compressed byte " + std::to_string(fed - avail_in) + " (" +
+           (r == ISAL_NEED_DICT ? "a preset dictionary is needed" : inflate_error_text(r)) + ")");
+    if (finished) ended = true;
   }
   return ended;
 }
