@@ -174,7 +174,7 @@ const char* inflate_error_text(int code) {
 // 10-16x zlib's speed on masks, whose long runs of zeros zlib copies a byte at a time
 // (brain_vessels_1.nii.gz, 535 MB inflated: 1.93 s with zlib, 0.19 s).
 bool inflate_members(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
-  const auto state = std::make_unique<inflate_state>();  // (about 50 KB: not on the stack)
+  const auto state = std::make_unique<inflate_state>();  // (85 KB: not on the stack)
   inflate_state& z = *state;
   std::vector<unsigned char> in(kChunk), out(kChunk);
   uint64_t fed = 0;      // compressed bytes handed to the decoder
