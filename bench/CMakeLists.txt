@@ -5,8 +5,11 @@ file(GLOB micro_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/micro/*.cp
 if(benchmark_FOUND AND micro_sources)
   add_executable(skelnav-micro-bench ${micro_sources})
   target_compile_options(skelnav-micro-bench PRIVATE ${SKELNAV_WARNINGS})
+  # (zlib and ISA-L for codec_bench.cpp's comparison of the two)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(BENCH_LIBISAL REQUIRED IMPORTED_TARGET libisal)
   target_link_libraries(skelnav-micro-bench PRIVATE skelnav_skeleton skelnav_phantom skelnav_segment skelnav_render
-                        benchmark::benchmark benchmark::benchmark_main)
+                        skelnav_io ZLIB::ZLIB PkgConfig::BENCH_LIBISAL benchmark::benchmark benchmark::benchmark_main)
 endif()
 
 # Stage timings + peak memory on the paper-scale case and the scaling series, as JSON

@@ -68,9 +68,10 @@ namespace {
 // Raw deflate of one slab, ended by a sync flush (byte-aligned, not final), so pieces deflated
 // apart join into one stream; the final empty block comes after the last (kEndOfStream).
 // Deflated by ISA-L's igzip (Debian's libisal), level 2: on the colon phantom's int16 CT, 189 MB
-// in 8 MB slabs, 0.64 s to 111.1 MB where zlib's level 1 took 2.49 s to 111.7 MB; on its DFB
-// (378 MB of floats, mostly 0) 0.04 s to 5.8 MB against 0.42 s to 6.8 MB (one core each; igzip's
-// levels 1 and 3 were slower on one of the two or packed less). `scratch` holds the deflated
+// in the writer's slabs, 0.65 s to 111.1 MB where zlib's level 1 took 2.51 s to 111.7 MB; on its
+// DFB (378 MB of floats, mostly 0) 0.045 s to 6.0 MB against 1.56 s to 7.0 MB. igzip's level 1
+// packed the CT 5% larger, its level 3 took 10 times as long on the DFB. (One core each:
+// bench/micro/codec_bench.cpp, skelnav-micro-bench --benchmark_filter=Deflate.) `scratch` holds the deflated
 // bytes on their way, `level_buf` igzip's tables (both reused: fresh buffers a call, zeroed and
 // faulted in, cost about as much as the deflate).
 std::vector<unsigned char> deflate_piece(const unsigned char* data, size_t n, std::vector<unsigned char>& scratch,

@@ -171,8 +171,9 @@ const char* inflate_error_text(int code) {
 // gzip members (or a zlib stream) from `at` to the end, a chunk at a time. Returns whether the
 // stream ended with its end marker (false: cut off). Inflated by ISA-L's igzip (Debian's
 // libisal), which checks each member's header, CRC-32 and length (a zlib stream's Adler-32):
-// 10-16x zlib's speed on masks, whose long runs of zeros zlib copies a byte at a time
-// (brain_vessels_1.nii.gz, 535 MB inflated: 1.93 s with zlib, 0.19 s).
+// 8x zlib's speed on masks, whose long runs of zeros zlib copies a byte at a time
+// (brain_vessels_1.nii.gz, 535 MB inflated: 1.13 s with zlib, 0.14 s), 2x on a CT (one core;
+// bench/micro/codec_bench.cpp, skelnav-micro-bench --benchmark_filter=Inflate).
 bool inflate_members(const File& f, uint64_t at, Sink& sink, const PayloadSource& s) {
   const auto state = std::make_unique<inflate_state>();  // (85 KB: not on the stack)
   inflate_state& z = *state;
