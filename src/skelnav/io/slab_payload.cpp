@@ -284,7 +284,8 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
     b.cut(per_slab * slice, width);
     if (pending) write_batch(*pending);
     b.deflated_before.assign(b.slabs.size(), false);
-    for (size_t i = 0; i < b.slabs.size(); ++i) b.deflated_before[i] = b.same[i] && constant_pieces.count(b.keys[i]) > 0;
+    for (size_t i = 0; i < b.slabs.size(); ++i)
+      b.deflated_before[i] = b.same[i] && constant_pieces.count(b.keys[i]) > 0;
     b.start(sum);
     pending = &b;
     next = 1 - next;

@@ -215,12 +215,13 @@ PhantomLayout colon_phantom_layout(const ColonPhantomOptions& o, const RunContex
     }
   }
   constexpr float kAir = -1000.f, kWall = 40.f;
-  painter.hu = detail::hu_by_voxel([background = std::move(background), nx, wall, h](int64_t i, int64_t j, int64_t, float sd) {
+  auto voxel_hu = [background = std::move(background), nx, wall, h](int64_t i, int64_t j, int64_t, float sd) {
     const float bg = background[static_cast<size_t>(i + nx * j)];
     if (!(sd < wall + h)) return bg;
     float v = kAir + (kWall - kAir) * detail::smooth_step(sd, h);
     return v + (bg - v) * detail::smooth_step(sd - wall, h);
-  });
+  };
+  painter.hu = detail::hu_by_voxel(std::move(voxel_hu));
   painter.noise_hu = o.noise_hu;
   painter.noise_seed = o.seed;
   return detail::painted_layout("colon", o.seed, o.scale, std::move(truth), std::move(painter));

@@ -181,7 +181,8 @@ PhantomLayout ribcage_phantom_layout(const RibcagePhantomOptions& o, const RunCo
     const double a = chest_a(t), b = chest_b(t);
     lung[static_cast<size_t>(k)] = {true, 0.72 * a, 0.72 * b, spine_y(z) + 10 - b};
   }
-  painter.hu = detail::hu_by_voxel([body = std::move(body), lung = std::move(lung), g, nx, h](int64_t i, int64_t j, int64_t k, float sd) {
+  auto voxel_hu = [body = std::move(body), lung = std::move(lung), g, nx, h](int64_t i, int64_t j, int64_t k,
+                                                                             float sd) {
     float bg = body[static_cast<size_t>(i + nx * j)];
     const SliceLung& s = lung[static_cast<size_t>(k)];
     if (s.any && bg == 40.f) {
@@ -193,7 +194,8 @@ PhantomLayout ribcage_phantom_layout(const RibcagePhantomOptions& o, const RunCo
     // Bone: cortical shell (~900 HU) over cancellous bone (~450 HU), blended into the background.
     const float inner = 450.f + 450.f * detail::smooth_step(sd + 1.5f, h);
     return inner + (bg - inner) * detail::smooth_step(sd, h);
-  });
+  };
+  painter.hu = detail::hu_by_voxel(std::move(voxel_hu));
   painter.noise_hu = o.noise_hu;
   painter.noise_seed = o.seed ^ 0x21Bu;
   return detail::painted_layout("ribcage", o.seed, o.scale, std::move(truth), std::move(painter));

@@ -266,12 +266,13 @@ PhantomLayout tree_phantom_layout(const TreePhantomOptions& o, const RunContext&
     }
   }
   constexpr float kAir = -1000.f, kWall = 40.f;
-  painter.hu = detail::hu_by_voxel([background = std::move(background), nx, wall, h](int64_t i, int64_t j, int64_t, float sd) {
+  auto voxel_hu = [background = std::move(background), nx, wall, h](int64_t i, int64_t j, int64_t, float sd) {
     const float bg = background[static_cast<size_t>(i + nx * j)];
     if (!(sd < wall + h)) return bg;
     float value = kAir + (kWall - kAir) * detail::smooth_step(sd, h);
     return value + (bg - value) * detail::smooth_step(sd - wall, h);
-  });
+  };
+  painter.hu = detail::hu_by_voxel(std::move(voxel_hu));
   painter.noise_hu = o.noise_hu;
   painter.noise_seed = o.seed ^ 0x7EEu;
   return detail::painted_layout("tree", o.seed, o.scale, std::move(tree), std::move(painter));
