@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <exception>
+#include <iterator>
 #include <memory>
 #include <thread>
 
@@ -63,22 +64,20 @@ namespace {
 
 // One piece: raw deflate from a fresh state, ended by a sync flush, inflated into `out` (its
 // size: the index's), with its CRC-32. False when it does not inflate to exactly that.
-// libdeflate inflates whole streams only: a final empty block (fixed codes, BFINAL set: the
-// bits 1, 10 and the 7-bit end code, i.e. the bytes 03 00) after the piece makes it one, and
+// libdeflate inflates whole streams only: kFinalEmptyBlock after the piece makes it one, and
 // the whole piece must be used up, to that last block's end, with no byte left over.
 bool inflate_piece(std::vector<unsigned char>& in, std::vector<unsigned char>& out, uLong& crc) {
   thread_local std::unique_ptr<libdeflate_decompressor, void (*)(libdeflate_decompressor*)> inflater(
       libdeflate_alloc_decompressor(), libdeflate_free_decompressor);
   if (!inflater) return false;
   const size_t piece_bytes = in.size();
-  in.push_back(0x03);
-  in.push_back(0x00);
+  in.insert(in.end(), std::begin(kFinalEmptyBlock), std::end(kFinalEmptyBlock));
   size_t used = 0, produced = 0;
   const libdeflate_result r =
       libdeflate_deflate_decompress_ex(inflater.get(), in.data(), in.size(), out.data(), out.size(), &used, &produced);
   in.resize(piece_bytes);
   crc = libdeflate_crc32(0, out.data(), out.size());
-  return r == LIBDEFLATE_SUCCESS && used == piece_bytes + 2 && produced == out.size();
+  return r == LIBDEFLATE_SUCCESS && used == piece_bytes + sizeof kFinalEmptyBlock && produced == out.size();
 }
 
 }  // namespace
@@ -111,7 +110,7 @@ std::optional<uint64_t> inflate_indexed_member(uint64_t at, uint64_t file_size, 
     const size_t n = std::min(batch, h->pieces.size() - p0);
     for (size_t b = 0; b < n; ++b) {
       const Piece& p = h->pieces[p0 + b];
-      in[b].reserve(size_t{p.compressed_bytes} + 2);  // (inflate_piece appends 2 bytes)
+      in[b].reserve(size_t{p.compressed_bytes} + sizeof kFinalEmptyBlock);  // (inflate_piece appends it)
       in[b].resize(p.compressed_bytes);
       if (read(offset, in[b].data(), in[b].size()) != in[b].size()) fail("is cut off inside a piece");
       offset += p.compressed_bytes;

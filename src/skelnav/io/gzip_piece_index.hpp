@@ -25,6 +25,10 @@ struct Piece {
 
 inline constexpr size_t kMaxPieces = 8190;
 
+/// The block that ends a stream of pieces (each ended by a sync flush): empty, fixed Huffman
+/// codes, BFINAL set (the bits 1, 10 and the 7-bit end code), padded to a byte.
+inline constexpr unsigned char kFinalEmptyBlock[2] = {0x03, 0x00};
+
 /// The extra field (XLEN included) listing `pieces`; empty when there are more than kMaxPieces.
 std::vector<unsigned char> extra_field(const std::vector<Piece>& pieces);
 

@@ -66,7 +66,8 @@ void SlabOutput::fail() const {
 namespace {
 
 // Raw deflate of one slab, ended by a sync flush (byte-aligned, not final), so pieces deflated
-// apart join into one stream; the final empty block comes after the last (kEndOfStream).
+// apart join into one stream; the final empty block comes after the last
+// (gzip_index::kFinalEmptyBlock).
 // Deflated by ISA-L's igzip (Debian's libisal), level 2: on the colon phantom's int16 CT, 189 MB
 // in the writer's slabs, 0.65 s to 111.1 MB where zlib's level 1 took 2.51 s to 111.7 MB; on its
 // DFB (378 MB of floats, mostly 0) 0.045 s to 6.0 MB against 1.56 s to 7.0 MB. igzip's level 1
@@ -96,10 +97,6 @@ std::vector<unsigned char> deflate_piece(const unsigned char* data, size_t n, st
     throw std::runtime_error("igzip: isal_deflate failed");
   return {scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(scratch.size() - z.avail_out)};
 }
-
-// The final block that ends the joined pieces: empty, fixed Huffman codes (BFINAL 1, BTYPE 01,
-// end-of-block), padded to a byte.
-constexpr unsigned char kEndOfStream[2] = {0x03, 0x00};
 
 void put_le32(SlabOutput& out, uint32_t v) {
   const unsigned char b[4] = {static_cast<unsigned char>(v), static_cast<unsigned char>(v >> 8),
@@ -292,7 +289,7 @@ uint64_t write_slab_payload(SlabOutput& file, const Geometry& g, StoredType type
   }
   if (pending) write_batch(*pending);
   if (compressed) {
-    out.write(kEndOfStream, sizeof kEndOfStream);
+    out.write(gzip_index::kFinalEmptyBlock, sizeof gzip_index::kFinalEmptyBlock);
     if (encoding == SlabEncoding::kGzip) {
       put_le32(file, static_cast<uint32_t>(sum.value));
       put_le32(file, static_cast<uint32_t>(total));  // ISIZE: the length modulo 2^32
