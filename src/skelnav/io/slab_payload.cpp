@@ -77,7 +77,11 @@ namespace {
 // faulted in, cost about as much as the deflate).
 std::vector<unsigned char> deflate_piece(const unsigned char* data, size_t n, std::vector<unsigned char>& scratch,
                                          std::vector<unsigned char>& level_buf) {
-  level_buf.resize(ISAL_DEF_LVL2_DEFAULT);
+  // Zeroed every call: igzip's level 2 reads tables an earlier deflate left in level_buf, and a
+  // slab's bytes then depended on the slabs deflated before it on the same buffer, so on the
+  // number of cores (the batch's size). Seen on brain_vessels_1's `--save-dfs`: a slab of it
+  // deflated after others came out a few bytes longer than alone.
+  level_buf.assign(ISAL_DEF_LVL2_DEFAULT, 0);
   // (Incompressible input comes out as stored blocks: 5 bytes of header each 64 KB at most.)
   scratch.resize(std::max(scratch.size(), n + n / 64 + 4096));
   isal_zstream z;
