@@ -7,6 +7,8 @@
 #include <exception>
 #include <iterator>
 #include <memory>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 namespace skelnav::gzip_index {
@@ -100,32 +102,90 @@ std::optional<uint64_t> inflate_indexed_member(uint64_t at, uint64_t file_size, 
   const uint64_t first = at + h->bytes;
   if (first + compressed + 2 + 8 > file_size || decompressed > max_bytes) return std::nullopt;
 
-  uLong crc = crc32(0L, Z_NULL, 0);
-  const size_t batch = static_cast<size_t>(std::clamp(threads, 1, 4));
-  std::vector<std::vector<unsigned char>> in(batch), out(batch);
-  std::vector<uLong> crcs(batch);
-  std::vector<char> ok(batch);
-  uint64_t offset = first;
-  for (size_t p0 = 0; p0 < h->pieces.size(); p0 += batch) {
-    const size_t n = std::min(batch, h->pieces.size() - p0);
-    for (size_t b = 0; b < n; ++b) {
-      const Piece& p = h->pieces[p0 + b];
-      in[b].reserve(size_t{p.compressed_bytes} + sizeof kFinalEmptyBlock);  // (inflate_piece appends it)
-      in[b].resize(p.compressed_bytes);
-      if (read(offset, in[b].data(), in[b].size()) != in[b].size()) fail("is cut off inside a piece");
-      offset += p.compressed_bytes;
-      out[b].resize(p.decompressed_bytes);
-    }
-    std::vector<std::thread> helpers;
-    for (size_t b = 1; b < n; ++b) helpers.emplace_back([&, b] { ok[b] = inflate_piece(in[b], out[b], crcs[b]); });
-    ok[0] = inflate_piece(in[0], out[0], crcs[0]);
-    for (std::thread& t : helpers) t.join();
-    for (size_t b = 0; b < n; ++b) {
-      if (!ok[b]) fail("is corrupt in piece " + std::to_string(p0 + b + 1) + " of " + std::to_string(h->pieces.size()));
-      crc = crc32_combine(crc, crcs[b], static_cast<z_off_t>(out[b].size()));
-      put(out[b].data(), out[b].size());
-    }
+  // Up to `threads` pieces are inflated at once, each by a worker that takes the next piece
+  // as soon as it is done with one, into one of a ring of slots; they are handed to `put` in
+  // order, as each is ready, so the caller's work overlaps the inflating (a batch inflated
+  // together and then handed over left the caller idle while the batch's slowest piece ran).
+  const size_t pieces = h->pieces.size();
+  std::vector<uint64_t> offsets(pieces);
+  uint32_t most_compressed = 0, most_decompressed = 0;
+  for (size_t p = 0, o = first; p < pieces; o += h->pieces[p].compressed_bytes, ++p) {
+    offsets[p] = o;
+    most_compressed = std::max(most_compressed, h->pieces[p].compressed_bytes);
+    most_decompressed = std::max(most_decompressed, h->pieces[p].decompressed_bytes);
   }
+  const size_t workers = std::min(static_cast<size_t>(std::clamp(threads, 1, 4)), pieces);
+  struct Slot {
+    std::vector<unsigned char> in, out;  // sized once for the largest piece
+    uLong crc = 0;
+    enum class State { kFree, kBusy, kInflated, kCorrupt, kCut } state = State::kFree;
+  };
+  std::vector<Slot> slots(workers + 1);  // (one more than the workers: one is being handed over)
+  std::mutex m;
+  std::condition_variable changed;
+  size_t next_piece = 0;  // the next piece a worker takes
+  bool stop = false;
+  const auto work = [&] {
+    std::unique_lock lock(m);
+    while (true) {
+      // Piece p goes to slot p % slots.size(), once the piece before it there was handed over.
+      changed.wait(lock, [&] {
+        return stop || next_piece == pieces || slots[next_piece % slots.size()].state == Slot::State::kFree;
+      });
+      if (stop || next_piece == pieces) return;
+      const size_t p = next_piece++;
+      Slot& slot = slots[p % slots.size()];
+      slot.state = Slot::State::kBusy;
+      lock.unlock();
+      const Piece& piece = h->pieces[p];
+      slot.in.reserve(size_t{most_compressed} + sizeof kFinalEmptyBlock);  // (inflate_piece appends it)
+      slot.out.reserve(most_decompressed);
+      slot.in.resize(piece.compressed_bytes);
+      slot.out.resize(piece.decompressed_bytes);
+      Slot::State done = Slot::State::kCut;
+      if (read(offsets[p], slot.in.data(), slot.in.size()) == slot.in.size())
+        done = inflate_piece(slot.in, slot.out, slot.crc) ? Slot::State::kInflated : Slot::State::kCorrupt;
+      lock.lock();
+      slot.state = done;
+      changed.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  // Stops and joins the workers however this returns (a bad piece, or `put` throws).
+  struct Joiner {
+    std::vector<std::thread>& pool;
+    std::mutex& m;
+    std::condition_variable& changed;
+    bool& stop;
+    ~Joiner() {
+      {
+        std::lock_guard lock(m);
+        stop = true;
+      }
+      changed.notify_all();
+      for (std::thread& t : pool) t.join();
+    }
+  } joiner{pool, m, changed, stop};
+  for (size_t w = 0; w < workers; ++w) pool.emplace_back(work);
+  uLong crc = crc32(0L, Z_NULL, 0);
+  for (size_t p = 0; p < pieces; ++p) {
+    Slot& slot = slots[p % slots.size()];
+    {
+      std::unique_lock lock(m);
+      changed.wait(lock, [&] { return slot.state != Slot::State::kFree && slot.state != Slot::State::kBusy; });
+    }
+    if (slot.state == Slot::State::kCut) fail("is cut off inside a piece");
+    if (slot.state == Slot::State::kCorrupt)
+      fail("is corrupt in piece " + std::to_string(p + 1) + " of " + std::to_string(pieces));
+    crc = crc32_combine(crc, slot.crc, static_cast<z_off_t>(slot.out.size()));
+    put(slot.out.data(), slot.out.size());
+    {
+      std::lock_guard lock(m);
+      slot.state = Slot::State::kFree;
+    }
+    changed.notify_all();
+  }
+  const uint64_t offset = first + compressed;
   // The final (empty) block, then CRC-32 and ISIZE.
   std::vector<unsigned char> tail(static_cast<size_t>(std::min<uint64_t>(file_size - offset, 1 << 16)));
   tail.resize(read(offset, tail.data(), tail.size()));

@@ -41,7 +41,8 @@ struct Header {
 };
 std::optional<Header> parse_indexed_header(const unsigned char* data, size_t available);
 
-/// Reads `n` bytes of the file at `at` into dst; returns how many there were.
+/// Reads `n` bytes of the file at `at` into dst; returns how many there were. Called from
+/// several threads at once (a pread, not a seek and read).
 using ReadAt = std::function<size_t(uint64_t at, unsigned char* dst, size_t n)>;
 
 /// The indexed member at `at` (of a file of file_size bytes) inflated piece by piece, up to
