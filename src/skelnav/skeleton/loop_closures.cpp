@@ -12,6 +12,7 @@
 
 #include "skelnav/core/neighbourhood.hpp"
 #include "skelnav/core/parallel.hpp"
+#include "skelnav/core/region_topology.hpp"
 #include "skelnav/skeleton/path_ends.hpp"
 
 namespace skelnav::detail {
@@ -196,6 +197,8 @@ bool within_lumen_of(const Region& region, std::span<const float> dfb_mm, const 
 std::vector<SkeletonLink> find_loop_closures(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
                                              const std::vector<PathVoxels>& paths, const RunContext& ctx) {
   if (paths.empty() || paths[0].voxels.empty()) return {};
+  // A region without a loop (a handle) has none for the tree to have cut: nothing to look for.
+  if (region_topology(region).loops == 0) return {};
   const SkeletonDistance skeleton_distance(tree, paths);
   const auto nbrs = neighbours26(region.box_geometry());
   const auto point = [&](const Anchor& a) {

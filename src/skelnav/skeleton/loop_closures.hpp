@@ -19,6 +19,8 @@
 // loop the halves part. Without this a tree phantom and real airways (no loops) got links at
 // their forks: bench/accuracy/real_trees.py lists them.
 //
+// A region whose topology (core/region_topology.hpp) has no loop is not searched: it has none.
+//
 // Cost: O(N) over 13 neighbours a voxel (threaded over blocks of voxels), the skeleton
 // distance only where anchors differ by more than the threshold along one path or lie on two
 // paths; O(route points^2) a judged contact for the lumen test. The same links for any ctx.threads.
