@@ -1,6 +1,6 @@
 // gzip members that list their pieces (gzip_piece_index.hpp): what skelnav writes carries the
 // index, other readers still read it (zlib's own gzip reader), skelnav reads it the same over
-// one thread or two, a damaged piece is refused, and an index that does not fit is ignored.
+// one thread or two (and stops when its reader does), a damaged piece is refused, and an index that does not fit is ignored.
 
 #include "skelnav/io/gzip_piece_index.hpp"
 
@@ -80,6 +80,14 @@ TEST(GzipPieceIndex, WhatSkelnavWritesListsItsPiecesAndReadsTheSameOnAnyThreads)
       got.insert(got.end(), v, v + slices * 1024 * 1024);
     }, ctx);
     EXPECT_EQ(got, w.volume.voxels) << threads << " threads";
+    // A reader that stops (a cancel) while later pieces are being inflated: the inflating
+    // workers are stopped and joined, and the stop reaches the caller.
+    struct Cancelled {};
+    int seen = 0;
+    EXPECT_THROW(read_scan_slabs(info, {}, {.slab_slices = 1}, [&](int64_t, int64_t, const float*) {
+      if (++seen == 2) throw Cancelled();
+    }, ctx), Cancelled) << threads << " threads";
+    EXPECT_EQ(seen, 2);
   }
 }
 
