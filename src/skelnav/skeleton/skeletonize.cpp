@@ -13,6 +13,7 @@
 #include "skelnav/core/neighbourhood.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/skeleton/branches.hpp"
+#include "skelnav/skeleton/far_end.hpp"
 #include "skelnav/skeleton/loop_closures.hpp"
 #include "skelnav/skeleton/path_ends.hpp"
 #include "skelnav/skeleton/skeletonize.hpp"
@@ -68,9 +69,9 @@ int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, So
     // The far end of the tree from the deepest voxel is an end of the region (the tree's
     // DFS follows the lumen's axis, in mm, whatever the voxels' shape: a search in steps
     // ended 14-29 mm short of a tube's end on 1.6-2 mm slices).
-    const McsTree from_deepest = build_mcs_tree(region, dfb_mm, deepest_voxel(dfb_mm), cost, ctx);
-    chosen = max_dfs_voxel(from_deepest);
-    end_path = trace_to_source(from_deepest, chosen);
+    // (Found on blocks of voxels, far_end.hpp: a fraction of a tree's cost.)
+    end_path = far_end_path(region, dfb_mm, deepest_voxel(dfb_mm), cost, ctx);
+    chosen = end_path.front();
   } else {
     // Slices across the index axis closest to the patient's head-foot axis (LPS z: superior),
     // taken at the end the anatomy asks for, whichever way the volume is stored.

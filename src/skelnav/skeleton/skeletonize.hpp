@@ -109,7 +109,9 @@ struct SkeletonOptions {
 /// The automatic source.
 /// kFarthest: two sweeps of farthest points. The MCS tree from the voxel of largest DFB
 /// reaches an end of the region as its voxel of largest DFS, A; the tree from A then
-/// reaches the other end.
+/// reaches the other end. The first sweep runs on blocks of 2x2x2 voxels, its end redone at
+/// full resolution within a few radii (far_end.hpp): the same S as a full sweep on the real
+/// and phantom masks of the tests, at a fraction of its cost.
 /// kLowestSlice / kHighestSlice: on the region's most inferior (superior) slice, the voxel
 /// nearest the centroid of that slice's region voxels, A: e.g. the bottom of the rectum
 /// in a supine abdominal CT, or the centre of the trachea where it leaves a chest CT.
@@ -120,8 +122,9 @@ struct SkeletonOptions {
 /// inward (a cut at the scan's border stays on it).
 /// Ties: the smallest region index.
 /// `tree_from_source`, when given, receives the MCS tree from S.
-/// Cost: one MCS tree to find S (from the deepest voxel, or from A), one more from S when
-/// tree_from_source is given (unless S = A); O(N) each.
+/// Cost: one MCS tree to find S (kFarthest: over the blocks, about N / 4 of them, and the
+/// voxels near the end; otherwise from A over all N), one more from S when tree_from_source is
+/// given (unless S = A); O(N) each.
 int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, SourceSide side, EdgeCost cost,
                          const RunContext& ctx = {}, McsTree* tree_from_source = nullptr);
 
