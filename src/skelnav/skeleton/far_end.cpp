@@ -33,9 +33,10 @@ struct BlockGrid {
   Region blocks;               // the blocks holding region voxels
   std::vector<float> dfb_mm;   // a block's largest DFB
   Index3 size{1, 1, 1};        // voxels a block along each axis (1 or 2)
+  Index3 shift{0, 0, 0};       // log2 of size (a shift, not a division, a voxel)
   Index3 dims{0, 0, 0};        // of the blocks' box
   int64_t block_of(int64_t i, int64_t j, int64_t k) const {  // box index of the block of voxel (i, j, k)
-    return (i / size[0] + 1) + dims[0] * ((j / size[1] + 1) + dims[1] * (k / size[2] + 1));
+    return ((i >> shift[0]) + 1) + dims[0] * (((j >> shift[1]) + 1) + dims[1] * ((k >> shift[2]) + 1));
   }
 };
 
@@ -52,6 +53,7 @@ BlockGrid make_block_grid(const Region& region, std::span<const float> dfb_mm) {
   BlockGrid grid;
   const Index3& d = region.box_dims();
   const Index3& n = grid.size = block_size(region.box_geometry().spacing_mm);
+  for (int a = 0; a < 3; ++a) grid.shift[a] = n[a] == 2 ? 1 : 0;
   grid.dims = {(d[0] + n[0] - 1) / n[0] + 2, (d[1] + n[1] - 1) / n[1] + 2, (d[2] + n[2] - 1) / n[2] + 2};
   Geometry g = region.box_geometry();
   g.dims = grid.dims;
@@ -132,15 +134,23 @@ std::vector<int64_t> refine_end(const Region& region, std::span<const float> dfb
   }
   std::vector<int64_t> local_boxes, global;
   std::vector<float> local_dfb;
+  // (Distances in mm from index steps times the spacing: the direction matrix keeps lengths.
+  // A row's voxels within the ball are one run of i, found without a test a voxel.)
+  const Index3 e = region.box_ijk_of(path.front());
   for (int64_t k = lo[2] + 1; k < lo[2] + dims[2] - 1; ++k)
-    for (int64_t j = lo[1] + 1; j < lo[1] + dims[1] - 1; ++j)
-      for (int64_t i = lo[0] + 1; i < lo[0] + dims[0] - 1; ++i) {
+    for (int64_t j = lo[1] + 1; j < lo[1] + dims[1] - 1; ++j) {
+      const double dy = static_cast<double>(j - e[1]) * s.y, dz = static_cast<double>(k - e[2]) * s.z;
+      const double across = reach_mm * reach_mm - dy * dy - dz * dz;
+      if (across < 0) continue;
+      const auto half_i = static_cast<int64_t>(std::sqrt(across) / s.x);
+      for (int64_t i = std::max(lo[0] + 1, e[0] - half_i); i <= std::min(lo[0] + dims[0] - 2, e[0] + half_i); ++i) {
         const int64_t v = region.region_index_box_ijk(i, j, k);
-        if (v < 0 || distance(region.mm_of(v), end_mm) > reach_mm) continue;
+        if (v < 0) continue;
         local_boxes.push_back((i - lo[0]) + dims[0] * ((j - lo[1]) + dims[1] * (k - lo[2])));
         global.push_back(v);
         local_dfb.push_back(dfb_mm[static_cast<size_t>(v)]);
       }
+    }
   const Index3 scan_lo{region.box_min_ijk()[0] + lo[0], region.box_min_ijk()[1] + lo[1], region.box_min_ijk()[2] + lo[2]};
   const Region ball = Region::from_box_indices(region.scan_geometry(), scan_lo, dims, std::move(local_boxes));
   const int64_t local_p = std::lower_bound(global.begin(), global.end(), path[p]) - global.begin();
