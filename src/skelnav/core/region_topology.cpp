@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -64,19 +65,22 @@ class RowRuns {
 };
 
 // The length of the union of the runs of up to four rows, each run grown by `grow` at its end
-// (1: the lattice points or edges the voxels touch along x, not the voxels). `all` is scratch.
+// (1: the lattice points or edges the voxels touch along x, not the voxels). The rows' runs are
+// taken in order of their starts, the rows merged as they go (no copy, no sort).
 template <size_t N>
-int64_t union_length(const std::array<std::span<const Run>, N>& rows, int64_t grow, std::vector<Run>& all) {
-  all.clear();
-  for (const std::span<const Run> r : rows) all.insert(all.end(), r.begin(), r.end());
-  if (N > 1) std::sort(all.begin(), all.end(), [](const Run& a, const Run& b) { return a.begin < b.begin; });
-  int64_t length = 0, covered_to = -1;
-  for (const Run& r : all) {
-    const int64_t b = std::max(r.begin, covered_to), e = r.end + grow;
+int64_t union_length(const std::array<std::span<const Run>, N>& rows, int64_t grow) {
+  std::array<size_t, N> next{};
+  int64_t length = 0, covered_to = std::numeric_limits<int64_t>::min();
+  while (true) {
+    size_t from = N;
+    for (size_t r = 0; r < N; ++r)
+      if (next[r] < rows[r].size() && (from == N || rows[r][next[r]].begin < rows[from][next[from]].begin)) from = r;
+    if (from == N) return length;
+    const Run& run = rows[from][next[from]++];
+    const int64_t b = std::max(run.begin, covered_to), e = run.end + grow;
     if (e > b) length += e - b;
     covered_to = std::max(covered_to, e);
   }
-  return length;
 }
 
 // chi = V - E + F - C of the voxels as closed unit cubes. Lattice line (j, k) (y = j, z = k)
@@ -85,7 +89,6 @@ int64_t union_length(const std::array<std::span<const Run>, N>& rows, int64_t gr
 // j, the z-edges at y = j of slice k, and row (j, k)'s x-faces: each counted once.
 int64_t euler_characteristic(const Region& region, const RowRuns& rr) {
   int64_t vertices = 0, edges = 0, faces = 0;
-  std::vector<Run> scratch;
   for (int64_t k = 0; k <= rr.nz(); ++k)
     for (int64_t j = 0; j <= rr.ny(); ++j) {
       const std::span<const Run> here = rr.runs_of(j, k), below = rr.runs_of(j - 1, k), back = rr.runs_of(j, k - 1),
@@ -94,9 +97,9 @@ int64_t euler_characteristic(const Region& region, const RowRuns& rr) {
       const std::array<std::span<const Run>, 4> around{here, below, back, diagonal};
       const std::array<std::span<const Run>, 2> y_pair{below, here}, z_pair{back, here};
       const std::array<std::span<const Run>, 1> row{here};
-      vertices += union_length(around, 1, scratch);
-      edges += union_length(around, 0, scratch) + union_length(z_pair, 1, scratch) + union_length(y_pair, 1, scratch);
-      faces += union_length(y_pair, 0, scratch) + union_length(z_pair, 0, scratch) + union_length(row, 1, scratch);
+      vertices += union_length(around, 1);
+      edges += union_length(around, 0) + union_length(z_pair, 1) + union_length(y_pair, 1);
+      faces += union_length(y_pair, 0) + union_length(z_pair, 0) + union_length(row, 1);
     }
   return vertices - edges + faces - region.size();
 }
