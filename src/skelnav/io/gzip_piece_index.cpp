@@ -4,12 +4,14 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <condition_variable>
 #include <exception>
 #include <iterator>
 #include <memory>
-#include <condition_variable>
 #include <mutex>
 #include <thread>
+
+#include "skelnav/core/huge_pages.hpp"
 
 namespace skelnav::gzip_index {
 namespace {
@@ -138,8 +140,9 @@ std::optional<uint64_t> inflate_indexed_member(uint64_t at, uint64_t file_size, 
       slot.state = Slot::State::kBusy;
       lock.unlock();
       const Piece& piece = h->pieces[p];
-      slot.in.reserve(size_t{most_compressed} + sizeof kFinalEmptyBlock);  // (inflate_piece appends it)
-      slot.out.reserve(most_decompressed);
+      // (Touched once and reused: on huge pages, faulted in 2 MB at a time, see huge_pages.hpp.)
+      reserve_on_huge_pages(slot.in, size_t{most_compressed} + sizeof kFinalEmptyBlock);  // (inflate_piece appends it)
+      reserve_on_huge_pages(slot.out, most_decompressed);
       slot.in.resize(piece.compressed_bytes);
       slot.out.resize(piece.decompressed_bytes);
       Slot::State done = Slot::State::kCut;

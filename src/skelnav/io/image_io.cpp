@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/huge_pages.hpp"
 #include "skelnav/core/number_text.hpp"
 #include "skelnav/io/atomic_file.hpp"
 #include "skelnav/io/dicom_series.hpp"
@@ -383,6 +384,12 @@ void read_payload_slabs(const VolumePayload& p, const Geometry& g, int64_t per_s
                         const SlabVisitor<T>& visit, const RunContext& ctx) {
   const int64_t slice = g.dims[0] * g.dims[1];
   std::vector<T> converted;
+  // (One slab's values, filled anew a slab: on huge pages, faulted in 2 MB at a time. The room
+  // made before any data has arrived is bounded, as the reader's own: a header may claim a
+  // slab of gigabytes that its file does not hold.)
+  constexpr uint64_t kReserveBytes = uint64_t{64} << 20;
+  reserve_on_huge_pages(converted, static_cast<size_t>(std::min<uint64_t>(
+                                       {static_cast<uint64_t>(per_slab * slice), p.count, kReserveBytes / sizeof(T)})));
   read_payload_pieces(p.source, p.first, p.count, static_cast<uint64_t>(per_slab * slice),
                       [&](const unsigned char* values, uint64_t first, uint64_t n) {
                         converted.resize(static_cast<size_t>(n));

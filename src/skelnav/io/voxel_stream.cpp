@@ -30,6 +30,7 @@
 #include <type_traits>
 
 #include "skelnav/core/error.hpp"
+#include "skelnav/core/huge_pages.hpp"
 #include "skelnav/io/gzip_piece_index.hpp"
 
 namespace skelnav {
@@ -501,18 +502,22 @@ void read_pieces_serially(const PayloadSource& s, uint64_t first, uint64_t count
   const bool native_big = std::endian::native == std::endian::big;
   const bool swap = s.encoding != PayloadEncoding::kAscii && s.big_endian != native_big;
   uint64_t next = first;
+  // A piece is as large as its header says only once its data has arrived: the room made before
+  // is bounded (fuzz-mhd: an 878-byte file whose dims made a 15 GB slab), the rest grows with it.
+  // (The buffers go round, sink to reader and back, each filled anew a piece: on huge pages, so
+  // a fresh one is faulted in 2 MB at a time, see huge_pages.hpp.)
+  constexpr uint64_t kReserveBytes = uint64_t{64} << 20;
+  const auto room = static_cast<size_t>(std::min(sink.piece_bytes, kReserveBytes));
   auto hand_over = [&](std::vector<unsigned char>& bytes) {
     if (swap) swap_bytes(bytes, width);
     const uint64_t n = bytes.size() / width;
     take(bytes, next, n);
     next += n;
     bytes.clear();
+    if (bytes.capacity() < room) reserve_on_huge_pages(bytes, room);
   };
   sink.full = hand_over;
-  // A piece is as large as its header says only once its data has arrived: the room made before
-  // is bounded (fuzz-mhd: an 878-byte file whose dims made a 15 GB slab), the rest grows with it.
-  constexpr uint64_t kReserveBytes = uint64_t{64} << 20;
-  sink.kept.reserve(static_cast<size_t>(std::min(sink.piece_bytes, kReserveBytes)));
+  reserve_on_huge_pages(sink.kept, room);
   decode_payload(s, first, count, sink, [&](uint64_t, uint64_t) { hand_over(sink.kept); });
   if (!sink.kept.empty()) hand_over(sink.kept);  // the last, shorter piece, once the size is checked
 }
