@@ -40,13 +40,13 @@ struct BlockGrid {
   }
 };
 
-// Two voxels a block along an axis unless its spacing is already coarse: twice it must not
-// exceed twice the finest spacing or the coarsest one (thick slices are not merged further).
+// Two voxels a block along an axis whose spacing is within 1.5 x the finest, one along a
+// coarser axis (thick slices are not merged further: a block is never more elongated than
+// 1.5 x the finest spacing allows, nor than the voxels already are).
 Index3 block_size(const Vec3& spacing_mm) {
   const double finest = std::min({spacing_mm.x, spacing_mm.y, spacing_mm.z});
-  const double coarsest = std::max({spacing_mm.x, spacing_mm.y, spacing_mm.z});
-  const double limit = std::max(2 * finest, coarsest) * (1 + 1e-9);
-  return {2 * spacing_mm.x <= limit ? 2 : 1, 2 * spacing_mm.y <= limit ? 2 : 1, 2 * spacing_mm.z <= limit ? 2 : 1};
+  const double limit = 1.5 * finest * (1 + 1e-9);
+  return {spacing_mm.x <= limit ? 2 : 1, spacing_mm.y <= limit ? 2 : 1, spacing_mm.z <= limit ? 2 : 1};
 }
 
 BlockGrid make_block_grid(const Region& region, std::span<const float> dfb_mm) {

@@ -10,9 +10,9 @@
 //
 // The coarse grid: a block is in it when any of its voxels is in the region (so the region's
 // connections are kept), its DFB is the largest of its voxels' (the block's deepest). A block
-// is 2 voxels along an axis unless that axis's spacing is already coarse (twice it may not
-// exceed twice the finest spacing or the coarsest: 2x2x1 on 0.7x0.7x2 mm voxels, so thick
-// slices are not merged further); blocks are padded by one, as a region's box is. The tree is
+// is 2 voxels along an axis whose spacing is within 1.5 x the finest, 1 along a coarser one
+// (2x2x2 on 0.7x0.7x1.0 mm voxels, 2x2x1 on 0.7x0.7x1.6 mm: thick slices are not merged
+// further); blocks are padded by one, as a region's box is. The tree is
 // the MCS tree of that grid with the same cost, from the block holding `from`; the far end is
 // its block of largest DFS, and the coarse path runs through the deepest voxel of each block of
 // the tree's path back to `from`'s block.
@@ -23,8 +23,8 @@
 // tree's path from it replaces the coarse path within the ball.
 // Returns region voxels from the end inward (the refined part 26-connected, then a voxel a
 // block).
-// Cost: O(N) to build the grid, MCS trees over about N / 4 blocks (N / 8 at most, plus the
-// blocks a surface crosses) and over the ball's voxels; memory: the grid's arrays.
+// Cost: O(N) to build the grid, MCS trees over about N / 8 blocks (N / 4 on thick slices, plus
+// the blocks a surface crosses) and over the ball's voxels; memory: the grid's arrays.
 
 #include <cstdint>
 #include <span>

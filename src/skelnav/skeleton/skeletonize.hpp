@@ -122,7 +122,7 @@ struct SkeletonOptions {
 /// inward (a cut at the scan's border stays on it).
 /// Ties: the smallest region index.
 /// `tree_from_source`, when given, receives the MCS tree from S.
-/// Cost: one MCS tree to find S (kFarthest: over the blocks, about N / 4 of them, and the
+/// Cost: one MCS tree to find S (kFarthest: over the blocks, about N / 8 of them, and the
 /// voxels near the end; otherwise from A over all N), one more from S when tree_from_source is
 /// given (unless S = A); O(N) each.
 int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, SourceSide side, EdgeCost cost,
