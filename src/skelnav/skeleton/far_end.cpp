@@ -103,10 +103,10 @@ int64_t deepest_of(const std::vector<int64_t>& voxels, std::span<const float> df
 }
 
 // The coarse path's end redone at full resolution: the MCS tree of the region's voxels within
-// a ball around the end, from the path's point P where the ball ends (four radii of the lumen
-// back from the end, and at least four DFB errors), reaches the end's wall as its farthest
-// voxel, as the tree over the whole region does; the path from there to P replaces the coarse
-// one's points within the ball.
+// a ball around the end, from the path's point P where the ball ends (three radii of the lumen
+// and four DFB errors back from the end), reaches the end's wall as its farthest voxel, as the
+// tree over the whole region does; the path from there to P replaces the coarse one's points
+// within the ball.
 std::vector<int64_t> refine_end(const Region& region, std::span<const float> dfb_mm, std::vector<int64_t> path,
                                 double near_end_mm, EdgeCost cost) {
   const Vec3 end_mm = region.mm_of(path.front());
