@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -88,6 +89,34 @@ TEST(GzipPieceIndex, WhatSkelnavWritesListsItsPiecesAndReadsTheSameOnAnyThreads)
       if (++seen == 2) throw Cancelled();
     }, ctx), Cancelled) << threads << " threads";
     EXPECT_EQ(seen, 2);
+  }
+}
+
+TEST(GzipPieceIndex, AReadThatFailsOnAnInflatingThreadReachesTheCaller) {
+  // The pieces are read on the inflating threads: a read that throws there (a disk error) must
+  // come out of the call as its error, on one thread and two, not end the program.
+  const fs::path dir = testing::scratch_dir();
+  const Written w = write_field(dir);
+  const std::string bytes = testing::read_text(w.path);
+  const auto header = gzip_index::parse_indexed_header(reinterpret_cast<const unsigned char*>(bytes.data()) + w.payload_at,
+                                                       bytes.size() - w.payload_at);
+  ASSERT_TRUE(header.has_value());
+  const size_t second_piece = w.payload_at + header->bytes + header->pieces[0].compressed_bytes;
+  for (const int threads : {1, 2}) {
+    size_t put_bytes = 0;
+    const auto read = [&](uint64_t at, unsigned char* dst, size_t n) -> size_t {
+      if (at == second_piece) throw InputError("the disk failed");
+      const size_t got = std::min(n, bytes.size() - static_cast<size_t>(at));
+      std::memcpy(dst, bytes.data() + at, got);
+      return got;
+    };
+    EXPECT_THROW(gzip_index::inflate_indexed_member(
+                     w.payload_at, bytes.size(), read, w.volume.voxels.size() * sizeof(float), threads,
+                     [&](const unsigned char*, size_t n) { put_bytes += n; },
+                     [](const std::string& why) { throw InputError(why); }),
+                 InputError)
+        << threads << " threads";
+    EXPECT_EQ(put_bytes, size_t{header->pieces[0].decompressed_bytes}) << "the pieces before it, in order";
   }
 }
 

@@ -120,7 +120,8 @@ std::optional<uint64_t> inflate_indexed_member(uint64_t at, uint64_t file_size, 
   struct Slot {
     std::vector<unsigned char> in, out;  // sized once for the largest piece
     uLong crc = 0;
-    enum class State { kFree, kBusy, kInflated, kCorrupt, kCut } state = State::kFree;
+    enum class State { kFree, kBusy, kInflated, kCorrupt, kCut, kFailed } state = State::kFree;
+    std::exception_ptr error;  // kFailed: what the read (or the room for it) threw, rethrown in order
   };
   std::vector<Slot> slots(workers + 1);  // (one more than the workers: one is being handed over)
   std::mutex m;
@@ -140,14 +141,19 @@ std::optional<uint64_t> inflate_indexed_member(uint64_t at, uint64_t file_size, 
       slot.state = Slot::State::kBusy;
       lock.unlock();
       const Piece& piece = h->pieces[p];
-      // (Touched once and reused: on huge pages, faulted in 2 MB at a time, see huge_pages.hpp.)
-      reserve_on_huge_pages(slot.in, size_t{most_compressed} + sizeof kFinalEmptyBlock);  // (inflate_piece appends it)
-      reserve_on_huge_pages(slot.out, most_decompressed);
-      slot.in.resize(piece.compressed_bytes);
-      slot.out.resize(piece.decompressed_bytes);
       Slot::State done = Slot::State::kCut;
-      if (read(offsets[p], slot.in.data(), slot.in.size()) == slot.in.size())
-        done = inflate_piece(slot.in, slot.out, slot.crc) ? Slot::State::kInflated : Slot::State::kCorrupt;
+      try {
+        // (Touched once and reused: on huge pages, faulted in 2 MB at a time, see huge_pages.hpp.)
+        reserve_on_huge_pages(slot.in, size_t{most_compressed} + sizeof kFinalEmptyBlock);  // (inflate_piece appends it)
+        reserve_on_huge_pages(slot.out, most_decompressed);
+        slot.in.resize(piece.compressed_bytes);
+        slot.out.resize(piece.decompressed_bytes);
+        if (read(offsets[p], slot.in.data(), slot.in.size()) == slot.in.size())
+          done = inflate_piece(slot.in, slot.out, slot.crc) ? Slot::State::kInflated : Slot::State::kCorrupt;
+      } catch (...) {  // (a read error: the caller's message, on the caller's thread)
+        slot.error = std::current_exception();
+        done = Slot::State::kFailed;
+      }
       lock.lock();
       slot.state = done;
       changed.notify_all();
@@ -177,6 +183,7 @@ std::optional<uint64_t> inflate_indexed_member(uint64_t at, uint64_t file_size, 
       std::unique_lock lock(m);
       changed.wait(lock, [&] { return slot.state != Slot::State::kFree && slot.state != Slot::State::kBusy; });
     }
+    if (slot.state == Slot::State::kFailed) std::rethrow_exception(slot.error);
     if (slot.state == Slot::State::kCut) fail("is cut off inside a piece");
     if (slot.state == Slot::State::kCorrupt)
       fail("is corrupt in piece " + std::to_string(p + 1) + " of " + std::to_string(pieces));
