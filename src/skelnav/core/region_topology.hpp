@@ -15,7 +15,7 @@
 // around the line), and b0 and b2 from the same runs (26-adjacent region runs joined; 6-adjacent
 // runs of the complement between a row's runs joined, those beside a row's outer part or an
 // empty row being outside); then b1 = b0 + b2 - chi.
-// Cost: O(box rows + region voxels + runs log runs); memory: 8 bytes a box row, 16 a run.
+// Cost: O(box rows + region voxels + runs); memory: 8 bytes a box row, 16 a run.
 
 #include <cstdint>
 

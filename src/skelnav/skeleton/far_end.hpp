@@ -12,10 +12,10 @@
 // connections are kept), its DFB is the largest of its voxels' (the block's deepest). A block
 // is 2 voxels along an axis whose spacing is within 1.5 x the finest, 1 along a coarser one
 // (2x2x2 on 0.7x0.7x1.0 mm voxels, 2x2x1 on 0.7x0.7x1.6 mm: thick slices are not merged
-// further); blocks are padded by one, as a region's box is. The tree is
-// the MCS tree of that grid with the same cost, from the block holding `from`; the far end is
-// its block of largest DFS, and the coarse path runs through the deepest voxel of each block of
-// the tree's path back to `from`'s block.
+// further); blocks are padded by one, as a region's box is. The tree is the MCS tree of that
+// grid with the same cost, from the block holding `from`; the far end is its block of largest
+// DFS, and the coarse path runs through the deepest voxel of each block of the tree's path back
+// to `from`'s block.
 // The end redone at full resolution: the MCS tree of the region's voxels within a ball around
 // the coarse end, as far back along the path as axis_end_of_path looks (3 radii and 4 DFB
 // errors), from the path's point there; of the voxels within two blocks of the coarse end, the
