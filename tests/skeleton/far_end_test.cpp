@@ -25,11 +25,7 @@ namespace {
 int64_t full_resolution_source(const Region& region, std::span<const float> dfb_mm) {
   const int64_t deepest = std::max_element(dfb_mm.begin(), dfb_mm.end()) - dfb_mm.begin();
   const McsTree tree = build_mcs_tree(region, dfb_mm, deepest);
-  int64_t far = tree.source;
-  for (const int32_t v : tree.order)
-    if (tree.dfs_mm[static_cast<size_t>(v)] > tree.dfs_mm[static_cast<size_t>(far)] ||
-        (tree.dfs_mm[static_cast<size_t>(v)] == tree.dfs_mm[static_cast<size_t>(far)] && v < far))
-      far = v;
+  const int64_t far = farthest_voxel(tree);
   const int64_t on_axis = axis_end_of_path(region, dfb_mm, trace_to_source(tree, far));
   return on_axis >= 0 ? on_axis : far;
 }

@@ -143,9 +143,11 @@ std::optional<uint64_t> inflate_indexed_member(uint64_t at, uint64_t file_size, 
       const Piece& piece = h->pieces[p];
       Slot::State done = Slot::State::kCut;
       try {
-        // (Touched once and reused: on huge pages, faulted in 2 MB at a time, see huge_pages.hpp.)
-        reserve_on_huge_pages(slot.in, size_t{most_compressed} + sizeof kFinalEmptyBlock);  // (inflate_piece appends it)
-        reserve_on_huge_pages(slot.out, most_decompressed);
+        // (Made once a slot and reused: on huge pages, faulted in 2 MB at a time, see huge_pages.hpp.)
+        if (slot.out.capacity() < most_decompressed) {
+          reserve_on_huge_pages(slot.in, size_t{most_compressed} + sizeof kFinalEmptyBlock);  // (inflate_piece appends it)
+          reserve_on_huge_pages(slot.out, most_decompressed);
+        }
         slot.in.resize(piece.compressed_bytes);
         slot.out.resize(piece.decompressed_bytes);
         if (read(offsets[p], slot.in.data(), slot.in.size()) == slot.in.size())

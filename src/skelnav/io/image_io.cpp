@@ -384,12 +384,10 @@ void read_payload_slabs(const VolumePayload& p, const Geometry& g, int64_t per_s
                         const SlabVisitor<T>& visit, const RunContext& ctx) {
   const int64_t slice = g.dims[0] * g.dims[1];
   std::vector<T> converted;
-  // (One slab's values, filled anew a slab: on huge pages, faulted in 2 MB at a time. The room
-  // made before any data has arrived is bounded, as the reader's own: a header may claim a
-  // slab of gigabytes that its file does not hold.)
-  constexpr uint64_t kReserveBytes = uint64_t{64} << 20;
+  // (One slab's values, filled anew a slab: on huge pages, faulted in 2 MB at a time; the room
+  // made before any data has arrived bounded as the reader's own.)
   reserve_on_huge_pages(converted, static_cast<size_t>(std::min<uint64_t>(
-                                       {static_cast<uint64_t>(per_slab * slice), p.count, kReserveBytes / sizeof(T)})));
+                                       {static_cast<uint64_t>(per_slab * slice), p.count, kMaxRoomBeforeDataBytes / sizeof(T)})));
   read_payload_pieces(p.source, p.first, p.count, static_cast<uint64_t>(per_slab * slice),
                       [&](const unsigned char* values, uint64_t first, uint64_t n) {
                         converted.resize(static_cast<size_t>(n));

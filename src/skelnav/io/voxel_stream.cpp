@@ -503,11 +503,10 @@ void read_pieces_serially(const PayloadSource& s, uint64_t first, uint64_t count
   const bool swap = s.encoding != PayloadEncoding::kAscii && s.big_endian != native_big;
   uint64_t next = first;
   // A piece is as large as its header says only once its data has arrived: the room made before
-  // is bounded (fuzz-mhd: an 878-byte file whose dims made a 15 GB slab), the rest grows with it.
-  // (The buffers go round, sink to reader and back, each filled anew a piece: on huge pages, so
-  // a fresh one is faulted in 2 MB at a time, see huge_pages.hpp.)
-  constexpr uint64_t kReserveBytes = uint64_t{64} << 20;
-  const auto room = static_cast<size_t>(std::min(sink.piece_bytes, kReserveBytes));
+  // is bounded (kMaxRoomBeforeDataBytes), the rest grows with it. (The buffers go round, sink to
+  // reader and back, each filled anew a piece: on huge pages, so a fresh one is faulted in 2 MB
+  // at a time, see huge_pages.hpp.)
+  const auto room = static_cast<size_t>(std::min(sink.piece_bytes, kMaxRoomBeforeDataBytes));
   auto hand_over = [&](std::vector<unsigned char>& bytes) {
     if (swap) swap_bytes(bytes, width);
     const uint64_t n = bytes.size() / width;

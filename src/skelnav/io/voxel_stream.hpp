@@ -75,6 +75,10 @@ std::vector<unsigned char> read_payload(const PayloadSource& source, uint64_t fi
 /// ahead while visit runs on the caller's; the same pieces in the same order either way.
 /// Memory: one piece plus a 1 MB buffer (two pieces more with the second thread).
 using PayloadVisitor = std::function<void(const unsigned char* values, uint64_t first_value, uint64_t value_count)>;
+/// The most room a reader makes for a piece before its data has arrived (a header may claim a
+/// piece of gigabytes that its file does not hold; fuzz-mhd: an 878-byte file whose dims made a
+/// 15 GB slab): a larger piece's buffer grows with its data.
+inline constexpr uint64_t kMaxRoomBeforeDataBytes = uint64_t{64} << 20;
 void read_payload_pieces(const PayloadSource& source, uint64_t first, uint64_t count, uint64_t piece_values,
                          const PayloadVisitor& visit, int threads = 1);
 

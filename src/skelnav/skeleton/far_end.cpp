@@ -179,12 +179,7 @@ std::vector<int64_t> far_end_path(const Region& region, std::span<const float> d
   const Index3 f = region.box_ijk_of(from);
   const int64_t from_block = grid.blocks.region_index(grid.block_of(f[0], f[1], f[2]));
   const McsTree tree = build_mcs_tree(grid.blocks, grid.dfb_mm, from_block, cost, ctx);
-  int64_t far = from_block;  // the block of largest DFS (ties: the smallest index)
-  for (const int32_t b : tree.order)
-    if (tree.dfs_mm[static_cast<size_t>(b)] > tree.dfs_mm[static_cast<size_t>(far)] ||
-        (tree.dfs_mm[static_cast<size_t>(b)] == tree.dfs_mm[static_cast<size_t>(far)] && b < far))
-      far = b;
-  const std::vector<int64_t> blocks = trace_to_source(tree, far);
+  const std::vector<int64_t> blocks = trace_to_source(tree, farthest_voxel(tree));
   std::vector<int64_t> path;
   path.reserve(blocks.size());
   for (const int64_t b : blocks) path.push_back(deepest_of(voxels_of_block(region, grid, b), dfb_mm));

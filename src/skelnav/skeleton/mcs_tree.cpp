@@ -221,6 +221,15 @@ McsTree build_mcs_tree(const Region& region, std::span<const float> dfb_mm, int6
   return tree;
 }
 
+int64_t farthest_voxel(const McsTree& tree) {
+  int64_t best = tree.source;
+  for (const int32_t v : tree.order)
+    if (tree.dfs_mm[static_cast<size_t>(v)] > tree.dfs_mm[static_cast<size_t>(best)] ||
+        (tree.dfs_mm[static_cast<size_t>(v)] == tree.dfs_mm[static_cast<size_t>(best)] && v < best))
+      best = v;
+  return best;
+}
+
 std::vector<int64_t> trace_to_source(const McsTree& tree, int64_t end) {
   std::vector<int64_t> path;
   if (end != tree.source && tree.parent[static_cast<size_t>(end)] < 0) return path;

@@ -36,15 +36,6 @@ int64_t deepest_voxel(std::span<const float> dfb_mm) {
   return std::max_element(dfb_mm.begin(), dfb_mm.end()) - dfb_mm.begin();
 }
 
-int64_t max_dfs_voxel(const McsTree& tree) {
-  int64_t best = tree.source;
-  for (int32_t v : tree.order)
-    if (tree.dfs_mm[static_cast<size_t>(v)] > tree.dfs_mm[static_cast<size_t>(best)] ||
-        (tree.dfs_mm[static_cast<size_t>(v)] == tree.dfs_mm[static_cast<size_t>(best)] && v < best))
-      best = v;
-  return best;
-}
-
 SkeletonPath make_path(const Region& region, std::span<const float> dfb_mm, const McsTree& tree,
                        const std::vector<int64_t>& voxels) {
   SkeletonPath path;
@@ -101,7 +92,7 @@ int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, So
   McsTree tree;
   if (end_path.empty()) {
     tree = build_mcs_tree(region, dfb_mm, chosen, cost, ctx);
-    end_path = trace_to_source(tree, max_dfs_voxel(tree));
+    end_path = trace_to_source(tree, farthest_voxel(tree));
     std::reverse(end_path.begin(), end_path.end());
   }
   // That end voxel lies on the wall of its end (the farthest voxel of a rounded end, the
@@ -122,7 +113,7 @@ Skeleton skeletonize_with_tree(const Region& region, std::span<const float> dfb_
   skeleton.region_voxels = region.size();
   // The far end: the voxel of largest DFS lies on the wall of its end; the path ends where
   // the axis does (a given end stays as given).
-  int64_t end = options.end ? *options.end : max_dfs_voxel(tree);
+  int64_t end = options.end ? *options.end : farthest_voxel(tree);
   if (!options.end) {
     const int64_t on_axis = axis_end_of_path(region, dfb_mm, trace_to_source(tree, end));
     if (on_axis >= 0 && !trace_to_source(tree, on_axis).empty()) end = on_axis;

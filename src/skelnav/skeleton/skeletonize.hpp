@@ -128,6 +128,10 @@ struct SkeletonOptions {
 int64_t automatic_source(const Region& region, std::span<const float> dfb_mm, SourceSide side, EdgeCost cost,
                          const RunContext& ctx = {}, McsTree* tree_from_source = nullptr);
 
+/// The tree's voxel of largest DFS (ties: the smallest region index); the source when it
+/// reached nothing else.
+int64_t farthest_voxel(const McsTree& tree);
+
 /// Main centerline from `end` to the tree's source: region indices, 26-connected,
 /// no voxel twice. Empty when `end` was not reached.
 std::vector<int64_t> trace_to_source(const McsTree& tree, int64_t end);
